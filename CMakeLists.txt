@@ -1,0 +1,27 @@
+cmake_minimum_required(VERSION 3.18)
+project(sphheat VERSION 0.1.0 DESCRIPTION "Meshless symmetric particle method for transient heat conduction" LANGUAGES CXX)
+
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(_sphheat_top ON)
+else()
+  set(_sphheat_top OFF)
+endif()
+option(SPHHEAT_BUILD_TESTS "Build the C++ unit tests (ctest)" ${_sphheat_top})
+option(SPHHEAT_BUILD_APP "Build the sphheat executable" ${_sphheat_top})
+option(SPHHEAT_BUILD_PYTHON "Build the Python module sphheat_core" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP COMPONENTS CXX)
+
+add_subdirectory(cpp)
+if(SPHHEAT_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+if(SPHHEAT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()

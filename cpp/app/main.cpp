@@ -1,0 +1,123 @@
+// sphheat: runs the paper's benchmark cases from the command line.
+//
+//   sphheat paper R|N [--dx 0.05] [--dt 0.001] [--t-end 0.2] [--h-over-dx 1.5]
+//                     [--type-ii known|all] [--volumes uniform|trapezoid] [--threads N]
+//
+// Prints Re1 and Re2 (paper eq. 17) against the exact solution and the temperatures at the
+// probe points A (0,0,0), B (0.5,0.5,0.5), C (1,1,1) at t = 0.001, 0.01, 0.05, 0.1, 0.2.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "sphheat/error_measures.hpp"
+#include "sphheat/exact.hpp"
+#include "sphheat/solver.hpp"
+
+namespace {
+
+void usage(std::FILE* out) {
+    std::fputs(
+        "usage: sphheat paper R|N [--dx DX] [--dt DT] [--t-end T] [--h-over-dx H]\n"
+        "                         [--type-ii known|all] [--volumes uniform|trapezoid] [--threads N]\n"
+        "       sphheat --help | --version\n\n"
+        "Runs the paper's cube [-1,1]^3 (rho = c = lambda = 1, T0 = 1): case R, convection\n"
+        "alpha = 1, Ta = 0 on all faces; case N, flux q = 1 into all faces. Defaults are the\n"
+        "paper's: dx 0.05, dt 0.001, t_end 0.2, h = 1.5 dx, type II neighbours 'known',\n"
+        "uniform particle volumes dx^3.\n",
+        out);
+}
+
+double parse_number(const char* flag, const char* text) {
+    char* end = nullptr;
+    const double v = std::strtod(text, &end);
+    if (end == text || *end != '\0' || !std::isfinite(v)) throw std::invalid_argument(std::string(flag) + ": '" + text + "' is not a number");
+    return v;
+}
+
+int nearest(const sphheat::Points& x, const Eigen::Vector3d& p) {
+    int best = 0;
+    (x.rowwise() - p.transpose()).rowwise().squaredNorm().minCoeff(&best);
+    return best;
+}
+
+int run_paper(int argc, char** argv) {
+    if (argc < 3) throw std::invalid_argument("paper: name the case, R or N");
+    const std::string which = argv[2];
+    if (which != "R" && which != "N") throw std::invalid_argument("paper: unknown case '" + which + "'; choose R or N");
+    double dx = 0.05, dt = 1e-3, t_end = 0.2, h_over_dx = 1.5;
+    sphheat::SolverOptions options;
+    sphheat::BoxVolumes volumes = sphheat::BoxVolumes::uniform;
+    for (int a = 3; a < argc; ++a) {
+        const std::string flag = argv[a];
+        if (a + 1 >= argc) throw std::invalid_argument(flag + ": missing value");
+        const char* value = argv[++a];
+        if (flag == "--dx") dx = parse_number("--dx", value);
+        else if (flag == "--dt") dt = parse_number("--dt", value);
+        else if (flag == "--t-end") t_end = parse_number("--t-end", value);
+        else if (flag == "--h-over-dx") h_over_dx = parse_number("--h-over-dx", value);
+        else if (flag == "--type-ii") options.type_ii = sphheat::type_ii_neighbours_from_string(value);
+        else if (flag == "--volumes") volumes = sphheat::box_volumes_from_string(value);
+        else if (flag == "--threads") options.threads = static_cast<int>(parse_number("--threads", value));
+        else throw std::invalid_argument("unknown option '" + flag + "'");
+    }
+    using clock = std::chrono::steady_clock;
+    const auto t0 = clock::now();
+    sphheat::Solver s = sphheat::Solver::box({-1, -1, -1}, {1, 1, 1}, dx, h_over_dx, options, volumes);
+    if (which == "R") s.set_convection({"all"}, 1.0, 0.0);
+    else s.set_flux({"all"}, 1.0);
+    s.set_temperature_field(Eigen::VectorXd::Ones(s.n_particles()));
+    s.stable_dt();  // builds the operators, so the set-up time includes them
+    const double setup = std::chrono::duration<double>(clock::now() - t0).count();
+    const sphheat::Points& x = s.particles().positions();
+    const int probes[3] = {nearest(x, {0, 0, 0}), nearest(x, {0.5, 0.5, 0.5}), nearest(x, {1, 1, 1})};
+    std::printf("case %s: %d particles, dx = %g, h = %g, dt = %g (stable limit %.4g), type II neighbours '%s', %d threads\n",
+                which.c_str(), s.n_particles(), dx, s.h(), dt, s.stable_dt(), sphheat::to_string(options.type_ii).c_str(),
+                s.options().threads);
+    std::printf("%8s %10s %10s %12s %12s %12s %12s %12s %12s\n", "t", "Re1 %", "Re2 %", "T_A", "exact_A", "T_B", "exact_B",
+                "T_C", "exact_C");
+    double stepping = 0.0;
+    for (double t : {0.001, 0.01, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0}) {
+        if (t > t_end * (1 + 1e-12)) break;
+        const auto ts = clock::now();
+        s.advance(t, dt);
+        stepping += std::chrono::duration<double>(clock::now() - ts).count();
+        const Eigen::VectorXd ex = which == "R" ? sphheat::exact::case_r(x, t) : sphheat::exact::case_n(x, t);
+        const sphheat::ErrorMeasures e = sphheat::error_measures(s.temperature(), ex);
+        std::printf("%8.3f %10.4f %10.4f", t, 100 * e.re1, 100 * e.re2);
+        for (int p : probes) std::printf(" %12.6f %12.6f", s.temperature()[p], ex[p]);
+        std::printf("\n");
+    }
+    std::printf("set-up %.2f s, stepping %.2f s for %ld steps (%.1f ms per step)\n", setup, stepping, s.steps_taken(),
+                1e3 * stepping / static_cast<double>(s.steps_taken()));
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    try {
+        if (argc < 2) {
+            usage(stderr);
+            return 2;
+        }
+        const std::string cmd = argv[1];
+        if (cmd == "--help" || cmd == "-h") {
+            usage(stdout);
+            return 0;
+        }
+        if (cmd == "--version") {
+            std::printf("sphheat %s\n", SPHHEAT_VERSION);
+            return 0;
+        }
+        if (cmd == "paper") return run_paper(argc, argv);
+        throw std::invalid_argument("unknown command '" + cmd + "' (try --help)");
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "sphheat: error: %s\n", e.what());
+        return 1;
+    }
+}

@@ -1,0 +1,69 @@
+#pragma once
+/// \file particles.hpp
+/// The particle data model: positions, volumes and the boundary patches each particle lies on.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sphheat/types.hpp"
+
+namespace sphheat {
+
+/// A cloud of N particles and the boundary patches they lie on.
+///
+/// A boundary particle belongs to one patch (a smooth face) or to several (an edge or a corner,
+/// where the patches meet); each membership carries the outward unit normal of that patch at the
+/// particle. Patches are data, not geometry: the box generator is one producer of them, a user's
+/// own arrays another.
+class ParticleSet {
+public:
+    /// Builds and validates the set.
+    /// \param positions N x 3 particle positions (any length unit, finite).
+    /// \param volumes N particle volumes V_i = m_i / rho_i (length^3, finite, > 0).
+    /// \param patch_names P distinct, non-empty names of the boundary patches.
+    /// \param member_particle M particle indices, one per (particle, patch) membership.
+    /// \param member_patch M patch ids in [0, P).
+    /// \param member_normal M x 3 outward normals (normalised here; a zero normal is an error).
+    /// \throws std::invalid_argument naming the first offending particle, membership or patch.
+    ParticleSet(Points positions, Eigen::VectorXd volumes, std::vector<std::string> patch_names,
+                const std::vector<int>& member_particle, const std::vector<int>& member_patch,
+                const Points& member_normal);
+
+    /// \returns N, the number of particles.
+    int size() const { return static_cast<int>(positions_.rows()); }
+    /// \returns the N x 3 positions.
+    const Points& positions() const { return positions_; }
+    /// \returns the N volumes.
+    const Eigen::VectorXd& volumes() const { return volumes_; }
+    /// \returns the P patch names.
+    const std::vector<std::string>& patch_names() const { return patch_names_; }
+    /// \returns the id of the patch called `name`; throws std::invalid_argument listing the names.
+    int patch_id(const std::string& name) const;
+
+    /// Memberships of particle i are entries [patch_begin(i), patch_begin(i+1)) of
+    /// member_patch() and member_normal(), in increasing patch id.
+    int patch_begin(int i) const { return offsets_[static_cast<size_t>(i)]; }
+    /// \returns the number of patches particle i lies on (0 for an interior particle).
+    int patch_count(int i) const { return offsets_[static_cast<size_t>(i) + 1] - offsets_[static_cast<size_t>(i)]; }
+    /// \returns the patch id of each membership, grouped by particle.
+    const std::vector<int>& member_patch() const { return member_patch_; }
+    /// \returns the unit outward normal of each membership (M x 3), grouped by particle.
+    const Points& member_normal() const { return member_normal_; }
+    /// \returns the particle index of each membership, grouped by particle.
+    std::vector<int> member_particle() const;
+
+private:
+    Points positions_;
+    Eigen::VectorXd volumes_;
+    std::vector<std::string> patch_names_;
+    std::vector<int> offsets_;       // N + 1
+    std::vector<int> member_patch_;  // M, sorted by particle then patch
+    Points member_normal_;           // M x 3, unit length
+};
+
+/// \returns "particle i at (x, y, z)", the form every error message uses to name a particle.
+std::string describe_particle(const ParticleSet& particles, int i);
+
+}  // namespace sphheat

@@ -1,0 +1,160 @@
+#pragma once
+/// \file solver.hpp
+/// The user-facing solver: particles, material, boundary conditions, state and time stepping.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sphheat/boundary_conditions.hpp"
+#include "sphheat/box.hpp"
+#include "sphheat/classify.hpp"
+#include "sphheat/kernel.hpp"
+#include "sphheat/material.hpp"
+#include "sphheat/neighbours.hpp"
+#include "sphheat/operators.hpp"
+#include "sphheat/particles.hpp"
+#include "sphheat/semi_discrete.hpp"
+#include "sphheat/stepping.hpp"
+
+namespace sphheat {
+
+/// Options fixed when a solver is built.
+struct SolverOptions {
+    std::string kernel = "cubic_spline";                 ///< see make_kernel
+    TypeIINeighbours type_ii = TypeIINeighbours::known;  ///< the paper's choice by default
+    int threads = 0;                                     ///< 0: OMP_NUM_THREADS, else 2
+};
+
+/// Transient heat conduction rho c dT/dt = div(Lambda grad T) + Q on a particle cloud with the
+/// symmetric particle method and the paper's boundary treatment.
+///
+/// Geometry-only work (neighbours, the plain gradient) is done on construction; the boundary
+/// operators are rebuilt lazily after a change of material or boundary conditions. Patches with
+/// no condition set are insulated (flux 0). Units are those of the inputs (SI: m, s, K, W).
+/// Results do not depend on the thread count.
+class Solver {
+public:
+    /// \param particles the cloud (see ParticleSet).
+    /// \param h smoothing length (> 0); the kernel support is 2h.
+    /// \throws std::invalid_argument for h <= 0, coincident particles (naming both), or a particle
+    /// whose stencil is degenerate (naming it, its position and neighbour count).
+    Solver(ParticleSet particles, double h, SolverOptions options = {});
+
+    /// \returns a solver on make_box(lower, upper, dx, volumes) with h = h_over_dx * dx.
+    static Solver box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx,
+                      double h_over_dx = 1.5, SolverOptions options = {},
+                      BoxVolumes volumes = BoxVolumes::uniform);
+
+    // --- material and sources -------------------------------------------------------------------
+    /// Sets rho, c (N each) and the N x 3 conductivity (see material.hpp for the broadcasting).
+    void set_material(Material material);
+    /// \returns the material.
+    const Material& material() const { return material_; }
+    /// Sets the volumetric heat source Q (N values, W/m^3, > 0 heats).
+    void set_source(Eigen::VectorXd q);
+    /// \returns Q (N values).
+    const Eigen::VectorXd& source() const { return source_; }
+
+    // --- boundary conditions --------------------------------------------------------------------
+    /// Sets the condition of the named patches ("all" selects every patch).
+    /// \throws std::invalid_argument naming an unknown patch or a bad value.
+    void set_boundary(const std::vector<std::string>& patches, const BoundaryCondition& bc);
+    /// 1st kind: T = value on the patches.
+    void set_temperature(const std::vector<std::string>& patches, double value);
+    /// 2nd kind: lambda dT/dn = q on the patches (n outward, q > 0 heats the body).
+    void set_flux(const std::vector<std::string>& patches, double q);
+    /// 3rd kind: lambda dT/dn = alpha (ambient - T) on the patches.
+    void set_convection(const std::vector<std::string>& patches, double alpha, double ambient);
+    /// \returns the condition of each patch (P entries).
+    const std::vector<BoundaryCondition>& boundary_conditions() const { return bcs_; }
+
+    // --- state ----------------------------------------------------------------------------------
+    /// \returns the N temperatures.
+    const Eigen::VectorXd& temperature() const { return temperature_; }
+    /// Sets the N temperatures (finite). Dirichlet particles take their imposed values at the
+    /// next step.
+    void set_temperature_field(Eigen::VectorXd t);
+    /// \returns the simulated time.
+    double time() const { return time_; }
+    /// Sets the simulated time (finite).
+    void set_time(double t);
+
+    // --- stepping -------------------------------------------------------------------------------
+    /// Forward Euler steps of length dt from time() to t_end, the last one shortened to land on
+    /// t_end exactly. dt is checked against the explicit stability limit (stable_dt()).
+    /// \throws std::invalid_argument for dt <= 0, dt > stable_dt(), or t_end < time();
+    /// std::runtime_error if a temperature becomes non-finite (naming the particle and the step).
+    void advance(double t_end, double dt);
+    /// One forward Euler step of length dt (same checks as advance).
+    void step(double dt);
+    /// \returns the largest stable forward Euler step, 2 / rho(A), with rho(A) estimated by power
+    /// iteration (cached until the operators change). Infinite when A = 0.
+    double stable_dt();
+    /// \returns the number of steps taken so far.
+    long steps_taken() const { return steps_; }
+
+    // --- inspection -----------------------------------------------------------------------------
+    /// \returns the particles.
+    const ParticleSet& particles() const { return particles_; }
+    /// \returns N.
+    int n_particles() const { return particles_.size(); }
+    /// \returns the smoothing length h.
+    double h() const { return h_; }
+    /// \returns the options.
+    const SolverOptions& options() const { return options_; }
+    /// \returns the neighbour lists (support 2h).
+    const NeighbourList& neighbours() const { return neighbours_; }
+    /// \returns the classes under the current boundary conditions (N entries).
+    const Classification& classification();
+    /// \returns the plain gradient operator (eqs. 3-4), also used as the divergence.
+    const VectorOperator& plain_gradient() const { return plain_; }
+    /// \returns the boundary gradient under the current conditions: grad T = g T + k kappa.
+    const BoundaryGradient& boundary_gradient();
+    /// \returns kappa (N values) at the current temperatures: q/|Lambda n| (flux) or
+    /// alpha (Ta - T)/|Lambda n| (convection) at type I particles, 0 elsewhere.
+    Eigen::VectorXd kappa();
+    /// \returns the unit constraint direction Lambda n / |Lambda n| of each particle (N x 3; zero
+    /// rows except at type I particles; equal to n for an isotropic material).
+    const Points& constraint_normal();
+    /// \returns the semi-discrete problem (operators with the boundary data folded in).
+    const SemiDiscrete& semi_discrete();
+    /// \returns lambda grad T at the current temperatures (N x 3).
+    Points flux();
+    /// \returns the total heat sum_i V_i rho_i c_i T_i.
+    double heat_content() const;
+
+private:
+    void invalidate();
+    void prepare();
+    void check_dt(double dt);
+    void impose_dirichlet();
+    std::vector<int> select(const std::vector<std::string>& patches) const;
+
+    ParticleSet particles_;
+    double h_;
+    SolverOptions options_;
+    std::shared_ptr<const Kernel> kernel_;
+    NeighbourList neighbours_;
+    VectorOperator plain_;
+    Material material_;
+    Eigen::VectorXd source_;
+    std::vector<BoundaryCondition> bcs_;
+    Eigen::VectorXd temperature_;
+    double time_ = 0.0;
+    long steps_ = 0;
+
+    // Derived from the above; rebuilt by prepare() when `ready_` is false.
+    bool ready_ = false;
+    Classification classes_;
+    Points constraint_normal_;
+    Eigen::VectorXd kappa_c0_, kappa_c1_;  // kappa = c0 + c1 T at type I particles, 0 elsewhere
+    BoundaryGradient gradient_;
+    SemiDiscrete problem_;
+    StepWorkspace work_;
+    double stable_dt_ = -1.0;  // < 0: not estimated yet
+};
+
+}  // namespace sphheat

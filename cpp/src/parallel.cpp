@@ -1,0 +1,30 @@
+#include "sphheat/parallel.hpp"
+
+#include <cstdlib>
+#include <string>
+
+namespace sphheat {
+
+int default_thread_count() {
+    if (const char* env = std::getenv("OMP_NUM_THREADS")) {
+        try {
+            const int n = std::stoi(env);
+            if (n > 0) return n;
+        } catch (...) {
+            // An unparsable OMP_NUM_THREADS falls back to the default, as OpenMP itself does.
+        }
+    }
+    return 2;
+}
+
+int resolve_thread_count(int threads) { return threads > 0 ? threads : default_thread_count(); }
+
+bool have_openmp() {
+#ifdef _OPENMP
+    return true;
+#else
+    return false;
+#endif
+}
+
+}  // namespace sphheat

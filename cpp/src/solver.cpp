@@ -1,0 +1,282 @@
+#include "sphheat/solver.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "sphheat/box.hpp"
+#include "sphheat/parallel.hpp"
+
+namespace sphheat {
+
+namespace {
+
+std::string fmt(double v) {
+    std::ostringstream s;
+    s.precision(6);
+    s << v;
+    return s.str();
+}
+
+// Two particles closer than this fraction of h are the same particle given twice: the kernel
+// cannot tell them apart and they would double that point's weight.
+constexpr double coincidence = 1e-8;
+
+}  // namespace
+
+Solver::Solver(ParticleSet particles, double h, SolverOptions options)
+    : particles_(std::move(particles)), h_(h), options_(std::move(options)) {
+    if (!(h_ > 0.0) || !std::isfinite(h_)) throw std::invalid_argument("smoothing length h = " + fmt(h_) + " must be finite and positive");
+    options_.threads = resolve_thread_count(options_.threads);
+    kernel_ = make_kernel(options_.kernel);
+    const int n = particles_.size();
+    neighbours_ = find_neighbours(particles_.positions(), kernel_->support_factor() * h_, options_.threads);
+    const Points& x = particles_.positions();
+    for (int i = 0; i < n; ++i) {
+        if (neighbours_.count(i) == 0) {
+            throw std::invalid_argument(describe_particle(particles_, i) + " has no neighbour within 2h = " +
+                                        fmt(kernel_->support_factor() * h_) + "; increase h or check the particle spacing");
+        }
+        for (int p = neighbours_.offsets[static_cast<size_t>(i)]; p < neighbours_.offsets[static_cast<size_t>(i) + 1]; ++p) {
+            const int j = neighbours_.indices[static_cast<size_t>(p)];
+            if (j > i && (x.row(j) - x.row(i)).norm() < coincidence * h_) {
+                throw std::invalid_argument("particles " + std::to_string(i) + " and " + std::to_string(j) +
+                                            " coincide at " + describe_particle(particles_, i).substr(
+                                                describe_particle(particles_, i).find(" at ") + 4) +
+                                            " (closer than 1e-8 h): remove the duplicate");
+            }
+        }
+    }
+    plain_ = sphheat::plain_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, options_.threads);
+    material_ = Material::unit(n);
+    source_ = Eigen::VectorXd::Zero(n);
+    bcs_.assign(particles_.patch_names().size(), BoundaryCondition::flux(0.0));
+    temperature_ = Eigen::VectorXd::Zero(n);
+}
+
+Solver Solver::box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx, double h_over_dx,
+                   SolverOptions options, BoxVolumes volumes) {
+    if (!(h_over_dx > 0.0) || !std::isfinite(h_over_dx)) throw std::invalid_argument("h_over_dx = " + fmt(h_over_dx) + " must be finite and positive");
+    return Solver(make_box(lower, upper, dx, volumes), h_over_dx * dx, std::move(options));
+}
+
+void Solver::invalidate() { ready_ = false; }
+
+void Solver::set_material(Material material) {
+    const int n = n_particles();
+    if (material.rho.size() != n || material.c.size() != n || material.conductivity.rows() != n) {
+        throw std::invalid_argument("material: rho, c and conductivity need one entry per particle (" + std::to_string(n) + ")");
+    }
+    for (int i = 0; i < n; ++i) {
+        const bool ok = std::isfinite(material.rho[i]) && material.rho[i] > 0.0 && std::isfinite(material.c[i]) &&
+                        material.c[i] > 0.0 && material.conductivity.row(i).allFinite() &&
+                        (material.conductivity.row(i).array() > 0.0).all();
+        if (!ok) throw std::invalid_argument("material of " + describe_particle(particles_, i) + " must be finite and positive");
+    }
+    material_ = std::move(material);
+    invalidate();
+}
+
+void Solver::set_source(Eigen::VectorXd q) {
+    if (q.size() != n_particles()) throw std::invalid_argument("source needs one value per particle (" + std::to_string(n_particles()) + ")");
+    for (int i = 0; i < q.size(); ++i)
+        if (!std::isfinite(q[i])) throw std::invalid_argument("source of " + describe_particle(particles_, i) + " is not finite");
+    source_ = std::move(q);
+    invalidate();
+}
+
+std::vector<int> Solver::select(const std::vector<std::string>& patches) const {
+    if (patches.empty()) throw std::invalid_argument("no patch named: give a patch name, a list of names, or 'all'");
+    std::vector<int> ids;
+    for (const auto& name : patches) {
+        if (name == "all") {
+            for (int p = 0; p < static_cast<int>(particles_.patch_names().size()); ++p) ids.push_back(p);
+        } else {
+            ids.push_back(particles_.patch_id(name));
+        }
+    }
+    return ids;
+}
+
+void Solver::set_boundary(const std::vector<std::string>& patches, const BoundaryCondition& bc) {
+    const std::vector<int> ids = select(patches);
+    for (int p : ids) validate(bc, "patch '" + particles_.patch_names()[static_cast<size_t>(p)] + "'");
+    for (int p : ids) bcs_[static_cast<size_t>(p)] = bc;
+    invalidate();
+}
+
+void Solver::set_temperature(const std::vector<std::string>& patches, double value) {
+    set_boundary(patches, BoundaryCondition::temperature(value));
+}
+void Solver::set_flux(const std::vector<std::string>& patches, double q) { set_boundary(patches, BoundaryCondition::flux(q)); }
+void Solver::set_convection(const std::vector<std::string>& patches, double alpha, double ambient) {
+    set_boundary(patches, BoundaryCondition::convection(alpha, ambient));
+}
+
+void Solver::set_temperature_field(Eigen::VectorXd t) {
+    if (t.size() != n_particles()) {
+        throw std::invalid_argument("temperature has " + std::to_string(t.size()) + " values for " +
+                                    std::to_string(n_particles()) + " particles");
+    }
+    for (int i = 0; i < t.size(); ++i)
+        if (!std::isfinite(t[i])) throw std::invalid_argument("temperature of " + describe_particle(particles_, i) + " is not finite");
+    temperature_ = std::move(t);
+}
+
+void Solver::set_time(double t) {
+    if (!std::isfinite(t)) throw std::invalid_argument("time must be finite");
+    time_ = t;
+}
+
+void Solver::prepare() {
+    if (ready_) return;
+    const int n = n_particles();
+    classes_ = classify(particles_, bcs_);
+    constraint_normal_ = Points::Zero(n, 3);
+    kappa_c0_ = Eigen::VectorXd::Zero(n);
+    kappa_c1_ = Eigen::VectorXd::Zero(n);
+    for (int i = 0; i < n; ++i) {
+        if (classes_.cls[static_cast<size_t>(i)] != ParticleClass::type_i) continue;
+        const int k = classes_.membership[static_cast<size_t>(i)];
+        // lambda dT/dn generalises to n . Lambda grad T = (Lambda n) . grad T for a per-axis
+        // conductivity; dividing by |Lambda n| gives the unit-normal form n' . grad T = kappa.
+        const Eigen::Vector3d a = material_.conductivity.row(i).transpose().cwiseProduct(particles_.member_normal().row(k).transpose());
+        const double scale = 1.0 / a.norm();
+        constraint_normal_.row(i) = (a * scale).transpose();
+        const BoundaryCondition& bc = bcs_[static_cast<size_t>(particles_.member_patch()[static_cast<size_t>(k)])];
+        if (bc.kind == BoundaryKind::flux) {
+            kappa_c0_[i] = bc.value * scale;
+        } else {
+            kappa_c0_[i] = bc.alpha * bc.ambient * scale;
+            kappa_c1_[i] = -bc.alpha * scale;
+        }
+    }
+    gradient_ = sphheat::boundary_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, classes_,
+                                           constraint_normal_, options_.type_ii, options_.threads);
+    SemiDiscrete& p = problem_;
+    p.g0.resize(n, 3);
+    for (int d = 0; d < 3; ++d) {
+        const SparseRowMatrix& k = gradient_.k.comp[static_cast<size_t>(d)];
+        p.g.comp[static_cast<size_t>(d)] = gradient_.g.comp[static_cast<size_t>(d)] + k * kappa_c1_.asDiagonal();
+        p.g.comp[static_cast<size_t>(d)].makeCompressed();
+        p.g0.col(d) = k * kappa_c0_;
+    }
+    if (!p.g.shares_pattern()) throw std::logic_error("internal: gradient components lost their shared pattern");
+    p.div = plain_;
+    p.lambda = material_.conductivity;
+    p.inv_rho_c = (material_.rho.cwiseProduct(material_.c)).cwiseInverse();
+    p.source = source_;
+    p.fixed.assign(static_cast<size_t>(n), 0);
+    p.fixed_value = Eigen::VectorXd::Zero(n);
+    for (int i = 0; i < n; ++i) {
+        if (classes_.cls[static_cast<size_t>(i)] != ParticleClass::dirichlet) continue;
+        const int k = classes_.membership[static_cast<size_t>(i)];
+        p.fixed[static_cast<size_t>(i)] = 1;
+        p.fixed_value[i] = bcs_[static_cast<size_t>(particles_.member_patch()[static_cast<size_t>(k)])].value;
+    }
+    p.threads = options_.threads;
+    work_ = StepWorkspace(n);
+    stable_dt_ = -1.0;
+    ready_ = true;
+}
+
+void Solver::impose_dirichlet() {
+    for (int i = 0; i < n_particles(); ++i)
+        if (problem_.fixed[static_cast<size_t>(i)]) temperature_[i] = problem_.fixed_value[i];
+}
+
+double Solver::stable_dt() {
+    prepare();
+    if (stable_dt_ < 0.0) {
+        const double rho = spectral_radius_estimate(problem_);
+        stable_dt_ = rho > 0.0 ? 2.0 / rho : std::numeric_limits<double>::infinity();
+    }
+    return stable_dt_;
+}
+
+void Solver::check_dt(double dt) {
+    if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("time step dt = " + fmt(dt) + " must be finite and positive");
+    const double limit = stable_dt();
+    if (dt > limit) {
+        throw std::invalid_argument("time step dt = " + fmt(dt) + " exceeds the forward Euler stability limit " + fmt(limit) +
+                                    " (2 / spectral radius of the operator, estimated by power iteration); use dt <= " +
+                                    fmt(limit));
+    }
+}
+
+void Solver::step(double dt) {
+    check_dt(dt);
+    impose_dirichlet();
+    const int bad = euler_step(problem_, temperature_, work_, dt);
+    ++steps_;
+    time_ += dt;
+    if (bad >= 0) {
+        throw std::runtime_error("temperature of " + describe_particle(particles_, bad) + " became non-finite at step " +
+                                 std::to_string(steps_) + " (t = " + fmt(time_) + ")");
+    }
+}
+
+void Solver::advance(double t_end, double dt) {
+    if (!std::isfinite(t_end) || t_end < time_) {
+        throw std::invalid_argument("t_end = " + fmt(t_end) + " must be finite and not before the current time " + fmt(time_));
+    }
+    check_dt(dt);
+    impose_dirichlet();
+    const double t0 = time_;
+    // The 1e-9 keeps round-off in (t_end - t0)/dt from adding a sliver of a step.
+    const long n = static_cast<long>(std::ceil((t_end - t0) / dt - 1e-9));
+    double t_prev = t0;
+    for (long k = 1; k <= n; ++k) {
+        const double tk = k == n ? t_end : t0 + static_cast<double>(k) * dt;
+        const int bad = euler_step(problem_, temperature_, work_, tk - t_prev);
+        ++steps_;
+        time_ = tk;
+        t_prev = tk;
+        if (bad >= 0) {
+            throw std::runtime_error("temperature of " + describe_particle(particles_, bad) + " became non-finite at step " +
+                                     std::to_string(steps_) + " (t = " + fmt(time_) + ")");
+        }
+    }
+}
+
+const Classification& Solver::classification() {
+    prepare();
+    return classes_;
+}
+
+const BoundaryGradient& Solver::boundary_gradient() {
+    prepare();
+    return gradient_;
+}
+
+const Points& Solver::constraint_normal() {
+    prepare();
+    return constraint_normal_;
+}
+
+const SemiDiscrete& Solver::semi_discrete() {
+    prepare();
+    return problem_;
+}
+
+Eigen::VectorXd Solver::kappa() {
+    prepare();
+    return kappa_c0_ + kappa_c1_.cwiseProduct(temperature_);
+}
+
+Points Solver::flux() {
+    prepare();
+    Points q(n_particles(), 3);
+    apply_flux(problem_, temperature_, q, true);
+    return q;
+}
+
+double Solver::heat_content() const {
+    double s = 0.0;
+    for (int i = 0; i < n_particles(); ++i)
+        s += particles_.volumes()[i] * material_.rho[i] * material_.c[i] * temperature_[i];
+    return s;
+}
+
+}  // namespace sphheat

@@ -1,0 +1,8 @@
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
+pybind11_add_module(_core MODULE bindings.cpp)
+target_link_libraries(_core PRIVATE sphheat::sphheat)
+install(TARGETS _core DESTINATION sphheat_core)
+if(SPHHEAT_BUILD_APP AND DEFINED SKBUILD_SCRIPTS_DIR)
+  install(TARGETS sphheat_app DESTINATION ${SKBUILD_SCRIPTS_DIR})
+endif()

@@ -1,0 +1,8 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+set(_sphheat_tests test_kernel test_neighbours test_operators test_solver test_exact)
+foreach(t IN LISTS _sphheat_tests)
+  add_executable(${t} ${t}.cpp)
+  target_link_libraries(${t} PRIVATE sphheat::sphheat GTest::gtest_main)
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60)
+endforeach()
