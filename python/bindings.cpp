@@ -149,6 +149,8 @@ PYBIND11_MODULE(_core, m) {
             const BoundaryGradient& g = s.boundary_gradient();
             return py::make_tuple(g.g.interleaved(), g.k.interleaved());
         }, "(G, K), 3N x N CSR: grad T = G T + K kappa, row 3i+d = component d at particle i.")
+        .def("type_ii_interpolation", &Solver::type_ii_interpolation,
+             "N x N CSR of the type II interpolation weights What_ij V_j (eqs. 14-16); other rows empty.")
         .def("kappa", &Solver::kappa, "kappa (N,) at the current temperatures: n . grad T = kappa at type I particles.")
         .def("constraint_normal", &Solver::constraint_normal)
         .def("semi_discrete_operator", [](Solver& s) {

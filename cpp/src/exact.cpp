@@ -23,8 +23,13 @@ constexpr double tail = 1e-17;
 
 }  // namespace
 
+static void check_biot(double biot) {
+    if (!(biot > 0.0) || !std::isfinite(biot)) throw std::invalid_argument("exact solution: biot must be finite and > 0");
+}
+
 std::vector<double> convection_roots(double biot, int count) {
-    if (!(biot > 0.0) || !std::isfinite(biot)) throw std::invalid_argument("convection_roots: biot must be finite and > 0");
+    check_biot(biot);
+    if (count < 0) throw std::invalid_argument("convection_roots: count = " + std::to_string(count) + " must be >= 0");
     std::vector<double> mu(static_cast<size_t>(count));
     for (int n = 0; n < count; ++n) {
         // g(mu) = mu sin mu - biot cos mu changes sign on (n pi, n pi + pi/2); bisect to the last bit.
@@ -63,6 +68,7 @@ struct ConvectionSeries {
 
 double convection_slab(double x, double t, double biot) {
     check_time(t);
+    check_biot(biot);
     if (t == 0.0) return 1.0;
     return ConvectionSeries(t, biot)(x);
 }
@@ -81,6 +87,7 @@ double flux_slab(double x, double t) {
 
 Eigen::VectorXd case_r(const Points& x, double t, double biot) {
     check_time(t);
+    check_biot(biot);
     Eigen::VectorXd out(x.rows());
     if (t == 0.0) return out.setOnes();
     const ConvectionSeries theta(t, biot);

@@ -38,12 +38,13 @@ NeighbourList find_neighbours(const Points& x, double radius, int threads) {
     double side = radius;
     Eigen::Array3i dims;
     for (;;) {
-        long long cells = 1;
-        for (int a = 0; a < 3; ++a) {
-            dims[a] = std::max(1, static_cast<int>(std::floor((hi[a] - lo[a]) / side)) + 1);
-            cells *= dims[a];
+        // Counted in double: the product of three axis counts can overflow any integer type.
+        double cells = 1.0;
+        for (int a = 0; a < 3; ++a) cells *= std::floor((hi[a] - lo[a]) / side) + 1.0;
+        if (cells <= 4.0 * n + 64.0) {
+            for (int a = 0; a < 3; ++a) dims[a] = static_cast<int>(std::floor((hi[a] - lo[a]) / side)) + 1;
+            break;
         }
-        if (cells <= 4LL * n + 64) break;
         side *= 1.5;
     }
     auto cell_of = [&](int i) {

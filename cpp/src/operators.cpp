@@ -286,6 +286,35 @@ VectorOperator plain_gradient(const StencilContext& ctx, int threads) {
     return to_operator(rows, n);
 }
 
+SparseRowMatrix type_ii_interpolation(const StencilContext& ctx, const Classification& classes,
+                                      TypeIINeighbours type_ii, int threads) {
+    threads = resolve_thread_count(threads);
+    const int n = ctx.particles.size();
+    std::vector<int> ids;
+    for (int i = 0; i < n; ++i)
+        if (classes.cls[static_cast<size_t>(i)] == ParticleClass::type_ii) ids.push_back(i);
+    const int s = static_cast<int>(ids.size());
+    std::vector<std::vector<int>> cols(static_cast<size_t>(s));
+    std::vector<std::vector<double>> vals(static_cast<size_t>(s));
+    FirstError err;
+    const bool all = type_ii == TypeIINeighbours::all;
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+    for (int a = 0; a < s; ++a) {
+        interpolation_weights(
+            ctx, ids[static_cast<size_t>(a)],
+            [&](int j) { return all || classes.cls[static_cast<size_t>(j)] != ParticleClass::type_ii; },
+            cols[static_cast<size_t>(a)], vals[static_cast<size_t>(a)], err);
+    }
+    err.raise();
+    std::vector<Eigen::Triplet<double, int>> t;
+    for (int a = 0; a < s; ++a)
+        for (size_t p = 0; p < cols[static_cast<size_t>(a)].size(); ++p)
+            t.emplace_back(ids[static_cast<size_t>(a)], cols[static_cast<size_t>(a)][p], vals[static_cast<size_t>(a)][p]);
+    SparseRowMatrix out(n, n);
+    out.setFromTriplets(t.begin(), t.end());
+    return out;
+}
+
 BoundaryGradient boundary_gradient(const StencilContext& ctx, const Classification& classes,
                                    const Points& constraint_normal, TypeIINeighbours type_ii, int threads) {
     threads = resolve_thread_count(threads);
@@ -308,26 +337,24 @@ BoundaryGradient boundary_gradient(const StencilContext& ctx, const Classificati
     }
     err.raise();
 
-    // Pass 2: type II particles interpolate the gradients of their neighbours.
+    // Pass 2: type II particles interpolate the gradients of their neighbours, g_i = sum_j P_ij g_j.
+    const SparseRowMatrix interp = type_ii_interpolation(ctx, classes, type_ii, threads);
     std::vector<int> type_ii_ids;
     for (int i = 0; i < n; ++i)
         if (cls(i) == ParticleClass::type_ii) type_ii_ids.push_back(i);
     const int s = static_cast<int>(type_ii_ids.size());
     if (type_ii == TypeIINeighbours::known) {
+        // Every j in row i is known: compose directly.
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
         for (int a = 0; a < s; ++a) {
             const int i = type_ii_ids[static_cast<size_t>(a)];
-            std::vector<int> js;
-            std::vector<double> cs;
-            if (!interpolation_weights(ctx, i, [&](int j) { return cls(j) != ParticleClass::type_ii; }, js, cs, err)) continue;
-            for (size_t p = 0; p < js.size(); ++p) {
-                rows[static_cast<size_t>(i)].add_scaled(rows[static_cast<size_t>(js[p])], cs[p]);
-                krows[static_cast<size_t>(i)].add_scaled(krows[static_cast<size_t>(js[p])], cs[p]);
+            for (SparseRowMatrix::InnerIterator it(interp, i); it; ++it) {
+                rows[static_cast<size_t>(i)].add_scaled(rows[static_cast<size_t>(it.col())], it.value());
+                krows[static_cast<size_t>(i)].add_scaled(krows[static_cast<size_t>(it.col())], it.value());
             }
         }
-        err.raise();
     } else if (s > 0) {
-        // g_a = sum_known c_aj g_j + sum_b P_ab g_b for type II a, b: (I - P) g_II = R, solved
+        // g_a = sum_known P_aj g_j + sum_b P_ab g_b over type II a, b: (I - P_II) g_II = R, solved
         // once here with a dense LU of size (number of type II particles).
         std::vector<int> slot(static_cast<size_t>(n), -1);
         for (int a = 0; a < s; ++a) slot[static_cast<size_t>(type_ii_ids[static_cast<size_t>(a)])] = a;
@@ -336,20 +363,16 @@ BoundaryGradient boundary_gradient(const StencilContext& ctx, const Classificati
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
         for (int a = 0; a < s; ++a) {
             const int i = type_ii_ids[static_cast<size_t>(a)];
-            std::vector<int> js;
-            std::vector<double> cs;
-            if (!interpolation_weights(ctx, i, [](int) { return true; }, js, cs, err)) continue;
-            for (size_t p = 0; p < js.size(); ++p) {
-                const int j = js[p];
+            for (SparseRowMatrix::InnerIterator it(interp, i); it; ++it) {
+                const int j = static_cast<int>(it.col());
                 if (cls(j) == ParticleClass::type_ii) {
-                    system(a, slot[static_cast<size_t>(j)]) -= cs[p];
+                    system(a, slot[static_cast<size_t>(j)]) -= it.value();
                 } else {
-                    rhs[static_cast<size_t>(a)].add_scaled(rows[static_cast<size_t>(j)], cs[p]);
-                    krhs[static_cast<size_t>(a)].add_scaled(krows[static_cast<size_t>(j)], cs[p]);
+                    rhs[static_cast<size_t>(a)].add_scaled(rows[static_cast<size_t>(j)], it.value());
+                    krhs[static_cast<size_t>(a)].add_scaled(krows[static_cast<size_t>(j)], it.value());
                 }
             }
         }
-        err.raise();
         const Eigen::PartialPivLU<Eigen::MatrixXd> lu(system);
         const Eigen::MatrixXd inv = lu.inverse();
         const double rc = 1.0 / (system.cwiseAbs().rowwise().sum().maxCoeff() * inv.cwiseAbs().rowwise().sum().maxCoeff());
@@ -361,8 +384,8 @@ BoundaryGradient boundary_gradient(const StencilContext& ctx, const Classificati
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
         for (int a = 0; a < s; ++a) {
             const int i = type_ii_ids[static_cast<size_t>(a)];
-            // The inverse decays quickly along an edge; terms below round-off relative to the row's
-            // largest weight change no digit of the result and are skipped to keep rows short.
+            // The inverse decays quickly along an edge; terms below 1e-2 of round-off relative to
+            // the row's largest weight change no digit of the result and are skipped to keep rows short.
             const double cut = std::numeric_limits<double>::epsilon() * inv.row(a).cwiseAbs().maxCoeff() * 1e-2;
             for (int b = 0; b < s; ++b) {
                 const double w = inv(a, b);

@@ -260,6 +260,12 @@ const SemiDiscrete& Solver::semi_discrete() {
     return problem_;
 }
 
+SparseRowMatrix Solver::type_ii_interpolation() {
+    prepare();
+    return sphheat::type_ii_interpolation(StencilContext{particles_, neighbours_, *kernel_, h_}, classes_, options_.type_ii,
+                                          options_.threads);
+}
+
 Eigen::VectorXd Solver::kappa() {
     prepare();
     return kappa_c0_ + kappa_c1_.cwiseProduct(temperature_);

@@ -51,6 +51,14 @@ struct StencilContext {
 /// singular or ill-conditioned (too few or coplanar neighbours).
 VectorOperator plain_gradient(const StencilContext& ctx, int threads = 0);
 
+/// \returns the N x N interpolation weights of eqs. 14-16: row i of a type II particle holds
+/// What_ij V_j for the neighbours j it interpolates from (not type II ones for `known`; all
+/// neighbours for `all`), so that (P f)_i reproduces f(x_i) for any linear field f. Other rows are
+/// empty. \throws std::invalid_argument naming the particle when its 4 x 4 moment matrix is
+/// singular or ill-conditioned.
+SparseRowMatrix type_ii_interpolation(const StencilContext& ctx, const Classification& classes,
+                                      TypeIINeighbours type_ii, int threads = 0);
+
 /// The boundary gradient: grad T = g * T + k * kappa, where kappa (N, one value per particle, used
 /// at type I particles only) is the right-hand side of the constraint n . grad T = kappa.
 struct BoundaryGradient {

@@ -113,6 +113,8 @@ public:
     const VectorOperator& plain_gradient() const { return plain_; }
     /// \returns the boundary gradient under the current conditions: grad T = g T + k kappa.
     const BoundaryGradient& boundary_gradient();
+    /// \returns the type II interpolation weights (eqs. 14-16) under the current conditions (N x N).
+    SparseRowMatrix type_ii_interpolation();
     /// \returns kappa (N values) at the current temperatures: q/|Lambda n| (flux) or
     /// alpha (Ta - T)/|Lambda n| (convection) at type I particles, 0 elsewhere.
     Eigen::VectorXd kappa();
