@@ -9,16 +9,12 @@
 
 namespace sphheat {
 
-namespace {
-
-std::string fmt_point(const Eigen::Vector3d& p) {
+std::string format_point(const Eigen::Vector3d& p) {
     std::ostringstream s;
     s.precision(10);
     s << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
     return s.str();
 }
-
-}  // namespace
 
 ParticleSet::ParticleSet(Points positions, Eigen::VectorXd volumes,
                          std::vector<std::string> patch_names,
@@ -36,7 +32,7 @@ ParticleSet::ParticleSet(Points positions, Eigen::VectorXd volumes,
     for (int i = 0; i < n; ++i) {
         if (!positions_.row(i).allFinite()) {
             throw std::invalid_argument("non-finite position for particle " + std::to_string(i) +
-                                        ": " + fmt_point(positions_.row(i).transpose()));
+                                        ": " + format_point(positions_.row(i).transpose()));
         }
         if (!std::isfinite(volumes_[i]) || volumes_[i] <= 0.0) {
             std::ostringstream s;
@@ -74,7 +70,7 @@ ParticleSet::ParticleSet(Points positions, Eigen::VectorXd volumes,
         // A normal is a direction: anything shorter than this is no direction at all, whatever
         // the length unit, since normals are dimensionless.
         if (!nrm.allFinite() || nrm.norm() < 1e-12) {
-            throw std::invalid_argument("zero or non-finite normal " + fmt_point(nrm) + " for " +
+            throw std::invalid_argument("zero or non-finite normal " + format_point(nrm) + " for " +
                                         describe_particle(*this, i) + " on patch '" +
                                         patch_names_[static_cast<size_t>(member_patch[k])] + "'");
         }
@@ -123,7 +119,7 @@ std::vector<int> ParticleSet::member_particle() const {
 }
 
 std::string describe_particle(const ParticleSet& particles, int i) {
-    return "particle " + std::to_string(i) + " at " + fmt_point(particles.positions().row(i).transpose());
+    return "particle " + std::to_string(i) + " at " + format_point(particles.positions().row(i).transpose());
 }
 
 }  // namespace sphheat

@@ -42,8 +42,7 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
             const int j = neighbours_.indices[static_cast<size_t>(p)];
             if (j > i && (x.row(j) - x.row(i)).norm() < coincidence * h_) {
                 throw std::invalid_argument("particles " + std::to_string(i) + " and " + std::to_string(j) +
-                                            " coincide at " + describe_particle(particles_, i).substr(
-                                                describe_particle(particles_, i).find(" at ") + 4) +
+                                            " coincide at " + format_point(x.row(i).transpose()) +
                                             " (closer than 1e-8 h): remove the duplicate");
             }
         }

@@ -119,10 +119,11 @@ def test_type_ii_all_neighbours_runs_the_paper_case():
 
 @pytest.mark.slow
 def test_case_r_at_dx_0025_shows_the_growing_corner_modes():
-    """At dx = 0.025 (551,368 particles) the paper's scheme is accurate early on but its growing
-    modes near edges and corners (positive eigenvalues of A) are no longer negligible by t = 0.2:
-    documented here as measured, not hidden. This test records the measurement; it asserts the
-    early accuracy only."""
-    rows = run("R", 0.025, dt=2.5e-4, times=(0.001, 0.01, 0.05, 0.1, 0.2))
+    """At dx = 0.025 (531,441 particles) the paper's scheme meets the paper's figures early on, but
+    its growing modes near edges and corners (positive eigenvalues of A) are no longer negligible
+    by t = 0.2 (measured: Re2 10 % at t = 0.1 and 67 % at t = 0.2, at the corners). Documented
+    here as measured, not hidden: the test asserts the early accuracy and prints the rest."""
+    rows = run("R", 0.025, times=(0.001, 0.01, 0.05, 0.1, 0.2))
     report("R dx=0.025", rows)
-    assert rows[0][1] < 0.01
+    for t, re1, re2, _ in rows[:3]:
+        assert re1 < 0.01 and re2 <= 0.084, f"t={t}"

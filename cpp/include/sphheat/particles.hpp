@@ -63,6 +63,9 @@ private:
     Points member_normal_;           // M x 3, unit length
 };
 
+/// \returns "(x, y, z)" with 10 significant digits.
+std::string format_point(const Eigen::Vector3d& p);
+
 /// \returns "particle i at (x, y, z)", the form every error message uses to name a particle.
 std::string describe_particle(const ParticleSet& particles, int i);
 

@@ -1,0 +1,22 @@
+"""Examples are tests: each runs here at a small size and is checked on one number."""
+
+import paper_cases
+import benchmark
+
+
+def test_paper_cases_example(tmp_path):
+    """The main job's script at dx = 0.2: tables, CSVs (and plots when matplotlib is present)."""
+    results = paper_cases.main(["--dx", "0.2", "--out", str(tmp_path)])
+    r = {res["case"]: res for res in results}
+    final_r = r["R"]["rows"][-1]
+    assert abs(final_r["t"] - 0.2) < 1e-12
+    # Measured 0.0209 at dx = 0.2 (coarse: 11 particles a side); far from the 1 % of dx = 0.05.
+    assert final_r["Re1"] < 0.03
+    assert (tmp_path / "errors_R.csv").exists() and (tmp_path / "errors_N.csv").exists()
+
+
+def test_benchmark_example(capsys):
+    """The benchmark prints a row per thread count with ratios against the first."""
+    rows = benchmark.main(["--dx", "0.2", "--threads", "1", "2", "--steps", "5", "--repeats", "1"])
+    assert [r["threads"] for r in rows] == [1, 2]
+    assert "ratio" in capsys.readouterr().out
