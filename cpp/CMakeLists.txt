@@ -13,6 +13,7 @@ add_library(sphheat STATIC
   src/solver.cpp
   src/exact.cpp
   src/error_measures.cpp
+  src/probes.cpp
 )
 add_library(sphheat::sphheat ALIAS sphheat)
 target_include_directories(sphheat PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -25,8 +26,13 @@ endif()
 target_compile_options(sphheat PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wno-unknown-pragmas>)
 target_compile_definitions(sphheat PUBLIC SPHHEAT_VERSION="${PROJECT_VERSION}")
 
+# Case files and output writers: the executable's library (the Python module does not need it).
 if(SPHHEAT_BUILD_APP)
+  find_package(tomlplusplus 3 REQUIRED)
+  add_library(sphheat_run STATIC src/case_file.cpp src/run.cpp src/io_atomic.cpp src/io_vtk.cpp)
+  target_link_libraries(sphheat_run PUBLIC sphheat::sphheat PRIVATE tomlplusplus::tomlplusplus)
+  target_compile_options(sphheat_run PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wno-unknown-pragmas>)
   add_executable(sphheat_app app/main.cpp)
   set_target_properties(sphheat_app PROPERTIES OUTPUT_NAME sphheat)
-  target_link_libraries(sphheat_app PRIVATE sphheat::sphheat)
+  target_link_libraries(sphheat_app PRIVATE sphheat_run)
 endif()

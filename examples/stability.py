@@ -180,7 +180,7 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--type-ii", nargs="+", default=["known", "all"], choices=["known", "all"])
     ap.add_argument("--dense-max", type=int, default=2000, help="dense eig up to this many particles")
     ap.add_argument("--k", type=int, default=6, help="ARPACK: number of eigenvalues")
-    ap.add_argument("--ncv", type=int, default=40, help="ARPACK: Krylov basis size")
+    ap.add_argument("--ncv", type=int, default=80, help="ARPACK: Krylov basis size")
     ap.add_argument("--tol", type=float, default=1e-8, help="ARPACK: relative accuracy of Ritz values")
     ap.add_argument("--maxiter", type=int, default=3000, help="ARPACK: maximum restarts")
     ap.add_argument("--seed", type=int, default=0, help="ARPACK: seed of the start vector")

@@ -1,12 +1,16 @@
-// sphheat: runs the paper's benchmark cases from the command line.
+// sphheat: runs case files and the paper's benchmark cases from the command line.
 //
+//   sphheat run CASE.toml [--out DIR] [--threads N] [--quiet]
+//   sphheat check CASE.toml [--threads N]
 //   sphheat paper R|N [--dx 0.05] [--dt 0.001] [--t-end 0.2] [--h-over-dx 1.5]
 //                     [--type-ii known|all] [--volumes uniform|trapezoid] [--threads N]
 //
 // Prints Re1 and Re2 (paper eq. 17) against the exact solution and the temperatures at the
 // probe points A (0,0,0), B (0.5,0.5,0.5), C (1,1,1) at t = 0.001, 0.01, 0.05, 0.1, 0.2.
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -14,18 +18,30 @@
 #include <string>
 #include <vector>
 
+#include "sphheat/case_file.hpp"
 #include "sphheat/error_measures.hpp"
 #include "sphheat/exact.hpp"
+#include "sphheat/run.hpp"
 #include "sphheat/solver.hpp"
 
 namespace {
 
+std::atomic<int> stop_signal{0};
+
+extern "C" void on_signal(int sig) { stop_signal.store(sig); }
+
 void usage(std::FILE* out) {
     std::fputs(
-        "usage: sphheat paper R|N [--dx DX] [--dt DT] [--t-end T] [--h-over-dx H]\n"
+        "usage: sphheat run CASE.toml [--out DIR] [--threads N] [--quiet]\n"
+        "       sphheat check CASE.toml [--threads N]\n"
+        "       sphheat paper R|N [--dx DX] [--dt DT] [--t-end T] [--h-over-dx H]\n"
         "                         [--type-ii known|all] [--volumes uniform|trapezoid] [--threads N]\n"
         "       sphheat --help | --version\n\n"
-        "Runs the paper's cube [-1,1]^3 (rho = c = lambda = 1, T0 = 1): case R, convection\n"
+        "run: solves the case, writing fields (.vtu, series.pvd), probes.csv, errors.csv and\n"
+        "run.json into DIR (default: out); SIGINT/SIGTERM stop it cleanly after the current step.\n"
+        "check: parses and validates the case, prints particle counts per class, neighbour\n"
+        "statistics and the explicit stability limit, and runs nothing.\n"
+        "paper: runs the paper's cube [-1,1]^3 (rho = c = lambda = 1, T0 = 1): case R, convection\n"
         "alpha = 1, Ta = 0 on all faces; case N, flux q = 1 into all faces. Defaults are the\n"
         "paper's: dx 0.05, dt 0.001, t_end 0.2, h = 1.5 dx, type II neighbours 'known',\n"
         "uniform particle volumes dx^3.\n",
@@ -97,6 +113,36 @@ int run_paper(int argc, char** argv) {
     return 0;
 }
 
+int run_command(int argc, char** argv, bool check) {
+    if (argc < 3) throw std::invalid_argument(std::string(argv[1]) + ": name the case file");
+    sphheat::RunOptions opt;
+    for (int a = 3; a < argc; ++a) {
+        const std::string flag = argv[a];
+        if (flag == "--quiet" && !check) {
+            opt.quiet = true;
+            continue;
+        }
+        if (a + 1 >= argc) throw std::invalid_argument(flag + ": missing value");
+        const char* value = argv[++a];
+        if (flag == "--out" && !check) opt.out_dir = value;
+        else if (flag == "--threads") opt.threads = static_cast<int>(parse_number("--threads", value));
+        else throw std::invalid_argument("unknown option '" + flag + "'");
+    }
+    const sphheat::CaseFile cf = sphheat::parse_case_file(argv[2]);
+    if (check) {
+        sphheat::Solver s = sphheat::build_solver(cf, opt.threads);
+        std::printf("%s\n", sphheat::check_report(cf, s).c_str());
+        return 0;
+    }
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    opt.stop = &stop_signal;
+    return sphheat::run_case(cf, opt);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -115,6 +161,8 @@ int main(int argc, char** argv) {
             return 0;
         }
         if (cmd == "paper") return run_paper(argc, argv);
+        if (cmd == "run") return run_command(argc, argv, false);
+        if (cmd == "check") return run_command(argc, argv, true);
         throw std::invalid_argument("unknown command '" + cmd + "' (try --help)");
     } catch (const std::exception& e) {
         std::fprintf(stderr, "sphheat: error: %s\n", e.what());

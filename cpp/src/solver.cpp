@@ -216,7 +216,9 @@ void Solver::step(double dt) {
     }
 }
 
-void Solver::advance(double t_end, double dt) {
+void Solver::advance(double t_end, double dt) { advance(t_end, dt, nullptr); }
+
+bool Solver::advance(double t_end, double dt, const std::function<bool(long, double)>& after_step) {
     if (!std::isfinite(t_end) || t_end < time_) {
         throw std::invalid_argument("t_end = " + fmt(t_end) + " must be finite and not before the current time " + fmt(time_));
     }
@@ -236,7 +238,9 @@ void Solver::advance(double t_end, double dt) {
             throw std::runtime_error("temperature of " + describe_particle(particles_, bad) + " became non-finite at step " +
                                      std::to_string(steps_) + " (t = " + fmt(time_) + ")");
         }
+        if (after_step && !after_step(steps_, time_)) return k == n;
     }
+    return true;
 }
 
 const Classification& Solver::classification() {

@@ -2,6 +2,7 @@
 /// \file solver.hpp
 /// The user-facing solver: particles, material, boundary conditions, state and time stepping.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -88,6 +89,10 @@ public:
     /// \throws std::invalid_argument for dt <= 0, dt > stable_dt(), or t_end < time();
     /// std::runtime_error if a temperature becomes non-finite (naming the particle and the step).
     void advance(double t_end, double dt);
+    /// As advance(t_end, dt), calling `after_step(steps_taken(), time())` after every step; a
+    /// false return stops the run there (the state is that of the completed step).
+    /// \returns true when t_end was reached.
+    bool advance(double t_end, double dt, const std::function<bool(long, double)>& after_step);
     /// One forward Euler step of length dt (same checks as advance).
     void step(double dt);
     /// \returns the largest stable forward Euler step, 2 / rho(A), with rho(A) estimated by power

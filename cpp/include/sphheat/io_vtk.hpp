@@ -1,0 +1,29 @@
+#pragma once
+/// \file io_vtk.hpp
+/// ParaView output: VTK XML unstructured points (.vtu, inline base64 binary) and a .pvd series.
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sphheat/types.hpp"
+
+namespace sphheat {
+
+/// Point data of one .vtu file.
+struct VtuFields {
+    std::vector<std::pair<std::string, const Eigen::VectorXd*>> scalars;  ///< N values each
+    std::vector<std::pair<std::string, const Points*>> vectors;           ///< N x 3 each
+    std::vector<std::pair<std::string, std::vector<std::uint8_t>>> labels; ///< N codes each (UInt8)
+};
+
+/// \returns the .vtu document of N points (one VTK_VERTEX cell each, so ParaView draws them)
+/// carrying `fields`, with the simulated time as field data "TimeValue".
+std::string vtu_document(const Points& positions, const VtuFields& fields, double time);
+
+/// \returns the .pvd collection listing (time, file name) pairs.
+std::string pvd_document(const std::vector<std::pair<double, std::string>>& steps);
+
+}  // namespace sphheat
