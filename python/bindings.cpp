@@ -112,7 +112,7 @@ PYBIND11_MODULE(_core, m) {
         .def_property("temperature", &Solver::temperature,
                       [](Solver& s, const ArrayIn& t) { s.set_temperature_field(broadcast_scalar(view(t), s.n_particles(), "temperature", false)); })
         .def_property("time", &Solver::time, &Solver::set_time)
-        .def("advance", &Solver::advance, py::arg("t_end"), py::arg("dt"), py::call_guard<py::gil_scoped_release>())
+        .def("advance", py::overload_cast<double, double>(&Solver::advance), py::arg("t_end"), py::arg("dt"), py::call_guard<py::gil_scoped_release>())
         .def("step", &Solver::step, py::arg("dt"), py::call_guard<py::gil_scoped_release>())
         .def("stable_dt", &Solver::stable_dt, py::call_guard<py::gil_scoped_release>())
         .def_property_readonly("steps_taken", &Solver::steps_taken)
