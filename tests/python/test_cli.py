@@ -187,3 +187,56 @@ def test_interrupted_run_stops_cleanly(tmp_path, sig, code):
     probes = read_csv(out / "probes.csv")
     assert len(probes) == meta["steps"] + 1 and probes["t"][-1] == pytest.approx(meta["time"], rel=1e-15)
     assert not list(out.glob("*.tmp*")), "a temporary file was left behind"
+
+
+def test_particle_file_geometry(tmp_path):
+    """A cloud given as CSV files (positions and volumes; memberships with patch names and
+    normals) runs like the same cloud given to the Python general constructor."""
+    box = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.125)
+    p, patch, normal = box.boundary_membership
+    with open(tmp_path / "cloud.csv", "w") as f:
+        f.write("# a unit cube lattice\nx,y,z,volume\n")
+        for x, v in zip(box.positions, box.volumes):
+            f.write(f"{x[0]:.17g},{x[1]:.17g},{x[2]:.17g},{v:.17g}\n")
+    with open(tmp_path / "faces.csv", "w") as f:
+        f.write("particle,patch,nx,ny,nz\n")
+        for i, k, n in zip(p, patch, normal):
+            f.write(f"{i},{box.patch_names[k]},{n[0]:.17g},{n[1]:.17g},{n[2]:.17g}\n")
+    case = tmp_path / "cloud.toml"
+    case.write_text(f"""
+[geometry]
+type = "particles"
+particles = "cloud.csv"
+boundary = "faces.csv"
+[method]
+h = {1.5 * 0.125!r}
+[initial]
+temperature = 0.0
+[[boundary]]
+patches = "z-"
+kind = "temperature"
+value = 1.0
+[[boundary]]
+patches = ["x+", "y+"]
+kind = "flux"
+q = 2.0
+[time]
+t_end = 0.01
+dt = 0.0005
+[output]
+probes = [[0.5, 0.5, 0.5]]
+""")
+    out = tmp_path / "out"
+    r = run_cli("run", case, "--out", out, "--quiet")
+    assert r.returncode == 0, r.stderr
+    s = sh.Solver(box.positions, box.volumes, 1.5 * 0.125, p, patch, normal, box.patch_names)
+    s.set_temperature("z-", value=1.0)
+    s.set_flux(["x+", "y+"], q=2.0)
+    s.temperature = np.zeros(s.n_particles)
+    s.advance(t_end=0.01, dt=0.0005)
+    files = re.findall(r'file="([^"]+)"', (out / "series.pvd").read_text())
+    np.testing.assert_array_equal(meshio.read(out / files[-1]).point_data["T"], s.temperature)
+    bad = tmp_path / "faces.csv"
+    bad.write_text(bad.read_text().replace(f"\n3,", "\n3x,", 1))
+    r = run_cli("check", case)
+    assert r.returncode != 0 and re.search(r"faces\.csv:\d+: '3x' is not a finite number", r.stderr)
