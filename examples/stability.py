@@ -28,18 +28,24 @@ copies (often 2 or 3 equal to round-off), so that position is one of several equ
 ``e^{0.2 Re}`` is the growth factor of the mode over the paper's ``t_end = 0.2``.
 
 Run:   python examples/stability.py [--dx 0.2 0.1 0.05] [--cases R N] [--type-ii known all]
-                                    [--json stability.json]
-Cost:  dx = 0.2 and 0.1 take about a minute in all; dx = 0.05 (68,921 particles, A with ~50M
-       nonzeros for ``known``, ~1 GB) takes minutes per row, mostly assembly and ARPACK.
+                                    [--ncv 80] [--tol 1e-8] [--json stability.json]
+Cost:  dx = 0.2 and 0.1 take about 3 minutes in all; each dx = 0.05 row takes 2-5 minutes
+       (68,921 particles; A has 42M nonzeros with ``known``, 68M with ``all``; assembly 10-100 s,
+       ARPACK 50-190 s, 600-2,200 products A v). The whole default run took 13 minutes on 2
+       shared cores; one dx = 0.05 row alone peaks at 3.4 GB resident (``known``) and 10 GB
+       (``all``, in the assembly).
 
-Expected (rightmost eigenvalue of A; exact: R -2.2205, N 0):
+Expected (measured; residuals <= 1e-8, leading eigenvalues all real; exact: R -2.2205, N 0):
 
-    dx    case known   all      (residuals <= 1e-8, modes >= 99 % within 2 dx of an edge but one)
-    0.2   R    +0.341  +0.332   (dense: 250 and 214 eigenvalues with Re > 0 out of 1,331)
-    0.2   N    +0.345  +0.486   (dense: 464 and 412)
-    0.1   R    +1.392  +1.383
-    0.1   N    +1.396  +1.869
-    0.05  R    see README: the growth rate scales like 1/dx^2 (about x4 per halving of dx).
+    dx    N       case R known / all    case N known / all    e^{0.2 Re}
+    0.2   1,331   +0.341 / +0.332       +0.345 / +0.486       1.07 - 1.10   (dense)
+    0.1   9,261   +1.392 / +1.383       +1.396 / +1.869       1.32 - 1.45   (ARPACK)
+    0.05  68,921  +5.616 / +5.620       +5.603 / +7.469       3.07 - 4.45   (ARPACK)
+
+The growth rate scales like 1/dx^2 (Re dx^2 = 0.014 for R and N ``known``, 0.019 for N ``all``).
+Dense at dx = 0.2 counts 214-464 of the 1,331 eigenvalues with Re > 0. The rightmost modes
+carry 85-99.9 % of |v|^2 within 2 dx of an edge (a zone holding 57 %, 20 %, 6 % of the particles
+at dx = 0.2, 0.1, 0.05).
 """
 
 from __future__ import annotations
@@ -163,7 +169,10 @@ def format_row(r: dict) -> str:
         return (f"{r['dx']:5.3g} {r['case']:>4} {r['type_ii']:>7} {r['n']:6d} {r['nnz']:9d} "
                 f"{r['method']:>6}  nothing converged ({r.get('matvecs')} matvecs)  "
                 f"t_asm {r['t_assemble']:.1f} s, t_eig {r['t_eig']:.1f} s")
-    npos = f"{r['n_positive']:6d}" if r["n_positive"] is not None else f"{'>=' + str(sum(l[0] > 0 for l in r['leading'])):>6}"
+    if r["n_positive"] is not None:
+        npos = f"{r['n_positive']:6d}"
+    else:  # ARPACK: only k were computed; say how many of them grow
+        npos = f"{'>=' + str(sum(lead[0] > 0 for lead in r['leading'])):>6}"
     f = r["fraction"]
     pos = "(" + ",".join(f"{c:+.2f}" for c in r["argmax_position"]) + ")"
     return (f"{r['dx']:5.3g} {r['case']:>4} {r['type_ii']:>7} {r['n']:6d} {r['nnz']:9d} {r['method']:>6} "

@@ -147,6 +147,13 @@ std::vector<Probe> build_probes(const CaseFile& cf, Solver& s) {
     }
 }
 
+void check_case_dt(const CaseFile& cf, Solver& s) {
+    if (cf.dt > s.stable_dt()) {
+        throw std::invalid_argument(cf.path + ": time.dt = " + fmt(cf.dt, 6) + " exceeds the forward Euler stability limit " +
+                                    fmt(s.stable_dt(), 6));
+    }
+}
+
 bool has_exact(const CaseFile& cf) { return cf.exact != "none"; }
 
 Eigen::VectorXd exact_at(const CaseFile& cf, const Points& x, double t) {
@@ -267,10 +274,7 @@ std::string check_report(const CaseFile& cf, Solver& s) {
       << (cf.dt <= stable ? "ok" : "TOO LARGE") << "); " << static_cast<long>(std::ceil(cf.t_end / cf.dt - 1e-9))
       << " steps to t_end = " << fmt(cf.t_end, 6) << "\n"
       << probes.size() << " probes";
-    if (cf.dt > stable) {
-        throw std::invalid_argument(cf.path + ": time.dt = " + fmt(cf.dt, 6) + " exceeds the forward Euler stability limit " +
-                                    fmt(stable, 6));
-    }
+    check_case_dt(cf, s);
     return r.str();
 }
 
@@ -282,10 +286,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     const std::vector<Probe> probes = build_probes(cf, s);
     s.stable_dt();  // builds the operators now, so they count as set-up
     const double setup_s = std::chrono::duration<double>(clock::now() - t_setup).count();
-    if (cf.dt > s.stable_dt()) {
-        throw std::invalid_argument(cf.path + ": time.dt = " + fmt(cf.dt, 6) + " exceeds the forward Euler stability limit " +
-                                    fmt(s.stable_dt(), 6));
-    }
+    check_case_dt(cf, s);
     const Points& x = s.particles().positions();
     const std::filesystem::path out(opt.out_dir);
     std::vector<std::uint8_t> cls;

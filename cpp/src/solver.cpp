@@ -188,7 +188,9 @@ void Solver::impose_dirichlet() {
 double Solver::stable_dt() {
     prepare();
     if (stable_dt_ < 0.0) {
-        const double rho = spectral_radius_estimate(problem_);
+        // Power iteration approaches rho(A) from below (measured 0.6-1.9 % low against dense
+        // eigenvalues at dx = 0.25 and 0.1), so the limit is taken 5 % inside 2 / estimate.
+        const double rho = 1.05 * spectral_radius_estimate(problem_);
         stable_dt_ = rho > 0.0 ? 2.0 / rho : std::numeric_limits<double>::infinity();
     }
     return stable_dt_;
@@ -206,14 +208,7 @@ void Solver::check_dt(double dt) {
 
 void Solver::step(double dt) {
     check_dt(dt);
-    impose_dirichlet();
-    const int bad = euler_step(problem_, temperature_, work_, dt);
-    ++steps_;
-    time_ += dt;
-    if (bad >= 0) {
-        throw std::runtime_error("temperature of " + describe_particle(particles_, bad) + " became non-finite at step " +
-                                 std::to_string(steps_) + " (t = " + fmt(time_) + ")");
-    }
+    advance(time_ + dt, dt);
 }
 
 void Solver::advance(double t_end, double dt) { advance(t_end, dt, nullptr); }

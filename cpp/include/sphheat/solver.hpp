@@ -96,7 +96,8 @@ public:
     /// One forward Euler step of length dt (same checks as advance).
     void step(double dt);
     /// \returns the largest stable forward Euler step, 2 / rho(A), with rho(A) estimated by power
-    /// iteration (cached until the operators change). Infinite when A = 0.
+    /// iteration and the limit taken 5 % inside (the estimate approaches rho from below); cached
+    /// until the operators change. Infinite when A = 0.
     double stable_dt();
     /// \returns the number of steps taken so far.
     long steps_taken() const { return steps_; }
