@@ -93,15 +93,25 @@ double to_number(const std::string& cell, const std::string& path, int line) {
 
 ParticleSet read_particles(const CaseFile& cf) {
     const std::string ppath = resolve(cf, cf.particles_file);
-    const Csv p = read_csv(ppath, {"x", "y", "z", "volume"});
-    if (p.rows.empty()) throw std::invalid_argument(ppath + ": no particles");
-    const int n = static_cast<int>(p.rows.size());
-    Points x(n, 3);
-    Eigen::VectorXd v(n);
-    for (int i = 0; i < n; ++i) {
-        for (int a = 0; a < 3; ++a) x(i, a) = to_number(p.rows[i][a], ppath, p.lines[i]);
-        v[i] = to_number(p.rows[i][3], ppath, p.lines[i]);
+    Points x;
+    Eigen::VectorXd v;
+    if (ppath.size() > 4 && ppath.compare(ppath.size() - 4, 4, ".vtu") == 0) {
+        const VtuPoints vtu = read_vtu_points(ppath);
+        const Eigen::VectorXd* vol = vtu.scalar("volume");
+        if (!vol) throw std::invalid_argument(ppath + ": no point data 'volume' (one value per particle, length^3)");
+        x = vtu.positions;
+        v = *vol;
+    } else {
+        const Csv p = read_csv(ppath, {"x", "y", "z", "volume"});
+        x.resize(static_cast<Eigen::Index>(p.rows.size()), 3);
+        v.resize(static_cast<Eigen::Index>(p.rows.size()));
+        for (size_t i = 0; i < p.rows.size(); ++i) {
+            for (int a = 0; a < 3; ++a) x(static_cast<Eigen::Index>(i), a) = to_number(p.rows[i][static_cast<size_t>(a)], ppath, p.lines[i]);
+            v[static_cast<Eigen::Index>(i)] = to_number(p.rows[i][3], ppath, p.lines[i]);
+        }
     }
+    if (x.rows() == 0) throw std::invalid_argument(ppath + ": no particles");
+    const int n = static_cast<int>(x.rows());
     std::vector<std::string> names;
     std::vector<int> member_particle, member_patch;
     std::vector<Eigen::Vector3d> normals;

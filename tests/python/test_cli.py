@@ -189,15 +189,21 @@ def test_interrupted_run_stops_cleanly(tmp_path, sig, code):
     assert not list(out.glob("*.tmp*")), "a temporary file was left behind"
 
 
-def test_particle_file_geometry(tmp_path):
-    """A cloud given as CSV files (positions and volumes; memberships with patch names and
-    normals) runs like the same cloud given to the Python general constructor."""
+@pytest.mark.parametrize("cloud", ["cloud.csv", "cloud_ascii.vtu", "cloud_binary.vtu"])
+def test_particle_file_geometry(tmp_path, cloud):
+    """A cloud given as files (positions and volumes as CSV, or as a .vtu with point data
+    'volume' written by meshio in ascii or binary; memberships with patch names and normals as
+    CSV) runs like the same cloud given to the Python general constructor."""
     box = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.125)
     p, patch, normal = box.boundary_membership
     with open(tmp_path / "cloud.csv", "w") as f:
         f.write("# a unit cube lattice\nx,y,z,volume\n")
         for x, v in zip(box.positions, box.volumes):
             f.write(f"{x[0]:.17g},{x[1]:.17g},{x[2]:.17g},{v:.17g}\n")
+    mesh = meshio.Mesh(box.positions, [("vertex", np.arange(box.n_particles)[:, None])],
+                       point_data={"volume": box.volumes})
+    meshio.vtu.write(tmp_path / "cloud_ascii.vtu", mesh, binary=False)
+    meshio.vtu.write(tmp_path / "cloud_binary.vtu", mesh, binary=True, compression=None)
     with open(tmp_path / "faces.csv", "w") as f:
         f.write("particle,patch,nx,ny,nz\n")
         for i, k, n in zip(p, patch, normal):
@@ -206,7 +212,7 @@ def test_particle_file_geometry(tmp_path):
     case.write_text(f"""
 [geometry]
 type = "particles"
-particles = "cloud.csv"
+particles = "{cloud}"
 boundary = "faces.csv"
 [method]
 h = {1.5 * 0.125!r}

@@ -26,4 +26,18 @@ std::string vtu_document(const Points& positions, const VtuFields& fields, doubl
 /// \returns the .pvd collection listing (time, file name) pairs.
 std::string pvd_document(const std::vector<std::pair<double, std::string>>& steps);
 
+/// Points and scalar point data read from a .vtu file.
+struct VtuPoints {
+    Points positions;                                        ///< N x 3
+    std::vector<std::pair<std::string, Eigen::VectorXd>> scalars;  ///< one-component point data
+    /// \returns the scalar point data called `name`, or nullptr.
+    const Eigen::VectorXd* scalar(const std::string& name) const;
+};
+
+/// \returns the points and one-component point data of a VTK XML UnstructuredGrid file whose
+/// arrays are "ascii" or inline "binary" (base64, UInt32 or UInt64 header, uncompressed), as
+/// ParaView and meshio write them. \throws std::invalid_argument naming the file and the problem
+/// (appended or compressed data, a missing Points array, a bad array size).
+VtuPoints read_vtu_points(const std::string& path);
+
 }  // namespace sphheat
