@@ -74,24 +74,27 @@ PYBIND11_MODULE(_core, m) {
         .def(py::init([](const Points& positions, const Eigen::VectorXd& volumes, double h,
                          const std::vector<int>& boundary_particle, const std::vector<int>& boundary_patch,
                          const Points& boundary_normal, const std::vector<std::string>& patch_names,
-                         const std::string& kernel, const std::string& type_ii, int threads) {
-                 SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads};
+                         const std::string& kernel, const std::string& type_ii, int threads, const std::string& scheme,
+                         double damping) {
+                 SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping};
                  py::gil_scoped_release release;
                  return Solver(ParticleSet(positions, volumes, patch_names, boundary_particle, boundary_patch, boundary_normal), h, o);
              }),
              py::arg("positions"), py::arg("volumes"), py::arg("h"), py::arg("boundary_particle"),
              py::arg("boundary_patch"), py::arg("boundary_normal"), py::arg("patch_names"),
-             py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0)
+             py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
+             py::arg("scheme") = "paper", py::arg("damping") = 0.005)
         .def_static("box", [](const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx, double h_over_dx,
-                              const std::string& kernel, const std::string& type_ii, int threads, const std::string& volumes) {
-                        SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads};
+                              const std::string& kernel, const std::string& type_ii, int threads, const std::string& volumes,
+                              const std::string& scheme, double damping) {
+                        SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping};
                         const BoxVolumes v = box_volumes_from_string(volumes);
                         py::gil_scoped_release release;
                         return Solver::box(lower, upper, dx, h_over_dx, o, v);
                     },
                     py::arg("lower"), py::arg("upper"), py::arg("dx"), py::arg("h_over_dx") = 1.5,
                     py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
-                    py::arg("volumes") = "uniform",
+                    py::arg("volumes") = "uniform", py::arg("scheme") = "paper", py::arg("damping") = 0.005,
                     "Box lattice [lower, upper] with spacing dx and patches x-, x+, y-, y+, z-, z+; h = h_over_dx dx.\n"
                     "volumes: 'uniform' (dx^3 each, the paper's) or 'trapezoid' (halved per face, summing to the box volume).")
         .def("set_material", [](Solver& s, const ArrayIn& rho, const ArrayIn& c, const ArrayIn& conductivity) {
@@ -120,6 +123,8 @@ PYBIND11_MODULE(_core, m) {
         .def_property_readonly("h", &Solver::h)
         .def_property_readonly("threads", [](const Solver& s) { return s.options().threads; })
         .def_property_readonly("type_ii", [](const Solver& s) { return to_string(s.options().type_ii); })
+        .def_property_readonly("scheme", [](const Solver& s) { return to_string(s.options().scheme); })
+        .def_property_readonly("damping", [](const Solver& s) { return s.options().damping; })
         .def_property_readonly("positions", [](const Solver& s) { return s.particles().positions(); })
         .def_property_readonly("volumes", [](const Solver& s) { return s.particles().volumes(); })
         .def_property_readonly("patch_names", [](const Solver& s) { return s.particles().patch_names(); })

@@ -36,6 +36,7 @@ void usage(std::FILE* out) {
         "       sphheat check CASE.toml [--threads N]\n"
         "       sphheat paper R|N [--dx DX] [--dt DT] [--t-end T] [--h-over-dx H]\n"
         "                         [--type-ii known|all] [--volumes uniform|trapezoid] [--threads N]\n"
+        "                         [--scheme paper|damped] [--damping BETA]\n"
         "       sphheat --help | --version\n\n"
         "run: solves the case, writing fields (.vtu, series.pvd), probes.csv, errors.csv and\n"
         "run.json into DIR (default: out); SIGINT/SIGTERM stop it cleanly after the current step.\n"
@@ -77,6 +78,8 @@ int run_paper(int argc, char** argv) {
         else if (flag == "--t-end") t_end = parse_number("--t-end", value);
         else if (flag == "--h-over-dx") h_over_dx = parse_number("--h-over-dx", value);
         else if (flag == "--type-ii") options.type_ii = sphheat::type_ii_neighbours_from_string(value);
+        else if (flag == "--scheme") options.scheme = sphheat::scheme_from_string(value);
+        else if (flag == "--damping") options.damping = parse_number("--damping", value);
         else if (flag == "--volumes") volumes = sphheat::box_volumes_from_string(value);
         else if (flag == "--threads") options.threads = static_cast<int>(parse_number("--threads", value));
         else throw std::invalid_argument("unknown option '" + flag + "'");

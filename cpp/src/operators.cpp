@@ -286,6 +286,42 @@ VectorOperator plain_gradient(const StencilContext& ctx, int threads) {
     return to_operator(rows, n);
 }
 
+SparseRowMatrix pairwise_laplacian(const StencilContext& ctx, const Points& conductivity, int threads) {
+    threads = resolve_thread_count(threads);
+    const int n = ctx.particles.size();
+    const Points& x = ctx.particles.positions();
+    const Eigen::VectorXd& vol = ctx.particles.volumes();
+    const auto& nb = ctx.neighbours;
+    std::vector<int> outer(static_cast<size_t>(n) + 1, 0);
+    for (int i = 0; i < n; ++i) outer[static_cast<size_t>(i) + 1] = outer[static_cast<size_t>(i)] + nb.count(i) + 1;
+    std::vector<int> inner(static_cast<size_t>(outer.back()));
+    std::vector<double> values(inner.size());
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (int i = 0; i < n; ++i) {
+        // Neighbours are sorted: the diagonal goes in its sorted place.
+        int at = outer[static_cast<size_t>(i)], diag = -1;
+        double sum = 0.0;
+        for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p) {
+            const int j = nb.indices[static_cast<size_t>(p)];
+            if (diag < 0 && j > i) diag = at++;
+            const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
+            const double d = r.norm();
+            const Eigen::Vector3d e2 = (r / d).cwiseAbs2();
+            const double li = conductivity.row(i).dot(e2.transpose()), lj = conductivity.row(j).dot(e2.transpose());
+            const double lij = 2.0 * li * lj / (li + lj);
+            const double s = lij * vol[i] * vol[j] * 2.0 * (-ctx.kernel.derivative(d, ctx.h)) / d;
+            inner[static_cast<size_t>(at)] = j;
+            values[static_cast<size_t>(at)] = s;
+            ++at;
+            sum += s;
+        }
+        if (diag < 0) diag = at;
+        inner[static_cast<size_t>(diag)] = i;
+        values[static_cast<size_t>(diag)] = -sum;
+    }
+    return Eigen::Map<const SparseRowMatrix>(n, n, outer.back(), outer.data(), inner.data(), values.data());
+}
+
 SparseRowMatrix type_ii_interpolation(const StencilContext& ctx, const Classification& classes,
                                       TypeIINeighbours type_ii, int threads) {
     threads = resolve_thread_count(threads);

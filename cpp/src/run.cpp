@@ -231,6 +231,8 @@ Solver build_solver(const CaseFile& cf, int threads) {
     SolverOptions o;
     o.type_ii = cf.type_ii;
     o.threads = threads;
+    o.scheme = scheme_from_string(cf.scheme);
+    o.damping = cf.damping;
     auto located = [&](int line, const std::string& what) { return cf.path + ":" + std::to_string(line) + ": " + what; };
     std::unique_ptr<Solver> s;
     try {

@@ -52,6 +52,28 @@ void apply_divergence(const SemiDiscrete& p, const Points& q, Eigen::VectorXd& o
     }
 }
 
+void apply_damping(const SemiDiscrete& p, const Eigen::VectorXd& t, Eigen::VectorXd& tmp, Eigen::VectorXd& out) {
+    if (p.damp_s.nonZeros() == 0) return;
+    const int n = p.size();
+    const int* outer = p.damp_s.outerIndexPtr();
+    const int* inner = p.damp_s.innerIndexPtr();
+    const double* s = p.damp_s.valuePtr();
+    const int threads = resolve_thread_count(p.threads);
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (int i = 0; i < n; ++i) {
+        double acc = 0.0;
+        for (int k = outer[i]; k < outer[i + 1]; ++k) acc += s[k] * t[inner[k]];
+        tmp[i] = p.damp_inner[i] * acc;
+    }
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (int i = 0; i < n; ++i) {
+        if (p.fixed[static_cast<size_t>(i)]) continue;
+        double acc = 0.0;
+        for (int k = outer[i]; k < outer[i + 1]; ++k) acc += s[k] * tmp[inner[k]];
+        out[i] -= p.damp_outer[i] * acc;
+    }
+}
+
 SparseRowMatrix assemble_matrix(const SemiDiscrete& p) {
     const int n = p.size();
     Eigen::VectorXd keep(n);
@@ -61,7 +83,15 @@ SparseRowMatrix assemble_matrix(const SemiDiscrete& p) {
         const SparseRowMatrix flux = p.lambda.col(d).asDiagonal() * p.g.comp[static_cast<size_t>(d)];
         a += SparseRowMatrix(p.div.comp[static_cast<size_t>(d)] * flux);
     }
-    return keep.asDiagonal() * a;
+    SparseRowMatrix out = keep.asDiagonal() * a;
+    if (p.damp_s.nonZeros() > 0) {
+        Eigen::VectorXd outer = p.damp_outer;
+        for (int i = 0; i < n; ++i)
+            if (p.fixed[static_cast<size_t>(i)]) outer[i] = 0.0;
+        const SparseRowMatrix inner = p.damp_inner.asDiagonal() * p.damp_s;
+        out -= SparseRowMatrix(outer.asDiagonal() * SparseRowMatrix(p.damp_s * inner));
+    }
+    return out;
 }
 
 Eigen::VectorXd assemble_vector(const SemiDiscrete& p) {

@@ -25,10 +25,20 @@ constexpr double coincidence = 1e-8;
 
 }  // namespace
 
+std::string to_string(Scheme s) { return s == Scheme::paper ? "paper" : "damped"; }
+
+Scheme scheme_from_string(const std::string& name) {
+    if (name == "paper") return Scheme::paper;
+    if (name == "damped") return Scheme::damped;
+    throw std::invalid_argument("unknown scheme '" + name + "'; choose 'paper' or 'damped'");
+}
+
 Solver::Solver(ParticleSet particles, double h, SolverOptions options)
     : particles_(std::move(particles)), h_(h), options_(std::move(options)) {
     if (!(h_ > 0.0) || !std::isfinite(h_)) throw std::invalid_argument("smoothing length h = " + fmt(h_) + " must be finite and positive");
     options_.threads = resolve_thread_count(options_.threads);
+    if (!(options_.damping >= 0.0) || !std::isfinite(options_.damping))
+        throw std::invalid_argument("damping = " + fmt(options_.damping) + " must be finite and >= 0");
     kernel_ = make_kernel(options_.kernel);
     const int n = particles_.size();
     neighbours_ = find_neighbours(particles_.positions(), kernel_->support_factor() * h_, options_.threads);
@@ -173,6 +183,14 @@ void Solver::prepare() {
         const int k = classes_.membership[static_cast<size_t>(i)];
         p.fixed[static_cast<size_t>(i)] = 1;
         p.fixed_value[i] = bcs_[static_cast<size_t>(particles_.member_patch()[static_cast<size_t>(k)])].value;
+    }
+    p.damp_s = SparseRowMatrix();
+    if (options_.scheme == Scheme::damped && options_.damping > 0.0) {
+        p.damp_s = pairwise_laplacian(StencilContext{particles_, neighbours_, *kernel_, h_}, material_.conductivity,
+                                      options_.threads);
+        const Eigen::VectorXd& vol = particles_.volumes();
+        p.damp_inner = (vol.cwiseProduct(material_.conductivity.rowwise().mean())).cwiseInverse();
+        p.damp_outer = (options_.damping * h_ * h_) * (vol.cwiseProduct(p.inv_rho_c.cwiseInverse())).cwiseInverse();
     }
     p.threads = options_.threads;
     work_ = StepWorkspace(n);

@@ -12,6 +12,7 @@ int euler_step(const SemiDiscrete& p, Eigen::VectorXd& t, StepWorkspace& w, doub
     const int n = p.size();
     apply_flux(p, t, w.q, true);
     apply_divergence(p, w.q, w.next, true);
+    apply_damping(p, t, w.tmp, w.next);
     int bad = n;
 #pragma omp parallel for schedule(static) num_threads(resolve_thread_count(p.threads)) reduction(min : bad)
     for (int i = 0; i < n; ++i) {
@@ -38,6 +39,7 @@ double spectral_radius_estimate(const SemiDiscrete& p, int iterations) {
     for (int k = 0; k < iterations; ++k) {
         apply_flux(p, v, w.q, false);
         apply_divergence(p, w.q, av, false);
+        apply_damping(p, v, w.tmp, av);
         const double norm = av.norm();
         if (!(norm > 0.0)) return 0.0;
         // A complex dominant pair makes the ratio oscillate: keep the largest of the last few.

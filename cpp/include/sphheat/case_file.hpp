@@ -35,6 +35,8 @@ struct CaseFile {
     double h = 0.0;          ///< smoothing length, or 0 to use h_over_dx * dx
     double h_over_dx = 1.5;
     TypeIINeighbours type_ii = TypeIINeighbours::known;
+    std::string scheme = "paper";  ///< "paper" or "damped"
+    double damping = 0.005;        ///< beta of the damped scheme
     // [material], [initial], [source]
     double rho = 1.0, c = 1.0;
     Eigen::Vector3d conductivity = Eigen::Vector3d::Ones();

@@ -59,6 +59,13 @@ VectorOperator plain_gradient(const StencilContext& ctx, int threads = 0);
 SparseRowMatrix type_ii_interpolation(const StencilContext& ctx, const Classification& classes,
                                       TypeIINeighbours type_ii, int threads = 0);
 
+/// \returns the symmetric pairwise (Brookshaw-type) kernel Laplacian S, N x N:
+/// S_ij = lambda_ij V_i V_j 2 F_ij / r_ij for neighbours (F = -dW/dr >= 0), S_ii = -sum_j S_ij,
+/// with lambda_ij the harmonic mean of the two particles' conductivities along x_ji. S is
+/// symmetric bit for bit and negative semi-definite (a weighted graph Laplacian); V^-1 S T
+/// approximates div(lambda grad T) away from walls. Used by the "damped" scheme.
+SparseRowMatrix pairwise_laplacian(const StencilContext& ctx, const Points& conductivity, int threads = 0);
+
 /// The boundary gradient: grad T = g * T + k * kappa, where kappa (N, one value per particle, used
 /// at type I particles only) is the right-hand side of the constraint n . grad T = kappa.
 struct BoundaryGradient {

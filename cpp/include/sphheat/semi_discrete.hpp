@@ -24,6 +24,11 @@ struct SemiDiscrete {
     Points lambda;               ///< N x 3 conductivities
     Eigen::VectorXd inv_rho_c;   ///< N values of 1 / (rho c)
     Eigen::VectorXd source;      ///< N volumetric heat sources Q (W/m^3)
+    /// Optional damping of the "damped" scheme (empty damp_s: none):
+    /// dT/dt -= damp_outer .* (S (damp_inner .* (S T))), S = pairwise_laplacian.
+    SparseRowMatrix damp_s;
+    Eigen::VectorXd damp_inner;  ///< N values of 1 / (V lambda_mean)
+    Eigen::VectorXd damp_outer;  ///< N values of beta h^2 / (V rho c)
     std::vector<char> fixed;     ///< N flags: 1 at Dirichlet particles
     Eigen::VectorXd fixed_value; ///< N imposed temperatures (used where fixed)
     int threads = 0;
@@ -36,6 +41,10 @@ void apply_flux(const SemiDiscrete& p, const Eigen::VectorXd& t, Points& q, bool
 
 /// Writes dT/dt = (div q + affine * Q) / (rho c), 0 at fixed particles, into `out` (sized N).
 void apply_divergence(const SemiDiscrete& p, const Points& q, Eigen::VectorXd& out, bool affine);
+
+/// Subtracts the damping term from `out` at free particles (no-op without damping); `tmp` is
+/// work space of N values.
+void apply_damping(const SemiDiscrete& p, const Eigen::VectorXd& t, Eigen::VectorXd& tmp, Eigen::VectorXd& out);
 
 /// \returns the assembled N x N matrix A (rows of fixed particles are zero).
 SparseRowMatrix assemble_matrix(const SemiDiscrete& p);

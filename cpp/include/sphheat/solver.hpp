@@ -2,6 +2,7 @@
 /// \file solver.hpp
 /// The user-facing solver: particles, material, boundary conditions, state and time stepping.
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -22,11 +23,25 @@
 
 namespace sphheat {
 
+/// The discretisation of the heat equation.
+enum class Scheme : std::uint8_t {
+    paper = 0,   ///< the paper's two passes, faithfully (has growing modes near walls: see README)
+    damped = 1,  ///< the paper's two passes plus a resolution-scaled hyperviscosity (experimental)
+};
+
+/// \returns "paper" or "damped"; scheme_from_string is the inverse (throws on other names).
+std::string to_string(Scheme s);
+Scheme scheme_from_string(const std::string& name);
+
 /// Options fixed when a solver is built.
 struct SolverOptions {
     std::string kernel = "cubic_spline";                 ///< see make_kernel
     TypeIINeighbours type_ii = TypeIINeighbours::known;  ///< the paper's choice by default
     int threads = 0;                                     ///< 0: OMP_NUM_THREADS, else 2
+    Scheme scheme = Scheme::paper;                       ///< see Scheme
+    /// beta of the damped scheme: dT/dt -= beta h^2 (V rho c)^-1 S (V lambda_mean)^-1 S T, S the
+    /// pairwise Laplacian (operators.hpp); dimensionless, >= 0.
+    double damping = 0.005;
 };
 
 /// Transient heat conduction rho c dT/dt = div(Lambda grad T) + Q on a particle cloud with the

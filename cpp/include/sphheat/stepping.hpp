@@ -13,7 +13,8 @@ namespace sphheat {
 struct StepWorkspace {
     Points q;              ///< N x 3 flux lambda grad T
     Eigen::VectorXd next;  ///< N temperatures at the new time
-    explicit StepWorkspace(int n = 0) : q(n, 3), next(n) {}
+    Eigen::VectorXd tmp;   ///< N values of work space for the damping term
+    explicit StepWorkspace(int n = 0) : q(n, 3), next(n), tmp(n) {}
 };
 
 /// Advances `t` by one forward Euler step of length dt: T <- T + dt (A T + b), then the imposed
