@@ -125,8 +125,7 @@ private:
     std::set<std::string> used_;
 };
 
-const toml::table& subtable(TableReader& root, const toml::table& top, const std::string& path, const std::string& name,
-                            bool required) {
+const toml::table& subtable(TableReader& root, const std::string& path, const std::string& name, bool required) {
     static const toml::table empty;
     const toml::node* n = root.get(name);
     if (!n) {
@@ -134,7 +133,6 @@ const toml::table& subtable(TableReader& root, const toml::table& top, const std
         return empty;
     }
     if (!n->is_table()) root.fail(n, name, "expected a table [" + name + "]");
-    (void)top;
     return *n->as_table();
 }
 
@@ -160,7 +158,7 @@ CaseFile parse_case_file(const std::string& path) {
     TableReader root(path, top, "");
 
     {
-        TableReader g(path, subtable(root, top, path, "geometry", true), "geometry");
+        TableReader g(path, subtable(root, path, "geometry", true), "geometry");
         cf.geometry = g.string("type", "box");
         if (cf.geometry == "box") {
             cf.lower = g.vec3("lower", cf.lower);
@@ -178,7 +176,7 @@ CaseFile parse_case_file(const std::string& path) {
         g.finish();
     }
     {
-        TableReader m(path, subtable(root, top, path, "method", false), "method");
+        TableReader m(path, subtable(root, path, "method", false), "method");
         cf.h = m.positive("h", 0.0);
         cf.h_over_dx = m.positive("h_over_dx", 1.5);
         if (cf.geometry == "particles" && cf.h == 0.0) m.fail(nullptr, "h", "required for geometry type \"particles\"");
@@ -193,7 +191,7 @@ CaseFile parse_case_file(const std::string& path) {
         m.finish();
     }
     {
-        TableReader m(path, subtable(root, top, path, "material", false), "material");
+        TableReader m(path, subtable(root, path, "material", false), "material");
         cf.rho = m.positive("rho", 1.0);
         cf.c = m.positive("c", 1.0);
         const toml::node* k = m.get("conductivity");
@@ -206,12 +204,12 @@ CaseFile parse_case_file(const std::string& path) {
         m.finish();
     }
     {
-        TableReader m(path, subtable(root, top, path, "initial", false), "initial");
+        TableReader m(path, subtable(root, path, "initial", false), "initial");
         cf.initial_temperature = m.number("temperature", 0.0);
         m.finish();
     }
     {
-        TableReader m(path, subtable(root, top, path, "source", false), "source");
+        TableReader m(path, subtable(root, path, "source", false), "source");
         cf.source = m.number("Q", 0.0);
         m.finish();
     }
@@ -241,13 +239,13 @@ CaseFile parse_case_file(const std::string& path) {
         }
     }
     {
-        TableReader t(path, subtable(root, top, path, "time", true), "time");
+        TableReader t(path, subtable(root, path, "time", true), "time");
         cf.t_end = t.positive("t_end", 0.0, true);
         cf.dt = t.positive("dt", 0.0, true);
         t.finish();
     }
     {
-        TableReader o(path, subtable(root, top, path, "output", false), "output");
+        TableReader o(path, subtable(root, path, "output", false), "output");
         const double every = o.number("every", 0.0);
         if (every < 0.0 || every != std::floor(every)) o.fail(o.get("every"), "every", "expected a whole number of steps >= 0");
         cf.every = static_cast<long>(every);

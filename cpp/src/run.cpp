@@ -34,7 +34,7 @@ std::string resolve(const CaseFile& cf, const std::string& file) {
     return p.is_absolute() ? file : (std::filesystem::path(cf.path).parent_path() / p).string();
 }
 
-// Rows of a headed CSV file of numbers (or, for `text_column`, one text column).
+// Rows of a CSV file under a fixed header; `#` lines are comments.
 struct Csv {
     std::vector<std::string> header;
     std::vector<std::vector<std::string>> rows;
@@ -247,7 +247,7 @@ Solver build_solver(const CaseFile& cf, int threads) {
         // Messages from the particle files already name their file and line.
         throw std::invalid_argument(msg.rfind(cf.path, 0) == 0 || msg.find(".csv:") != std::string::npos
                                         ? msg
-                                        : located(1, std::string("geometry: ") + msg));
+                                        : cf.path + ": geometry: " + msg);
     }
     s->set_material(Material{Eigen::VectorXd::Constant(s->n_particles(), cf.rho),
                              Eigen::VectorXd::Constant(s->n_particles(), cf.c),
@@ -323,12 +323,11 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         probes_csv = h.str() + "\n";
         errors_csv = "# sphheat errors against the exact solution '" + cf.exact + "' (paper eq. 17)\nt,Re1,Re2,Re2_particle\n";
     }
+    const Points pts = probe_points(cf);
     auto record_probes = [&](double t) {
         std::ostringstream r;
         r.precision(17);
         r << t;
-        Points pts(static_cast<Eigen::Index>(probes.size()), 3);
-        for (size_t k = 0; k < probes.size(); ++k) pts.row(static_cast<Eigen::Index>(k)) = probes[k].point.transpose();
         Eigen::VectorXd ex;
         if (has_exact(cf) && !probes.empty()) ex = exact_at(cf, pts, t);
         for (size_t k = 0; k < probes.size(); ++k) {

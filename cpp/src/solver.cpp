@@ -224,10 +224,7 @@ void Solver::check_dt(double dt) {
     }
 }
 
-void Solver::step(double dt) {
-    check_dt(dt);
-    advance(time_ + dt, dt);
-}
+void Solver::step(double dt) { advance(time_ + dt, dt); }
 
 void Solver::advance(double t_end, double dt) { advance(t_end, dt, nullptr); }
 
