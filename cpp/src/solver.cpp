@@ -92,7 +92,8 @@ void Solver::set_source(Eigen::VectorXd q) {
     for (int i = 0; i < q.size(); ++i)
         if (!std::isfinite(q[i])) throw std::invalid_argument("source of " + describe_particle(particles_, i) + " is not finite");
     source_ = std::move(q);
-    invalidate();
+    // The source enters only the constant part of the rate: no operator needs rebuilding.
+    if (ready_) problem_.source = source_;
 }
 
 std::vector<int> Solver::select(const std::vector<std::string>& patches) const {

@@ -152,3 +152,19 @@ def test_threads_give_identical_results():
         s.advance(t_end=0.02, dt=1e-3)
         out.append(s.temperature.copy())
     np.testing.assert_array_equal(out[0], out[1])
+
+
+def test_source_set_after_the_operators_are_built():
+    """A source set after set-up takes effect exactly as one set before it: an insulated body
+    with Q = 2 (rho = c = 1) warms at the rate 2 everywhere."""
+    out = []
+    for build_first in (True, False):
+        s = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.25)
+        if build_first:
+            s.stable_dt()
+        s.set_source(q=2.0)
+        s.temperature = 0.0
+        s.advance(t_end=0.01, dt=1e-3)
+        out.append(s.temperature.copy())
+    np.testing.assert_array_equal(out[0], out[1])
+    np.testing.assert_allclose(out[0], 0.02, rtol=1e-12)  # 10 steps of dt Q / (rho c), round-off only
