@@ -8,6 +8,7 @@ add_library(sphheat STATIC
   src/boundary_conditions.cpp
   src/classify.cpp
   src/operators.cpp
+  src/positive_laplacian.cpp
   src/semi_discrete.cpp
   src/stepping.cpp
   src/solver.cpp

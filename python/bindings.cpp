@@ -169,6 +169,22 @@ PYBIND11_MODULE(_core, m) {
             }
             return py::make_tuple(a, b);
         }, "(A, b): dT/dt = A T + b, A as N x N CSR (rows of Dirichlet particles are zero).")
+        .def("positive_stencils", [](Solver& s) {
+            const PositiveLaplacian* pp = nullptr;
+            {
+                py::gil_scoped_release release;
+                pp = &s.positive_stencils();
+            }
+            const PositiveLaplacian& p = *pp;
+            py::dict d;
+            d["weights"] = p.weights;
+            d["beta"] = p.beta;
+            d["residual"] = p.residual;
+            d["iterations"] = p.iterations;
+            return d;
+        },
+           "The positive scheme's stencils: dict of weights (N x N CSR, w_ij >= 0), beta (M, per membership), "
+           "residual and iterations (N) of the per-particle moment solve. Empty for other schemes.")
         .def("flux", &Solver::flux, "lambda grad T (N, 3) at the current temperatures.")
         .def("heat_content", &Solver::heat_content, "sum_i V_i rho_i c_i T_i.");
 }

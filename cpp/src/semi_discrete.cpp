@@ -74,8 +74,39 @@ void apply_damping(const SemiDiscrete& p, const Eigen::VectorXd& t, Eigen::Vecto
     }
 }
 
+void apply_direct(const SemiDiscrete& p, const Eigen::VectorXd& t, Eigen::VectorXd& out, bool affine) {
+    const int n = p.size();
+    const int* outer = p.direct.outerIndexPtr();
+    const int* inner = p.direct.innerIndexPtr();
+    const double* v = p.direct.valuePtr();
+    const double* tv = t.data();
+    const double a = affine ? 1.0 : 0.0;
+#pragma omp parallel for schedule(static) num_threads(resolve_thread_count(p.threads))
+    for (int i = 0; i < n; ++i) {
+        if (p.fixed[static_cast<size_t>(i)]) {
+            out[i] = 0.0;
+            continue;
+        }
+        double s = 0.0;
+        for (int k = outer[i]; k < outer[i + 1]; ++k) s += v[k] * tv[inner[k]];
+        out[i] = s + a * (p.direct_b[i] + p.source[i] * p.inv_rho_c[i]);
+    }
+}
+
+void apply_rate(const SemiDiscrete& p, const Eigen::VectorXd& t, Points& w_q, Eigen::VectorXd& tmp, Eigen::VectorXd& out,
+                bool affine) {
+    if (p.direct.rows() > 0) {
+        apply_direct(p, t, out, affine);
+        return;
+    }
+    apply_flux(p, t, w_q, affine);
+    apply_divergence(p, w_q, out, affine);
+    apply_damping(p, t, tmp, out);
+}
+
 SparseRowMatrix assemble_matrix(const SemiDiscrete& p) {
     const int n = p.size();
+    if (p.direct.rows() > 0) return p.direct;
     Eigen::VectorXd keep(n);
     for (int i = 0; i < n; ++i) keep[i] = p.fixed[static_cast<size_t>(i)] ? 0.0 : p.inv_rho_c[i];
     SparseRowMatrix a(n, n);
@@ -96,6 +127,11 @@ SparseRowMatrix assemble_matrix(const SemiDiscrete& p) {
 
 Eigen::VectorXd assemble_vector(const SemiDiscrete& p) {
     const int n = p.size();
+    if (p.direct.rows() > 0) {
+        Eigen::VectorXd zero = Eigen::VectorXd::Zero(n), out(n);
+        apply_direct(p, zero, out, true);
+        return out;
+    }
     Points q(n, 3);
     for (int d = 0; d < 3; ++d) q.col(d) = p.lambda.col(d).cwiseProduct(p.g0.col(d));
     Eigen::VectorXd out(n);

@@ -25,12 +25,20 @@ constexpr double coincidence = 1e-8;
 
 }  // namespace
 
-std::string to_string(Scheme s) { return s == Scheme::paper ? "paper" : "damped"; }
+std::string to_string(Scheme s) {
+    switch (s) {
+        case Scheme::paper: return "paper";
+        case Scheme::damped: return "damped";
+        case Scheme::positive: return "positive";
+    }
+    return "unknown";
+}
 
 Scheme scheme_from_string(const std::string& name) {
     if (name == "paper") return Scheme::paper;
     if (name == "damped") return Scheme::damped;
-    throw std::invalid_argument("unknown scheme '" + name + "'; choose 'paper' or 'damped'");
+    if (name == "positive") return Scheme::positive;
+    throw std::invalid_argument("unknown scheme '" + name + "'; choose 'positive' (the default), 'paper' or 'damped'");
 }
 
 Solver::Solver(ParticleSet particles, double h, SolverOptions options)
@@ -194,9 +202,67 @@ void Solver::prepare() {
         p.damp_outer = (options_.damping * h_ * h_) * (vol.cwiseProduct(p.inv_rho_c.cwiseInverse())).cwiseInverse();
     }
     p.threads = options_.threads;
+    prepare_positive();
     work_ = StepWorkspace(n);
     stable_dt_ = -1.0;
     ready_ = true;
+}
+
+void Solver::prepare_positive() {
+    SemiDiscrete& p = problem_;
+    p.direct = SparseRowMatrix();
+    p.direct_b = Eigen::VectorXd();
+    positive_ = PositiveLaplacian();
+    if (options_.scheme != Scheme::positive) return;
+    const int n = n_particles();
+    const std::vector<int>& member_patch = particles_.member_patch();
+    const Points& member_normal = particles_.member_normal();
+    const Eigen::Index m = static_cast<Eigen::Index>(member_patch.size());
+    // Every membership of a free particle carries a ghost with its face's condition
+    // n' . grad T = kappa = c0 + c1 T (an unset patch is insulated: c0 = c1 = 0).
+    Points ghost = Points::Zero(m, 3);
+    Eigen::VectorXd c0 = Eigen::VectorXd::Zero(m), c1 = Eigen::VectorXd::Zero(m);
+    for (int i = 0; i < n; ++i) {
+        if (p.fixed[static_cast<size_t>(i)]) continue;
+        for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k) {
+            const Eigen::Vector3d a = material_.conductivity.row(i).transpose().cwiseProduct(member_normal.row(k).transpose());
+            const double scale = 1.0 / a.norm();
+            ghost.row(k) = (a * scale).transpose();
+            const BoundaryCondition& bc = bcs_[static_cast<size_t>(member_patch[static_cast<size_t>(k)])];
+            if (bc.kind == BoundaryKind::flux) {
+                c0[k] = bc.value * scale;
+            } else if (bc.kind == BoundaryKind::convection) {
+                c0[k] = bc.alpha * bc.ambient * scale;
+                c1[k] = -bc.alpha * scale;
+            }
+        }
+    }
+    Points div_lambda(n, 3);
+    for (int d = 0; d < 3; ++d) div_lambda.col(d) = plain_.comp[static_cast<size_t>(d)] * material_.conductivity.col(d);
+    positive_ = positive_laplacian(StencilContext{particles_, neighbours_, *kernel_, h_}, material_.conductivity, div_lambda,
+                                   p.fixed, ghost, options_.threads);
+    Eigen::VectorXd diag = -(positive_.weights * Eigen::VectorXd::Ones(n));
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
+    for (int i = 0; i < n; ++i) {
+        if (p.fixed[static_cast<size_t>(i)]) {
+            diag[i] = 0.0;
+            continue;
+        }
+        for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k) {
+            diag[i] += positive_.beta[k] * c1[k];
+            rhs[i] += positive_.beta[k] * c0[k];
+        }
+    }
+    SparseRowMatrix a = positive_.weights;
+    a += SparseRowMatrix(diag.asDiagonal());
+    p.direct = p.inv_rho_c.asDiagonal() * a;
+    p.direct.makeCompressed();
+    p.direct_b = p.inv_rho_c.cwiseProduct(rhs);
+}
+
+const PositiveLaplacian& Solver::positive_stencils() {
+    prepare();
+    return positive_;
 }
 
 void Solver::impose_dirichlet() {

@@ -10,9 +10,7 @@ namespace sphheat {
 
 int euler_step(const SemiDiscrete& p, Eigen::VectorXd& t, StepWorkspace& w, double dt) {
     const int n = p.size();
-    apply_flux(p, t, w.q, true);
-    apply_divergence(p, w.q, w.next, true);
-    apply_damping(p, t, w.tmp, w.next);
+    apply_rate(p, t, w.q, w.tmp, w.next, true);
     int bad = n;
 #pragma omp parallel for schedule(static) num_threads(resolve_thread_count(p.threads)) reduction(min : bad)
     for (int i = 0; i < n; ++i) {
@@ -37,9 +35,7 @@ double spectral_radius_estimate(const SemiDiscrete& p, int iterations) {
     double estimate = 0.0;
     v /= v.norm();
     for (int k = 0; k < iterations; ++k) {
-        apply_flux(p, v, w.q, false);
-        apply_divergence(p, w.q, av, false);
-        apply_damping(p, v, w.tmp, av);
+        apply_rate(p, v, w.q, w.tmp, av, false);
         const double norm = av.norm();
         if (!(norm > 0.0)) return 0.0;
         // A complex dominant pair makes the ratio oscillate: keep the largest of the last few.

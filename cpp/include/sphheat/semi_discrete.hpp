@@ -29,6 +29,11 @@ struct SemiDiscrete {
     SparseRowMatrix damp_s;
     Eigen::VectorXd damp_inner;  ///< N values of 1 / (V lambda_mean)
     Eigen::VectorXd damp_outer;  ///< N values of beta h^2 / (V rho c)
+    /// The "positive" scheme's operator in one matrix (empty otherwise): then
+    /// dT/dt = direct T + direct_b + Q / (rho c) at free particles, and g, g0, div serve only the
+    /// flux output. Rows of fixed particles are empty.
+    SparseRowMatrix direct;
+    Eigen::VectorXd direct_b;    ///< N boundary-data terms (prescribed flux, ambient) / (rho c)
     std::vector<char> fixed;     ///< N flags: 1 at Dirichlet particles
     Eigen::VectorXd fixed_value; ///< N imposed temperatures (used where fixed)
     int threads = 0;
@@ -45,6 +50,14 @@ void apply_divergence(const SemiDiscrete& p, const Points& q, Eigen::VectorXd& o
 /// Subtracts the damping term from `out` at free particles (no-op without damping); `tmp` is
 /// work space of N values.
 void apply_damping(const SemiDiscrete& p, const Eigen::VectorXd& t, Eigen::VectorXd& tmp, Eigen::VectorXd& out);
+
+/// Writes dT/dt = direct T + affine * (direct_b + Q / (rho c)), 0 at fixed particles, into `out`.
+void apply_direct(const SemiDiscrete& p, const Eigen::VectorXd& t, Eigen::VectorXd& out, bool affine);
+
+/// Writes dT/dt = A T + affine * b into `out` with whichever form the problem has (direct, or flux
+/// then divergence then damping); `w_q` (N x 3) and `tmp` (N) are work space.
+void apply_rate(const SemiDiscrete& p, const Eigen::VectorXd& t, Points& w_q, Eigen::VectorXd& tmp,
+                Eigen::VectorXd& out, bool affine);
 
 /// \returns the assembled N x N matrix A (rows of fixed particles are zero).
 SparseRowMatrix assemble_matrix(const SemiDiscrete& p);

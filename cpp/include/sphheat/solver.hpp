@@ -18,6 +18,7 @@
 #include "sphheat/neighbours.hpp"
 #include "sphheat/operators.hpp"
 #include "sphheat/particles.hpp"
+#include "sphheat/positive_laplacian.hpp"
 #include "sphheat/semi_discrete.hpp"
 #include "sphheat/stepping.hpp"
 
@@ -25,11 +26,13 @@ namespace sphheat {
 
 /// The discretisation of the heat equation.
 enum class Scheme : std::uint8_t {
-    paper = 0,   ///< the paper's two passes, faithfully (has growing modes near walls: see README)
-    damped = 1,  ///< the paper's two passes plus a resolution-scaled hyperviscosity (experimental)
+    paper = 0,     ///< the paper's two passes, faithfully (has growing modes near walls: see README)
+    damped = 1,    ///< the paper's two passes plus a resolution-scaled hyperviscosity (experimental)
+    positive = 2,  ///< one non-negative, quadratic-exact stencil per particle (positive_laplacian.hpp);
+                   ///< no growing modes by construction. The default.
 };
 
-/// \returns "paper" or "damped"; scheme_from_string is the inverse (throws on other names).
+/// \returns "paper", "damped" or "positive"; scheme_from_string is the inverse (throws on other names).
 std::string to_string(Scheme s);
 Scheme scheme_from_string(const std::string& name);
 
@@ -38,7 +41,7 @@ struct SolverOptions {
     std::string kernel = "cubic_spline";                 ///< see make_kernel
     TypeIINeighbours type_ii = TypeIINeighbours::known;  ///< the paper's choice by default
     int threads = 0;                                     ///< 0: OMP_NUM_THREADS, else 2
-    Scheme scheme = Scheme::paper;                       ///< see Scheme
+    Scheme scheme = Scheme::positive;                    ///< see Scheme
     /// beta of the damped scheme: dT/dt -= beta h^2 (V rho c)^-1 S (V lambda_mean)^-1 S T, S the
     /// pairwise Laplacian (operators.hpp); dimensionless, >= 0.
     double damping = 0.005;
@@ -142,6 +145,8 @@ public:
     /// \returns the unit constraint direction Lambda n / |Lambda n| of each particle (N x 3; zero
     /// rows except at type I particles; equal to n for an isotropic material).
     const Points& constraint_normal();
+    /// \returns the stencils of the positive scheme (empty weights for the other schemes).
+    const PositiveLaplacian& positive_stencils();
     /// \returns the semi-discrete problem (operators with the boundary data folded in).
     const SemiDiscrete& semi_discrete();
     /// \returns lambda grad T at the current temperatures (N x 3).
@@ -154,6 +159,7 @@ private:
     void prepare();
     void check_dt(double dt);
     void impose_dirichlet();
+    void prepare_positive();
     std::vector<int> select(const std::vector<std::string>& patches) const;
 
     ParticleSet particles_;
@@ -175,6 +181,7 @@ private:
     Points constraint_normal_;
     Eigen::VectorXd kappa_c0_, kappa_c1_;  // kappa = c0 + c1 T at type I particles, 0 elsewhere
     BoundaryGradient gradient_;
+    PositiveLaplacian positive_;
     SemiDiscrete problem_;
     StepWorkspace work_;
     double stable_dt_ = -1.0;  // < 0: not estimated yet

@@ -1,0 +1,228 @@
+#include "sphheat/positive_laplacian.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+
+#include "sphheat/parallel.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace sphheat {
+
+namespace {
+
+int thread_index() {
+#ifdef _OPENMP
+    return omp_get_thread_num();
+#else
+    return 0;
+#endif
+}
+
+using Vec9 = Eigen::Matrix<double, 9, 1>;
+using Mat9 = Eigen::Matrix<double, 9, 9>;
+
+// Features of an offset r in the scaled units of the solve (s = h): r/s, then the second moments
+// r_x^2/2, r_y^2/2, r_z^2/2, r_x r_y, r_x r_z, r_y r_z over s^2, so that sum_j w_j phi_j stacks
+// the first moments and the entries of 1/2 sum_j w_j r r^T.
+Vec9 features(const Eigen::Vector3d& r, double s) {
+    const Eigen::Vector3d u = r / s;
+    Vec9 f;
+    f << u[0], u[1], u[2], 0.5 * u[0] * u[0], 0.5 * u[1] * u[1], 0.5 * u[2] * u[2], u[0] * u[1], u[0] * u[2], u[1] * u[2];
+    return f;
+}
+
+// Rows of the constraint map: identity, except that at an edge or corner the second-moment
+// constraints are restricted to the complement of the mixed directions sym(n_a n_b^T).
+// Returns the number of active constraints; rows beyond it are zero.
+int constraint_map(const std::vector<Eigen::Vector3d>& normals, Mat9& p) {
+    p.setIdentity();
+    if (normals.size() < 2) return 9;
+    Eigen::Matrix<double, 6, Eigen::Dynamic> mixed(6, static_cast<Eigen::Index>(normals.size() * (normals.size() - 1) / 2));
+    int c = 0;
+    for (size_t a = 0; a < normals.size(); ++a) {
+        for (size_t b = a + 1; b < normals.size(); ++b) {
+            const Eigen::Matrix3d s = 0.5 * (normals[a] * normals[b].transpose() + normals[b] * normals[a].transpose());
+            // M : S for M with entries (feature_3..5 on the diagonal, feature_6..8 = 2 M_offdiag).
+            mixed.col(c++) << s(0, 0), s(1, 1), s(2, 2), s(0, 1), s(0, 2), s(1, 2);
+        }
+    }
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(mixed, Eigen::ComputeFullU);
+    const double top = svd.singularValues().size() > 0 ? svd.singularValues()[0] : 0.0;
+    int rank = 0;
+    for (Eigen::Index k = 0; k < svd.singularValues().size(); ++k)
+        if (svd.singularValues()[k] > 1e-10 * top) ++rank;
+    const Eigen::MatrixXd keep = svd.matrixU().rightCols(6 - rank);  // 6 x (6 - rank)
+    p.bottomRows<6>().setZero();
+    p.block(3, 3, 6 - rank, 6) = keep.transpose();
+    return 3 + 6 - rank;
+}
+
+struct Solve {
+    double residual = 0.0;
+    int iterations = 0;
+};
+
+// Maximum-entropy weights w_k = w0_k exp(phi_k . mu) meeting phi^T w = d, by Newton on the
+// convex dual F(mu) = sum_k w_k(mu) - mu . d with backtracking. `w` returns the weights.
+Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const Vec9& d, int active,
+             const PositiveLaplacianOptions& o, std::vector<double>& w) {
+    const size_t k = phi.size();
+    Vec9 mu = Vec9::Zero();
+    w.assign(k, 0.0);
+    auto evaluate = [&](const Vec9& m, std::vector<double>& out) {
+        double f = -m.dot(d);
+        for (size_t j = 0; j < k; ++j) {
+            out[j] = w0[j] * std::exp(std::min(phi[j].dot(m), 700.0));
+            f += out[j];
+        }
+        return f;
+    };
+    std::vector<double> trial(k);
+    double f = evaluate(mu, w);
+    Solve s;
+    for (s.iterations = 0;; ++s.iterations) {
+        Vec9 g = -d;
+        Mat9 hess = Mat9::Zero();
+        for (size_t j = 0; j < k; ++j) {
+            g.noalias() += w[j] * phi[j];
+            hess.noalias() += w[j] * phi[j] * phi[j].transpose();
+        }
+        s.residual = g.head(active).cwiseAbs().maxCoeff();
+        if (s.residual <= o.tolerance || s.iterations >= o.max_iterations) break;
+        for (int a = active; a < 9; ++a) hess(a, a) = 1.0;
+        hess.diagonal().array() += 1e-14 * hess.diagonal().head(active).maxCoeff();
+        const Vec9 step = -hess.ldlt().solve(g);
+        const double slope = g.dot(step);
+        double t = 1.0;
+        bool moved = false;
+        for (int ls = 0; ls < 40; ++ls, t *= 0.5) {
+            const Vec9 m = mu + t * step;
+            const double ft = evaluate(m, trial);
+            // Armijo on the dual; near the solution its decrease (~ residual^2) drowns in the
+            // round-off of F, and a step that lowers the residual without raising F is taken.
+            bool accept = ft <= f + 1e-4 * t * slope;
+            if (!accept && ft <= f + 1e-13 * std::abs(f)) {
+                Vec9 gt = -d;
+                for (size_t j = 0; j < k; ++j) gt.noalias() += trial[j] * phi[j];
+                accept = gt.head(active).cwiseAbs().maxCoeff() < s.residual;
+            }
+            if (accept) {
+                mu = m;
+                f = ft;
+                w.swap(trial);
+                moved = true;
+                break;
+            }
+        }
+        if (!moved) break;  // stagnated: round-off level of the dual
+    }
+    return s;
+}
+
+}  // namespace
+
+PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& conductivity,
+                                     const Points& div_conductivity, const std::vector<char>& skip,
+                                     const Points& ghost_normal, int threads, PositiveLaplacianOptions options) {
+    const ParticleSet& particles = ctx.particles;
+    const NeighbourList& nb = ctx.neighbours;
+    const int n = particles.size();
+    const Points& x = particles.positions();
+    const Eigen::VectorXd& vol = particles.volumes();
+    const double s = ctx.h;
+
+    PositiveLaplacian out;
+    out.beta = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(particles.member_patch().size()));
+    out.residual = Eigen::VectorXd::Zero(n);
+    out.iterations = Eigen::VectorXi::Zero(n);
+    std::vector<double> values(nb.indices.size(), 0.0);
+    std::vector<int> failed(static_cast<size_t>(resolve_thread_count(threads)), -1);
+
+#pragma omp parallel num_threads(resolve_thread_count(threads))
+    {
+        std::vector<Vec9> phi;
+        std::vector<double> w0, w;
+        std::vector<Eigen::Vector3d> normals;
+        std::vector<int> ghost_member;
+#pragma omp for schedule(dynamic, 64)
+        for (int i = 0; i < n; ++i) {
+            if (skip[static_cast<size_t>(i)]) continue;
+            const int begin = nb.offsets[static_cast<size_t>(i)], end = nb.offsets[static_cast<size_t>(i) + 1];
+            phi.clear();
+            w0.clear();
+            normals.clear();
+            ghost_member.clear();
+            for (int p = begin; p < end; ++p) {
+                const int j = nb.indices[static_cast<size_t>(p)];
+                const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
+                const double d = r.norm();
+                phi.push_back(features(r, s));
+                // Brookshaw prior 2 V_j F(r) / r, scaled by s^2 to be dimensionless.
+                w0.push_back(std::max(vol[j] * 2.0 * -ctx.kernel.derivative(d, ctx.h) / d * s * s, 1e-300));
+            }
+            for (int m = particles.patch_begin(i); m < particles.patch_begin(i + 1); ++m) {
+                const Eigen::Vector3d nrm = ghost_normal.row(m).transpose();
+                if (nrm.squaredNorm() == 0.0) continue;
+                Vec9 f = Vec9::Zero();
+                f.head<3>() = nrm;
+                phi.push_back(f);
+                w0.push_back(1.0);
+                normals.push_back(nrm);
+                ghost_member.push_back(m);
+            }
+            const Eigen::Vector3d lam = conductivity.row(i).transpose();
+            const double scale = lam.mean();
+            Vec9 d;
+            d << div_conductivity.row(i).transpose() * (s / scale), lam / scale, 0.0, 0.0, 0.0;
+            Mat9 proj;
+            const int active = constraint_map(normals, proj);
+            for (auto& f : phi) f = proj * f;
+            const Vec9 dp = proj * d;
+            const Solve result = newton(phi, w0, dp, active, options, w);
+            out.residual[i] = result.residual;
+            out.iterations[i] = result.iterations;
+            if (!(result.residual <= options.accept)) {
+                int& slot = failed[static_cast<size_t>(thread_index())];
+                if (slot < 0 || i < slot) slot = i;
+                continue;
+            }
+            const int count = end - begin;
+            for (int p = 0; p < count; ++p) values[static_cast<size_t>(begin + p)] = w[static_cast<size_t>(p)] * scale / (s * s);
+            for (size_t g = 0; g < ghost_member.size(); ++g)
+                out.beta[ghost_member[g]] = w[static_cast<size_t>(count) + g] * scale / s;
+        }
+    }
+    int first = -1;
+    for (int f : failed)
+        if (f >= 0 && (first < 0 || f < first)) first = f;
+    if (first >= 0) {
+        std::ostringstream msg;
+        msg << describe_particle(particles, first) << " has no non-negative Laplacian stencil: its moment conditions are left "
+            << "with residual " << out.residual[first] << " after " << out.iterations[first] << " Newton steps on "
+            << nb.count(first) << " neighbours within 2h; increase h, or check that the particle is surrounded by "
+            << "neighbours or lies on a boundary patch";
+        throw std::invalid_argument(msg.str());
+    }
+    out.weights.resize(n, n);
+    out.weights.resizeNonZeros(static_cast<Eigen::Index>(nb.indices.size()));
+    std::copy(nb.offsets.begin(), nb.offsets.end(), out.weights.outerIndexPtr());
+    std::copy(nb.indices.begin(), nb.indices.end(), out.weights.innerIndexPtr());
+    std::copy(values.begin(), values.end(), out.weights.valuePtr());
+    // Weights driven to underflow (directions a wedge stencil must not use) are dropped; the row
+    // sums are taken afterwards, so the operator stays exactly Metzler with zero row sums.
+    std::vector<double> row_max(static_cast<size_t>(n), 0.0);
+    for (int i = 0; i < n; ++i)
+        for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p)
+            row_max[static_cast<size_t>(i)] = std::max(row_max[static_cast<size_t>(i)], values[static_cast<size_t>(p)]);
+    out.weights.prune([&](Eigen::Index row, Eigen::Index, double v) { return v > 1e-14 * row_max[static_cast<size_t>(row)]; });
+    return out;
+}
+
+}  // namespace sphheat
