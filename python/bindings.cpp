@@ -83,7 +83,7 @@ PYBIND11_MODULE(_core, m) {
              py::arg("positions"), py::arg("volumes"), py::arg("h"), py::arg("boundary_particle"),
              py::arg("boundary_patch"), py::arg("boundary_normal"), py::arg("patch_names"),
              py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
-             py::arg("scheme") = "paper", py::arg("damping") = 0.005)
+             py::arg("scheme") = "positive", py::arg("damping") = 0.005)
         .def_static("box", [](const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx, double h_over_dx,
                               const std::string& kernel, const std::string& type_ii, int threads, const std::string& volumes,
                               const std::string& scheme, double damping) {
@@ -94,7 +94,7 @@ PYBIND11_MODULE(_core, m) {
                     },
                     py::arg("lower"), py::arg("upper"), py::arg("dx"), py::arg("h_over_dx") = 1.5,
                     py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
-                    py::arg("volumes") = "uniform", py::arg("scheme") = "paper", py::arg("damping") = 0.005,
+                    py::arg("volumes") = "uniform", py::arg("scheme") = "positive", py::arg("damping") = 0.005,
                     "Box lattice [lower, upper] with spacing dx and patches x-, x+, y-, y+, z-, z+; h = h_over_dx dx.\n"
                     "volumes: 'uniform' (dx^3 each, the paper's) or 'trapezoid' (halved per face, summing to the box volume).")
         .def("set_material", [](Solver& s, const ArrayIn& rho, const ArrayIn& c, const ArrayIn& conductivity) {

@@ -36,7 +36,7 @@ void usage(std::FILE* out) {
         "       sphheat check CASE.toml [--threads N]\n"
         "       sphheat paper R|N [--dx DX] [--dt DT] [--t-end T] [--h-over-dx H]\n"
         "                         [--type-ii known|all] [--volumes uniform|trapezoid] [--threads N]\n"
-        "                         [--scheme paper|damped] [--damping BETA]\n"
+        "                         [--scheme positive|paper|damped] [--damping BETA]\n"
         "       sphheat --help | --version\n\n"
         "run: solves the case, writing fields (.vtu, series.pvd), probes.csv, errors.csv and\n"
         "run.json into DIR (default: out); SIGINT/SIGTERM stop it cleanly after the current step.\n"

@@ -183,9 +183,10 @@ CaseFile parse_case_file(const std::string& path) {
         const std::string t = m.string("type_ii", "known");
         if (t != "known" && t != "all") m.fail(m.get("type_ii"), "type_ii", "expected \"known\" or \"all\", found \"" + t + "\"");
         cf.type_ii = type_ii_neighbours_from_string(t);
-        cf.scheme = m.string("scheme", "paper");
-        if (cf.scheme != "paper" && cf.scheme != "damped")
-            m.fail(m.get("scheme"), "scheme", "expected \"paper\" or \"damped\", found \"" + cf.scheme + "\"");
+        cf.scheme = m.string("scheme", "positive");
+        if (cf.scheme != "positive" && cf.scheme != "paper" && cf.scheme != "damped")
+            m.fail(m.get("scheme"), "scheme",
+                   "expected \"positive\", \"paper\" or \"damped\", found \"" + cf.scheme + "\"");
         cf.damping = m.number("damping", 0.005);
         if (cf.damping < 0.0) m.fail(m.get("damping"), "damping", "must be >= 0");
         m.finish();

@@ -144,6 +144,7 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
     out.iterations = Eigen::VectorXi::Zero(n);
     std::vector<double> values(nb.indices.size(), 0.0);
     std::vector<int> failed(static_cast<size_t>(resolve_thread_count(threads)), -1);
+    std::vector<std::vector<MixedMoment>> mixed(static_cast<size_t>(n));
 
 #pragma omp parallel num_threads(resolve_thread_count(threads))
     {
@@ -167,15 +168,21 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
                 // Brookshaw prior 2 V_j F(r) / r, scaled by s^2 to be dimensionless.
                 w0.push_back(std::max(vol[j] * 2.0 * -ctx.kernel.derivative(d, ctx.h) / d * s * s, 1e-300));
             }
-            for (int m = particles.patch_begin(i); m < particles.patch_begin(i + 1); ++m) {
+            for (int m = particles.patch_begin(i); m < particles.patch_begin(i + 1); ++m)
+                if (ghost_normal.row(m).squaredNorm() > 0.0) ghost_member.push_back(m);
+            // Ghosts in an order fixed by their normals, not by patch numbering, so that the same
+            // cloud gives the same bits however its patches are named or numbered.
+            std::sort(ghost_member.begin(), ghost_member.end(), [&](int a, int b) {
+                const auto ra = ghost_normal.row(a), rb = ghost_normal.row(b);
+                return std::lexicographical_compare(ra.data(), ra.data() + 3, rb.data(), rb.data() + 3);
+            });
+            for (int m : ghost_member) {
                 const Eigen::Vector3d nrm = ghost_normal.row(m).transpose();
-                if (nrm.squaredNorm() == 0.0) continue;
                 Vec9 f = Vec9::Zero();
                 f.head<3>() = nrm;
                 phi.push_back(f);
                 w0.push_back(1.0);
                 normals.push_back(nrm);
-                ghost_member.push_back(m);
             }
             const Eigen::Vector3d lam = conductivity.row(i).transpose();
             const double scale = lam.mean();
@@ -197,6 +204,26 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
             for (int p = 0; p < count; ++p) values[static_cast<size_t>(begin + p)] = w[static_cast<size_t>(p)] * scale / (s * s);
             for (size_t g = 0; g < ghost_member.size(); ++g)
                 out.beta[ghost_member[g]] = w[static_cast<size_t>(count) + g] * scale / s;
+            if (ghost_member.size() < 2) continue;
+            // E = M - Lambda, M = 1/2 sum_j w_ij x_ji x_ji^T: what the dropped constraints left.
+            Eigen::Matrix3d e = -lam.asDiagonal().toDenseMatrix();
+            for (int p = 0; p < count; ++p) {
+                const Eigen::Vector3d r = (x.row(nb.indices[static_cast<size_t>(begin + p)]) - x.row(i)).transpose();
+                e.noalias() += 0.5 * values[static_cast<size_t>(begin + p)] * r * r.transpose();
+            }
+            const Points& raw = particles.member_normal();
+            for (size_t a = 0; a < ghost_member.size(); ++a) {
+                for (size_t b = a + 1; b < ghost_member.size(); ++b) {
+                    const int ma = ghost_member[a], mb = ghost_member[b];
+                    const Eigen::Vector3d na = normals[a], nb2 = normals[b];
+                    if (std::abs(nb2.dot(raw.row(ma).transpose())) > 1e-9 || std::abs(na.dot(raw.row(mb).transpose())) > 1e-9)
+                        continue;
+                    // E : S / (S : S) with S = sym(n'_a n'_b^T), S : S = 1/2 for orthonormal n'.
+                    const Eigen::Matrix3d sym = 0.5 * (na * nb2.transpose() + nb2 * na.transpose());
+                    const double gamma = (e.cwiseProduct(sym)).sum() / sym.squaredNorm();
+                    mixed[static_cast<size_t>(i)].push_back(MixedMoment{i, ma, mb, gamma});
+                }
+            }
         }
     }
     int first = -1;
@@ -210,6 +237,7 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
             << "neighbours or lies on a boundary patch";
         throw std::invalid_argument(msg.str());
     }
+    for (const auto& list : mixed) out.mixed.insert(out.mixed.end(), list.begin(), list.end());
     out.weights.resize(n, n);
     out.weights.resizeNonZeros(static_cast<Eigen::Index>(nb.indices.size()));
     std::copy(nb.offsets.begin(), nb.offsets.end(), out.weights.outerIndexPtr());

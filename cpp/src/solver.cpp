@@ -253,6 +253,15 @@ void Solver::prepare_positive() {
             rhs[i] += positive_.beta[k] * c0[k];
         }
     }
+    // Edge and corner rows: the mixed derivative n'_a^T H n'_b their stencil cannot reproduce is
+    // given by the two face conditions, differentiated along the faces:
+    // n'_b . grad(n'_a . grad T) = c1_a kappa_b (and symmetrically); the average is used.
+    // With c1 <= 0 and gamma >= 0 the diagonal only grows more negative.
+    for (const MixedMoment& mm : positive_.mixed) {
+        const int i = mm.particle;
+        diag[i] -= mm.gamma * c1[mm.a] * c1[mm.b];
+        rhs[i] -= 0.5 * mm.gamma * (c1[mm.a] * c0[mm.b] + c1[mm.b] * c0[mm.a]);
+    }
     SparseRowMatrix a = positive_.weights;
     a += SparseRowMatrix(diag.asDiagonal());
     p.direct = p.inv_rho_c.asDiagonal() * a;

@@ -11,7 +11,7 @@ PROBES = {"A": (0.0, 0.0, 0.0), "B": (0.5, 0.5, 0.5), "C": (1.0, 1.0, 1.0)}
 
 
 def paper_solver(case: str, dx: float = 0.05, h_over_dx: float = 1.5, type_ii: str = "known",
-                 threads: int = 0, volumes: str = "uniform", scheme: str = "paper",
+                 threads: int = 0, volumes: str = "uniform", scheme: str = "positive",
                  damping: float = 0.005) -> Solver:
     """Build the paper's cube ``[-1, 1]^3`` with ``rho = c = lambda = 1`` and ``T(0) = 1``.
 
@@ -31,7 +31,8 @@ def paper_solver(case: str, dx: float = 0.05, h_over_dx: float = 1.5, type_ii: s
     volumes
         ``"uniform"`` (``dx^3`` each, the paper's) or ``"trapezoid"``.
     scheme, damping
-        ``"paper"`` (faithful) or ``"damped"`` (with the hyperviscosity ``damping``; see README).
+        ``"positive"`` (the default: non-negative quadratic-exact stencils, no growing modes),
+        ``"paper"`` (faithful) or ``"damped"`` (with the hyperviscosity ``damping``); see README.
     """
     s = Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=dx, h_over_dx=h_over_dx,
                    type_ii=type_ii, threads=threads, volumes=volumes,

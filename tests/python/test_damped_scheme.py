@@ -91,4 +91,4 @@ def test_scheme_names():
         sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25, scheme="stable")
     with pytest.raises(ValueError, match="damping = -1 must be finite and >= 0"):
         sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25, scheme="damped", damping=-1.0)
-    assert sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25).scheme == "paper"
+    assert sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25).scheme == "positive"

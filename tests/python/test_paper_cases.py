@@ -14,7 +14,7 @@ TIMES = (0.001, 0.01, 0.05, 0.1, 0.2)
 
 
 def run(case, dx, dt=1e-3, times=TIMES, type_ii="known"):
-    s = paper_solver(case, dx=dx, type_ii=type_ii)
+    s = paper_solver(case, dx=dx, type_ii=type_ii, scheme="paper")
     exact = sh.exact.case_r if case == "R" else sh.exact.case_n
     probes = {k: nearest_particle(s.positions, p) for k, p in PROBES.items()}
     rows = []
@@ -75,7 +75,7 @@ def test_time_convergence_case_r():
     """Forward Euler is first order in dt: at fixed dx = 0.1, halving dt halves the difference
     from a run with dt = 1.25e-4 (Richardson-style, so the spatial error cancels)."""
     def final(dt):
-        s = paper_solver("R", dx=0.1)
+        s = paper_solver("R", dx=0.1, scheme="paper")
         s.advance(t_end=0.05, dt=dt)
         return s.temperature.copy()
     ref = final(1.25e-4)
@@ -96,7 +96,7 @@ def test_heat_balance_case_n():
     trapezoidal volumes instead isolates the scheme's own balance. Both errors fall with dx."""
     errs_v, errs_trap = [], []
     for dx in (0.2, 0.1, 0.05):
-        s = paper_solver("N", dx=dx)
+        s = paper_solver("N", dx=dx, scheme="paper")
         trap = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=dx, volumes="trapezoid").volumes
         t0 = s.temperature.copy()
         h0 = s.heat_content()

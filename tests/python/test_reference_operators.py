@@ -30,7 +30,7 @@ import reference_operators as ref  # noqa: E402
 
 CLASS_NAMES = {ref.INTERIOR: "interior", ref.DIRICHLET: "dirichlet", ref.TYPE_I: "type_i", ref.TYPE_II: "type_ii"}
 DX = 0.25
-BOX = dict(lower=(-1, -1, -1), upper=(1, 1, 1), dx=DX, h_over_dx=1.5)
+BOX = dict(lower=(-1, -1, -1), upper=(1, 1, 1), dx=DX, h_over_dx=1.5, scheme="paper")
 # Round-off only (see module docstring): relative to the largest entry of the matrix compared.
 ATOL_REL = 1e-12
 # Round-off only, for entries much larger than the typical one.
@@ -56,7 +56,7 @@ def set_mixed(s):
 def from_membership(positions, volumes, h, membership, patch_names, type_ii="known"):
     particle, patch, normal = membership
     return sh.Solver(np.ascontiguousarray(positions), np.asarray(volumes), h, list(particle), list(patch),
-                     np.ascontiguousarray(normal), list(patch_names), type_ii=type_ii)
+                     np.ascontiguousarray(normal), list(patch_names), type_ii=type_ii, scheme="paper")
 
 
 def jittered_box(type_ii="known"):

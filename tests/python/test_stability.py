@@ -21,7 +21,7 @@ import sphheat_core as sh
 
 EPS = np.finfo(float).eps
 DX = 0.25
-BOX = dict(lower=(-1, -1, -1), upper=(1, 1, 1), dx=DX, h_over_dx=1.5)
+BOX = dict(lower=(-1, -1, -1), upper=(1, 1, 1), dx=DX, h_over_dx=1.5, scheme="paper")
 TYPE_II = 3  # s.particle_class code of edge and corner particles
 
 
@@ -125,7 +125,7 @@ def test_paper_scheme_has_a_growing_edge_mode_case_r():
     test must fail and be replaced by one asserting Re(lambda) <= 0: that is the point.
     """
     dx = 0.2
-    s = sh.paper_solver("R", dx=dx, type_ii="known")
+    s = sh.paper_solver("R", dx=dx, type_ii="known", scheme="paper")
     A, b = s.semi_discrete_operator()
     w, V = np.linalg.eig(A.toarray())
     i = int(np.argmax(w.real))

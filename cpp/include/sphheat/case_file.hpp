@@ -35,7 +35,7 @@ struct CaseFile {
     double h = 0.0;          ///< smoothing length, or 0 to use h_over_dx * dx
     double h_over_dx = 1.5;
     TypeIINeighbours type_ii = TypeIINeighbours::known;
-    std::string scheme = "paper";  ///< "paper" or "damped"
+    std::string scheme = "positive";  ///< "positive", "paper" or "damped"
     double damping = 0.005;        ///< beta of the damped scheme
     // [material], [initial], [source]
     double rho = 1.0, c = 1.0;

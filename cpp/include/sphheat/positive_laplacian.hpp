@@ -26,8 +26,20 @@
 
 namespace sphheat {
 
+/// The mixed second moment an edge or corner stencil leaves: its row errs by
+/// gamma * (n'_a^T H n'_b) on a field with Hessian H, for memberships a, b with orthogonal faces
+/// (n'_b tangent to face a and n'_a to face b), where the two face conditions give that derivative
+/// (see Solver, scheme "positive").
+struct MixedMoment {
+    int particle;
+    int a, b;      ///< membership indices
+    double gamma;  ///< >= 0 up to round-off for a convex wedge
+};
+
 /// The stencils of every free particle.
 struct PositiveLaplacian {
+    /// Mixed moments of edge and corner stencils, by particle then membership pair.
+    std::vector<MixedMoment> mixed;
     /// N x N, row i holds w_ij >= 0 on the neighbours of a free particle i (no diagonal entry);
     /// rows of skipped particles are empty.
     SparseRowMatrix weights;
