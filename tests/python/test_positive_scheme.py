@@ -1,0 +1,194 @@
+"""The default "positive" scheme: one non-negative, quadratic-exact stencil per particle.
+
+Truths checked here:
+- the stencils are non-negative with zero row sums (the assembled operator is a Metzler matrix
+  whose Gershgorin discs lie in Re <= 0), so no eigenvalue has a positive real part: asserted on
+  dense spectra of the cube, a jittered cube and a cube with every kind of face;
+- exactly one zero eigenvalue for an insulated body;
+- the discrete Laplacian is exact for linear and quadratic fields at every particle layer,
+  wall layers included (to the moment-solve tolerance);
+- the paper's case at the paper's resolution meets the paper's figures and more;
+- the heat balance of case N closes to a bound that falls with dx.
+"""
+
+import numpy as np
+import pytest
+
+import sphheat_core as sh
+from sphheat_core.paper import paper_solver
+
+BOX = dict(lower=(-1, -1, -1), upper=(1, 1, 1))
+
+
+def cube(bc, dx=0.2, jitter=False, scheme="positive"):
+    b = sh.Solver.box(**BOX, dx=dx)
+    p, patch, normal = b.boundary_membership
+    x = b.positions.copy()
+    if jitter:
+        # every particle moves by up to 0.2 dx, face particles within their faces
+        step = np.random.default_rng(7).uniform(-0.2 * dx, 0.2 * dx, x.shape)
+        step[np.abs(np.abs(x) - 1.0) < 1e-12] = 0.0
+        x += step
+    s = sh.Solver(x, b.volumes, b.h, p, patch, normal, b.patch_names, scheme=scheme)
+    if bc == "R":
+        s.set_convection("all", alpha=1.0, ambient=0.0)
+    elif bc == "N":
+        s.set_flux("all", q=1.0)
+    elif bc == "insulated":
+        s.set_flux("all", q=0.0)
+    else:  # every kind of face
+        s.set_convection("all", alpha=2.0, ambient=0.5)
+        s.set_flux(["x+", "y-"], q=1.5)
+        s.set_temperature("z-", value=0.3)
+    return s
+
+
+def spectrum(s):
+    a, _ = s.semi_discrete_operator()
+    free = s.particle_class != int(sh.ParticleClass.dirichlet)
+    ev = np.linalg.eigvals(a[free][:, free].toarray())
+    return ev, np.abs(ev).max()
+
+
+@pytest.mark.parametrize("bc", ["R", "N", "insulated", "mixed"])
+@pytest.mark.parametrize("jitter", [False, True])
+def test_no_growing_modes_on_small_clouds(bc, jitter):
+    """Dense spectra at dx = 0.2 (1331 particles): max Re <= 1e-9 rho(A); one zero eigenvalue
+    for the insulated-like cases (N, insulated), none for R and mixed."""
+    ev, rho = spectrum(cube(bc, jitter=jitter))
+    assert ev.real.max() <= 1e-9 * rho, ev.real.max()
+    zeros = np.sum(np.abs(ev) <= 1e-9 * rho)
+    assert zeros == (1 if bc in ("N", "insulated") else 0)
+
+
+def test_rightmost_eigenvalue_close_to_exact():
+    """Case R at dx = 0.2: the slowest mode decays at -3 mu_1^2 = -2.2205 (mu tan mu = 1),
+    measured -2.2428."""
+    ev, _ = spectrum(cube("R"))
+    mu1 = sh.exact.convection_roots(1.0, 1)[0]
+    assert abs(ev.real.max() - (-3 * mu1**2)) < 0.03
+
+
+@pytest.mark.parametrize("jitter", [False, True])
+def test_stencils_are_non_negative_metzler_rows(jitter):
+    """w_ij >= 0, beta >= 0; A has non-negative off-diagonal entries and row sums <= 0, so every
+    Gershgorin disc lies in Re <= 0. Rows sum to zero exactly where no convection acts."""
+    s = cube("mixed", jitter=jitter)
+    st = s.positive_stencils()
+    assert st["weights"].data.min() >= 0.0 and st["beta"].min() >= 0.0
+    a, _ = s.semi_discrete_operator()
+    coo = a.tocoo()
+    off = coo.row != coo.col
+    assert coo.data[off].min() >= 0.0
+    rows = np.asarray(a.sum(axis=1)).ravel()
+    scale = np.abs(a.diagonal()).max()
+    assert rows.max() <= 1e-12 * scale
+    free = s.particle_class != int(sh.ParticleClass.dirichlet)
+    assert np.all(a.diagonal()[free] < 0.0)
+    assert st["residual"].max() < 1e-6
+
+
+def layers(x, dx):
+    return np.round((1.0 - np.abs(x).max(axis=1)) / dx).astype(int)
+
+
+@pytest.mark.parametrize("jitter", [False, True])
+def test_laplacian_of_quadratic_exact_at_every_layer(jitter):
+    """T = |x|^2/2 has Laplacian 3 and normal flux n . grad T = 1 on every face of [-1, 1]^3:
+    with flux q = 1 on all faces, A T + b = 3 at every particle, every layer (measured
+    <= 1e-9; the paper's two passes are off by 0.04-0.22 in the wall layers)."""
+    s = cube("N", dx=0.2, jitter=jitter)
+    a, b = s.semi_discrete_operator()
+    x = s.positions
+    lap = a @ (0.5 * np.sum(x**2, axis=1)) + b
+    err = np.abs(lap - 3.0)
+    for layer in range(6):
+        assert err[layers(x, 0.2) == layer].max() < 1e-8, (layer, err[layers(x, 0.2) == layer].max())
+
+
+def test_linear_fields_are_steady():
+    """T = a . x with the matching flux q = n . a on each face is a steady solution: A T + b = 0."""
+    g = np.array([0.3, -1.2, 0.7])
+    s = cube("insulated", dx=0.2, jitter=True)
+    for name, n in zip(s.patch_names, [(-1, 0, 0), (1, 0, 0), (0, -1, 0), (0, 1, 0), (0, 0, -1), (0, 0, 1)]):
+        s.set_flux(name, q=float(np.dot(n, g)))
+    a, b = s.semi_discrete_operator()
+    rate = a @ (s.positions @ g) + b
+    assert np.abs(rate).max() < 1e-8
+
+
+def rate_errors(dx):
+    """Max |A T + b - dT/dt| per class for the exact solution of case R at t = 0.2."""
+    s = paper_solver("R", dx=dx)
+    a, b = s.semi_discrete_operator()
+    x = s.positions
+    t, dt = 0.2, 1e-5
+    exact_rate = (sh.exact.case_r(x, t + dt) - sh.exact.case_r(x, t - dt)) / (2 * dt)
+    err = np.abs(a @ sh.exact.case_r(x, t) + b - exact_rate)
+    cls = s.particle_class
+    return [err[cls == int(c)].max() for c in (sh.ParticleClass.interior, sh.ParticleClass.type_i, sh.ParticleClass.type_ii)]
+
+
+def test_truncation_error_falls_at_every_class():
+    """Case R's exact solution (convection on every face, so non-zero mixed derivatives at edges
+    and corners) in the semi-discrete equation: the rate error falls at second order inside and at
+    first order on faces, edges and corners. Measured at dx = 0.2 / 0.1 / 0.05: interior 0.0356 /
+    0.0104 / 0.0026, type I 0.107 / 0.059 / 0.031, type II 0.206 / 0.110 / 0.056."""
+    coarse, fine = rate_errors(0.2), rate_errors(0.1)
+    assert coarse[0] / fine[0] > 3.0
+    assert coarse[1] / fine[1] > 1.7 and coarse[2] / fine[2] > 1.7
+
+
+def errors(case, dx, dt=1e-3, times=(0.001, 0.01, 0.05, 0.1, 0.2)):
+    s = paper_solver(case, dx=dx)
+    exact = sh.exact.case_r if case == "R" else sh.exact.case_n
+    out = []
+    for t in times:
+        s.advance(t_end=t, dt=dt)
+        re1, re2, _ = sh.error_measures(s.temperature, exact(s.positions, t))
+        out.append((t, re1, re2))
+    return out
+
+
+def test_paper_case_r_beats_paper_figures():
+    """dx = 0.05, dt = 0.001 (the paper's): measured Re1 0.338 / 0.236 / 0.123 / 0.081 / 0.049 %,
+    Re2 2.01 / 0.73 / 0.20 / 0.17 / 0.22 % at t = 0.001 / 0.01 / 0.05 / 0.1 / 0.2. The paper:
+    Re1 < 1 %, Re2 <= 8.4 %; the stretch goal Re2 <= 1 % is met from t = 0.01, Re1 <= 0.1 %
+    from t = 0.1 only."""
+    rows = errors("R", 0.05)
+    for t, re1, re2 in rows:
+        assert re1 < 0.01 and re2 <= 0.084
+        if t >= 0.01:
+            assert re2 <= 0.01
+        if t >= 0.1:
+            assert re1 <= 0.001
+
+
+def test_paper_case_n_beats_paper_figures():
+    """dx = 0.05: measured Re1 0.374 / 0.323 / 0.240 / 0.198 / 0.156 %, Re2 2.51 / 1.00 / 0.39 /
+    0.25 / 0.17 %; the paper: from t = 0.01, Re1 <= 0.6 %, Re2 <= 6 %."""
+    for t, re1, re2 in errors("N", 0.05):
+        if t >= 0.01:
+            assert re1 <= 0.006 and re2 <= 0.06
+
+
+def test_heat_balance_closes_as_dx_falls():
+    """Case N, unit flux into all six faces of area 4: the heat gained, weighted by trapezoidal
+    volumes, should grow at rate 24. The gap falls with dx (measured in the test run below)."""
+    gaps = []
+    for dx in (0.2, 0.1):
+        s = paper_solver("N", dx=dx, volumes="trapezoid")
+        v = s.volumes
+        h0 = v @ s.temperature
+        s.advance(t_end=0.1, dt=1e-3)
+        gaps.append(abs((v @ s.temperature - h0) / 0.1 - 24.0))
+    assert gaps[1] < 0.5 * gaps[0], gaps
+
+
+def test_results_do_not_depend_on_threads():
+    runs = []
+    for threads in (1, 2):
+        s = paper_solver("R", dx=0.1, threads=threads)
+        s.advance(t_end=0.02, dt=1e-3)
+        runs.append(s.temperature.copy())
+    np.testing.assert_array_equal(runs[0], runs[1])
