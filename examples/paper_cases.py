@@ -34,10 +34,11 @@ from sphheat_core.paper import PROBES, nearest_particle, paper_solver
 TABLE_TIMES = (0.001, 0.01, 0.05, 0.1, 0.2)
 
 
-def run_case(case: str, dx: float, dt: float, t_end: float, type_ii: str, every: int = 5) -> dict:
+def run_case(case: str, dx: float, dt: float, t_end: float, type_ii: str, every: int = 5,
+             scheme: str = "positive") -> dict:
     """Run one paper case; return the histories of errors and probe values."""
     t0 = time.perf_counter()
-    s = paper_solver(case, dx=dx, type_ii=type_ii)
+    s = paper_solver(case, dx=dx, type_ii=type_ii, scheme=scheme)
     stable = s.stable_dt()  # builds the operators: part of the set-up
     setup = time.perf_counter() - t0
     exact = sh.exact.case_r if case == "R" else sh.exact.case_n
@@ -120,11 +121,12 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--t-end", type=float, default=0.2)
     ap.add_argument("--cases", nargs="+", default=["R", "N"], choices=["R", "N"])
     ap.add_argument("--type-ii", default="known", choices=["known", "all"])
+    ap.add_argument("--scheme", default="positive", choices=["positive", "paper", "damped"])
     ap.add_argument("--out", type=Path, default=Path("results"))
     args = ap.parse_args(argv)
     results = []
     for case in args.cases:
-        r = run_case(case, args.dx, args.dt, args.t_end, args.type_ii)
+        r = run_case(case, args.dx, args.dt, args.t_end, args.type_ii, scheme=args.scheme)
         print_table(r)
         write_outputs(r, args.out)
         results.append(r)

@@ -113,7 +113,7 @@ def arpack_rightmost(A, k: int, ncv: int, tol: float, maxiter: int, seed: int):
 
 def analyse(case: str, dx: float, type_ii: str, args) -> dict:
     t0 = time.perf_counter()
-    s = sh.paper_solver(case, dx=dx, type_ii=type_ii)
+    s = sh.paper_solver(case, dx=dx, type_ii=type_ii, scheme=args.scheme)
     A, _ = s.semi_discrete_operator()
     t_asm = time.perf_counter() - t0
     x = s.positions.copy()
@@ -187,6 +187,7 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--dx", type=float, nargs="+", default=[0.2, 0.1, 0.05])
     ap.add_argument("--cases", nargs="+", default=["R", "N"], choices=["R", "N"])
     ap.add_argument("--type-ii", nargs="+", default=["known", "all"], choices=["known", "all"])
+    ap.add_argument("--scheme", default="paper", choices=["positive", "paper", "damped"])
     ap.add_argument("--dense-max", type=int, default=2000, help="dense eig up to this many particles")
     ap.add_argument("--k", type=int, default=6, help="ARPACK: number of eigenvalues")
     ap.add_argument("--ncv", type=int, default=80, help="ARPACK: Krylov basis size")
@@ -196,7 +197,7 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--json", metavar="PATH", help="write the rows as JSON")
     args = ap.parse_args(argv)
 
-    print("Rightmost eigenvalues of A in dT/dt = A T + b (paper scheme, cube [-1,1]^3, h = 1.5 dx)")
+    print(f"Rightmost eigenvalues of A in dT/dt = A T + b ({args.scheme} scheme, cube [-1,1]^3, h = 1.5 dx)")
     print(f"exact rightmost: case R {exact_rightmost('R'):+.4f} (-3 mu_1^2, mu_1 tan mu_1 = 1), "
           f"case N {exact_rightmost('N'):+.4f} (constant mode)")
     print("#Re>0: eigenvalues with Re > 1e-9 rho(A) (dense; '>=m' for ARPACK: m of the k returned); "

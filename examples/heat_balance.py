@@ -1,0 +1,34 @@
+"""Heat balance of the paper's case N: unit flux into all six faces (area 24) of [-1, 1]^3.
+
+    python examples/heat_balance.py [--scheme positive] [--dx 0.2 0.1 0.05]
+
+Prints the heat gained per unit time, (sum V T(t) - sum V T(0)) / t with trapezoidal volumes (the
+cube's true cell volumes), against the 24 entering.
+"""
+
+import argparse
+
+from sphheat_core.paper import paper_solver
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--scheme", default="positive", choices=["positive", "paper", "damped"])
+    ap.add_argument("--dx", type=float, nargs="+", default=[0.2, 0.1, 0.05])
+    ap.add_argument("--t-end", type=float, default=0.2)
+    args = ap.parse_args(argv)
+    print(f"{'dx':>6} {'gain rate':>10} {'gap':>8}  ({args.scheme} scheme, t = {args.t_end}, want 24)")
+    rows = []
+    for dx in args.dx:
+        s = paper_solver("N", dx=dx, volumes="trapezoid", scheme=args.scheme)
+        v = s.volumes
+        h0 = v @ s.temperature
+        s.advance(t_end=args.t_end, dt=1e-3)
+        rate = (v @ s.temperature - h0) / args.t_end
+        rows.append((dx, rate))
+        print(f"{dx:6g} {rate:10.4f} {abs(rate - 24):8.4f}")
+    return rows
+
+
+if __name__ == "__main__":
+    main()
