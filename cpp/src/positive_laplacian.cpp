@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 #include <sstream>
 #include <stdexcept>
 
@@ -38,20 +40,20 @@ Vec9 features(const Eigen::Vector3d& r, double s) {
     return f;
 }
 
-// Rows of the constraint map: identity, except that at an edge or corner the second-moment
-// constraints are restricted to the complement of the mixed directions sym(n_a n_b^T).
+// Rows of the constraint map: identity, except that the second-moment constraints are restricted to
+// the complement of the dropped mixed directions sym(n_a n_b^T) (edge and corner wedges).
 // Returns the number of active constraints; rows beyond it are zero.
-int constraint_map(const std::vector<Eigen::Vector3d>& normals, Mat9& p) {
+int constraint_map(const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& dropped, Mat9& p) {
     p.setIdentity();
-    if (normals.size() < 2) return 9;
-    Eigen::Matrix<double, 6, Eigen::Dynamic> mixed(6, static_cast<Eigen::Index>(normals.size() * (normals.size() - 1) / 2));
-    int c = 0;
-    for (size_t a = 0; a < normals.size(); ++a) {
-        for (size_t b = a + 1; b < normals.size(); ++b) {
-            const Eigen::Matrix3d s = 0.5 * (normals[a] * normals[b].transpose() + normals[b] * normals[a].transpose());
-            // M : S for M with entries (feature_3..5 on the diagonal, feature_6..8 = 2 M_offdiag).
-            mixed.col(c++) << s(0, 0), s(1, 1), s(2, 2), s(0, 1), s(0, 2), s(1, 2);
-        }
+    if (dropped.empty()) return 9;
+    Eigen::MatrixXd mixed(6, static_cast<Eigen::Index>(dropped.size()));
+    for (size_t c = 0; c < dropped.size(); ++c) {
+        const Eigen::Vector3d& na = dropped[c].first;
+        const Eigen::Vector3d& nb = dropped[c].second;
+        const Eigen::Matrix3d s = 0.5 * (na * nb.transpose() + nb * na.transpose());
+        // The feature-space image of S (features 3..5 are M's diagonal, 6..8 twice its off-diagonal
+        // entries), so that a moment error E with features in span{this} is E = gamma S.
+        mixed.col(static_cast<Eigen::Index>(c)) << s(0, 0), s(1, 1), s(2, 2), 2.0 * s(0, 1), 2.0 * s(0, 2), 2.0 * s(1, 2);
     }
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(mixed, Eigen::ComputeFullU);
     const double top = svd.singularValues().size() > 0 ? svd.singularValues()[0] : 0.0;
@@ -188,14 +190,36 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
             const double scale = lam.mean();
             Vec9 d;
             d << div_conductivity.row(i).transpose() * (s / scale), lam / scale, 0.0, 0.0, 0.0;
+            // A mixed moment n'_a^T M n'_b is dropped only where no non-negative stencil can meet it:
+            // a convex wedge (no neighbour outside either face) between faces that are not nearly
+            // parallel (a seam between two patches of one face keeps every constraint).
+            std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> dropped;
+            std::vector<std::pair<size_t, size_t>> dropped_index;
+            for (size_t a = 0; a < normals.size(); ++a) {
+                for (size_t b = a + 1; b < normals.size(); ++b) {
+                    if (std::abs(normals[a].dot(normals[b])) > 0.9) continue;
+                    bool convex = true;
+                    for (int p = begin; p < end && convex; ++p) {
+                        const int j = nb.indices[static_cast<size_t>(p)];
+                        const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
+                        convex = r.dot(normals[a]) <= 1e-6 * s && r.dot(normals[b]) <= 1e-6 * s;
+                    }
+                    if (!convex) continue;
+                    dropped.emplace_back(normals[a], normals[b]);
+                    dropped_index.emplace_back(a, b);
+                }
+            }
             Mat9 proj;
-            const int active = constraint_map(normals, proj);
+            const int active = constraint_map(dropped, proj);
             for (auto& f : phi) f = proj * f;
             const Vec9 dp = proj * d;
             const Solve result = newton(phi, w0, dp, active, options, w);
             out.residual[i] = result.residual;
             out.iterations[i] = result.iterations;
-            if (!(result.residual <= options.accept)) {
+            bool finite = std::isfinite(result.residual);
+            for (double v : w) finite = finite && std::isfinite(v);
+            if (!finite) out.residual[i] = std::numeric_limits<double>::infinity();
+            if (!finite || !(result.residual <= options.accept)) {
                 int& slot = failed[static_cast<size_t>(thread_index())];
                 if (slot < 0 || i < slot) slot = i;
                 continue;
@@ -204,7 +228,7 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
             for (int p = 0; p < count; ++p) values[static_cast<size_t>(begin + p)] = w[static_cast<size_t>(p)] * scale / (s * s);
             for (size_t g = 0; g < ghost_member.size(); ++g)
                 out.beta[ghost_member[g]] = w[static_cast<size_t>(count) + g] * scale / s;
-            if (ghost_member.size() < 2) continue;
+            if (dropped.empty()) continue;
             // E = M - Lambda, M = 1/2 sum_j w_ij x_ji x_ji^T: what the dropped constraints left.
             Eigen::Matrix3d e = -lam.asDiagonal().toDenseMatrix();
             for (int p = 0; p < count; ++p) {
@@ -212,17 +236,20 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
                 e.noalias() += 0.5 * values[static_cast<size_t>(begin + p)] * r * r.transpose();
             }
             const Points& raw = particles.member_normal();
-            for (size_t a = 0; a < ghost_member.size(); ++a) {
-                for (size_t b = a + 1; b < ghost_member.size(); ++b) {
-                    const int ma = ghost_member[a], mb = ghost_member[b];
-                    const Eigen::Vector3d na = normals[a], nb2 = normals[b];
-                    if (std::abs(nb2.dot(raw.row(ma).transpose())) > 1e-9 || std::abs(na.dot(raw.row(mb).transpose())) > 1e-9)
-                        continue;
-                    // E : S / (S : S) with S = sym(n'_a n'_b^T), S : S = 1/2 for orthonormal n'.
-                    const Eigen::Matrix3d sym = 0.5 * (na * nb2.transpose() + nb2 * na.transpose());
-                    const double gamma = (e.cwiseProduct(sym)).sum() / sym.squaredNorm();
-                    mixed[static_cast<size_t>(i)].push_back(MixedMoment{i, ma, mb, gamma});
-                }
+            for (const auto& [a, b] : dropped_index) {
+                const int ma = ghost_member[a], mb = ghost_member[b];
+                const Eigen::Vector3d& na = normals[a];
+                const Eigen::Vector3d& nbv = normals[b];
+                // The face conditions give n'_a^T H n'_b only when each direction is tangent to the
+                // other face; otherwise the dropped term stays a truncation error.
+                if (std::abs(nbv.dot(raw.row(ma).transpose())) > 1e-9 || std::abs(na.dot(raw.row(mb).transpose())) > 1e-9)
+                    continue;
+                // E : S / (S : S) with S = sym(n'_a n'_b^T) (the S of different pairs are orthogonal
+                // for orthonormal n'). gamma = 2 n'_a^T M n'_b >= 0 on a convex wedge; a
+                // round-off negative one is not used, so the diagonal can only decrease.
+                const Eigen::Matrix3d sym = 0.5 * (na * nbv.transpose() + nbv * na.transpose());
+                const double gamma = (e.cwiseProduct(sym)).sum() / sym.squaredNorm();
+                if (gamma > 0.0) mixed[static_cast<size_t>(i)].push_back(MixedMoment{i, ma, mb, gamma});
             }
         }
     }

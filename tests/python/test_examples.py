@@ -16,7 +16,18 @@ def test_paper_cases_example(tmp_path):
 
 
 def test_benchmark_example(capsys):
-    """The benchmark prints a row per thread count with ratios against the first."""
+    """The benchmark prints a row per scheme and thread count with ratios against the first."""
     rows = benchmark.main(["--dx", "0.2", "--threads", "1", "2", "--steps", "5", "--repeats", "1"])
-    assert [r["threads"] for r in rows] == [1, 2]
+    assert [(r["scheme"], r["threads"]) for r in rows] == [("positive", 1), ("positive", 2), ("paper", 1), ("paper", 2)]
     assert "ratio" in capsys.readouterr().out
+
+
+def test_heat_balance_and_long_run_examples(tmp_path):
+    """The heat-balance and long-run scripts run on a coarse cube and report finite figures."""
+    import heat_balance
+    import long_runs
+    rows = heat_balance.main(["--dx", "0.25", "--t-end", "0.2"])
+    assert len(rows) == 1 and abs(rows[0][1] - 24) < 2  # measured 22.49
+    res = long_runs.main(["--dx", "0.25", "--t-end", "0.02", "--samples", "2", "--dt", "1e-3",
+                          "--schemes", "positive", "--out", str(tmp_path)])
+    assert len(res["positive"]) == 2 and (tmp_path / "long_runs_dx0.25.csv").exists()

@@ -192,3 +192,92 @@ def test_results_do_not_depend_on_threads():
         s.advance(t_end=0.02, dt=1e-3)
         runs.append(s.temperature.copy())
     np.testing.assert_array_equal(runs[0], runs[1])
+
+
+@pytest.mark.parametrize("jitter", [False, True])
+def test_per_axis_conductivity_quadratic_exact(jitter):
+    """Lambda = diag(1, 2.5, 0.4), rho c = 2: T = |x|^2/2 has div(Lambda grad T) = 3.9 and face flux
+    (Lambda grad T) . n = lambda_d on the faces normal to axis d, so A T + b = 3.9 / 2 everywhere."""
+    k = np.array([1.0, 2.5, 0.4])
+    s = cube("insulated", jitter=jitter)
+    s.set_material(rho=2.0, c=1.0, conductivity=k)
+    for d, axis in enumerate("xyz"):
+        s.set_flux([axis + "-", axis + "+"], q=float(k[d]))
+    a, b = s.semi_discrete_operator()
+    rate = a @ (0.5 * np.sum(s.positions**2, axis=1)) + b
+    assert np.abs(rate - k.sum() / 2.0).max() < 1e-8
+
+
+def l_shaped_prism(dx=0.25):
+    """[-1, 1]^3 without the quarter x > 0, y > 0: two re-entrant faces meeting at a concave edge."""
+    g = np.arange(-1.0, 1.0 + 1e-9, dx)
+    x = np.array([(a, b, c) for a in g for b in g for c in g if not (a > 1e-9 and b > 1e-9)])
+    faces = {"x-": (0, -1.0, (-1, 0, 0)), "x+": (0, 1.0, (1, 0, 0)), "y-": (1, -1.0, (0, -1, 0)),
+             "y+": (1, 1.0, (0, 1, 0)), "z-": (2, -1.0, (0, 0, -1)), "z+": (2, 1.0, (0, 0, 1)),
+             "ix": (0, 0.0, (1, 0, 0)), "iy": (1, 0.0, (0, 1, 0))}
+    part, patch, normal = [], [], []
+    for i, p in enumerate(x):
+        for k, (axis, value, n) in enumerate(faces.values()):
+            on = abs(p[axis] - value) < 1e-9
+            if axis < 2 and value == 0.0:  # re-entrant faces: x = 0 for y >= 0, y = 0 for x >= 0
+                on = on and p[1 - axis] > -1e-9
+            if on:
+                part.append(i)
+                patch.append(k)
+                normal.append(n)
+    return sh.Solver(x, np.full(len(x), dx**3), 1.5 * dx, part, patch, np.array(normal, float), list(faces))
+
+
+@pytest.mark.parametrize("alpha", [1.0, 100.0])
+def test_concave_edge_keeps_its_mixed_moment_and_does_not_grow(alpha):
+    """At a concave edge a non-negative stencil can meet the mixed moment, so it is kept (dropping
+    it there, as review found, made the edge-row correction raise the diagonal: at alpha = 40 the
+    operator had 7 growing modes). Strong convection must not create growth."""
+    s = l_shaped_prism()
+    s.set_convection("all", alpha=alpha, ambient=0.0)
+    a, _ = s.semi_discrete_operator()
+    ev = np.linalg.eigvals(a.toarray())
+    rho = np.abs(ev).max()
+    assert ev.real.max() <= 1e-9 * rho, ev.real.max()
+    assert np.asarray(a.sum(axis=1)).max() <= 1e-12 * np.abs(a.diagonal()).max()
+
+
+def rotation():
+    q, _ = np.linalg.qr(np.random.default_rng(1).normal(size=(3, 3)))
+    return q if np.linalg.det(q) > 0 else q * np.array([-1.0, 1.0, 1.0])
+
+
+def test_rotated_box_quadratic_with_mixed_hessian_is_exact():
+    """A cube rotated off the axes, T = (x'^2 - y'^2)/2 in the cube's frame (Laplacian 0; face
+    fluxes +1 on x' faces, -1 on y' faces, 0 on z'): exact at every particle, edges and corners
+    included (before the review fix the edge rows were off by 0.384 at every dx)."""
+    r = rotation()
+    b = sh.Solver.box(**BOX, dx=0.2)
+    p, patch, normal = b.boundary_membership
+    s = sh.Solver(b.positions @ r.T, b.volumes, b.h, p, patch, np.asarray(normal) @ r.T, b.patch_names)
+    s.set_flux(["x-", "x+"], q=1.0)
+    s.set_flux(["y-", "y+"], q=-1.0)
+    a, rhs = s.semi_discrete_operator()
+    x0 = b.positions
+    rate = a @ (0.5 * (x0[:, 0] ** 2 - x0[:, 1] ** 2)) + rhs
+    assert np.abs(rate).max() < 1e-8
+
+
+def test_seam_between_two_patches_of_one_face_is_exact():
+    """A face split into two patches: particles on the seam belong to both, with the same normal.
+    Their normal second moment must not be dropped as if the seam were an edge."""
+    b = sh.Solver.box(**BOX, dx=0.2)
+    p, patch, normal = b.boundary_membership
+    x = b.positions
+    part, pat, nrm = [], [], []
+    for i, k, n in zip(p, patch, np.asarray(normal)):
+        if k == 1 and x[i, 1] > -1e-9:  # x+ for y >= 0 becomes patch 6; the seam y = 0 is on both
+            part.append(i), pat.append(6), nrm.append(n)
+            if abs(x[i, 1]) < 1e-9:
+                part.append(i), pat.append(1), nrm.append(n)
+        else:
+            part.append(i), pat.append(k), nrm.append(n)
+    s = sh.Solver(x, b.volumes, b.h, part, pat, np.array(nrm), list(b.patch_names) + ["x+ upper"])
+    s.set_flux("all", q=1.0)
+    a, rhs = s.semi_discrete_operator()
+    assert np.abs(a @ (0.5 * np.sum(x**2, axis=1)) + rhs - 3.0).max() < 1e-8

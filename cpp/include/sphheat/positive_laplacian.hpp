@@ -33,7 +33,7 @@ namespace sphheat {
 struct MixedMoment {
     int particle;
     int a, b;      ///< membership indices
-    double gamma;  ///< >= 0 up to round-off for a convex wedge
+    double gamma;  ///< > 0 (recorded only then; the pair is dropped only on a convex wedge)
 };
 
 /// The stencils of every free particle.
