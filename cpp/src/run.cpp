@@ -264,6 +264,18 @@ Solver build_solver(const CaseFile& cf, int threads) {
     return std::move(*s);
 }
 
+
+// Largest residual of the positive scheme's moment solves (0 for the other schemes).
+static double stencil_residual(Solver& s) {
+    const Eigen::VectorXd& r = s.positive_stencils().residual;
+    return r.size() > 0 ? r.maxCoeff() : 0.0;
+}
+
+static std::string stencil_report(Solver& s) {
+    if (s.options().scheme != Scheme::positive) return "";
+    return ": non-negative stencils, largest moment residual " + fmt(stencil_residual(s), 3);
+}
+
 std::string check_report(const CaseFile& cf, Solver& s) {
     const std::vector<Probe> probes = build_probes(cf, s);
     int count[4] = {0, 0, 0, 0};
@@ -285,6 +297,7 @@ std::string check_report(const CaseFile& cf, Solver& s) {
       << "explicit stability limit dt <= " << fmt(stable, 4) << " (case dt = " << fmt(cf.dt, 6) << ": "
       << (cf.dt <= stable ? "ok" : "TOO LARGE") << "); " << static_cast<long>(std::ceil(cf.t_end / cf.dt - 1e-9))
       << " steps to t_end = " << fmt(cf.t_end, 6) << "\n"
+      << "scheme " << to_string(s.options().scheme) << stencil_report(s) << "\n"
       << probes.size() << " probes";
     check_case_dt(cf, s);
     return r.str();
@@ -369,6 +382,8 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
           << ",\n  \"case_file\": " << json_string(cf.path) << ",\n  \"case\": " << json_string(cf.text)
           << ",\n  \"particles\": {\"total\": " << s.n_particles() << ", \"interior\": " << count[0] << ", \"dirichlet\": "
           << count[1] << ", \"type_i\": " << count[2] << ", \"type_ii\": " << count[3] << "},\n  \"h\": " << fmt(s.h())
+          << ",\n  \"scheme\": " << json_string(to_string(s.options().scheme))
+          << ",\n  \"stencil_residual_max\": " << fmt(stencil_residual(s))
           << ",\n  \"threads\": " << s.options().threads << ",\n  \"dt\": " << fmt(cf.dt) << ",\n  \"stable_dt\": "
           << fmt(s.stable_dt()) << ",\n  \"t_end\": " << fmt(cf.t_end) << ",\n  \"time\": " << fmt(s.time())
           << ",\n  \"steps\": " << s.steps_taken() << ",\n  \"wall_time_s\": {\"setup\": " << fmt(setup_s, 6)

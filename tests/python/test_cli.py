@@ -103,6 +103,7 @@ def test_outputs_read_back_by_real_clients(small_case, tmp_path):
     assert meta["particles"]["total"] == s.n_particles and meta["particles"]["type_ii"] == 12 * 9 + 8
     assert meta["case"] == SMALL and meta["threads"] >= 1
     assert meta["wall_time_s"]["setup"] > 0
+    assert meta["scheme"] == "positive" and 0 <= meta["stencil_residual_max"] < 1e-6
 
 
 def test_paper_case_equals_python_solver_bit_for_bit(tmp_path):
