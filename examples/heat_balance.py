@@ -2,8 +2,9 @@
 
     python examples/heat_balance.py [--scheme positive] [--dx 0.2 0.1 0.05]
 
-Prints the heat gained per unit time, (sum V T(t) - sum V T(0)) / t with trapezoidal volumes (the
-cube's true cell volumes), against the 24 entering.
+Prints the heat gained per unit time, (sum V T(t) - sum V T(0)) / t, against the 24 entering. The
+solver is the default one (uniform volumes dx^3); the heat is weighted with trapezoidal volumes, the
+cube's true cell volumes (half cells on faces), which the uniform ones over-count at the walls.
 """
 
 import argparse
@@ -20,8 +21,8 @@ def main(argv=None):
     print(f"{'dx':>6} {'gain rate':>10} {'gap':>8}  ({args.scheme} scheme, t = {args.t_end}, want 24)")
     rows = []
     for dx in args.dx:
-        s = paper_solver("N", dx=dx, volumes="trapezoid", scheme=args.scheme)
-        v = s.volumes
+        s = paper_solver("N", dx=dx, scheme=args.scheme)
+        v = paper_solver("N", dx=dx, volumes="trapezoid", scheme="paper").volumes
         h0 = v @ s.temperature
         s.advance(t_end=args.t_end, dt=1e-3)
         rate = (v @ s.temperature - h0) / args.t_end

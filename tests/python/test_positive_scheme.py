@@ -151,8 +151,8 @@ def errors(case, dx, dt=1e-3, times=(0.001, 0.01, 0.05, 0.1, 0.2)):
 
 
 def test_paper_case_r_beats_paper_figures():
-    """dx = 0.05, dt = 0.001 (the paper's): measured Re1 0.338 / 0.236 / 0.123 / 0.081 / 0.049 %,
-    Re2 2.01 / 0.73 / 0.20 / 0.17 / 0.22 % at t = 0.001 / 0.01 / 0.05 / 0.1 / 0.2. The paper:
+    """dx = 0.05, dt = 0.001 (the paper's): measured Re1 0.376 / 0.224 / 0.110 / 0.071 / 0.043 %,
+    Re2 2.02 / 0.68 / 0.18 / 0.15 / 0.20 % at t = 0.001 / 0.01 / 0.05 / 0.1 / 0.2. The paper:
     Re1 < 1 %, Re2 <= 8.4 %; the stretch goal Re2 <= 1 % is met from t = 0.01, Re1 <= 0.1 %
     from t = 0.1 only."""
     rows = errors("R", 0.05)
@@ -165,8 +165,8 @@ def test_paper_case_r_beats_paper_figures():
 
 
 def test_paper_case_n_beats_paper_figures():
-    """dx = 0.05: measured Re1 0.374 / 0.323 / 0.240 / 0.198 / 0.156 %, Re2 2.51 / 1.00 / 0.39 /
-    0.25 / 0.17 %; the paper: from t = 0.01, Re1 <= 0.6 %, Re2 <= 6 %."""
+    """dx = 0.05: measured Re1 0.412 / 0.309 / 0.220 / 0.180 / 0.141 %, Re2 2.43 / 0.93 / 0.35 /
+    0.23 / 0.15 %; the paper: from t = 0.01, Re1 <= 0.6 %, Re2 <= 6 %."""
     for t, re1, re2 in errors("N", 0.05):
         if t >= 0.01:
             assert re1 <= 0.006 and re2 <= 0.06
@@ -177,8 +177,8 @@ def test_heat_balance_closes_as_dx_falls():
     volumes, should grow at rate 24. The gap falls with dx (measured in the test run below)."""
     gaps = []
     for dx in (0.2, 0.1):
-        s = paper_solver("N", dx=dx, volumes="trapezoid")
-        v = s.volumes
+        s = paper_solver("N", dx=dx)
+        v = paper_solver("N", dx=dx, volumes="trapezoid", scheme="paper").volumes
         h0 = v @ s.temperature
         s.advance(t_end=0.1, dt=1e-3)
         gaps.append(abs((v @ s.temperature - h0) / 0.1 - 24.0))
@@ -281,3 +281,15 @@ def test_seam_between_two_patches_of_one_face_is_exact():
     s.set_flux("all", q=1.0)
     a, rhs = s.semi_discrete_operator()
     assert np.abs(a @ (0.5 * np.sum(x**2, axis=1)) + rhs - 3.0).max() < 1e-8
+
+
+def test_reported_flux_satisfies_type_i_condition_exactly():
+    """The flux the positive scheme reports (s.flux(), lambda grad T from the paper's boundary
+    gradient) meets n' . grad T = kappa at every type I particle, for any temperature field."""
+    s = cube("mixed", jitter=True)
+    s.set_material(rho=1.0, c=1.0, conductivity=(1.0, 2.5, 0.4))
+    s.temperature = np.random.default_rng(3).uniform(0.0, 2.0, s.n_particles)
+    grad = s.flux() / np.array([1.0, 2.5, 0.4])
+    type_i = s.particle_class == int(sh.ParticleClass.type_i)
+    residual = np.sum(s.constraint_normal() * grad, axis=1) - s.kappa()
+    assert np.abs(residual[type_i]).max() < 1e-12 * max(1.0, np.abs(grad).max())
