@@ -293,3 +293,14 @@ def test_reported_flux_satisfies_type_i_condition_exactly():
     type_i = s.particle_class == int(sh.ParticleClass.type_i)
     residual = np.sum(s.constraint_normal() * grad, axis=1) - s.kappa()
     assert np.abs(residual[type_i]).max() < 1e-12 * max(1.0, np.abs(grad).max())
+
+
+@pytest.mark.parametrize("jitter", [False, True])
+def test_stable_dt_is_inside_the_true_euler_limit(jitter):
+    """A is not symmetric, so forward Euler needs |1 + dt lambda| <= 1 for complex lambda, not only
+    dt <= 2/rho. At dt = stable_dt() every eigenvalue satisfies it (measured on the lattice:
+    stable_dt 0.0262 against the exact limit min -2 Re(lambda)/|lambda|^2 = 0.0274)."""
+    s = cube("R", jitter=jitter)
+    dt = s.stable_dt()
+    ev, _ = spectrum(s)
+    assert np.abs(1.0 + dt * ev).max() <= 1.0 + 1e-12
