@@ -94,9 +94,10 @@ int run_paper(int argc, char** argv) {
     const double setup = std::chrono::duration<double>(clock::now() - t0).count();
     const sphheat::Points& x = s.particles().positions();
     const int probes[3] = {nearest(x, {0, 0, 0}), nearest(x, {0.5, 0.5, 0.5}), nearest(x, {1, 1, 1})};
-    std::printf("case %s: %d particles, dx = %g, h = %g, dt = %g (stable limit %.4g), type II neighbours '%s', %d threads\n",
-                which.c_str(), s.n_particles(), dx, s.h(), dt, s.stable_dt(), sphheat::to_string(options.type_ii).c_str(),
-                s.options().threads);
+    std::printf("case %s: %d particles, dx = %g, h = %g, dt = %g (stable limit %.4g), scheme '%s', type II neighbours '%s', "
+                "%d threads\n",
+                which.c_str(), s.n_particles(), dx, s.h(), dt, s.stable_dt(), sphheat::to_string(options.scheme).c_str(),
+                sphheat::to_string(options.type_ii).c_str(), s.options().threads);
     std::printf("%8s %10s %10s %12s %12s %12s %12s %12s %12s\n", "t", "Re1 %", "Re2 %", "T_A", "exact_A", "T_B", "exact_B",
                 "T_C", "exact_C");
     double stepping = 0.0;
