@@ -1,6 +1,7 @@
 #pragma once
 /// \file semi_discrete.hpp
-/// The semi-discrete heat equation dT/dt = A T + b of the two-pass scheme (paper eqs. 5-6),
+/// The semi-discrete heat equation dT/dt = A T + b: the two-pass scheme (paper eqs. 5-6) or the
+/// positive scheme's single matrix,
 /// applied matrix-free over the precomputed operators, or assembled for analysis.
 
 #include <vector>

@@ -18,7 +18,8 @@ struct StepWorkspace {
 };
 
 /// Advances `t` by one forward Euler step of length dt: T <- T + dt (A T + b), then the imposed
-/// temperatures at fixed particles. Two passes over the sparse operators, no allocation.
+/// temperatures at fixed particles. One pass over the positive scheme's matrix, or two over the
+/// paper's operators; no allocation.
 /// \returns the index of the first particle whose new temperature is not finite, or -1
 /// (the state is then left at the new, non-finite values for inspection).
 int euler_step(const SemiDiscrete& p, Eigen::VectorXd& t, StepWorkspace& w, double dt);
