@@ -147,6 +147,22 @@ void Solver::set_time(double t) {
     time_ = t;
 }
 
+Solver::FaceCondition Solver::face_condition(int i, int k) const {
+    // lambda dT/dn generalises to n . Lambda grad T = (Lambda n) . grad T for a per-axis
+    // conductivity; dividing by |Lambda n| gives the unit-normal form n' . grad T = kappa.
+    const Eigen::Vector3d a = material_.conductivity.row(i).transpose().cwiseProduct(particles_.member_normal().row(k).transpose());
+    const double scale = 1.0 / a.norm();
+    FaceCondition f{a * scale, 0.0, 0.0};
+    const BoundaryCondition& bc = bcs_[static_cast<size_t>(particles_.member_patch()[static_cast<size_t>(k)])];
+    if (bc.kind == BoundaryKind::flux) {
+        f.c0 = bc.value * scale;
+    } else if (bc.kind == BoundaryKind::convection) {
+        f.c0 = bc.alpha * bc.ambient * scale;
+        f.c1 = -bc.alpha * scale;
+    }
+    return f;
+}
+
 void Solver::prepare() {
     if (ready_) return;
     const int n = n_particles();
@@ -156,19 +172,10 @@ void Solver::prepare() {
     kappa_c1_ = Eigen::VectorXd::Zero(n);
     for (int i = 0; i < n; ++i) {
         if (classes_.cls[static_cast<size_t>(i)] != ParticleClass::type_i) continue;
-        const int k = classes_.membership[static_cast<size_t>(i)];
-        // lambda dT/dn generalises to n . Lambda grad T = (Lambda n) . grad T for a per-axis
-        // conductivity; dividing by |Lambda n| gives the unit-normal form n' . grad T = kappa.
-        const Eigen::Vector3d a = material_.conductivity.row(i).transpose().cwiseProduct(particles_.member_normal().row(k).transpose());
-        const double scale = 1.0 / a.norm();
-        constraint_normal_.row(i) = (a * scale).transpose();
-        const BoundaryCondition& bc = bcs_[static_cast<size_t>(particles_.member_patch()[static_cast<size_t>(k)])];
-        if (bc.kind == BoundaryKind::flux) {
-            kappa_c0_[i] = bc.value * scale;
-        } else {
-            kappa_c0_[i] = bc.alpha * bc.ambient * scale;
-            kappa_c1_[i] = -bc.alpha * scale;
-        }
+        const FaceCondition f = face_condition(i, classes_.membership[static_cast<size_t>(i)]);
+        constraint_normal_.row(i) = f.normal.transpose();
+        kappa_c0_[i] = f.c0;
+        kappa_c1_[i] = f.c1;
     }
     gradient_ = sphheat::boundary_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, classes_,
                                            constraint_normal_, options_.type_ii, options_.threads);
@@ -215,9 +222,7 @@ void Solver::prepare_positive() {
     positive_ = PositiveLaplacian();
     if (options_.scheme != Scheme::positive) return;
     const int n = n_particles();
-    const std::vector<int>& member_patch = particles_.member_patch();
-    const Points& member_normal = particles_.member_normal();
-    const Eigen::Index m = static_cast<Eigen::Index>(member_patch.size());
+    const Eigen::Index m = static_cast<Eigen::Index>(particles_.member_patch().size());
     // Every membership of a free particle carries a ghost with its face's condition
     // n' . grad T = kappa = c0 + c1 T (an unset patch is insulated: c0 = c1 = 0).
     Points ghost = Points::Zero(m, 3);
@@ -225,16 +230,10 @@ void Solver::prepare_positive() {
     for (int i = 0; i < n; ++i) {
         if (p.fixed[static_cast<size_t>(i)]) continue;
         for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k) {
-            const Eigen::Vector3d a = material_.conductivity.row(i).transpose().cwiseProduct(member_normal.row(k).transpose());
-            const double scale = 1.0 / a.norm();
-            ghost.row(k) = (a * scale).transpose();
-            const BoundaryCondition& bc = bcs_[static_cast<size_t>(member_patch[static_cast<size_t>(k)])];
-            if (bc.kind == BoundaryKind::flux) {
-                c0[k] = bc.value * scale;
-            } else if (bc.kind == BoundaryKind::convection) {
-                c0[k] = bc.alpha * bc.ambient * scale;
-                c1[k] = -bc.alpha * scale;
-            }
+            const FaceCondition f = face_condition(i, k);
+            ghost.row(k) = f.normal.transpose();
+            c0[k] = f.c0;
+            c1[k] = f.c1;
         }
     }
     Points div_lambda(n, 3);

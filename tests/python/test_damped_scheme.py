@@ -14,31 +14,12 @@ import scipy.sparse as sp
 import sphheat_core as sh
 from sphheat_core.paper import paper_solver
 
+import cubes
+from cubes import spectrum
+
 
 def cube(scheme, bc, damping=0.005, jitter=False):
-    b = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.2)
-    p, patch, normal = b.boundary_membership
-    x = b.positions.copy()
-    if jitter:
-        free = np.abs(np.abs(x) - 1.0) > 1e-12  # keep face particles on their faces
-        x[free] += np.random.default_rng(1).uniform(-0.04, 0.04, x.shape)[free]
-    s = sh.Solver(x, b.volumes, b.h, p, patch, normal, b.patch_names, scheme=scheme, damping=damping)
-    if bc == "R":
-        s.set_convection("all", alpha=1.0, ambient=0.0)
-    elif bc == "N":
-        s.set_flux("all", q=1.0)
-    else:  # every kind of face
-        s.set_convection("all", alpha=2.0, ambient=0.5)
-        s.set_flux(["x+", "y-"], q=1.5)
-        s.set_temperature("z-", value=0.3)
-    return s
-
-
-def spectrum(s):
-    a, _ = s.semi_discrete_operator()
-    free = s.particle_class != int(sh.ParticleClass.dirichlet)
-    ev = np.linalg.eigvals(a[free][:, free].toarray())
-    return ev, np.abs(ev).max()
+    return cubes.cube(bc, scheme, jitter=0.2 if jitter else 0.0, seed=1, damping=damping)
 
 
 @pytest.mark.parametrize("bc, damping, jitter", [("R", 0.005, False), ("N", 0.005, False), ("mixed", 0.005, False),

@@ -17,37 +17,13 @@ import pytest
 import sphheat_core as sh
 from sphheat_core.paper import paper_solver
 
-BOX = dict(lower=(-1, -1, -1), upper=(1, 1, 1))
-
+import cubes
+from cubes import BOX, spectrum
 
 def cube(bc, dx=0.2, jitter=False, scheme="positive"):
-    b = sh.Solver.box(**BOX, dx=dx)
-    p, patch, normal = b.boundary_membership
-    x = b.positions.copy()
-    if jitter:
-        # every particle moves by up to 0.2 dx, face particles within their faces
-        step = np.random.default_rng(7).uniform(-0.2 * dx, 0.2 * dx, x.shape)
-        step[np.abs(np.abs(x) - 1.0) < 1e-12] = 0.0
-        x += step
-    s = sh.Solver(x, b.volumes, b.h, p, patch, normal, b.patch_names, scheme=scheme)
-    if bc == "R":
-        s.set_convection("all", alpha=1.0, ambient=0.0)
-    elif bc == "N":
-        s.set_flux("all", q=1.0)
-    elif bc == "insulated":
-        s.set_flux("all", q=0.0)
-    else:  # every kind of face
-        s.set_convection("all", alpha=2.0, ambient=0.5)
-        s.set_flux(["x+", "y-"], q=1.5)
-        s.set_temperature("z-", value=0.3)
-    return s
-
-
-def spectrum(s):
-    a, _ = s.semi_discrete_operator()
-    free = s.particle_class != int(sh.ParticleClass.dirichlet)
-    ev = np.linalg.eigvals(a[free][:, free].toarray())
-    return ev, np.abs(ev).max()
+    """The test cube; jittered clouds move every particle by up to 0.2 dx, face particles within
+    their faces."""
+    return cubes.cube(bc, scheme, dx=dx, jitter=0.2 if jitter else 0.0, seed=7)
 
 
 @pytest.mark.parametrize("bc", ["R", "N", "insulated", "mixed"])
@@ -174,14 +150,10 @@ def test_paper_case_n_beats_paper_figures():
 
 def test_heat_balance_closes_as_dx_falls():
     """Case N, unit flux into all six faces of area 4: the heat gained, weighted by trapezoidal
-    volumes, should grow at rate 24. The gap falls with dx (measured in the test run below)."""
-    gaps = []
-    for dx in (0.2, 0.1):
-        s = paper_solver("N", dx=dx)
-        v = paper_solver("N", dx=dx, volumes="trapezoid", scheme="paper").volumes
-        h0 = v @ s.temperature
-        s.advance(t_end=0.1, dt=1e-3)
-        gaps.append(abs((v @ s.temperature - h0) / 0.1 - 24.0))
+    volumes, should grow at rate 24. The gap falls with dx: measured 1.745 / 0.498 at dx = 0.2 / 0.1
+    over t = 0.1 (examples/heat_balance.py)."""
+    import heat_balance  # examples/, on the path through conftest
+    gaps = [abs(rate - 24.0) for _, rate in heat_balance.main(["--dx", "0.2", "0.1", "--t-end", "0.1"])]
     assert gaps[1] < 0.5 * gaps[0], gaps
 
 
@@ -311,13 +283,7 @@ def test_other_smoothing_lengths_and_strong_jitter(h_over_dx):
     """h = 1.2 dx and 2 dx, interior particles jittered by up to 0.45 dx, convection alpha = 5:
     the stencil solve succeeds (measured residual <= 1e-11, at most 9 Newton steps) and the
     dense spectrum has no growing mode (measured max Re / rho -0.026 and -0.037)."""
-    dx = 0.25
-    b = sh.Solver.box(**BOX, dx=dx, h_over_dx=h_over_dx)
-    p, patch, normal = b.boundary_membership
-    x = b.positions.copy()
-    step = np.random.default_rng(5).uniform(-0.45 * dx, 0.45 * dx, x.shape)
-    step[np.abs(np.abs(x) - 1.0) < 1e-12] = 0.0
-    s = sh.Solver(x + step, b.volumes, b.h, p, patch, normal, b.patch_names)
+    s = cubes.cube("R", "positive", dx=0.25, jitter=0.45, seed=5, h_over_dx=h_over_dx)
     s.set_convection("all", alpha=5.0, ambient=0.0)
     assert s.positive_stencils()["residual"].max() < 1e-10
     ev, rho = spectrum(s)

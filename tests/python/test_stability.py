@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 import sphheat_core as sh
+from cubes import set_faces
 
 EPS = np.finfo(float).eps
 DX = 0.25
@@ -29,15 +30,7 @@ def cube(case: str) -> sh.Solver:
     """dx = 0.25 cube: 'R' convection alpha = 1, Ta = 0; 'N' flux q = 1; 'insulated' flux q = 0."""
     s = sh.Solver.box(**BOX)
     s.set_material(rho=1.0, c=1.0, conductivity=1.0)
-    if case == "R":
-        s.set_convection("all", alpha=1.0, ambient=0.0)
-    elif case == "N":
-        s.set_flux("all", q=1.0)
-    elif case == "insulated":
-        s.set_flux("all", q=0.0)
-    else:
-        raise ValueError(case)
-    return s
+    return set_faces(s, case)
 
 
 @pytest.mark.parametrize("case", ["R", "N"])

@@ -160,6 +160,13 @@ private:
     void check_dt(double dt);
     void impose_dirichlet();
     void prepare_positive();
+    /// The condition of membership k of particle i as n' . grad T = kappa = c0 + c1 T
+    /// (n' = Lambda n / |Lambda n|; c0 = c1 = 0 for a temperature patch).
+    struct FaceCondition {
+        Eigen::Vector3d normal;
+        double c0, c1;
+    };
+    FaceCondition face_condition(int i, int k) const;
     std::vector<int> select(const std::vector<std::string>& patches) const;
 
     ParticleSet particles_;
