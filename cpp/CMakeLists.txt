@@ -1,20 +1,20 @@
 add_library(sphheat STATIC
-  src/kernel.cpp
-  src/particles.cpp
-  src/box.cpp
-  src/material.cpp
+  src/discretisation/kernel.cpp
+  src/geometry/particles.cpp
+  src/geometry/box.cpp
+  src/physics/material.cpp
   src/parallel.cpp
-  src/neighbours.cpp
-  src/boundary_conditions.cpp
-  src/classify.cpp
-  src/operators.cpp
-  src/positive_laplacian.cpp
-  src/semi_discrete.cpp
-  src/stepping.cpp
+  src/discretisation/neighbours.cpp
+  src/physics/boundary_conditions.cpp
+  src/discretisation/classify.cpp
+  src/discretisation/operators.cpp
+  src/discretisation/positive_laplacian.cpp
+  src/time/semi_discrete.cpp
+  src/time/stepping.cpp
   src/solver.cpp
-  src/exact.cpp
-  src/error_measures.cpp
-  src/probes.cpp
+  src/verification/exact.cpp
+  src/verification/error_measures.cpp
+  src/io/probes.cpp
 )
 add_library(sphheat::sphheat ALIAS sphheat)
 target_include_directories(sphheat PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -30,7 +30,7 @@ target_compile_definitions(sphheat PUBLIC SPHHEAT_VERSION="${PROJECT_VERSION}")
 # Case files and output writers: the executable's library (the Python module does not need it).
 if(SPHHEAT_BUILD_APP)
   find_package(tomlplusplus 3 REQUIRED)
-  add_library(sphheat_run STATIC src/case_file.cpp src/run.cpp src/io_atomic.cpp src/io_vtk.cpp)
+  add_library(sphheat_run STATIC src/io/case_file.cpp src/io/run.cpp src/io/atomic.cpp src/io/vtk.cpp)
   target_link_libraries(sphheat_run PUBLIC sphheat::sphheat PRIVATE tomlplusplus::tomlplusplus)
   target_compile_options(sphheat_run PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wno-unknown-pragmas>)
   add_executable(sphheat_app app/main.cpp)

@@ -6,11 +6,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "sphheat/box.hpp"
-#include "sphheat/error_measures.hpp"
-#include "sphheat/exact.hpp"
-#include "sphheat/kernel.hpp"
-#include "sphheat/neighbours.hpp"
+#include "sphheat/geometry/box.hpp"
+#include "sphheat/verification/error_measures.hpp"
+#include "sphheat/verification/exact.hpp"
+#include "sphheat/discretisation/kernel.hpp"
+#include "sphheat/discretisation/neighbours.hpp"
 #include "sphheat/parallel.hpp"
 #include "sphheat/solver.hpp"
 

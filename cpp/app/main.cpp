@@ -18,10 +18,10 @@
 #include <string>
 #include <vector>
 
-#include "sphheat/case_file.hpp"
-#include "sphheat/error_measures.hpp"
-#include "sphheat/exact.hpp"
-#include "sphheat/run.hpp"
+#include "sphheat/io/case_file.hpp"
+#include "sphheat/verification/error_measures.hpp"
+#include "sphheat/verification/exact.hpp"
+#include "sphheat/io/run.hpp"
 #include "sphheat/solver.hpp"
 
 namespace {

@@ -5,7 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "sphheat/box.hpp"
+#include "sphheat/geometry/box.hpp"
 #include "sphheat/parallel.hpp"
 
 namespace sphheat {

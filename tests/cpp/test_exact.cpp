@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "sphheat/exact.hpp"
+#include "sphheat/verification/exact.hpp"
 
 using namespace sphheat;
 

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "sphheat/kernel.hpp"
+#include "sphheat/discretisation/kernel.hpp"
 
 using sphheat::CubicSplineKernel;
 

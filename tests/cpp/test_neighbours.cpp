@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "sphheat/neighbours.hpp"
+#include "sphheat/discretisation/neighbours.hpp"
 
 using sphheat::find_neighbours;
 using sphheat::find_neighbours_brute_force;

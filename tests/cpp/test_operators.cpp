@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-#include "sphheat/box.hpp"
+#include "sphheat/geometry/box.hpp"
 #include "sphheat/solver.hpp"
 
 using namespace sphheat;

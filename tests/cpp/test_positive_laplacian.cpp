@@ -8,9 +8,9 @@
 
 #include <gtest/gtest.h>
 
-#include "sphheat/box.hpp"
-#include "sphheat/positive_laplacian.hpp"
-#include "sphheat/semi_discrete.hpp"
+#include "sphheat/geometry/box.hpp"
+#include "sphheat/discretisation/positive_laplacian.hpp"
+#include "sphheat/time/semi_discrete.hpp"
 #include "sphheat/solver.hpp"
 
 using namespace sphheat;

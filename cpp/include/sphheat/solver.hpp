@@ -10,17 +10,17 @@
 
 #include <Eigen/Core>
 
-#include "sphheat/boundary_conditions.hpp"
-#include "sphheat/box.hpp"
-#include "sphheat/classify.hpp"
-#include "sphheat/kernel.hpp"
-#include "sphheat/material.hpp"
-#include "sphheat/neighbours.hpp"
-#include "sphheat/operators.hpp"
-#include "sphheat/particles.hpp"
-#include "sphheat/positive_laplacian.hpp"
-#include "sphheat/semi_discrete.hpp"
-#include "sphheat/stepping.hpp"
+#include "sphheat/physics/boundary_conditions.hpp"
+#include "sphheat/geometry/box.hpp"
+#include "sphheat/discretisation/classify.hpp"
+#include "sphheat/discretisation/kernel.hpp"
+#include "sphheat/physics/material.hpp"
+#include "sphheat/discretisation/neighbours.hpp"
+#include "sphheat/discretisation/operators.hpp"
+#include "sphheat/geometry/particles.hpp"
+#include "sphheat/discretisation/positive_laplacian.hpp"
+#include "sphheat/time/semi_discrete.hpp"
+#include "sphheat/time/stepping.hpp"
 
 namespace sphheat {
 

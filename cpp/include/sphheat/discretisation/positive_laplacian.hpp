@@ -1,0 +1,77 @@
+#pragma once
+/// \file positive_laplacian.hpp
+/// The Laplacian of the "positive" scheme: at every free particle a one-row stencil
+///
+///     div(Lambda grad T)_i ~ sum_j w_ij (T_j - T_i) + sum_m beta_m kappa_m,
+///
+/// with w_ij >= 0 on the kernel neighbours and beta_m >= 0 on the particle's boundary
+/// memberships m (each a "ghost" carrying that face's condition n'_m . grad T = kappa_m).
+/// The weights are the maximum-entropy solution (closest to a Brookshaw prior in relative entropy)
+/// of the moment conditions that make the stencil exact for quadratic fields:
+///
+///     sum_j w_ij x_ji + sum_m beta_m n'_m = div Lambda        (first moments, 3)
+///     1/2 sum_j w_ij x_ji x_ji^T          = Lambda_i          (second moments, 6)
+///
+/// At an edge or corner the mixed second moments between its face directions are dropped: no
+/// non-negative stencil confined to a wedge can reproduce them (see README, "the positive scheme").
+/// Non-negative off-diagonal weights and zero row sums make the assembled operator a Metzler
+/// matrix whose Gershgorin discs lie in Re <= 0: no eigenvalue can have a positive real part.
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sphheat/discretisation/operators.hpp"
+#include "sphheat/types.hpp"
+
+namespace sphheat {
+
+/// The mixed second moment an edge or corner stencil leaves: its row errs by
+/// gamma * (n'_a^T H n'_b) on a field with Hessian H, for memberships a, b with orthogonal faces
+/// (n'_b tangent to face a and n'_a to face b), where the two face conditions give that derivative
+/// (see Solver, scheme "positive").
+struct MixedMoment {
+    int particle;
+    int a, b;      ///< membership indices
+    double gamma;  ///< > 0 (recorded only then; the pair is dropped only on a convex wedge)
+};
+
+/// The stencils of every free particle.
+struct PositiveLaplacian {
+    /// Mixed moments of edge and corner stencils, by particle then membership pair.
+    std::vector<MixedMoment> mixed;
+    /// N x N, row i holds w_ij >= 0 on the neighbours of a free particle i (no diagonal entry);
+    /// rows of skipped particles are empty.
+    SparseRowMatrix weights;
+    /// M values, one per boundary membership (ParticleSet order): beta_m >= 0 where the membership
+    /// carries a ghost, 0 elsewhere.
+    Eigen::VectorXd beta;
+    /// N values: max-norm residual of the scaled moment conditions at each particle (0 if skipped).
+    Eigen::VectorXd residual;
+    /// N values: Newton iterations taken at each particle.
+    Eigen::VectorXi iterations;
+};
+
+/// Settings of the per-particle Newton solve.
+struct PositiveLaplacianOptions {
+    double tolerance = 1e-11;  ///< target max residual of the scaled moment conditions
+    double accept = 1e-6;      ///< largest residual accepted when Newton stagnates (slow convergence
+                               ///< where the feasible set is thin, at some jittered edges)
+    int max_iterations = 200;
+};
+
+/// Builds the stencils.
+/// \param conductivity N x 3 per-axis conductivities Lambda_i.
+/// \param div_conductivity N x 3 estimate of (d lambda_x/dx, d lambda_y/dy, d lambda_z/dz).
+/// \param skip N flags: 1 for particles that need no stencil (Dirichlet).
+/// \param ghost_normal M x 3: unit constraint direction n'_m of each membership that carries a
+/// ghost, a zero row for memberships that do not (those of skipped particles).
+/// \throws std::invalid_argument naming the particle, its position, neighbour count and residual
+/// when no non-negative stencil meets its moment conditions (too few neighbours, or all of them on
+/// one side without a boundary membership to close the stencil).
+PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& conductivity,
+                                     const Points& div_conductivity, const std::vector<char>& skip,
+                                     const Points& ghost_normal, int threads = 0,
+                                     PositiveLaplacianOptions options = {});
+
+}  // namespace sphheat

@@ -1,0 +1,63 @@
+#pragma once
+/// \file case_file.hpp
+/// The TOML case file of the `sphheat` command: what to solve, how, and what to write.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sphheat/physics/boundary_conditions.hpp"
+#include "sphheat/geometry/box.hpp"
+#include "sphheat/discretisation/operators.hpp"
+
+namespace sphheat {
+
+/// One [[boundary]] entry: a condition on a list of patches.
+struct BoundarySpec {
+    std::vector<std::string> patches;
+    BoundaryCondition bc;
+    int line = 0;  ///< line of the entry in the case file, for messages
+};
+
+/// A parsed case file. Every key is documented in README.md with its unit.
+struct CaseFile {
+    std::string path;  ///< the file it came from
+    std::string text;  ///< its contents, as read
+    // [geometry]
+    std::string geometry = "box";  ///< "box" or "particles"
+    Eigen::Vector3d lower = Eigen::Vector3d::Constant(-1), upper = Eigen::Vector3d::Constant(1);
+    double dx = 0.0;
+    BoxVolumes volumes = BoxVolumes::uniform;
+    std::string particles_file;  ///< CSV x,y,z,volume (geometry = "particles"), relative to the case file
+    std::string boundary_file;   ///< CSV particle,patch,nx,ny,nz (geometry = "particles")
+    // [method]
+    double h = 0.0;          ///< smoothing length, or 0 to use h_over_dx * dx
+    double h_over_dx = 1.5;
+    TypeIINeighbours type_ii = TypeIINeighbours::known;
+    std::string scheme = "positive";  ///< "positive", "paper" or "damped"
+    double damping = 0.005;        ///< beta of the damped scheme
+    // [material], [initial], [source]
+    double rho = 1.0, c = 1.0;
+    Eigen::Vector3d conductivity = Eigen::Vector3d::Ones();
+    double initial_temperature = 0.0;
+    double source = 0.0;
+    std::vector<BoundarySpec> boundaries;
+    // [time]
+    double t_end = 0.0, dt = 0.0;
+    // [output]
+    long every = 0;                      ///< write fields every this many steps (0: never)
+    std::vector<double> times;           ///< and at these times (the first step at or after each)
+    std::vector<Eigen::Vector3d> probes; ///< probe points
+    std::string exact = "none";          ///< "none", "paper_r" or "paper_n"
+    bool fields = true;                  ///< write .vtu/.pvd
+    int probes_line = 0;                 ///< line of output.probes, for messages
+    int exact_line = 0;
+};
+
+/// \returns the case in `path`.
+/// \throws std::invalid_argument with "FILE:LINE: message" for a TOML syntax error, an unknown
+/// key, a wrong type, a missing required key or an out-of-range value (the key named).
+CaseFile parse_case_file(const std::string& path);
+
+}  // namespace sphheat

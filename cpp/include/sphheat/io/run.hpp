@@ -1,0 +1,34 @@
+#pragma once
+/// \file run.hpp
+/// Running a case file: building the solver it describes, stepping it with progress, and writing
+/// the outputs (fields as .vtu/.pvd, probes.csv, errors.csv, run.json).
+
+#include <atomic>
+#include <string>
+
+#include "sphheat/io/case_file.hpp"
+#include "sphheat/solver.hpp"
+
+namespace sphheat {
+
+/// How a run reports and where it writes.
+struct RunOptions {
+    std::string out_dir = "out";
+    int threads = 0;                          ///< 0: OMP_NUM_THREADS, else 2
+    bool quiet = false;                       ///< no progress output
+    const std::atomic<int>* stop = nullptr;   ///< set to a signal number to stop after the current step
+};
+
+/// \returns the solver the case describes (geometry, material, conditions, initial state).
+/// \throws std::invalid_argument naming the case file, line and key for a face that does not
+/// exist, a bad particle file, or the solver's own complaints.
+Solver build_solver(const CaseFile& cf, int threads = 0);
+
+/// \returns the text of `sphheat check`: particle counts per class, neighbour statistics and the
+/// explicit stability limit. Validates the probes too.
+std::string check_report(const CaseFile& cf, Solver& solver);
+
+/// Runs the case. \returns 0 when t_end was reached, 128 + the signal number when stopped.
+int run_case(const CaseFile& cf, const RunOptions& options);
+
+}  // namespace sphheat

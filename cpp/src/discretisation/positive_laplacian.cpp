@@ -1,0 +1,283 @@
+#include "sphheat/discretisation/positive_laplacian.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+
+#include "sphheat/parallel.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace sphheat {
+
+namespace {
+
+int thread_index() {
+#ifdef _OPENMP
+    return omp_get_thread_num();
+#else
+    return 0;
+#endif
+}
+
+using Vec9 = Eigen::Matrix<double, 9, 1>;
+using Mat9 = Eigen::Matrix<double, 9, 9>;
+
+// Features of an offset r in the scaled units of the solve (s = h): r/s, then the second moments
+// r_x^2/2, r_y^2/2, r_z^2/2, r_x r_y, r_x r_z, r_y r_z over s^2, so that sum_j w_j phi_j stacks
+// the first moments and the entries of 1/2 sum_j w_j r r^T.
+Vec9 features(const Eigen::Vector3d& r, double s) {
+    const Eigen::Vector3d u = r / s;
+    Vec9 f;
+    f << u[0], u[1], u[2], 0.5 * u[0] * u[0], 0.5 * u[1] * u[1], 0.5 * u[2] * u[2], u[0] * u[1], u[0] * u[2], u[1] * u[2];
+    return f;
+}
+
+// Rows of the constraint map: identity, except that the second-moment constraints are restricted to
+// the complement of the dropped mixed directions sym(n_a n_b^T) (edge and corner wedges).
+// Returns the number of active constraints; rows beyond it are zero.
+int constraint_map(const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& dropped, Mat9& p) {
+    p.setIdentity();
+    if (dropped.empty()) return 9;
+    Eigen::MatrixXd mixed(6, static_cast<Eigen::Index>(dropped.size()));
+    for (size_t c = 0; c < dropped.size(); ++c) {
+        const Eigen::Vector3d& na = dropped[c].first;
+        const Eigen::Vector3d& nb = dropped[c].second;
+        const Eigen::Matrix3d s = 0.5 * (na * nb.transpose() + nb * na.transpose());
+        // The feature-space image of S (features 3..5 are M's diagonal, 6..8 twice its off-diagonal
+        // entries), so that a moment error E with features in span{this} is E = gamma S.
+        mixed.col(static_cast<Eigen::Index>(c)) << s(0, 0), s(1, 1), s(2, 2), 2.0 * s(0, 1), 2.0 * s(0, 2), 2.0 * s(1, 2);
+    }
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(mixed, Eigen::ComputeFullU);
+    const double top = svd.singularValues().size() > 0 ? svd.singularValues()[0] : 0.0;
+    int rank = 0;
+    for (Eigen::Index k = 0; k < svd.singularValues().size(); ++k)
+        if (svd.singularValues()[k] > 1e-10 * top) ++rank;
+    const Eigen::MatrixXd keep = svd.matrixU().rightCols(6 - rank);  // 6 x (6 - rank)
+    p.bottomRows<6>().setZero();
+    p.block(3, 3, 6 - rank, 6) = keep.transpose();
+    return 3 + 6 - rank;
+}
+
+struct Solve {
+    double residual = 0.0;
+    int iterations = 0;
+};
+
+// Maximum-entropy weights w_k = w0_k exp(phi_k . mu) meeting phi^T w = d, by Newton on the
+// convex dual F(mu) = sum_k w_k(mu) - mu . d with backtracking. `w` returns the weights.
+Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const Vec9& d, int active,
+             const PositiveLaplacianOptions& o, std::vector<double>& w) {
+    const size_t k = phi.size();
+    Vec9 mu = Vec9::Zero();
+    w.assign(k, 0.0);
+    auto evaluate = [&](const Vec9& m, std::vector<double>& out) {
+        double f = -m.dot(d);
+        for (size_t j = 0; j < k; ++j) {
+            out[j] = w0[j] * std::exp(std::min(phi[j].dot(m), 700.0));
+            f += out[j];
+        }
+        return f;
+    };
+    std::vector<double> trial(k);
+    double f = evaluate(mu, w);
+    Solve s;
+    for (s.iterations = 0;; ++s.iterations) {
+        Vec9 g = -d;
+        Mat9 hess = Mat9::Zero();
+        for (size_t j = 0; j < k; ++j) {
+            g.noalias() += w[j] * phi[j];
+            hess.noalias() += w[j] * phi[j] * phi[j].transpose();
+        }
+        s.residual = g.head(active).cwiseAbs().maxCoeff();
+        if (s.residual <= o.tolerance || s.iterations >= o.max_iterations) break;
+        for (int a = active; a < 9; ++a) hess(a, a) = 1.0;
+        hess.diagonal().array() += 1e-14 * hess.diagonal().head(active).maxCoeff();
+        const Vec9 step = -hess.ldlt().solve(g);
+        const double slope = g.dot(step);
+        double t = 1.0;
+        bool moved = false;
+        for (int ls = 0; ls < 40; ++ls, t *= 0.5) {
+            const Vec9 m = mu + t * step;
+            const double ft = evaluate(m, trial);
+            // Armijo on the dual; near the solution its decrease (~ residual^2) drowns in the
+            // round-off of F, and a step that lowers the residual without raising F is taken.
+            bool accept = ft <= f + 1e-4 * t * slope;
+            if (!accept && ft <= f + 1e-13 * std::abs(f)) {
+                Vec9 gt = -d;
+                for (size_t j = 0; j < k; ++j) gt.noalias() += trial[j] * phi[j];
+                accept = gt.head(active).cwiseAbs().maxCoeff() < s.residual;
+            }
+            if (accept) {
+                mu = m;
+                f = ft;
+                w.swap(trial);
+                moved = true;
+                break;
+            }
+        }
+        if (!moved) break;  // stagnated: round-off level of the dual
+    }
+    return s;
+}
+
+}  // namespace
+
+PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& conductivity,
+                                     const Points& div_conductivity, const std::vector<char>& skip,
+                                     const Points& ghost_normal, int threads, PositiveLaplacianOptions options) {
+    const ParticleSet& particles = ctx.particles;
+    const NeighbourList& nb = ctx.neighbours;
+    const int n = particles.size();
+    const Points& x = particles.positions();
+    const Eigen::VectorXd& vol = particles.volumes();
+    const double s = ctx.h;
+
+    PositiveLaplacian out;
+    out.beta = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(particles.member_patch().size()));
+    out.residual = Eigen::VectorXd::Zero(n);
+    out.iterations = Eigen::VectorXi::Zero(n);
+    std::vector<double> values(nb.indices.size(), 0.0);
+    std::vector<int> failed(static_cast<size_t>(resolve_thread_count(threads)), -1);
+    std::vector<std::vector<MixedMoment>> mixed(static_cast<size_t>(n));
+
+#pragma omp parallel num_threads(resolve_thread_count(threads))
+    {
+        std::vector<Vec9> phi;
+        std::vector<double> w0, w;
+        std::vector<Eigen::Vector3d> normals;
+        std::vector<int> ghost_member;
+#pragma omp for schedule(dynamic, 64)
+        for (int i = 0; i < n; ++i) {
+            if (skip[static_cast<size_t>(i)]) continue;
+            const int begin = nb.offsets[static_cast<size_t>(i)], end = nb.offsets[static_cast<size_t>(i) + 1];
+            phi.clear();
+            w0.clear();
+            normals.clear();
+            ghost_member.clear();
+            for (int p = begin; p < end; ++p) {
+                const int j = nb.indices[static_cast<size_t>(p)];
+                const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
+                const double d = r.norm();
+                phi.push_back(features(r, s));
+                // Brookshaw prior 2 V_j F(r) / r, scaled by s^2 to be dimensionless.
+                w0.push_back(std::max(vol[j] * 2.0 * -ctx.kernel.derivative(d, ctx.h) / d * s * s, 1e-300));
+            }
+            for (int m = particles.patch_begin(i); m < particles.patch_begin(i + 1); ++m)
+                if (ghost_normal.row(m).squaredNorm() > 0.0) ghost_member.push_back(m);
+            // Ghosts in an order fixed by their normals, not by patch numbering, so that the same
+            // cloud gives the same bits however its patches are named or numbered.
+            std::sort(ghost_member.begin(), ghost_member.end(), [&](int a, int b) {
+                const auto ra = ghost_normal.row(a), rb = ghost_normal.row(b);
+                return std::lexicographical_compare(ra.data(), ra.data() + 3, rb.data(), rb.data() + 3);
+            });
+            for (int m : ghost_member) {
+                const Eigen::Vector3d nrm = ghost_normal.row(m).transpose();
+                Vec9 f = Vec9::Zero();
+                f.head<3>() = nrm;
+                phi.push_back(f);
+                w0.push_back(1.0);
+                normals.push_back(nrm);
+            }
+            const Eigen::Vector3d lam = conductivity.row(i).transpose();
+            const double scale = lam.mean();
+            Vec9 d;
+            d << div_conductivity.row(i).transpose() * (s / scale), lam / scale, 0.0, 0.0, 0.0;
+            // A mixed moment n'_a^T M n'_b is dropped only where no non-negative stencil can meet it:
+            // a convex wedge (no neighbour outside either face) between faces that are not nearly
+            // parallel (a seam between two patches of one face keeps every constraint).
+            std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> dropped;
+            std::vector<std::pair<size_t, size_t>> dropped_index;
+            for (size_t a = 0; a < normals.size(); ++a) {
+                for (size_t b = a + 1; b < normals.size(); ++b) {
+                    if (std::abs(normals[a].dot(normals[b])) > 0.9) continue;
+                    bool convex = true;
+                    for (int p = begin; p < end && convex; ++p) {
+                        const int j = nb.indices[static_cast<size_t>(p)];
+                        const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
+                        convex = r.dot(normals[a]) <= 1e-6 * s && r.dot(normals[b]) <= 1e-6 * s;
+                    }
+                    if (!convex) continue;
+                    dropped.emplace_back(normals[a], normals[b]);
+                    dropped_index.emplace_back(a, b);
+                }
+            }
+            Mat9 proj;
+            const int active = constraint_map(dropped, proj);
+            for (auto& f : phi) f = proj * f;
+            const Vec9 dp = proj * d;
+            const Solve result = newton(phi, w0, dp, active, options, w);
+            out.residual[i] = result.residual;
+            out.iterations[i] = result.iterations;
+            bool finite = std::isfinite(result.residual);
+            for (double v : w) finite = finite && std::isfinite(v);
+            if (!finite) out.residual[i] = std::numeric_limits<double>::infinity();
+            if (!finite || !(result.residual <= options.accept)) {
+                int& slot = failed[static_cast<size_t>(thread_index())];
+                if (slot < 0 || i < slot) slot = i;
+                continue;
+            }
+            const int count = end - begin;
+            for (int p = 0; p < count; ++p) values[static_cast<size_t>(begin + p)] = w[static_cast<size_t>(p)] * scale / (s * s);
+            for (size_t g = 0; g < ghost_member.size(); ++g)
+                out.beta[ghost_member[g]] = w[static_cast<size_t>(count) + g] * scale / s;
+            if (dropped.empty()) continue;
+            // E = M - Lambda, M = 1/2 sum_j w_ij x_ji x_ji^T: what the dropped constraints left.
+            Eigen::Matrix3d e = -lam.asDiagonal().toDenseMatrix();
+            for (int p = 0; p < count; ++p) {
+                const Eigen::Vector3d r = (x.row(nb.indices[static_cast<size_t>(begin + p)]) - x.row(i)).transpose();
+                e.noalias() += 0.5 * values[static_cast<size_t>(begin + p)] * r * r.transpose();
+            }
+            const Points& raw = particles.member_normal();
+            for (const auto& [a, b] : dropped_index) {
+                const int ma = ghost_member[a], mb = ghost_member[b];
+                const Eigen::Vector3d& na = normals[a];
+                const Eigen::Vector3d& nbv = normals[b];
+                // The face conditions give n'_a^T H n'_b only when each direction is tangent to the
+                // other face; otherwise the dropped term stays a truncation error.
+                if (std::abs(nbv.dot(raw.row(ma).transpose())) > 1e-9 || std::abs(na.dot(raw.row(mb).transpose())) > 1e-9)
+                    continue;
+                // E : S / (S : S) with S = sym(n'_a n'_b^T) (the S of different pairs are orthogonal
+                // for orthonormal n'). gamma = 2 n'_a^T M n'_b >= 0 on a convex wedge; a
+                // round-off negative one is not used, so the diagonal can only decrease.
+                const Eigen::Matrix3d sym = 0.5 * (na * nbv.transpose() + nbv * na.transpose());
+                const double gamma = (e.cwiseProduct(sym)).sum() / sym.squaredNorm();
+                if (gamma > 0.0) mixed[static_cast<size_t>(i)].push_back(MixedMoment{i, ma, mb, gamma});
+            }
+        }
+    }
+    int first = -1;
+    for (int f : failed)
+        if (f >= 0 && (first < 0 || f < first)) first = f;
+    if (first >= 0) {
+        std::ostringstream msg;
+        msg << describe_particle(particles, first) << " has no non-negative Laplacian stencil: its moment conditions are left "
+            << "with residual " << out.residual[first] << " after " << out.iterations[first] << " Newton steps on "
+            << nb.count(first) << " neighbours within 2h; increase h, or check that the particle is surrounded by "
+            << "neighbours or lies on a boundary patch";
+        throw std::invalid_argument(msg.str());
+    }
+    for (const auto& list : mixed) out.mixed.insert(out.mixed.end(), list.begin(), list.end());
+    out.weights.resize(n, n);
+    out.weights.resizeNonZeros(static_cast<Eigen::Index>(nb.indices.size()));
+    std::copy(nb.offsets.begin(), nb.offsets.end(), out.weights.outerIndexPtr());
+    std::copy(nb.indices.begin(), nb.indices.end(), out.weights.innerIndexPtr());
+    std::copy(values.begin(), values.end(), out.weights.valuePtr());
+    // Weights driven to underflow (directions a wedge stencil must not use) are dropped; the row
+    // sums are taken afterwards, so the operator stays exactly Metzler with zero row sums.
+    std::vector<double> row_max(static_cast<size_t>(n), 0.0);
+    for (int i = 0; i < n; ++i)
+        for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p)
+            row_max[static_cast<size_t>(i)] = std::max(row_max[static_cast<size_t>(i)], values[static_cast<size_t>(p)]);
+    out.weights.prune([&](Eigen::Index row, Eigen::Index, double v) { return v > 1e-14 * row_max[static_cast<size_t>(row)]; });
+    return out;
+}
+
+}  // namespace sphheat

@@ -1,0 +1,125 @@
+#include "sphheat/geometry/particles.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace sphheat {
+
+std::string format_point(const Eigen::Vector3d& p) {
+    std::ostringstream s;
+    s.precision(10);
+    s << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
+    return s.str();
+}
+
+ParticleSet::ParticleSet(Points positions, Eigen::VectorXd volumes,
+                         std::vector<std::string> patch_names,
+                         const std::vector<int>& member_particle,
+                         const std::vector<int>& member_patch, const Points& member_normal)
+    : positions_(std::move(positions)),
+      volumes_(std::move(volumes)),
+      patch_names_(std::move(patch_names)) {
+    const int n = size();
+    if (n == 0) throw std::invalid_argument("the particle set is empty");
+    if (volumes_.size() != n) {
+        throw std::invalid_argument("volumes has " + std::to_string(volumes_.size()) +
+                                    " entries but there are " + std::to_string(n) + " particles");
+    }
+    for (int i = 0; i < n; ++i) {
+        if (!positions_.row(i).allFinite()) {
+            throw std::invalid_argument("non-finite position for particle " + std::to_string(i) +
+                                        ": " + format_point(positions_.row(i).transpose()));
+        }
+        if (!std::isfinite(volumes_[i]) || volumes_[i] <= 0.0) {
+            std::ostringstream s;
+            s << "volume " << volumes_[i] << " of " << describe_particle(*this, i)
+              << " must be finite and positive";
+            throw std::invalid_argument(s.str());
+        }
+    }
+    std::set<std::string> seen;
+    for (const auto& name : patch_names_) {
+        if (name.empty()) throw std::invalid_argument("a patch name is empty");
+        if (!seen.insert(name).second) throw std::invalid_argument("patch name '" + name + "' is given twice");
+        if (name == "all") throw std::invalid_argument("'all' is reserved and cannot name a patch");
+    }
+    const size_t m = member_particle.size();
+    if (member_patch.size() != m || static_cast<size_t>(member_normal.rows()) != m) {
+        throw std::invalid_argument("boundary memberships: " + std::to_string(m) + " particle indices, " +
+                                    std::to_string(member_patch.size()) + " patch ids and " +
+                                    std::to_string(member_normal.rows()) + " normals; the three must match");
+    }
+    const int n_patches = static_cast<int>(patch_names_.size());
+    for (size_t k = 0; k < m; ++k) {
+        const int i = member_particle[k];
+        if (i < 0 || i >= n) {
+            throw std::invalid_argument("boundary membership " + std::to_string(k) + " names particle " +
+                                        std::to_string(i) + ", outside [0, " + std::to_string(n) + ")");
+        }
+        if (member_patch[k] < 0 || member_patch[k] >= n_patches) {
+            throw std::invalid_argument("boundary membership " + std::to_string(k) + " of " +
+                                        describe_particle(*this, i) + " names patch " +
+                                        std::to_string(member_patch[k]) + ", outside [0, " +
+                                        std::to_string(n_patches) + ")");
+        }
+        const Eigen::Vector3d nrm = member_normal.row(static_cast<Eigen::Index>(k)).transpose();
+        // A normal is a direction: anything shorter than this is no direction at all, whatever
+        // the length unit, since normals are dimensionless.
+        if (!nrm.allFinite() || nrm.norm() < 1e-12) {
+            throw std::invalid_argument("zero or non-finite normal " + format_point(nrm) + " for " +
+                                        describe_particle(*this, i) + " on patch '" +
+                                        patch_names_[static_cast<size_t>(member_patch[k])] + "'");
+        }
+    }
+    // Group by particle (stable, then by patch id) into CSR form.
+    std::vector<size_t> order(m);
+    std::iota(order.begin(), order.end(), size_t{0});
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+        if (member_particle[a] != member_particle[b]) return member_particle[a] < member_particle[b];
+        return member_patch[a] < member_patch[b];
+    });
+    offsets_.assign(static_cast<size_t>(n) + 1, 0);
+    member_patch_.resize(m);
+    member_normal_.resize(static_cast<Eigen::Index>(m), 3);
+    for (size_t r = 0; r < m; ++r) {
+        const size_t k = order[r];
+        if (r > 0 && member_particle[k] == member_particle[order[r - 1]] &&
+            member_patch[k] == member_patch[order[r - 1]]) {
+            throw std::invalid_argument(describe_particle(*this, member_particle[k]) + " is put on patch '" +
+                                        patch_names_[static_cast<size_t>(member_patch[k])] + "' twice");
+        }
+        member_patch_[r] = member_patch[k];
+        const Eigen::Vector3d nrm = member_normal.row(static_cast<Eigen::Index>(k)).transpose();
+        member_normal_.row(static_cast<Eigen::Index>(r)) = nrm.normalized().transpose();
+        ++offsets_[static_cast<size_t>(member_particle[k]) + 1];
+    }
+    std::partial_sum(offsets_.begin(), offsets_.end(), offsets_.begin());
+}
+
+int ParticleSet::patch_id(const std::string& name) const {
+    for (size_t p = 0; p < patch_names_.size(); ++p) {
+        if (patch_names_[p] == name) return static_cast<int>(p);
+    }
+    std::string known;
+    for (const auto& p : patch_names_) known += (known.empty() ? "" : ", ") + p;
+    throw std::invalid_argument("unknown patch '" + name + "'; the patches are: " +
+                                (known.empty() ? std::string("(none)") : known) + " (or 'all')");
+}
+
+std::vector<int> ParticleSet::member_particle() const {
+    std::vector<int> out(member_patch_.size());
+    for (int i = 0; i < size(); ++i) {
+        for (int k = patch_begin(i); k < patch_begin(i + 1); ++k) out[static_cast<size_t>(k)] = i;
+    }
+    return out;
+}
+
+std::string describe_particle(const ParticleSet& particles, int i) {
+    return "particle " + std::to_string(i) + " at " + format_point(particles.positions().row(i).transpose());
+}
+
+}  // namespace sphheat

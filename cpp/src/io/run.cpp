@@ -1,0 +1,438 @@
+#include "sphheat/io/run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <unistd.h>
+
+#include "sphheat/verification/error_measures.hpp"
+#include "sphheat/verification/exact.hpp"
+#include "sphheat/io/atomic.hpp"
+#include "sphheat/io/vtk.hpp"
+#include "sphheat/parallel.hpp"
+#include "sphheat/io/probes.hpp"
+
+namespace sphheat {
+
+namespace {
+
+std::string fmt(double v, int precision = 17) {
+    std::ostringstream s;
+    s.precision(precision);
+    s << v;
+    return s.str();
+}
+
+std::string resolve(const CaseFile& cf, const std::string& file) {
+    const std::filesystem::path p(file);
+    return p.is_absolute() ? file : (std::filesystem::path(cf.path).parent_path() / p).string();
+}
+
+// Rows of a CSV file under a fixed header; `#` lines are comments.
+struct Csv {
+    std::vector<std::string> header;
+    std::vector<std::vector<std::string>> rows;
+    std::vector<int> lines;
+};
+
+Csv read_csv(const std::string& path, const std::vector<std::string>& expected) {
+    std::ifstream in(path);
+    if (!in) throw std::invalid_argument(path + ": cannot read the particle file");
+    Csv csv;
+    std::string line;
+    int number = 0;
+    auto split = [](const std::string& l) {
+        std::vector<std::string> out;
+        std::stringstream ss(l);
+        std::string cell;
+        while (std::getline(ss, cell, ',')) {
+            cell.erase(0, cell.find_first_not_of(" \t\r"));
+            cell.erase(cell.find_last_not_of(" \t\r") + 1);
+            out.push_back(cell);
+        }
+        return out;
+    };
+    while (std::getline(in, line)) {
+        ++number;
+        if (line.empty() || line[0] == '#') continue;
+        if (csv.header.empty()) {
+            csv.header = split(line);
+            if (csv.header != expected) {
+                std::string want;
+                for (const auto& h : expected) want += (want.empty() ? "" : ",") + h;
+                throw std::invalid_argument(path + ":" + std::to_string(number) + ": expected the header " + want);
+            }
+            continue;
+        }
+        auto cells = split(line);
+        if (cells.size() != expected.size()) {
+            throw std::invalid_argument(path + ":" + std::to_string(number) + ": expected " + std::to_string(expected.size()) +
+                                        " columns, found " + std::to_string(cells.size()));
+        }
+        csv.rows.push_back(std::move(cells));
+        csv.lines.push_back(number);
+    }
+    return csv;
+}
+
+double to_number(const std::string& cell, const std::string& path, int line) {
+    try {
+        size_t used = 0;
+        const double v = std::stod(cell, &used);
+        if (used == cell.size() && std::isfinite(v)) return v;
+    } catch (...) {
+    }
+    throw std::invalid_argument(path + ":" + std::to_string(line) + ": '" + cell + "' is not a finite number");
+}
+
+ParticleSet read_particles(const CaseFile& cf) {
+    const std::string ppath = resolve(cf, cf.particles_file);
+    Points x;
+    Eigen::VectorXd v;
+    if (ppath.size() > 4 && ppath.compare(ppath.size() - 4, 4, ".vtu") == 0) {
+        const VtuPoints vtu = read_vtu_points(ppath);
+        const Eigen::VectorXd* vol = vtu.scalar("volume");
+        if (!vol) throw std::invalid_argument(ppath + ": no point data 'volume' (one value per particle, length^3)");
+        x = vtu.positions;
+        v = *vol;
+    } else {
+        const Csv p = read_csv(ppath, {"x", "y", "z", "volume"});
+        x.resize(static_cast<Eigen::Index>(p.rows.size()), 3);
+        v.resize(static_cast<Eigen::Index>(p.rows.size()));
+        for (size_t i = 0; i < p.rows.size(); ++i) {
+            for (int a = 0; a < 3; ++a) x(static_cast<Eigen::Index>(i), a) = to_number(p.rows[i][static_cast<size_t>(a)], ppath, p.lines[i]);
+            v[static_cast<Eigen::Index>(i)] = to_number(p.rows[i][3], ppath, p.lines[i]);
+        }
+    }
+    if (x.rows() == 0) throw std::invalid_argument(ppath + ": no particles");
+    const int n = static_cast<int>(x.rows());
+    std::vector<std::string> names;
+    std::vector<int> member_particle, member_patch;
+    std::vector<Eigen::Vector3d> normals;
+    if (!cf.boundary_file.empty()) {
+        const std::string bpath = resolve(cf, cf.boundary_file);
+        const Csv b = read_csv(bpath, {"particle", "patch", "nx", "ny", "nz"});
+        for (size_t r = 0; r < b.rows.size(); ++r) {
+            const double idx = to_number(b.rows[r][0], bpath, b.lines[r]);
+            if (idx != std::floor(idx) || idx < 0 || idx >= n) {
+                throw std::invalid_argument(bpath + ":" + std::to_string(b.lines[r]) + ": particle " + b.rows[r][0] +
+                                            " is not an index in [0, " + std::to_string(n) + ")");
+            }
+            auto it = std::find(names.begin(), names.end(), b.rows[r][1]);
+            if (it == names.end()) it = names.insert(names.end(), b.rows[r][1]);
+            member_particle.push_back(static_cast<int>(idx));
+            member_patch.push_back(static_cast<int>(it - names.begin()));
+            normals.emplace_back(to_number(b.rows[r][2], bpath, b.lines[r]), to_number(b.rows[r][3], bpath, b.lines[r]),
+                                 to_number(b.rows[r][4], bpath, b.lines[r]));
+        }
+    }
+    Points nrm(static_cast<Eigen::Index>(normals.size()), 3);
+    for (size_t k = 0; k < normals.size(); ++k) nrm.row(static_cast<Eigen::Index>(k)) = normals[k].transpose();
+    return ParticleSet(std::move(x), std::move(v), names, member_particle, member_patch, nrm);
+}
+
+Points probe_points(const CaseFile& cf) {
+    Points p(static_cast<Eigen::Index>(cf.probes.size()), 3);
+    for (size_t k = 0; k < cf.probes.size(); ++k) p.row(static_cast<Eigen::Index>(k)) = cf.probes[k].transpose();
+    return p;
+}
+
+std::vector<Probe> build_probes(const CaseFile& cf, Solver& s) {
+    for (size_t k = 0; k < cf.probes.size(); ++k) {
+        if (cf.geometry == "box" && ((cf.probes[k] - cf.lower).minCoeff() < 0 || (cf.upper - cf.probes[k]).minCoeff() < 0)) {
+            throw std::invalid_argument(cf.path + ":" + std::to_string(cf.probes_line) + ": output.probes: probe " +
+                                        std::to_string(k) + " at " + format_point(cf.probes[k]) + " is outside the box");
+        }
+    }
+    try {
+        return make_probes(s.particles(), *make_kernel(s.options().kernel), s.h(), probe_points(cf));
+    } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(cf.path + ":" + std::to_string(cf.probes_line) + ": output.probes: " + e.what());
+    }
+}
+
+void check_case_dt(const CaseFile& cf, Solver& s) {
+    if (cf.dt > s.stable_dt()) {
+        throw std::invalid_argument(cf.path + ": time.dt = " + fmt(cf.dt, 6) + " exceeds the forward Euler stability limit " +
+                                    fmt(s.stable_dt(), 6));
+    }
+}
+
+bool has_exact(const CaseFile& cf) { return cf.exact != "none"; }
+
+Eigen::VectorXd exact_at(const CaseFile& cf, const Points& x, double t) {
+    return cf.exact == "paper_r" ? exact::case_r(x, t) : exact::case_n(x, t);
+}
+
+std::string json_string(const std::string& s) {
+    std::string out = "\"";
+    for (char ch : s) {
+        switch (ch) {
+            case '"': out += "\\\""; break;
+            case '\\': out += "\\\\"; break;
+            case '\n': out += "\\n"; break;
+            case '\r': out += "\\r"; break;
+            case '\t': out += "\\t"; break;
+            default:
+                if (static_cast<unsigned char>(ch) < 0x20) {
+                    char buf[8];
+                    std::snprintf(buf, sizeof buf, "\\u%04x", ch);
+                    out += buf;
+                } else {
+                    out += ch;
+                }
+        }
+    }
+    return out + "\"";
+}
+
+// Progress: a rewritten line on a terminal, a plain line every 10 % otherwise.
+class Progress {
+public:
+    Progress(bool quiet, long total) : quiet_(quiet), tty_(::isatty(::fileno(stdout)) != 0), total_(total), start_(clock::now()) {}
+    void update(long step, double t) {
+        if (quiet_ || total_ <= 0) return;
+        const double elapsed = std::chrono::duration<double>(clock::now() - start_).count();
+        const bool last = step >= total_;
+        if (tty_) {
+            if (!last && elapsed - shown_ < 0.2) return;
+        } else {
+            const long decile = 10 * step / total_;
+            if (!last && decile == last_decile_) return;
+            last_decile_ = decile;
+        }
+        shown_ = elapsed;
+        const double rate = step / std::max(elapsed, 1e-9);
+        const double left = (total_ - step) / std::max(rate, 1e-9);
+        std::printf("%sstep %ld/%ld  t = %.6g  %.1f steps/s  %.1f s left%s", tty_ ? "\r" : "", step, total_, t, rate, left,
+                    tty_ ? "   " : "\n");
+        if (tty_ && last) std::printf("\n");
+        std::fflush(stdout);
+    }
+
+private:
+    using clock = std::chrono::steady_clock;
+    bool quiet_, tty_;
+    long total_;
+    clock::time_point start_;
+    double shown_ = -1.0;
+    long last_decile_ = -1;
+};
+
+}  // namespace
+
+Solver build_solver(const CaseFile& cf, int threads) {
+    SolverOptions o;
+    o.type_ii = cf.type_ii;
+    o.threads = threads;
+    o.scheme = scheme_from_string(cf.scheme);
+    o.damping = cf.damping;
+    auto located = [&](int line, const std::string& what) { return cf.path + ":" + std::to_string(line) + ": " + what; };
+    std::unique_ptr<Solver> s;
+    try {
+        if (cf.geometry == "box") {
+            const double h = cf.h > 0.0 ? cf.h : cf.h_over_dx * cf.dx;
+            s = std::make_unique<Solver>(make_box(cf.lower, cf.upper, cf.dx, cf.volumes), h, o);
+        } else {
+            s = std::make_unique<Solver>(read_particles(cf), cf.h, o);
+        }
+    } catch (const std::invalid_argument& e) {
+        const std::string msg = e.what();
+        // Messages from the particle files already name their file and line.
+        throw std::invalid_argument(msg.rfind(cf.path, 0) == 0 || msg.find(".csv:") != std::string::npos
+                                        ? msg
+                                        : cf.path + ": geometry: " + msg);
+    }
+    s->set_material(Material{Eigen::VectorXd::Constant(s->n_particles(), cf.rho),
+                             Eigen::VectorXd::Constant(s->n_particles(), cf.c),
+                             cf.conductivity.transpose().replicate(s->n_particles(), 1)});
+    for (const auto& b : cf.boundaries) {
+        try {
+            s->set_boundary(b.patches, b.bc);
+        } catch (const std::invalid_argument& e) {
+            throw std::invalid_argument(located(b.line, std::string("boundary: ") + e.what()));
+        }
+    }
+    s->set_source(Eigen::VectorXd::Constant(s->n_particles(), cf.source));
+    s->set_temperature_field(Eigen::VectorXd::Constant(s->n_particles(), cf.initial_temperature));
+    return std::move(*s);
+}
+
+
+// Largest residual of the positive scheme's moment solves (0 for the other schemes).
+static double stencil_residual(Solver& s) {
+    const Eigen::VectorXd& r = s.positive_stencils().residual;
+    return r.size() > 0 ? r.maxCoeff() : 0.0;
+}
+
+static std::string stencil_report(Solver& s) {
+    if (s.options().scheme != Scheme::positive) return "";
+    return ": non-negative stencils, largest moment residual " + fmt(stencil_residual(s), 3);
+}
+
+std::string check_report(const CaseFile& cf, Solver& s) {
+    const std::vector<Probe> probes = build_probes(cf, s);
+    int count[4] = {0, 0, 0, 0};
+    for (auto c : s.classification().cls) ++count[static_cast<int>(c)];
+    const auto& nb = s.neighbours();
+    int lo = nb.count(0), hi = lo;
+    double mean = 0.0;
+    for (int i = 0; i < nb.size(); ++i) {
+        lo = std::min(lo, nb.count(i));
+        hi = std::max(hi, nb.count(i));
+        mean += nb.count(i);
+    }
+    mean /= nb.size();
+    const double stable = s.stable_dt();
+    std::ostringstream r;
+    r << cf.path << ": " << s.n_particles() << " particles (interior " << count[0] << ", dirichlet " << count[1] << ", type_i "
+      << count[2] << ", type_ii " << count[3] << "), h = " << fmt(s.h(), 6) << "\n"
+      << "neighbours within 2h: min " << lo << ", mean " << fmt(mean, 4) << ", max " << hi << "\n"
+      << "explicit stability limit dt <= " << fmt(stable, 4) << " (case dt = " << fmt(cf.dt, 6) << ": "
+      << (cf.dt <= stable ? "ok" : "TOO LARGE") << "); " << static_cast<long>(std::ceil(cf.t_end / cf.dt - 1e-9))
+      << " steps to t_end = " << fmt(cf.t_end, 6) << "\n"
+      << "scheme " << to_string(s.options().scheme) << stencil_report(s) << "\n"
+      << probes.size() << " probes";
+    check_case_dt(cf, s);
+    return r.str();
+}
+
+int run_case(const CaseFile& cf, const RunOptions& opt) {
+    using clock = std::chrono::steady_clock;
+    prepare_output_dir(opt.out_dir);
+    const auto t_setup = clock::now();
+    Solver s = build_solver(cf, opt.threads);
+    const std::vector<Probe> probes = build_probes(cf, s);
+    s.stable_dt();  // builds the operators now, so they count as set-up
+    const double setup_s = std::chrono::duration<double>(clock::now() - t_setup).count();
+    check_case_dt(cf, s);
+    const Points& x = s.particles().positions();
+    const std::filesystem::path out(opt.out_dir);
+    std::vector<std::uint8_t> cls;
+    for (auto c : s.classification().cls) cls.push_back(static_cast<std::uint8_t>(c));
+
+    std::vector<std::pair<double, std::string>> series;
+    std::string probes_csv, errors_csv;
+    {
+        std::ostringstream h;
+        h << "# sphheat probes: T at each probe point; _nearest = value at the nearest particle,\n"
+             "# _interp = first-order-consistent interpolation (paper eqs. 14-16) at the point";
+        if (has_exact(cf)) h << ", _exact = exact solution";
+        h << "\n";
+        for (size_t k = 0; k < probes.size(); ++k)
+            h << "# p" << k << " at " << format_point(probes[k].point) << ", nearest particle " << probes[k].nearest << " at "
+              << format_point(x.row(probes[k].nearest).transpose()) << "\n";
+        h << "t";
+        for (size_t k = 0; k < probes.size(); ++k) {
+            h << ",p" << k << "_nearest,p" << k << "_interp";
+            if (has_exact(cf)) h << ",p" << k << "_exact";
+        }
+        probes_csv = h.str() + "\n";
+        errors_csv = "# sphheat errors against the exact solution '" + cf.exact + "' (paper eq. 17)\nt,Re1,Re2,Re2_particle\n";
+    }
+    const Points pts = probe_points(cf);
+    auto record_probes = [&](double t) {
+        std::ostringstream r;
+        r.precision(17);
+        r << t;
+        Eigen::VectorXd ex;
+        if (has_exact(cf) && !probes.empty()) ex = exact_at(cf, pts, t);
+        for (size_t k = 0; k < probes.size(); ++k) {
+            r << "," << s.temperature()[probes[k].nearest] << "," << probes[k].interpolate(s.temperature());
+            if (has_exact(cf)) r << "," << ex[static_cast<Eigen::Index>(k)];
+        }
+        probes_csv += r.str() + "\n";
+    };
+    auto record_fields = [&](long step, double t) {
+        Eigen::VectorXd ex, err;
+        if (has_exact(cf)) {
+            ex = exact_at(cf, x, t);
+            err = s.temperature() - ex;
+            const ErrorMeasures e = error_measures(s.temperature(), ex);
+            errors_csv += fmt(t) + "," + fmt(e.re1) + "," + fmt(e.re2) + "," + std::to_string(e.re2_at) + "\n";
+            write_file_atomically((out / "errors.csv").string(), errors_csv);
+        }
+        if (!cf.fields) return;
+        const Points q = s.flux();
+        VtuFields f;
+        f.scalars.emplace_back("T", &s.temperature());
+        if (has_exact(cf)) {
+            f.scalars.emplace_back("T_exact", &ex);
+            f.scalars.emplace_back("error", &err);
+        }
+        f.vectors.emplace_back("q", &q);
+        f.labels.emplace_back("class", cls);
+        char name[64];
+        std::snprintf(name, sizeof name, "fields_%06ld.vtu", step);
+        write_file_atomically((out / name).string(), vtu_document(x, f, t));
+        series.emplace_back(t, name);
+        write_file_atomically((out / "series.pvd").string(), pvd_document(series));
+    };
+    auto write_run_json = [&](const std::string& status, double stepping_s) {
+        int count[4] = {0, 0, 0, 0};
+        for (auto c : s.classification().cls) ++count[static_cast<int>(c)];
+        std::ostringstream j;
+        j << "{\n  \"sphheat_version\": " << json_string(SPHHEAT_VERSION) << ",\n  \"status\": " << json_string(status)
+          << ",\n  \"case_file\": " << json_string(cf.path) << ",\n  \"case\": " << json_string(cf.text)
+          << ",\n  \"particles\": {\"total\": " << s.n_particles() << ", \"interior\": " << count[0] << ", \"dirichlet\": "
+          << count[1] << ", \"type_i\": " << count[2] << ", \"type_ii\": " << count[3] << "},\n  \"h\": " << fmt(s.h())
+          << ",\n  \"scheme\": " << json_string(to_string(s.options().scheme))
+          << ",\n  \"stencil_residual_max\": " << fmt(stencil_residual(s))
+          << ",\n  \"threads\": " << s.options().threads << ",\n  \"dt\": " << fmt(cf.dt) << ",\n  \"stable_dt\": "
+          << fmt(s.stable_dt()) << ",\n  \"t_end\": " << fmt(cf.t_end) << ",\n  \"time\": " << fmt(s.time())
+          << ",\n  \"steps\": " << s.steps_taken() << ",\n  \"wall_time_s\": {\"setup\": " << fmt(setup_s, 6)
+          << ", \"stepping\": " << fmt(stepping_s, 6) << "}\n}\n";
+        write_file_atomically((out / "run.json").string(), j.str());
+    };
+
+    std::vector<double> times = cf.times;
+    std::sort(times.begin(), times.end());
+    size_t next_time = 0;
+    while (next_time < times.size() && times[next_time] <= s.time() + 1e-12 * std::max(1.0, cf.t_end)) ++next_time;
+    record_fields(0, s.time());
+    record_probes(s.time());
+    write_file_atomically((out / "probes.csv").string(), probes_csv);
+
+    const long total = static_cast<long>(std::ceil((cf.t_end - s.time()) / cf.dt - 1e-9));
+    Progress progress(opt.quiet, total);
+    const auto t_step = clock::now();
+    int stopped_by = 0;
+    const bool done = s.advance(cf.t_end, cf.dt, [&](long step, double t) {
+        bool due = (cf.every > 0 && step % cf.every == 0) || step == total;
+        while (next_time < times.size() && times[next_time] <= t + 1e-9 * cf.dt) {
+            due = true;
+            ++next_time;
+        }
+        record_probes(t);
+        const bool stop = opt.stop && opt.stop->load() != 0;
+        if (due) record_fields(step, t);
+        // Rewritten whole at each record and on a stop, not every step: it grows with the run.
+        if (due || stop) write_file_atomically((out / "probes.csv").string(), probes_csv);
+        progress.update(step, t);
+        if (stop) {
+            stopped_by = opt.stop->load();
+            return false;
+        }
+        return true;
+    });
+    const double stepping_s = std::chrono::duration<double>(clock::now() - t_step).count();
+    write_run_json(done ? "completed" : "interrupted", stepping_s);
+    if (!done) {
+        if (!opt.quiet) std::printf("\nstopped by signal %d after step %ld (t = %g); outputs are complete up to there\n", stopped_by,
+                                    s.steps_taken(), s.time());
+        return 128 + stopped_by;
+    }
+    if (!opt.quiet) {
+        std::printf("done: %ld steps to t = %g; set-up %.2f s, stepping %.2f s; outputs in %s\n", s.steps_taken(), s.time(),
+                    setup_s, stepping_s, opt.out_dir.c_str());
+    }
+    return 0;
+}
+
+}  // namespace sphheat
