@@ -14,6 +14,8 @@
 #include "sphheat/parallel.hpp"
 #include "sphheat/solver.hpp"
 
+#include "docstrings.hpp"
+
 namespace py = pybind11;
 using namespace sphheat;
 using ArrayIn = py::array_t<double, py::array::c_style | py::array::forcecast>;
@@ -37,40 +39,40 @@ std::vector<std::string> one(const std::string& s) { return {s}; }
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
-    m.doc() = "sphheat: meshless symmetric particle method for transient heat conduction (C++ core)";
+    m.doc() = doc::module;
     m.attr("__version__") = SPHHEAT_VERSION;
 
-    py::enum_<ParticleClass>(m, "ParticleClass", "How a particle's gradient is formed.")
+    py::enum_<ParticleClass>(m, "ParticleClass", doc::particle_class)
         .value("interior", ParticleClass::interior)
         .value("dirichlet", ParticleClass::dirichlet)
         .value("type_i", ParticleClass::type_i)
         .value("type_ii", ParticleClass::type_ii);
 
-    m.def("default_thread_count", &default_thread_count, "OMP_NUM_THREADS when set, else 2.");
-    m.def("have_openmp", &have_openmp);
+    m.def("default_thread_count", &default_thread_count, doc::default_thread_count);
+    m.def("have_openmp", &have_openmp, doc::have_openmp);
     m.def("kernel_value", [](const std::string& name, double d, double h) { return make_kernel(name)->value(d, h); },
-          py::arg("name"), py::arg("d"), py::arg("h"), "W(d, h) of the named kernel.");
+          py::arg("name"), py::arg("d"), py::arg("h"), doc::kernel_value);
     m.def("kernel_derivative", [](const std::string& name, double d, double h) { return make_kernel(name)->derivative(d, h); },
-          py::arg("name"), py::arg("d"), py::arg("h"), "dW/dd of the named kernel.");
+          py::arg("name"), py::arg("d"), py::arg("h"), doc::kernel_derivative);
     m.def("find_neighbours", [](const Points& x, double radius, int threads) { return neighbour_tuple(find_neighbours(x, radius, threads)); },
           py::arg("positions"), py::arg("radius"), py::arg("threads") = 0,
-          "Cell-list neighbour search: (offsets (N+1,), indices) of all pairs closer than radius.");
+          doc::find_neighbours);
     m.def("find_neighbours_brute_force", [](const Points& x, double radius) { return neighbour_tuple(find_neighbours_brute_force(x, radius)); },
-          py::arg("positions"), py::arg("radius"));
+          py::arg("positions"), py::arg("radius"), doc::find_neighbours_brute_force);
     m.def("error_measures", [](const Eigen::VectorXd& computed, const Eigen::VectorXd& exact) {
               const ErrorMeasures e = error_measures(computed, exact);
               return py::make_tuple(e.re1, e.re2, e.re2_at);
-          }, py::arg("computed"), py::arg("exact"), "(Re1, Re2, index of Re2) of paper eq. 17.");
+          }, py::arg("computed"), py::arg("exact"), doc::error_measures);
 
-    py::module_ ex = m.def_submodule("exact", "Exact solutions of the paper's cube [-1,1]^3, rho = c = lambda = 1, T0 = 1.");
-    ex.def("convection_roots", &exact::convection_roots, py::arg("biot"), py::arg("count"));
-    ex.def("convection_slab", py::vectorize(&exact::convection_slab), py::arg("x"), py::arg("t"), py::arg("biot") = 1.0);
-    ex.def("flux_slab", py::vectorize(&exact::flux_slab), py::arg("x"), py::arg("t"));
+    py::module_ ex = m.def_submodule("exact", doc::exact_module);
+    ex.def("convection_roots", &exact::convection_roots, py::arg("biot"), py::arg("count"), doc::convection_roots);
+    ex.def("convection_slab", py::vectorize(&exact::convection_slab), py::arg("x"), py::arg("t"), py::arg("biot") = 1.0, doc::convection_slab);
+    ex.def("flux_slab", py::vectorize(&exact::flux_slab), py::arg("x"), py::arg("t"), doc::flux_slab);
     ex.def("case_r", &exact::case_r, py::arg("positions"), py::arg("t"), py::arg("biot") = 1.0,
-           py::call_guard<py::gil_scoped_release>());
-    ex.def("case_n", &exact::case_n, py::arg("positions"), py::arg("t"), py::call_guard<py::gil_scoped_release>());
+           py::call_guard<py::gil_scoped_release>(), doc::case_r);
+    ex.def("case_n", &exact::case_n, py::arg("positions"), py::arg("t"), py::call_guard<py::gil_scoped_release>(), doc::case_n);
 
-    py::class_<Solver>(m, "Solver", "Transient heat conduction on a particle cloud (see README for units and signs).")
+    py::class_<Solver>(m, "Solver", doc::solver)
         .def(py::init([](const Points& positions, const Eigen::VectorXd& volumes, double h,
                          const std::vector<int>& boundary_particle, const std::vector<int>& boundary_patch,
                          const Points& boundary_normal, const std::vector<std::string>& patch_names,
@@ -83,7 +85,7 @@ PYBIND11_MODULE(_core, m) {
              py::arg("positions"), py::arg("volumes"), py::arg("h"), py::arg("boundary_particle"),
              py::arg("boundary_patch"), py::arg("boundary_normal"), py::arg("patch_names"),
              py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
-             py::arg("scheme") = "positive", py::arg("damping") = 0.005)
+             py::arg("scheme") = "positive", py::arg("damping") = 0.005, doc::solver_init)
         .def_static("box", [](const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx, double h_over_dx,
                               const std::string& kernel, const std::string& type_ii, int threads, const std::string& volumes,
                               const std::string& scheme, double damping) {
@@ -95,69 +97,69 @@ PYBIND11_MODULE(_core, m) {
                     py::arg("lower"), py::arg("upper"), py::arg("dx"), py::arg("h_over_dx") = 1.5,
                     py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
                     py::arg("volumes") = "uniform", py::arg("scheme") = "positive", py::arg("damping") = 0.005,
-                    "Box lattice [lower, upper] with spacing dx and patches x-, x+, y-, y+, z-, z+; h = h_over_dx dx.\n"
-                    "volumes: 'uniform' (dx^3 each, the paper's) or 'trapezoid' (halved per face, summing to the box volume).")
+                    doc::box)
         .def("set_material", [](Solver& s, const ArrayIn& rho, const ArrayIn& c, const ArrayIn& conductivity) {
                  const int n = s.n_particles();
                  s.set_material(Material{broadcast_scalar(view(rho), n, "rho", true), broadcast_scalar(view(c), n, "c", true),
                                          broadcast_conductivity(view(conductivity), n)});
-             }, py::arg("rho"), py::arg("c"), py::arg("conductivity"))
+             }, py::arg("rho"), py::arg("c"), py::arg("conductivity"), doc::set_material)
         .def("set_source", [](Solver& s, const ArrayIn& q) { s.set_source(broadcast_scalar(view(q), s.n_particles(), "source", false)); },
-             py::arg("q"))
-        .def("set_temperature", &Solver::set_temperature, py::arg("patches"), py::arg("value"))
+             py::arg("q"), doc::set_source)
+        .def("set_temperature", &Solver::set_temperature, py::arg("patches"), py::arg("value"), doc::set_temperature)
         .def("set_temperature", [](Solver& s, const std::string& p, double v) { s.set_temperature(one(p), v); },
-             py::arg("patches"), py::arg("value"))
-        .def("set_flux", &Solver::set_flux, py::arg("patches"), py::arg("q"))
-        .def("set_flux", [](Solver& s, const std::string& p, double q) { s.set_flux(one(p), q); }, py::arg("patches"), py::arg("q"))
-        .def("set_convection", &Solver::set_convection, py::arg("patches"), py::arg("alpha"), py::arg("ambient"))
+             py::arg("patches"), py::arg("value"), doc::set_temperature)
+        .def("set_flux", &Solver::set_flux, py::arg("patches"), py::arg("q"), doc::set_flux)
+        .def("set_flux", [](Solver& s, const std::string& p, double q) { s.set_flux(one(p), q); }, py::arg("patches"), py::arg("q"), doc::set_flux)
+        .def("set_convection", &Solver::set_convection, py::arg("patches"), py::arg("alpha"), py::arg("ambient"), doc::set_convection)
         .def("set_convection", [](Solver& s, const std::string& p, double a, double t) { s.set_convection(one(p), a, t); },
-             py::arg("patches"), py::arg("alpha"), py::arg("ambient"))
+             py::arg("patches"), py::arg("alpha"), py::arg("ambient"), doc::set_convection)
         .def_property("temperature", &Solver::temperature,
-                      [](Solver& s, const ArrayIn& t) { s.set_temperature_field(broadcast_scalar(view(t), s.n_particles(), "temperature", false)); })
-        .def_property("time", &Solver::time, &Solver::set_time)
-        .def("advance", py::overload_cast<double, double>(&Solver::advance), py::arg("t_end"), py::arg("dt"), py::call_guard<py::gil_scoped_release>())
-        .def("step", &Solver::step, py::arg("dt"), py::call_guard<py::gil_scoped_release>())
-        .def("stable_dt", &Solver::stable_dt, py::call_guard<py::gil_scoped_release>())
-        .def_property_readonly("steps_taken", &Solver::steps_taken)
-        .def_property_readonly("n_particles", &Solver::n_particles)
-        .def_property_readonly("h", &Solver::h)
-        .def_property_readonly("threads", [](const Solver& s) { return s.options().threads; })
-        .def_property_readonly("type_ii", [](const Solver& s) { return to_string(s.options().type_ii); })
-        .def_property_readonly("scheme", [](const Solver& s) { return to_string(s.options().scheme); })
-        .def_property_readonly("damping", [](const Solver& s) { return s.options().damping; })
-        .def_property_readonly("positions", [](const Solver& s) { return s.particles().positions(); })
-        .def_property_readonly("volumes", [](const Solver& s) { return s.particles().volumes(); })
-        .def_property_readonly("patch_names", [](const Solver& s) { return s.particles().patch_names(); })
-        .def_property_readonly("rho", [](const Solver& s) { return s.material().rho; })
-        .def_property_readonly("c", [](const Solver& s) { return s.material().c; })
-        .def_property_readonly("conductivity", [](const Solver& s) { return s.material().conductivity; })
-        .def_property_readonly("source", &Solver::source)
+                      [](Solver& s, const ArrayIn& t) { s.set_temperature_field(broadcast_scalar(view(t), s.n_particles(), "temperature", false)); },
+                      doc::temperature)
+        .def_property("time", &Solver::time, &Solver::set_time, doc::time)
+        .def("advance", py::overload_cast<double, double>(&Solver::advance), py::arg("t_end"), py::arg("dt"), py::call_guard<py::gil_scoped_release>(), doc::advance)
+        .def("step", &Solver::step, py::arg("dt"), py::call_guard<py::gil_scoped_release>(), doc::step)
+        .def("stable_dt", &Solver::stable_dt, py::call_guard<py::gil_scoped_release>(), doc::stable_dt)
+        .def_property_readonly("steps_taken", &Solver::steps_taken, doc::steps_taken)
+        .def_property_readonly("n_particles", &Solver::n_particles, doc::n_particles)
+        .def_property_readonly("h", &Solver::h, doc::h)
+        .def_property_readonly("threads", [](const Solver& s) { return s.options().threads; }, doc::threads)
+        .def_property_readonly("type_ii", [](const Solver& s) { return to_string(s.options().type_ii); }, doc::type_ii)
+        .def_property_readonly("scheme", [](const Solver& s) { return to_string(s.options().scheme); }, doc::scheme)
+        .def_property_readonly("damping", [](const Solver& s) { return s.options().damping; }, doc::damping)
+        .def_property_readonly("positions", [](const Solver& s) { return s.particles().positions(); }, doc::positions)
+        .def_property_readonly("volumes", [](const Solver& s) { return s.particles().volumes(); }, doc::volumes)
+        .def_property_readonly("patch_names", [](const Solver& s) { return s.particles().patch_names(); }, doc::patch_names)
+        .def_property_readonly("rho", [](const Solver& s) { return s.material().rho; }, doc::rho)
+        .def_property_readonly("c", [](const Solver& s) { return s.material().c; }, doc::c)
+        .def_property_readonly("conductivity", [](const Solver& s) { return s.material().conductivity; }, doc::conductivity)
+        .def_property_readonly("source", &Solver::source, doc::source)
         .def_property_readonly("boundary_membership", [](const Solver& s) {
             return py::make_tuple(s.particles().member_particle(), s.particles().member_patch(), s.particles().member_normal());
-        }, "(particle (M,), patch id (M,), outward unit normal (M, 3)) of every boundary membership.")
+        }, doc::boundary_membership)
         .def_property_readonly("particle_class", [](Solver& s) {
             const auto& cls = s.classification().cls;
             py::array_t<std::uint8_t> out(static_cast<py::ssize_t>(cls.size()));
             for (size_t i = 0; i < cls.size(); ++i) out.mutable_at(static_cast<py::ssize_t>(i)) = static_cast<std::uint8_t>(cls[i]);
             return out;
-        }, "Class of each particle as uint8 codes of ParticleClass (0 interior, 1 dirichlet, 2 type_i, 3 type_ii).")
+        }, doc::particle_class_property)
         .def_property_readonly("neighbour_counts", [](const Solver& s) {
             const auto& nb = s.neighbours();
             py::array_t<int> out(nb.size());
             for (int i = 0; i < nb.size(); ++i) out.mutable_at(i) = nb.count(i);
             return out;
-        })
-        .def("neighbours", [](const Solver& s) { return neighbour_tuple(s.neighbours()); })
+        }, doc::neighbour_counts)
+        .def("neighbours", [](const Solver& s) { return neighbour_tuple(s.neighbours()); }, doc::neighbours)
         .def("plain_gradient_operator", [](const Solver& s) { return s.plain_gradient().interleaved(); },
-             "The plain gradient (eqs. 3-4) as a 3N x N CSR matrix, row 3i+d = component d at particle i.")
+             doc::plain_gradient_operator)
         .def("gradient_operator", [](Solver& s) {
             const BoundaryGradient& g = s.boundary_gradient();
             return py::make_tuple(g.g.interleaved(), g.k.interleaved());
-        }, "(G, K), 3N x N CSR: grad T = G T + K kappa, row 3i+d = component d at particle i.")
+        }, doc::gradient_operator)
         .def("type_ii_interpolation", &Solver::type_ii_interpolation,
-             "N x N CSR of the type II interpolation weights What_ij V_j (eqs. 14-16); other rows empty.")
-        .def("kappa", &Solver::kappa, "kappa (N,) at the current temperatures: n . grad T = kappa at type I particles.")
-        .def("constraint_normal", &Solver::constraint_normal)
+             doc::type_ii_interpolation)
+        .def("kappa", &Solver::kappa, doc::kappa)
+        .def("constraint_normal", &Solver::constraint_normal, doc::constraint_normal)
         .def("semi_discrete_operator", [](Solver& s) {
             SparseRowMatrix a;
             Eigen::VectorXd b;
@@ -168,7 +170,7 @@ PYBIND11_MODULE(_core, m) {
                 b = assemble_vector(p);
             }
             return py::make_tuple(a, b);
-        }, "(A, b): dT/dt = A T + b, A as N x N CSR (rows of Dirichlet particles are zero).")
+        }, doc::semi_discrete_operator)
         .def("positive_stencils", [](Solver& s) {
             const PositiveLaplacian* pp = nullptr;
             {
@@ -183,8 +185,7 @@ PYBIND11_MODULE(_core, m) {
             d["iterations"] = p.iterations;
             return d;
         },
-           "The positive scheme's stencils: dict of weights (N x N CSR, w_ij >= 0), beta (M, per membership), "
-           "residual and iterations (N) of the per-particle moment solve. Empty for other schemes.")
-        .def("flux", &Solver::flux, "lambda grad T (N, 3) at the current temperatures.")
-        .def("heat_content", &Solver::heat_content, "sum_i V_i rho_i c_i T_i.");
+           doc::positive_stencils)
+        .def("flux", &Solver::flux, doc::flux)
+        .def("heat_content", &Solver::heat_content, doc::heat_content);
 }

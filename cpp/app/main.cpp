@@ -2,6 +2,7 @@
 //
 //   sphheat run CASE.toml [--out DIR] [--threads N] [--quiet]
 //   sphheat check CASE.toml [--threads N]
+//   sphheat keys [--markdown]
 //   sphheat paper R|N [--dx 0.05] [--dt 0.001] [--t-end 0.2] [--h-over-dx 1.5]
 //                     [--type-ii known|all] [--volumes uniform|trapezoid] [--threads N]
 //
@@ -37,6 +38,7 @@ void usage(std::FILE* out) {
         "       sphheat paper R|N [--dx DX] [--dt DT] [--t-end T] [--h-over-dx H]\n"
         "                         [--type-ii known|all] [--volumes uniform|trapezoid] [--threads N]\n"
         "                         [--scheme positive|paper|damped] [--damping BETA]\n"
+        "       sphheat keys [--markdown]\n"
         "       sphheat --help | --version\n\n"
         "run: solves the case, writing fields (.vtu, series.pvd), probes.csv, errors.csv and\n"
         "run.json into DIR (default: out); SIGINT/SIGTERM stop it cleanly after the current step.\n"
@@ -45,7 +47,9 @@ void usage(std::FILE* out) {
         "paper: runs the paper's cube [-1,1]^3 (rho = c = lambda = 1, T0 = 1): case R, convection\n"
         "alpha = 1, Ta = 0 on all faces; case N, flux q = 1 into all faces. Defaults are the\n"
         "paper's: dx 0.05, dt 0.001, t_end 0.2, h = 1.5 dx, type II neighbours 'known',\n"
-        "uniform particle volumes dx^3.\n",
+        "uniform particle volumes dx^3.\n"
+        "keys: lists every case-file key the parser accepts (key, type, unit, default, meaning),\n"
+        "tab-separated, or as a Markdown table with --markdown.\n",
         out);
 }
 
@@ -117,6 +121,17 @@ int run_paper(int argc, char** argv) {
     return 0;
 }
 
+int print_keys(int argc, char** argv) {
+    const bool markdown = argc == 3 && std::string(argv[2]) == "--markdown";
+    if (argc > 3 || (argc == 3 && !markdown)) throw std::invalid_argument("keys: the only option is --markdown");
+    if (markdown) std::printf("| key | type | unit | default | meaning |\n| --- | --- | --- | --- | --- |\n");
+    for (const sphheat::CaseKey& k : sphheat::case_file_keys()) {
+        if (markdown) std::printf("| `%s` | %s | %s | %s | %s |\n", k.key, k.type, k.unit, k.fallback, k.meaning);
+        else std::printf("%s\t%s\t%s\t%s\t%s\n", k.key, k.type, k.unit, k.fallback, k.meaning);
+    }
+    return 0;
+}
+
 int run_command(int argc, char** argv, bool check) {
     if (argc < 3) throw std::invalid_argument(std::string(argv[1]) + ": name the case file");
     sphheat::RunOptions opt;
@@ -165,6 +180,7 @@ int main(int argc, char** argv) {
             return 0;
         }
         if (cmd == "paper") return run_paper(argc, argv);
+        if (cmd == "keys") return print_keys(argc, argv);
         if (cmd == "run") return run_command(argc, argv, false);
         if (cmd == "check") return run_command(argc, argv, true);
         throw std::invalid_argument("unknown command '" + cmd + "' (try --help)");

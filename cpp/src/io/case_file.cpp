@@ -10,6 +10,64 @@
 
 namespace sphheat {
 
+const std::vector<CaseKey>& case_file_keys() {
+    // Keep in step with parse_case_file below: TableReader::get refuses any key not listed here.
+    static const std::vector<CaseKey> keys = {
+        {"geometry.type", "\"box\" or \"particles\"", "-", "\"box\"", "box lattice, or a cloud read from files"},
+        {"geometry.lower", "[x, y, z]", "m", "[-1, -1, -1]", "lower corner of the box (box)"},
+        {"geometry.upper", "[x, y, z]", "m", "[1, 1, 1]", "upper corner of the box (box)"},
+        {"geometry.dx", "number", "m", "required (box)", "lattice spacing; every edge a whole multiple of it"},
+        {"geometry.volumes", "\"uniform\" or \"trapezoid\"", "-", "\"uniform\"",
+         "box particle volumes: dx^3 each, or halved per face so that they sum to the box"},
+        {"geometry.particles", "path", "-", "required (particles)",
+         "CSV with header `x,y,z,volume` (m, m^3), or a `.vtu` with point data `volume`; relative to the case file"},
+        {"geometry.boundary", "path", "-", "none",
+         "CSV with header `particle,patch,nx,ny,nz`: one row per (particle, patch) membership, outward normal"},
+        {"method.h", "number", "m", "h_over_dx * dx (box); required (particles)", "smoothing length"},
+        {"method.h_over_dx", "number", "-", "1.5", "h in units of dx (box)"},
+        {"method.type_ii", "\"known\" or \"all\"", "-", "\"known\"", "neighbours of type II (edge and corner) particles"},
+        {"method.scheme", "\"positive\", \"paper\" or \"damped\"", "-", "\"positive\"", "the discretisation"},
+        {"method.damping", "number", "-", "0.005", "beta of the damped scheme"},
+        {"material.rho", "number", "kg/m^3", "1", "density"},
+        {"material.c", "number", "J/(kg K)", "1", "specific heat"},
+        {"material.conductivity", "number or [kx, ky, kz]", "W/(m K)", "1", "conductivity, isotropic or per axis"},
+        {"initial.temperature", "number", "K", "0", "initial temperature"},
+        {"source.Q", "number", "W/m^3", "0", "volumetric heat source"},
+        {"boundary.patches", "string or [strings]", "-", "required",
+         "patch names, or \"all\" (box: x-, x+, y-, y+, z-, z+); later entries override earlier ones"},
+        {"boundary.kind", "\"temperature\", \"flux\" or \"convection\"", "-", "required",
+         "condition kind; patches without an entry are insulated"},
+        {"boundary.value", "number", "K", "required (temperature)", "imposed temperature"},
+        {"boundary.q", "number", "W/m^2", "required (flux)", "flux into the body, `lambda dT/dn = q`"},
+        {"boundary.alpha", "number", "W/(m^2 K)", "required (convection)",
+         "heat transfer coefficient, `lambda dT/dn = alpha (ambient - T)`"},
+        {"boundary.ambient", "number", "K", "required (convection)", "ambient temperature"},
+        {"time.t_end", "number", "s", "required", "end time"},
+        {"time.dt", "number", "s", "required", "forward Euler step, checked against the stability limit"},
+        {"output.every", "whole number", "steps", "0",
+         "write fields (and errors) every this many steps; step 0 and the last step always"},
+        {"output.times", "[numbers]", "s", "[]", "also write at the first step at or after each of these times"},
+        {"output.probes", "[[x, y, z], ...]", "m", "[]", "probe points; each must lie in the domain"},
+        {"output.exact", "\"none\", \"paper_r\" or \"paper_n\"", "-", "\"none\"",
+         "exact solution to compare with (the paper's cube cases)"},
+        {"output.fields", "true or false", "-", "true", "write `.vtu` and `.pvd` files"},
+    };
+    return keys;
+}
+
+namespace {
+
+// True when the parser's key list holds `key` (a "table.key"), or, for a table name, some key of it.
+bool listed(const std::string& key, bool table) {
+    for (const CaseKey& k : case_file_keys()) {
+        const std::string name = k.key;
+        if (table ? name.compare(0, key.size() + 1, key + ".") == 0 : name == key) return true;
+    }
+    return false;
+}
+
+}  // namespace
+
 namespace {
 
 // Reads one TOML table, remembering which keys were used, so that unknown keys can be reported
@@ -30,6 +88,8 @@ public:
     }
 
     const toml::node* get(const std::string& key) {
+        if (!listed(name_.empty() ? key : qualified(key), name_.empty()))
+            throw std::logic_error("case-file parser reads '" + qualified(key) + "', which case_file_keys() does not list");
         used_.insert(key);
         return t_.get(key);
     }

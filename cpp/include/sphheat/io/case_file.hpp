@@ -20,7 +20,7 @@ struct BoundarySpec {
     int line = 0;  ///< line of the entry in the case file, for messages
 };
 
-/// A parsed case file. Every key is documented in README.md with its unit.
+/// A parsed case file. Every key is listed, with its unit, by case_file_keys().
 struct CaseFile {
     std::string path;  ///< the file it came from
     std::string text;  ///< its contents, as read
@@ -54,6 +54,20 @@ struct CaseFile {
     int probes_line = 0;                 ///< line of output.probes, for messages
     int exact_line = 0;
 };
+
+/// One key that parse_case_file accepts: the parser's own key list, printed by `sphheat keys`
+/// and checked against the manual's case-file table (docs/guide/case-file.md).
+struct CaseKey {
+    const char* key;      ///< "table.key"; the keys of a [[boundary]] entry are "boundary.KEY"
+    const char* type;     ///< TOML type, or the accepted strings
+    const char* unit;     ///< SI unit, or "-"
+    const char* fallback; ///< default value, or "required" (with the condition in brackets)
+    const char* meaning;  ///< one line for the manual
+};
+
+/// \returns every key parse_case_file accepts, in the manual's order. The parser refuses to read
+/// a key that is not in this list (std::logic_error), so the list cannot fall behind the parser.
+const std::vector<CaseKey>& case_file_keys();
 
 /// \returns the case in `path`.
 /// \throws std::invalid_argument with "FILE:LINE: message" for a TOML syntax error, an unknown

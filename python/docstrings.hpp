@@ -1,0 +1,621 @@
+#pragma once
+/// \file docstrings.hpp
+/// The Python docstrings of the module sphheat_core._core (numpydoc style, read by help() and by
+/// the manual's API reference, docs/api.md). Kept apart from bindings.cpp so that the binding
+/// stays a short list of definitions. Units are SI throughout.
+
+namespace sphheat::doc {
+
+constexpr const char* module = R"doc(sphheat: meshless symmetric particle method for transient heat conduction (C++ core).
+
+Solves ``rho c dT/dt = div(Lambda grad T) + Q`` on a particle cloud with temperature, flux and
+convection boundary conditions. Units are SI (m, s, K, kg/m^3, J/(kg K), W/(m K), W/m^2, W/m^3).
+)doc";
+
+constexpr const char* particle_class = R"doc(How a particle's gradient is formed.
+
+``interior`` (0) has no boundary membership; ``dirichlet`` (1) lies on a temperature patch and is
+held at its value; ``type_i`` (2) lies on one smooth face (or on several faces that are nearly
+parallel), where the face condition enters its gradient fit exactly; ``type_ii`` (3) lies on an
+edge or corner, where its gradient is interpolated from its neighbours. ``Solver.particle_class``
+returns these codes as uint8.
+)doc";
+
+constexpr const char* default_thread_count = R"doc(Number of OpenMP threads a solver uses when given ``threads=0``.
+
+Returns
+-------
+int
+    ``OMP_NUM_THREADS`` when it is set, else 2.
+)doc";
+
+constexpr const char* have_openmp = R"doc(Whether the core was built with OpenMP.
+
+Returns
+-------
+bool
+    False when the compiler had no OpenMP: every loop then runs on one thread.
+)doc";
+
+constexpr const char* kernel_value = R"doc(Value of a smoothing kernel.
+
+Parameters
+----------
+name : str
+    The kernel; ``"cubic_spline"`` (the only one), with support ``2h``.
+d : float
+    Distance between two particles, m (>= 0).
+h : float
+    Smoothing length, m (> 0).
+
+Returns
+-------
+float
+    ``W(d, h)``, 1/m^3 (normalised so that it integrates to 1 over space).
+
+Raises
+------
+ValueError
+    For an unknown kernel name.
+)doc";
+
+constexpr const char* kernel_derivative = R"doc(Radial derivative of a smoothing kernel.
+
+Parameters
+----------
+name : str
+    The kernel; ``"cubic_spline"``.
+d : float
+    Distance, m (>= 0).
+h : float
+    Smoothing length, m (> 0).
+
+Returns
+-------
+float
+    ``dW/dd`` at ``d``, 1/m^4 (<= 0 for the cubic spline).
+
+Raises
+------
+ValueError
+    For an unknown kernel name.
+)doc";
+
+constexpr const char* find_neighbours = R"doc(Cell-list neighbour search: every pair of particles closer than ``radius``.
+
+Parameters
+----------
+positions : numpy.ndarray, shape (N, 3)
+    Particle positions, m.
+radius : float
+    Search radius, m (pairs at exactly ``radius`` are not neighbours).
+threads : int, optional
+    OpenMP threads; 0 (default) takes ``OMP_NUM_THREADS`` or 2. The result does not depend on it.
+
+Returns
+-------
+offsets : numpy.ndarray of int, shape (N + 1,)
+    The neighbours of particle ``i`` are ``indices[offsets[i]:offsets[i + 1]]``.
+indices : numpy.ndarray of int
+    Neighbour indices, sorted within each particle, the particle itself excluded.
+
+Examples
+--------
+>>> import numpy as np, sphheat_core as sh
+>>> off, idx = sh.find_neighbours(np.array([[0., 0, 0], [0.5, 0, 0], [2, 0, 0]]), 1.0)
+>>> off.tolist(), idx.tolist()
+([0, 1, 2, 2], [1, 0])
+)doc";
+
+constexpr const char* find_neighbours_brute_force = R"doc(All-pairs neighbour search, O(N^2): the reference for ``find_neighbours``.
+
+Parameters
+----------
+positions : numpy.ndarray, shape (N, 3)
+    Particle positions, m.
+radius : float
+    Search radius, m.
+
+Returns
+-------
+offsets, indices : numpy.ndarray of int
+    As ``find_neighbours``.
+)doc";
+
+constexpr const char* error_measures = R"doc(The paper's relative error measures (eq. 17).
+
+Parameters
+----------
+computed : numpy.ndarray, shape (N,)
+    Computed temperatures.
+exact : numpy.ndarray, shape (N,)
+    Reference temperatures at the same particles.
+
+Returns
+-------
+re1 : float
+    ``sqrt(sum (T - T_exact)^2) / sqrt(sum T_exact^2)``, a fraction (multiply by 100 for %).
+re2 : float
+    ``max |T - T_exact| / |T_exact|`` over the particles, a fraction.
+re2_at : int
+    Index of the particle where ``re2`` is reached.
+
+Raises
+------
+ValueError
+    When the two arrays differ in length, or an exact value is 0 (``Re2`` is then undefined).
+)doc";
+
+constexpr const char* exact_module = R"doc(Exact solutions of the paper's cube ``[-1, 1]^3`` with ``rho = c = lambda = 1`` and ``T(0) = 1``.
+
+Each series is summed until its terms fall below 1e-17; at ``t = 0`` the solutions return 1.
+)doc";
+
+constexpr const char* convection_roots = R"doc(The first positive roots of ``mu tan mu = biot``.
+
+Parameters
+----------
+biot : float
+    Biot number ``alpha L / lambda`` (> 0).
+count : int
+    How many roots.
+
+Returns
+-------
+numpy.ndarray, shape (count,)
+    ``mu_n`` in ``(n pi, n pi + pi/2)``, to machine precision.
+)doc";
+
+constexpr const char* convection_slab = R"doc(The slab ``|x| <= 1`` cooling from 1 into an ambient 0 through both faces.
+
+``theta(x, t) = sum_n C_n exp(-mu_n^2 t) cos(mu_n x)`` with ``C_n = 4 sin mu_n / (2 mu_n + sin 2 mu_n)``.
+
+Parameters
+----------
+x : float or numpy.ndarray
+    Position, m (|x| <= 1).
+t : float or numpy.ndarray
+    Time, s (>= 0). ``x`` and ``t`` broadcast together.
+biot : float, optional
+    Biot number (default 1, the paper's case R).
+
+Returns
+-------
+float or numpy.ndarray
+    ``theta``, dimensionless, of the broadcast shape.
+)doc";
+
+constexpr const char* flux_slab = R"doc(The slab ``|x| <= 1`` heated from 0 by a unit flux into both faces.
+
+``u(x, t) = t + (3 x^2 - 1)/6 - (2/pi^2) sum_n (-1)^n/n^2 exp(-n^2 pi^2 t) cos(n pi x)``.
+
+Parameters
+----------
+x, t : float or numpy.ndarray
+    Position (m) and time (s, >= 0); they broadcast together.
+
+Returns
+-------
+float or numpy.ndarray
+    ``u``, K, of the broadcast shape.
+)doc";
+
+constexpr const char* case_r = R"doc(Exact temperature of the paper's case R: convection ``alpha = 1``, ``Ta = 0`` on every face.
+
+``T = theta(x) theta(y) theta(z)`` (see ``convection_slab``).
+
+Parameters
+----------
+positions : numpy.ndarray, shape (N, 3)
+    Points in ``[-1, 1]^3``, m.
+t : float
+    Time, s (>= 0).
+biot : float, optional
+    Biot number ``alpha / lambda`` (default 1).
+
+Returns
+-------
+numpy.ndarray, shape (N,)
+    Temperatures, K.
+)doc";
+
+constexpr const char* case_n = R"doc(Exact temperature of the paper's case N: a unit flux into every face.
+
+``T = 1 + u(x) + u(y) + u(z)`` (see ``flux_slab``).
+
+Parameters
+----------
+positions : numpy.ndarray, shape (N, 3)
+    Points in ``[-1, 1]^3``, m.
+t : float
+    Time, s (>= 0).
+
+Returns
+-------
+numpy.ndarray, shape (N,)
+    Temperatures, K.
+)doc";
+
+constexpr const char* solver = R"doc(Transient heat conduction ``rho c dT/dt = div(Lambda grad T) + Q`` on a particle cloud.
+
+The general constructor takes the cloud itself; ``Solver.box`` builds a box lattice. Neighbours
+and the plain gradient are built at construction; the boundary operators are built lazily at
+the first call that needs them and rebuilt after a change of material or boundary conditions.
+A patch with no condition is insulated. Results do not depend on the thread count.
+
+Parameters
+----------
+positions : numpy.ndarray, shape (N, 3)
+    Particle positions, m.
+volumes : numpy.ndarray, shape (N,)
+    Particle volumes, m^3 (> 0).
+h : float
+    Smoothing length, m (> 0); neighbours are the particles closer than ``2h``.
+boundary_particle : list of int, length M
+    Particle of each boundary membership (a particle on an edge has two memberships, a corner
+    three).
+boundary_patch : list of int, length M
+    Patch of each membership, an index into ``patch_names``.
+boundary_normal : numpy.ndarray, shape (M, 3)
+    Outward unit normal of each membership's patch at its particle.
+patch_names : list of str
+    Names of the patches (``"all"`` is reserved).
+kernel : str, optional
+    Smoothing kernel; ``"cubic_spline"`` (default, the only one).
+type_ii : str, optional
+    Neighbours of edge and corner (type II) particles in the paper's interpolation:
+    ``"known"`` (default, the paper's: only neighbours whose gradient is known) or ``"all"``.
+threads : int, optional
+    OpenMP threads; 0 (default) takes ``OMP_NUM_THREADS`` or 2.
+scheme : str, optional
+    ``"positive"`` (default: non-negative, quadratic-exact stencils, no growing modes),
+    ``"paper"`` (the paper's scheme, faithfully) or ``"damped"`` (the paper's plus a
+    hyperviscosity).
+damping : float, optional
+    ``beta`` of the damped scheme (default 0.005, dimensionless, >= 0).
+
+Raises
+------
+ValueError
+    For inconsistent shapes, a non-finite position, coincident particles (naming both), a zero
+    normal, an unknown patch or option name, ``h <= 0``, or a particle with no neighbour or a
+    degenerate stencil (naming it, its position and neighbour count).
+
+Examples
+--------
+>>> import numpy as np, sphheat_core as sh
+>>> s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25)
+>>> p, k, n = s.boundary_membership          # the box's cloud, rebuilt by the general constructor
+>>> t = sh.Solver(s.positions, s.volumes, s.h, p, k, n, s.patch_names)
+>>> t.n_particles
+125
+)doc";
+
+constexpr const char* solver_init = R"doc(A solver on a particle cloud; the parameters are listed under ``Solver``.)doc";
+
+constexpr const char* box = R"doc(A solver on a box lattice.
+
+The lattice ``[lower, upper]`` with spacing ``dx`` in every direction, and the six patches
+``x-``, ``x+``, ``y-``, ``y+``, ``z-``, ``z+``; ``h = h_over_dx * dx``.
+
+Parameters
+----------
+lower, upper : array_like, shape (3,)
+    Opposite corners, m; every edge must be a whole multiple of ``dx``.
+dx : float
+    Lattice spacing, m (> 0).
+h_over_dx : float, optional
+    Smoothing length in units of ``dx`` (default 1.5, the paper's).
+kernel, type_ii, threads, scheme, damping
+    As for the general constructor ``Solver(...)``.
+volumes : str, optional
+    ``"uniform"`` (default, the paper's: ``dx^3`` each) or ``"trapezoid"`` (halved once per
+    face the particle lies on, so that the volumes sum to the box volume).
+
+Returns
+-------
+Solver
+    Insulated on every face, ``rho = c = conductivity = 1``, ``T = 0``, ``Q = 0``, time 0.
+
+Raises
+------
+ValueError
+    When ``dx <= 0``, an edge is not a whole multiple of ``dx``, ``upper <= lower``, or an option
+    name is unknown.
+
+Examples
+--------
+>>> import sphheat_core as sh
+>>> s = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.2)
+>>> s.n_particles, s.h
+(1331, 0.30000000000000004)
+)doc";
+
+constexpr const char* set_material = R"doc(Sets the material.
+
+Parameters
+----------
+rho : float or numpy.ndarray, shape (N,)
+    Density, kg/m^3 (> 0).
+c : float or numpy.ndarray, shape (N,)
+    Specific heat, J/(kg K) (> 0).
+conductivity : float or numpy.ndarray, shape (3,), (N,) or (N, 3)
+    Conductivity, W/(m K) (> 0): isotropic (scalar), per axis ``(kx, ky, kz)``, isotropic per
+    particle, or per axis and per particle.
+
+Raises
+------
+ValueError
+    For a shape that fits none of these, or a value that is not finite and positive (naming the
+    particle).
+)doc";
+
+constexpr const char* set_source = R"doc(Sets the volumetric heat source ``Q``.
+
+Parameters
+----------
+q : float or numpy.ndarray, shape (N,)
+    ``Q``, W/m^3 (> 0 heats).
+
+Raises
+------
+ValueError
+    For a wrong shape or a non-finite value (naming the particle).
+)doc";
+
+constexpr const char* set_temperature = R"doc(Imposes a temperature (1st kind) on patches: ``T = value``.
+
+Where a temperature patch meets a flux or convection patch, the temperature wins. The particles
+on it become Dirichlet particles, held at ``value``.
+
+Parameters
+----------
+patches : str or list of str
+    A patch name, a list of names, or ``"all"``.
+value : float
+    Temperature, K.
+
+Raises
+------
+ValueError
+    For an unknown patch name (listing the patches) or a non-finite value.
+
+Examples
+--------
+>>> s.set_temperature("z-", value=0.0)                      # doctest: +SKIP
+>>> s.set_temperature(["x-", "x+"], value=300.0)            # doctest: +SKIP
+)doc";
+
+constexpr const char* set_flux = R"doc(Imposes a flux (2nd kind) on patches: ``lambda dT/dn = q``, ``n`` the outward normal.
+
+Parameters
+----------
+patches : str or list of str
+    A patch name, a list of names, or ``"all"``.
+q : float
+    Flux into the body, W/m^2: ``q > 0`` heats it, ``q = 0`` insulates.
+
+Raises
+------
+ValueError
+    For an unknown patch name or a non-finite value.
+)doc";
+
+constexpr const char* set_convection = R"doc(Imposes convection (3rd kind) on patches: ``lambda dT/dn = alpha (ambient - T)``.
+
+Parameters
+----------
+patches : str or list of str
+    A patch name, a list of names, or ``"all"``.
+alpha : float
+    Heat transfer coefficient, W/(m^2 K) (>= 0).
+ambient : float
+    Ambient temperature, K.
+
+Raises
+------
+ValueError
+    For an unknown patch name, ``alpha < 0`` or a non-finite value.
+)doc";
+
+constexpr const char* temperature = R"doc(Temperatures, K: numpy.ndarray, shape (N,).
+
+Set it with a scalar or an (N,) array (finite). Dirichlet particles take their imposed values at
+the next step. Setting it raises ValueError for a wrong shape or a non-finite value.
+)doc";
+
+constexpr const char* time = R"doc(Simulated time, s (float). Settable (finite), e.g. to restart a run.)doc";
+
+constexpr const char* advance = R"doc(Forward Euler steps of length ``dt`` from the current time to ``t_end``.
+
+The last step is shortened to land on ``t_end`` exactly. Releases the GIL while it runs.
+
+Parameters
+----------
+t_end : float
+    End time, s (>= the current ``time``).
+dt : float
+    Time step, s: finite, > 0 and at most ``stable_dt()``.
+
+Raises
+------
+ValueError
+    When ``dt <= 0``, ``dt > stable_dt()`` (the message gives the limit), or ``t_end`` is before
+    the current time.
+RuntimeError
+    When a temperature becomes non-finite, naming the particle, the step and the time.
+
+Examples
+--------
+>>> import numpy as np, sphheat_core as sh
+>>> s = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.2)
+>>> s.set_convection("all", alpha=1.0, ambient=0.0)
+>>> s.temperature = 1.0
+>>> s.advance(t_end=0.1, dt=0.01)
+>>> s.time, s.steps_taken
+(0.1, 10)
+)doc";
+
+constexpr const char* step = R"doc(One forward Euler step of length ``dt``.
+
+Parameters
+----------
+dt : float
+    Time step, s: finite, > 0 and at most ``stable_dt()``.
+
+Raises
+------
+ValueError
+    When ``dt`` is not positive or exceeds ``stable_dt()``.
+RuntimeError
+    When a temperature becomes non-finite.
+)doc";
+
+constexpr const char* stable_dt = R"doc(The largest forward Euler step that ``advance`` accepts.
+
+``2 / rho(A)``, with the spectral radius of the semi-discrete operator ``A`` estimated by 60
+power iterations and the limit taken 5 % inside (the estimate approaches ``rho`` from below).
+Builds the operators if needed; cached until the material or the conditions change.
+
+Returns
+-------
+float
+    The limit, s; infinite when ``A = 0`` (every particle fixed).
+)doc";
+
+constexpr const char* steps_taken = R"doc(Number of time steps taken so far (int).)doc";
+constexpr const char* n_particles = R"doc(Number of particles ``N`` (int).)doc";
+constexpr const char* h = R"doc(Smoothing length, m (float); the kernel support is ``2h``.)doc";
+constexpr const char* threads = R"doc(Number of OpenMP threads the solver uses (int).)doc";
+constexpr const char* type_ii = R"doc(Type II neighbours, ``"known"`` or ``"all"`` (str).)doc";
+constexpr const char* scheme = R"doc(The discretisation, ``"positive"``, ``"paper"`` or ``"damped"`` (str).)doc";
+constexpr const char* damping = R"doc(``beta`` of the damped scheme (float, dimensionless).)doc";
+constexpr const char* positions = R"doc(Particle positions, m: numpy.ndarray, shape (N, 3).)doc";
+constexpr const char* volumes = R"doc(Particle volumes, m^3: numpy.ndarray, shape (N,).)doc";
+constexpr const char* patch_names = R"doc(Names of the boundary patches (list of str), in patch-id order.)doc";
+constexpr const char* rho = R"doc(Density per particle, kg/m^3: numpy.ndarray, shape (N,).)doc";
+constexpr const char* c = R"doc(Specific heat per particle, J/(kg K): numpy.ndarray, shape (N,).)doc";
+constexpr const char* conductivity = R"doc(Conductivity per particle and axis, W/(m K): numpy.ndarray, shape (N, 3).)doc";
+constexpr const char* source = R"doc(Volumetric heat source per particle, W/m^3: numpy.ndarray, shape (N,).)doc";
+
+constexpr const char* boundary_membership = R"doc(The boundary memberships of the cloud.
+
+A tuple ``(particle, patch, normal)``: ``particle`` (M,) int particle indices, ``patch`` (M,) int
+patch ids (indices into ``patch_names``), ``normal`` (M, 3) outward unit normals. Passed back to
+``Solver(...)`` they rebuild the same cloud.
+)doc";
+
+constexpr const char* particle_class_property = R"doc(Class of each particle under the current conditions.
+
+numpy.ndarray of uint8, shape (N,): codes of ``ParticleClass`` (0 interior, 1 dirichlet,
+2 type_i, 3 type_ii).
+)doc";
+
+constexpr const char* neighbour_counts = R"doc(Number of neighbours (particles closer than ``2h``) of each particle: numpy.ndarray of int, shape (N,).)doc";
+
+constexpr const char* neighbours = R"doc(The neighbour lists of the solver (support ``2h``).
+
+Returns
+-------
+offsets : numpy.ndarray of int, shape (N + 1,)
+indices : numpy.ndarray of int
+    As ``find_neighbours``: the neighbours of ``i`` are ``indices[offsets[i]:offsets[i + 1]]``.
+)doc";
+
+constexpr const char* plain_gradient_operator = R"doc(The plain least-squares gradient (paper eqs. 3-4), without boundary data.
+
+Returns
+-------
+scipy.sparse.csr_matrix, shape (3N, N)
+    Row ``3 i + d`` gives component ``d`` of ``grad T`` at particle ``i``, 1/m.
+)doc";
+
+constexpr const char* gradient_operator = R"doc(The boundary gradient under the current conditions: ``grad T = G T + K kappa``.
+
+Returns
+-------
+G : scipy.sparse.csr_matrix, shape (3N, N)
+    Row ``3 i + d`` is component ``d`` at particle ``i``, 1/m.
+K : scipy.sparse.csr_matrix, shape (3N, N)
+    Weights of ``kappa`` (see ``kappa()``), dimensionless.
+)doc";
+
+constexpr const char* type_ii_interpolation = R"doc(The type II interpolation weights ``What_ij V_j`` (paper eqs. 14-16).
+
+Returns
+-------
+scipy.sparse.csr_matrix, shape (N, N)
+    Rows of type II particles; the other rows are empty.
+)doc";
+
+constexpr const char* kappa = R"doc(The normal-derivative data of the face conditions at the current temperatures.
+
+``n' . grad T = kappa`` at type I particles, with ``n'`` = ``constraint_normal()``:
+``q / |Lambda n|`` (flux) or ``alpha (ambient - T) / |Lambda n|`` (convection).
+
+Returns
+-------
+numpy.ndarray, shape (N,)
+    ``kappa``, K/m; 0 at particles that are not type I.
+)doc";
+
+constexpr const char* constraint_normal = R"doc(The direction of each face condition, ``n' = Lambda n / |Lambda n|``.
+
+Returns
+-------
+numpy.ndarray, shape (N, 3)
+    Unit vectors at type I particles (equal to the outward normal ``n`` for an isotropic
+    material); zero rows elsewhere.
+)doc";
+
+constexpr const char* semi_discrete_operator = R"doc(The semi-discrete problem ``dT/dt = A T + b`` under the current conditions.
+
+For eigenvalue studies (``scipy.sparse.linalg.eigs(A, which="LR")``) and checks of consistency.
+
+Returns
+-------
+A : scipy.sparse.csr_matrix, shape (N, N)
+    1/s; the rows of Dirichlet particles are zero.
+b : numpy.ndarray, shape (N,)
+    K/s, the boundary and source data at the current temperatures.
+)doc";
+
+constexpr const char* positive_stencils = R"doc(The stencils of the positive scheme.
+
+Returns
+-------
+dict
+    ``weights``: scipy.sparse.csr_matrix (N, N), ``w_ij >= 0`` in W/(m^3 K), so that
+    ``div(Lambda grad T)_i = sum_j w_ij (T_j - T_i) + sum_m beta_m kappa_m``; ``beta``:
+    numpy.ndarray (M,), the ghost weight of each boundary membership, W/(m^2 K);
+    ``residual``: numpy.ndarray (N,), the max-norm residual of each particle's scaled moment
+    conditions; ``iterations``:
+    numpy.ndarray (N,), its Newton steps. The arrays are empty for the other schemes.
+
+Raises
+------
+ValueError
+    When a particle's moment conditions have no non-negative solution (naming it, its neighbour
+    count and the residual).
+)doc";
+
+constexpr const char* flux = R"doc(``lambda grad T`` at the current temperatures, from the paper's boundary gradient.
+
+This is the paper's ``q_i`` (eq. 6), that is minus the heat-flux vector; on type I particles
+``n . q`` equals the imposed flux.
+
+Returns
+-------
+numpy.ndarray, shape (N, 3)
+    W/m^2.
+)doc";
+
+constexpr const char* heat_content = R"doc(The heat held by the particles, ``sum_i V_i rho_i c_i T_i``.
+
+Returns
+-------
+float
+    J (relative to ``T = 0``).
+)doc";
+
+}  // namespace sphheat::doc
