@@ -11,3 +11,4 @@ fi
 rm -rf docs/_build/html docs/gallery
 python3 -m sphinx -W --keep-going -q -b html docs docs/_build/html
 echo "docs: built docs/_build/html/index.html"
+python3 docs/check_links.py docs/_build/html

@@ -162,7 +162,7 @@ count : int
 
 Returns
 -------
-numpy.ndarray, shape (count,)
+list of float, length count
     ``mu_n`` in ``(n pi, n pi + pi/2)``, to machine precision.
 )doc";
 
@@ -500,8 +500,9 @@ constexpr const char* source = R"doc(Volumetric heat source per particle, W/m^3:
 
 constexpr const char* boundary_membership = R"doc(The boundary memberships of the cloud.
 
-A tuple ``(particle, patch, normal)``: ``particle`` (M,) int particle indices, ``patch`` (M,) int
-patch ids (indices into ``patch_names``), ``normal`` (M, 3) outward unit normals. Passed back to
+A tuple ``(particle, patch, normal)``: ``particle``, a list of M particle indices; ``patch``, a
+list of M patch ids (indices into ``patch_names``); ``normal``, a numpy.ndarray (M, 3) of outward
+unit normals. Passed back to
 ``Solver(...)`` they rebuild the same cloud.
 )doc";
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every test: builds the C++ library and unit tests (ctest), installs the Python package,
-# then runs pytest. Does its own set-up on a fresh machine (see .ci/setup).
+# runs pytest, then builds the manual with warnings as errors and checks its internal links. Does its own set-up on a fresh machine (see .ci/setup).
 # Extra arguments go to pytest, e.g.  bash tests/run_all.sh -m slow   for the full-size paper runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,3 +13,6 @@ ctest --test-dir build/ctest --output-on-failure -j 2
 
 echo "== Python tests (pytest)"
 python3 -m pytest "$@"
+
+echo "== Manual (sphinx-build -W, examples gallery at small sizes, internal link check)"
+bash docs/build.sh --no-install

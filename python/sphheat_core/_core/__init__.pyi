@@ -1,0 +1,750 @@
+"""
+sphheat: meshless symmetric particle method for transient heat conduction (C++ core).
+
+Solves ``rho c dT/dt = div(Lambda grad T) + Q`` on a particle cloud with temperature, flux and
+convection boundary conditions. Units are SI (m, s, K, kg/m^3, J/(kg K), W/(m K), W/m^2, W/m^3).
+"""
+from __future__ import annotations
+import collections.abc
+import numpy
+import numpy.typing
+import scipy.sparse
+import typing
+from . import exact
+__all__: list[str] = ['ParticleClass', 'Solver', 'default_thread_count', 'error_measures', 'exact', 'find_neighbours', 'find_neighbours_brute_force', 'have_openmp', 'kernel_derivative', 'kernel_value']
+class ParticleClass:
+    """
+    How a particle's gradient is formed.
+    
+    ``interior`` (0) has no boundary membership; ``dirichlet`` (1) lies on a temperature patch and is
+    held at its value; ``type_i`` (2) lies on one smooth face (or on several faces that are nearly
+    parallel), where the face condition enters its gradient fit exactly; ``type_ii`` (3) lies on an
+    edge or corner, where its gradient is interpolated from its neighbours. ``Solver.particle_class``
+    returns these codes as uint8.
+    
+    
+    Members:
+    
+      interior
+    
+      dirichlet
+    
+      type_i
+    
+      type_ii
+    """
+    __members__: typing.ClassVar[dict[str, ParticleClass]]
+    dirichlet: typing.ClassVar[ParticleClass]
+    interior: typing.ClassVar[ParticleClass]
+    type_i: typing.ClassVar[ParticleClass]
+    type_ii: typing.ClassVar[ParticleClass]
+    @typing.overload
+    def __eq__(self, other: ParticleClass) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ParticleClass) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Solver:
+    """
+    Transient heat conduction ``rho c dT/dt = div(Lambda grad T) + Q`` on a particle cloud.
+    
+    The general constructor takes the cloud itself; ``Solver.box`` builds a box lattice. Neighbours
+    and the plain gradient are built at construction; the boundary operators are built lazily at
+    the first call that needs them and rebuilt after a change of material or boundary conditions.
+    A patch with no condition is insulated. Results do not depend on the thread count.
+    
+    Parameters
+    ----------
+    positions : numpy.ndarray, shape (N, 3)
+        Particle positions, m.
+    volumes : numpy.ndarray, shape (N,)
+        Particle volumes, m^3 (> 0).
+    h : float
+        Smoothing length, m (> 0); neighbours are the particles closer than ``2h``.
+    boundary_particle : list of int, length M
+        Particle of each boundary membership (a particle on an edge has two memberships, a corner
+        three).
+    boundary_patch : list of int, length M
+        Patch of each membership, an index into ``patch_names``.
+    boundary_normal : numpy.ndarray, shape (M, 3)
+        Outward unit normal of each membership's patch at its particle.
+    patch_names : list of str
+        Names of the patches (``"all"`` is reserved).
+    kernel : str, optional
+        Smoothing kernel; ``"cubic_spline"`` (default, the only one).
+    type_ii : str, optional
+        Neighbours of edge and corner (type II) particles in the paper's interpolation:
+        ``"known"`` (default, the paper's: only neighbours whose gradient is known) or ``"all"``.
+    threads : int, optional
+        OpenMP threads; 0 (default) takes ``OMP_NUM_THREADS`` or 2.
+    scheme : str, optional
+        ``"positive"`` (default: non-negative, quadratic-exact stencils, no growing modes),
+        ``"paper"`` (the paper's scheme, faithfully) or ``"damped"`` (the paper's plus a
+        hyperviscosity).
+    damping : float, optional
+        ``beta`` of the damped scheme (default 0.005, dimensionless, >= 0).
+    
+    Raises
+    ------
+    ValueError
+        For inconsistent shapes, a non-finite position, coincident particles (naming both), a zero
+        normal, an unknown patch or option name, ``h <= 0``, or a particle with no neighbour or a
+        degenerate stencil (naming it, its position and neighbour count).
+    
+    Examples
+    --------
+    >>> import numpy as np, sphheat_core as sh
+    >>> s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25)
+    >>> p, k, n = s.boundary_membership          # the box's cloud, rebuilt by the general constructor
+    >>> t = sh.Solver(s.positions, s.volumes, s.h, p, k, n, s.patch_names)
+    >>> t.n_particles
+    125
+    """
+    @staticmethod
+    def box(lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, volumes: str = 'uniform', scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> Solver:
+        """
+        A solver on a box lattice.
+        
+        The lattice ``[lower, upper]`` with spacing ``dx`` in every direction, and the six patches
+        ``x-``, ``x+``, ``y-``, ``y+``, ``z-``, ``z+``; ``h = h_over_dx * dx``.
+        
+        Parameters
+        ----------
+        lower, upper : array_like, shape (3,)
+            Opposite corners, m; every edge must be a whole multiple of ``dx``.
+        dx : float
+            Lattice spacing, m (> 0).
+        h_over_dx : float, optional
+            Smoothing length in units of ``dx`` (default 1.5, the paper's).
+        kernel, type_ii, threads, scheme, damping
+            As for the general constructor ``Solver(...)``.
+        volumes : str, optional
+            ``"uniform"`` (default, the paper's: ``dx^3`` each) or ``"trapezoid"`` (halved once per
+            face the particle lies on, so that the volumes sum to the box volume).
+        
+        Returns
+        -------
+        Solver
+            Insulated on every face, ``rho = c = conductivity = 1``, ``T = 0``, ``Q = 0``, time 0.
+        
+        Raises
+        ------
+        ValueError
+            When ``dx <= 0``, an edge is not a whole multiple of ``dx``, ``upper <= lower``, or an option
+            name is unknown.
+        
+        Examples
+        --------
+        >>> import sphheat_core as sh
+        >>> s = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.2)
+        >>> s.n_particles, s.h
+        (1331, 0.30000000000000004)
+        """
+    def __init__(self, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], volumes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], h: typing.SupportsFloat | typing.SupportsIndex, boundary_particle: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_patch: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], patch_names: collections.abc.Sequence[str], kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> None:
+        """
+        A solver on a particle cloud; the parameters are listed under ``Solver``.
+        """
+    def advance(self, t_end: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Forward Euler steps of length ``dt`` from the current time to ``t_end``.
+        
+        The last step is shortened to land on ``t_end`` exactly. Releases the GIL while it runs.
+        
+        Parameters
+        ----------
+        t_end : float
+            End time, s (>= the current ``time``).
+        dt : float
+            Time step, s: finite, > 0 and at most ``stable_dt()``.
+        
+        Raises
+        ------
+        ValueError
+            When ``dt <= 0``, ``dt > stable_dt()`` (the message gives the limit), or ``t_end`` is before
+            the current time.
+        RuntimeError
+            When a temperature becomes non-finite, naming the particle, the step and the time.
+        
+        Examples
+        --------
+        >>> import numpy as np, sphheat_core as sh
+        >>> s = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.2)
+        >>> s.set_convection("all", alpha=1.0, ambient=0.0)
+        >>> s.temperature = 1.0
+        >>> s.advance(t_end=0.1, dt=0.01)
+        >>> s.time, s.steps_taken
+        (0.1, 10)
+        """
+    def constraint_normal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        The direction of each face condition, ``n' = Lambda n / |Lambda n|``.
+        
+        Returns
+        -------
+        numpy.ndarray, shape (N, 3)
+            Unit vectors at type I particles (equal to the outward normal ``n`` for an isotropic
+            material); zero rows elsewhere.
+        """
+    def flux(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        ``lambda grad T`` at the current temperatures, from the paper's boundary gradient.
+        
+        This is the paper's ``q_i`` (eq. 6), that is minus the heat-flux vector; on type I particles
+        ``n . q`` equals the imposed flux.
+        
+        Returns
+        -------
+        numpy.ndarray, shape (N, 3)
+            W/m^2.
+        """
+    def gradient_operator(self) -> tuple[typing.Annotated[scipy.sparse.csr_matrix, numpy.float64], typing.Annotated[scipy.sparse.csr_matrix, numpy.float64]]:
+        """
+        The boundary gradient under the current conditions: ``grad T = G T + K kappa``.
+        
+        Returns
+        -------
+        G : scipy.sparse.csr_matrix, shape (3N, N)
+            Row ``3 i + d`` is component ``d`` at particle ``i``, 1/m.
+        K : scipy.sparse.csr_matrix, shape (3N, N)
+            Weights of ``kappa`` (see ``kappa()``), dimensionless.
+        """
+    def heat_content(self) -> float:
+        """
+        The heat held by the particles, ``sum_i V_i rho_i c_i T_i``.
+        
+        Returns
+        -------
+        float
+            J (relative to ``T = 0``).
+        """
+    def kappa(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The normal-derivative data of the face conditions at the current temperatures.
+        
+        ``n' . grad T = kappa`` at type I particles, with ``n'`` = ``constraint_normal()``:
+        ``q / |Lambda n|`` (flux) or ``alpha (ambient - T) / |Lambda n|`` (convection).
+        
+        Returns
+        -------
+        numpy.ndarray, shape (N,)
+            ``kappa``, K/m; 0 at particles that are not type I.
+        """
+    def neighbours(self) -> tuple:
+        """
+        The neighbour lists of the solver (support ``2h``).
+        
+        Returns
+        -------
+        offsets : numpy.ndarray of int, shape (N + 1,)
+        indices : numpy.ndarray of int
+            As ``find_neighbours``: the neighbours of ``i`` are ``indices[offsets[i]:offsets[i + 1]]``.
+        """
+    def plain_gradient_operator(self) -> typing.Annotated[scipy.sparse.csr_matrix, numpy.float64]:
+        """
+        The plain least-squares gradient (paper eqs. 3-4), without boundary data.
+        
+        Returns
+        -------
+        scipy.sparse.csr_matrix, shape (3N, N)
+            Row ``3 i + d`` gives component ``d`` of ``grad T`` at particle ``i``, 1/m.
+        """
+    def positive_stencils(self) -> dict:
+        """
+        The stencils of the positive scheme.
+        
+        Returns
+        -------
+        dict
+            ``weights``: scipy.sparse.csr_matrix (N, N), ``w_ij >= 0`` in W/(m^3 K), so that
+            ``div(Lambda grad T)_i = sum_j w_ij (T_j - T_i) + sum_m beta_m kappa_m``; ``beta``:
+            numpy.ndarray (M,), the ghost weight of each boundary membership, W/(m^2 K);
+            ``residual``: numpy.ndarray (N,), the max-norm residual of each particle's scaled moment
+            conditions; ``iterations``:
+            numpy.ndarray (N,), its Newton steps. The arrays are empty for the other schemes.
+        
+        Raises
+        ------
+        ValueError
+            When a particle's moment conditions have no non-negative solution (naming it, its neighbour
+            count and the residual).
+        """
+    def semi_discrete_operator(self) -> tuple[typing.Annotated[scipy.sparse.csr_matrix, numpy.float64], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
+        """
+        The semi-discrete problem ``dT/dt = A T + b`` under the current conditions.
+        
+        For eigenvalue studies (``scipy.sparse.linalg.eigs(A, which="LR")``) and checks of consistency.
+        
+        Returns
+        -------
+        A : scipy.sparse.csr_matrix, shape (N, N)
+            1/s; the rows of Dirichlet particles are zero.
+        b : numpy.ndarray, shape (N,)
+            K/s, the boundary and source data at the current temperatures.
+        """
+    @typing.overload
+    def set_convection(self, patches: collections.abc.Sequence[str], alpha: typing.SupportsFloat | typing.SupportsIndex, ambient: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Imposes convection (3rd kind) on patches: ``lambda dT/dn = alpha (ambient - T)``.
+        
+        Parameters
+        ----------
+        patches : str or list of str
+            A patch name, a list of names, or ``"all"``.
+        alpha : float
+            Heat transfer coefficient, W/(m^2 K) (>= 0).
+        ambient : float
+            Ambient temperature, K.
+        
+        Raises
+        ------
+        ValueError
+            For an unknown patch name, ``alpha < 0`` or a non-finite value.
+        """
+    @typing.overload
+    def set_convection(self, patches: str, alpha: typing.SupportsFloat | typing.SupportsIndex, ambient: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Imposes convection (3rd kind) on patches: ``lambda dT/dn = alpha (ambient - T)``.
+        
+        Parameters
+        ----------
+        patches : str or list of str
+            A patch name, a list of names, or ``"all"``.
+        alpha : float
+            Heat transfer coefficient, W/(m^2 K) (>= 0).
+        ambient : float
+            Ambient temperature, K.
+        
+        Raises
+        ------
+        ValueError
+            For an unknown patch name, ``alpha < 0`` or a non-finite value.
+        """
+    @typing.overload
+    def set_flux(self, patches: collections.abc.Sequence[str], q: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Imposes a flux (2nd kind) on patches: ``lambda dT/dn = q``, ``n`` the outward normal.
+        
+        Parameters
+        ----------
+        patches : str or list of str
+            A patch name, a list of names, or ``"all"``.
+        q : float
+            Flux into the body, W/m^2: ``q > 0`` heats it, ``q = 0`` insulates.
+        
+        Raises
+        ------
+        ValueError
+            For an unknown patch name or a non-finite value.
+        """
+    @typing.overload
+    def set_flux(self, patches: str, q: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Imposes a flux (2nd kind) on patches: ``lambda dT/dn = q``, ``n`` the outward normal.
+        
+        Parameters
+        ----------
+        patches : str or list of str
+            A patch name, a list of names, or ``"all"``.
+        q : float
+            Flux into the body, W/m^2: ``q > 0`` heats it, ``q = 0`` insulates.
+        
+        Raises
+        ------
+        ValueError
+            For an unknown patch name or a non-finite value.
+        """
+    def set_material(self, rho: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], c: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], conductivity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        """
+        Sets the material.
+        
+        Parameters
+        ----------
+        rho : float or numpy.ndarray, shape (N,)
+            Density, kg/m^3 (> 0).
+        c : float or numpy.ndarray, shape (N,)
+            Specific heat, J/(kg K) (> 0).
+        conductivity : float or numpy.ndarray, shape (3,), (N,) or (N, 3)
+            Conductivity, W/(m K) (> 0): isotropic (scalar), per axis ``(kx, ky, kz)``, isotropic per
+            particle, or per axis and per particle.
+        
+        Raises
+        ------
+        ValueError
+            For a shape that fits none of these, or a value that is not finite and positive (naming the
+            particle).
+        """
+    def set_source(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        """
+        Sets the volumetric heat source ``Q``.
+        
+        Parameters
+        ----------
+        q : float or numpy.ndarray, shape (N,)
+            ``Q``, W/m^3 (> 0 heats).
+        
+        Raises
+        ------
+        ValueError
+            For a wrong shape or a non-finite value (naming the particle).
+        """
+    @typing.overload
+    def set_temperature(self, patches: collections.abc.Sequence[str], value: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Imposes a temperature (1st kind) on patches: ``T = value``.
+        
+        Where a temperature patch meets a flux or convection patch, the temperature wins. The particles
+        on it become Dirichlet particles, held at ``value``.
+        
+        Parameters
+        ----------
+        patches : str or list of str
+            A patch name, a list of names, or ``"all"``.
+        value : float
+            Temperature, K.
+        
+        Raises
+        ------
+        ValueError
+            For an unknown patch name (listing the patches) or a non-finite value.
+        
+        Examples
+        --------
+        >>> s.set_temperature("z-", value=0.0)                      # doctest: +SKIP
+        >>> s.set_temperature(["x-", "x+"], value=300.0)            # doctest: +SKIP
+        """
+    @typing.overload
+    def set_temperature(self, patches: str, value: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Imposes a temperature (1st kind) on patches: ``T = value``.
+        
+        Where a temperature patch meets a flux or convection patch, the temperature wins. The particles
+        on it become Dirichlet particles, held at ``value``.
+        
+        Parameters
+        ----------
+        patches : str or list of str
+            A patch name, a list of names, or ``"all"``.
+        value : float
+            Temperature, K.
+        
+        Raises
+        ------
+        ValueError
+            For an unknown patch name (listing the patches) or a non-finite value.
+        
+        Examples
+        --------
+        >>> s.set_temperature("z-", value=0.0)                      # doctest: +SKIP
+        >>> s.set_temperature(["x-", "x+"], value=300.0)            # doctest: +SKIP
+        """
+    def stable_dt(self) -> float:
+        """
+        The largest forward Euler step that ``advance`` accepts.
+        
+        ``2 / rho(A)``, with the spectral radius of the semi-discrete operator ``A`` estimated by 60
+        power iterations and the limit taken 5 % inside (the estimate approaches ``rho`` from below).
+        Builds the operators if needed; cached until the material or the conditions change.
+        
+        Returns
+        -------
+        float
+            The limit, s; infinite when ``A = 0`` (every particle fixed).
+        """
+    def step(self, dt: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        One forward Euler step of length ``dt``.
+        
+        Parameters
+        ----------
+        dt : float
+            Time step, s: finite, > 0 and at most ``stable_dt()``.
+        
+        Raises
+        ------
+        ValueError
+            When ``dt`` is not positive or exceeds ``stable_dt()``.
+        RuntimeError
+            When a temperature becomes non-finite.
+        """
+    def type_ii_interpolation(self) -> typing.Annotated[scipy.sparse.csr_matrix, numpy.float64]:
+        """
+        The type II interpolation weights ``What_ij V_j`` (paper eqs. 14-16).
+        
+        Returns
+        -------
+        scipy.sparse.csr_matrix, shape (N, N)
+            Rows of type II particles; the other rows are empty.
+        """
+    @property
+    def boundary_membership(self) -> tuple[list[int], list[int], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]]:
+        """
+        The boundary memberships of the cloud.
+        
+        A tuple ``(particle, patch, normal)``: ``particle``, a list of M particle indices; ``patch``, a
+        list of M patch ids (indices into ``patch_names``); ``normal``, a numpy.ndarray (M, 3) of outward
+        unit normals. Passed back to
+        ``Solver(...)`` they rebuild the same cloud.
+        """
+    @property
+    def c(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Specific heat per particle, J/(kg K): numpy.ndarray, shape (N,).
+        """
+    @property
+    def conductivity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        Conductivity per particle and axis, W/(m K): numpy.ndarray, shape (N, 3).
+        """
+    @property
+    def damping(self) -> float:
+        """
+        ``beta`` of the damped scheme (float, dimensionless).
+        """
+    @property
+    def h(self) -> float:
+        """
+        Smoothing length, m (float); the kernel support is ``2h``.
+        """
+    @property
+    def n_particles(self) -> int:
+        """
+        Number of particles ``N`` (int).
+        """
+    @property
+    def neighbour_counts(self) -> numpy.typing.NDArray[numpy.int32]:
+        """
+        Number of neighbours (particles closer than ``2h``) of each particle: numpy.ndarray of int, shape (N,).
+        """
+    @property
+    def particle_class(self) -> numpy.typing.NDArray[numpy.uint8]:
+        """
+        Class of each particle under the current conditions.
+        
+        numpy.ndarray of uint8, shape (N,): codes of ``ParticleClass`` (0 interior, 1 dirichlet,
+        2 type_i, 3 type_ii).
+        """
+    @property
+    def patch_names(self) -> list[str]:
+        """
+        Names of the boundary patches (list of str), in patch-id order.
+        """
+    @property
+    def positions(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        Particle positions, m: numpy.ndarray, shape (N, 3).
+        """
+    @property
+    def rho(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Density per particle, kg/m^3: numpy.ndarray, shape (N,).
+        """
+    @property
+    def scheme(self) -> str:
+        """
+        The discretisation, ``"positive"``, ``"paper"`` or ``"damped"`` (str).
+        """
+    @property
+    def source(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Volumetric heat source per particle, W/m^3: numpy.ndarray, shape (N,).
+        """
+    @property
+    def steps_taken(self) -> int:
+        """
+        Number of time steps taken so far (int).
+        """
+    @property
+    def temperature(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Temperatures, K: numpy.ndarray, shape (N,).
+        
+        Set it with a scalar or an (N,) array (finite). Dirichlet particles take their imposed values at
+        the next step. Setting it raises ValueError for a wrong shape or a non-finite value.
+        """
+    @temperature.setter
+    def temperature(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    @property
+    def threads(self) -> int:
+        """
+        Number of OpenMP threads the solver uses (int).
+        """
+    @property
+    def time(self) -> float:
+        """
+        Simulated time, s (float). Settable (finite), e.g. to restart a run.
+        """
+    @time.setter
+    def time(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def type_ii(self) -> str:
+        """
+        Type II neighbours, ``"known"`` or ``"all"`` (str).
+        """
+    @property
+    def volumes(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Particle volumes, m^3: numpy.ndarray, shape (N,).
+        """
+def default_thread_count() -> int:
+    """
+    Number of OpenMP threads a solver uses when given ``threads=0``.
+    
+    Returns
+    -------
+    int
+        ``OMP_NUM_THREADS`` when it is set, else 2.
+    """
+def error_measures(computed: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], exact: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> tuple[float, float, int]:
+    """
+    The paper's relative error measures (eq. 17).
+    
+    Parameters
+    ----------
+    computed : numpy.ndarray, shape (N,)
+        Computed temperatures.
+    exact : numpy.ndarray, shape (N,)
+        Reference temperatures at the same particles.
+    
+    Returns
+    -------
+    re1 : float
+        ``sqrt(sum (T - T_exact)^2) / sqrt(sum T_exact^2)``, a fraction (multiply by 100 for %).
+    re2 : float
+        ``max |T - T_exact| / |T_exact|`` over the particles, a fraction.
+    re2_at : int
+        Index of the particle where ``re2`` is reached.
+    
+    Raises
+    ------
+    ValueError
+        When the two arrays differ in length, or an exact value is 0 (``Re2`` is then undefined).
+    """
+def find_neighbours(positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], radius: typing.SupportsFloat | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> tuple:
+    """
+    Cell-list neighbour search: every pair of particles closer than ``radius``.
+    
+    Parameters
+    ----------
+    positions : numpy.ndarray, shape (N, 3)
+        Particle positions, m.
+    radius : float
+        Search radius, m (pairs at exactly ``radius`` are not neighbours).
+    threads : int, optional
+        OpenMP threads; 0 (default) takes ``OMP_NUM_THREADS`` or 2. The result does not depend on it.
+    
+    Returns
+    -------
+    offsets : numpy.ndarray of int, shape (N + 1,)
+        The neighbours of particle ``i`` are ``indices[offsets[i]:offsets[i + 1]]``.
+    indices : numpy.ndarray of int
+        Neighbour indices, sorted within each particle, the particle itself excluded.
+    
+    Examples
+    --------
+    >>> import numpy as np, sphheat_core as sh
+    >>> off, idx = sh.find_neighbours(np.array([[0., 0, 0], [0.5, 0, 0], [2, 0, 0]]), 1.0)
+    >>> off.tolist(), idx.tolist()
+    ([0, 1, 2, 2], [1, 0])
+    """
+def find_neighbours_brute_force(positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], radius: typing.SupportsFloat | typing.SupportsIndex) -> tuple:
+    """
+    All-pairs neighbour search, O(N^2): the reference for ``find_neighbours``.
+    
+    Parameters
+    ----------
+    positions : numpy.ndarray, shape (N, 3)
+        Particle positions, m.
+    radius : float
+        Search radius, m.
+    
+    Returns
+    -------
+    offsets, indices : numpy.ndarray of int
+        As ``find_neighbours``.
+    """
+def have_openmp() -> bool:
+    """
+    Whether the core was built with OpenMP.
+    
+    Returns
+    -------
+    bool
+        False when the compiler had no OpenMP: every loop then runs on one thread.
+    """
+def kernel_derivative(name: str, d: typing.SupportsFloat | typing.SupportsIndex, h: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    Radial derivative of a smoothing kernel.
+    
+    Parameters
+    ----------
+    name : str
+        The kernel; ``"cubic_spline"``.
+    d : float
+        Distance, m (>= 0).
+    h : float
+        Smoothing length, m (> 0).
+    
+    Returns
+    -------
+    float
+        ``dW/dd`` at ``d``, 1/m^4 (<= 0 for the cubic spline).
+    
+    Raises
+    ------
+    ValueError
+        For an unknown kernel name.
+    """
+def kernel_value(name: str, d: typing.SupportsFloat | typing.SupportsIndex, h: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    Value of a smoothing kernel.
+    
+    Parameters
+    ----------
+    name : str
+        The kernel; ``"cubic_spline"`` (the only one), with support ``2h``.
+    d : float
+        Distance between two particles, m (>= 0).
+    h : float
+        Smoothing length, m (> 0).
+    
+    Returns
+    -------
+    float
+        ``W(d, h)``, 1/m^3 (normalised so that it integrates to 1 over space).
+    
+    Raises
+    ------
+    ValueError
+        For an unknown kernel name.
+    """
+__version__: str = '0.1.0'
