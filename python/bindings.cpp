@@ -107,12 +107,12 @@ PYBIND11_MODULE(_core, m) {
              py::arg("q"), doc::set_source)
         .def("set_temperature", &Solver::set_temperature, py::arg("patches"), py::arg("value"), doc::set_temperature)
         .def("set_temperature", [](Solver& s, const std::string& p, double v) { s.set_temperature(one(p), v); },
-             py::arg("patches"), py::arg("value"), doc::set_temperature)
+             py::arg("patches"), py::arg("value"), doc::one_patch)
         .def("set_flux", &Solver::set_flux, py::arg("patches"), py::arg("q"), doc::set_flux)
-        .def("set_flux", [](Solver& s, const std::string& p, double q) { s.set_flux(one(p), q); }, py::arg("patches"), py::arg("q"), doc::set_flux)
+        .def("set_flux", [](Solver& s, const std::string& p, double q) { s.set_flux(one(p), q); }, py::arg("patches"), py::arg("q"), doc::one_patch)
         .def("set_convection", &Solver::set_convection, py::arg("patches"), py::arg("alpha"), py::arg("ambient"), doc::set_convection)
         .def("set_convection", [](Solver& s, const std::string& p, double a, double t) { s.set_convection(one(p), a, t); },
-             py::arg("patches"), py::arg("alpha"), py::arg("ambient"), doc::set_convection)
+             py::arg("patches"), py::arg("alpha"), py::arg("ambient"), doc::one_patch)
         .def_property("temperature", &Solver::temperature,
                       [](Solver& s, const ArrayIn& t) { s.set_temperature_field(broadcast_scalar(view(t), s.n_particles(), "temperature", false)); },
                       doc::temperature)

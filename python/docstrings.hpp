@@ -386,6 +386,8 @@ Examples
 >>> s.set_temperature(["x-", "x+"], value=300.0)            # doctest: +SKIP
 )doc";
 
+constexpr const char* one_patch = R"doc(The same, with ``patches`` one patch name (a str) or ``"all"``.)doc";
+
 constexpr const char* set_flux = R"doc(Imposes a flux (2nd kind) on patches: ``lambda dT/dn = q``, ``n`` the outward normal.
 
 Parameters

@@ -331,21 +331,7 @@ class Solver:
     @typing.overload
     def set_convection(self, patches: str, alpha: typing.SupportsFloat | typing.SupportsIndex, ambient: typing.SupportsFloat | typing.SupportsIndex) -> None:
         """
-        Imposes convection (3rd kind) on patches: ``lambda dT/dn = alpha (ambient - T)``.
-        
-        Parameters
-        ----------
-        patches : str or list of str
-            A patch name, a list of names, or ``"all"``.
-        alpha : float
-            Heat transfer coefficient, W/(m^2 K) (>= 0).
-        ambient : float
-            Ambient temperature, K.
-        
-        Raises
-        ------
-        ValueError
-            For an unknown patch name, ``alpha < 0`` or a non-finite value.
+        The same, with ``patches`` one patch name (a str) or ``"all"``.
         """
     @typing.overload
     def set_flux(self, patches: collections.abc.Sequence[str], q: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -367,19 +353,7 @@ class Solver:
     @typing.overload
     def set_flux(self, patches: str, q: typing.SupportsFloat | typing.SupportsIndex) -> None:
         """
-        Imposes a flux (2nd kind) on patches: ``lambda dT/dn = q``, ``n`` the outward normal.
-        
-        Parameters
-        ----------
-        patches : str or list of str
-            A patch name, a list of names, or ``"all"``.
-        q : float
-            Flux into the body, W/m^2: ``q > 0`` heats it, ``q = 0`` insulates.
-        
-        Raises
-        ------
-        ValueError
-            For an unknown patch name or a non-finite value.
+        The same, with ``patches`` one patch name (a str) or ``"all"``.
         """
     def set_material(self, rho: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], c: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], conductivity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
         """
@@ -443,27 +417,7 @@ class Solver:
     @typing.overload
     def set_temperature(self, patches: str, value: typing.SupportsFloat | typing.SupportsIndex) -> None:
         """
-        Imposes a temperature (1st kind) on patches: ``T = value``.
-        
-        Where a temperature patch meets a flux or convection patch, the temperature wins. The particles
-        on it become Dirichlet particles, held at ``value``.
-        
-        Parameters
-        ----------
-        patches : str or list of str
-            A patch name, a list of names, or ``"all"``.
-        value : float
-            Temperature, K.
-        
-        Raises
-        ------
-        ValueError
-            For an unknown patch name (listing the patches) or a non-finite value.
-        
-        Examples
-        --------
-        >>> s.set_temperature("z-", value=0.0)                      # doctest: +SKIP
-        >>> s.set_temperature(["x-", "x+"], value=300.0)            # doctest: +SKIP
+        The same, with ``patches`` one patch name (a str) or ``"all"``.
         """
     def stable_dt(self) -> float:
         """
