@@ -11,6 +11,7 @@ add_library(sphheat STATIC
   src/discretisation/positive_laplacian.cpp
   src/time/semi_discrete.cpp
   src/time/stepping.cpp
+  src/time/stability.cpp
   src/solver.cpp
   src/verification/exact.cpp
   src/verification/error_measures.cpp

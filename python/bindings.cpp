@@ -117,7 +117,17 @@ PYBIND11_MODULE(_core, m) {
         .def_property("time", &Solver::time, &Solver::set_time)
         .def("advance", py::overload_cast<double, double>(&Solver::advance), py::arg("t_end"), py::arg("dt"), py::call_guard<py::gil_scoped_release>())
         .def("step", &Solver::step, py::arg("dt"), py::call_guard<py::gil_scoped_release>())
-        .def("stable_dt", &Solver::stable_dt, py::call_guard<py::gil_scoped_release>())
+        .def("stable_dt", &Solver::stable_dt, py::call_guard<py::gil_scoped_release>(),
+             "Largest stable forward Euler step 2 / rho(A), rho estimated by power iteration (5 % margin).\n\n"
+             "Returns\n-------\nfloat\n    The limit in s (cached until the operators change); inf when A = 0.")
+        .def("gershgorin_dt", &Solver::gershgorin_dt, py::call_guard<py::gil_scoped_release>(),
+             "The positive scheme's provable forward Euler limit 1 / max_i |A_ii| over free particles.\n\n"
+             "Any dt at or below it keeps the maximum principle: I + dt A is entry-wise non-negative with row\n"
+             "sums <= 1 (A is a Metzler matrix with row sums <= 0), so no perturbation grows in the max norm.\n"
+             "Found when the operator is assembled: free, no power iteration. Steps up to it are accepted\n"
+             "without estimating stable_dt().\n\n"
+             "Returns\n-------\nfloat\n    The limit in s; inf when A = 0.\n\n"
+             "Raises\n------\nValueError\n    For the 'paper' and 'damped' schemes (their operators are not Metzler).")
         .def_property_readonly("steps_taken", &Solver::steps_taken)
         .def_property_readonly("n_particles", &Solver::n_particles)
         .def_property_readonly("h", &Solver::h)

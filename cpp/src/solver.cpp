@@ -7,6 +7,7 @@
 
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/parallel.hpp"
+#include "sphheat/time/stability.hpp"
 
 namespace sphheat {
 
@@ -65,7 +66,9 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
             }
         }
     }
-    plain_ = sphheat::plain_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, options_.threads);
+    // The paper's schemes step with the plain gradient (and meet a degenerate stencil here); the
+    // positive scheme does not, and builds it only when asked for.
+    if (options_.scheme != Scheme::positive) plain_gradient();
     material_ = Material::unit(n);
     source_ = Eigen::VectorXd::Zero(n);
     bcs_.assign(particles_.patch_names().size(), BoundaryCondition::flux(0.0));
@@ -79,6 +82,20 @@ Solver Solver::box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, d
 }
 
 void Solver::invalidate() { ready_ = false; }
+
+const VectorOperator& Solver::plain_gradient() const {
+    if (!plain_ready_) {
+        plain_ = sphheat::plain_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, options_.threads);
+        plain_ready_ = true;
+    }
+    return plain_;
+}
+
+void Solver::build_boundary_gradient() {
+    gradient_ = sphheat::boundary_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, classes_,
+                                           constraint_normal_, options_.type_ii, options_.threads);
+    gradient_ready_ = true;
+}
 
 void Solver::set_material(Material material) {
     const int n = n_particles();
@@ -177,18 +194,26 @@ void Solver::prepare() {
         kappa_c0_[i] = f.c0;
         kappa_c1_[i] = f.c1;
     }
-    gradient_ = sphheat::boundary_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, classes_,
-                                           constraint_normal_, options_.type_ii, options_.threads);
     SemiDiscrete& p = problem_;
-    p.g0.resize(n, 3);
-    for (int d = 0; d < 3; ++d) {
-        const SparseRowMatrix& k = gradient_.k.comp[static_cast<size_t>(d)];
-        p.g.comp[static_cast<size_t>(d)] = gradient_.g.comp[static_cast<size_t>(d)] + k * kappa_c1_.asDiagonal();
-        p.g.comp[static_cast<size_t>(d)].makeCompressed();
-        p.g0.col(d) = k * kappa_c0_;
+    gradient_ready_ = false;
+    gradient_ = BoundaryGradient();
+    if (options_.scheme != Scheme::positive) {
+        // The two-pass schemes step with the boundary gradient, kappa folded in.
+        build_boundary_gradient();
+        p.g0.resize(n, 3);
+        for (int d = 0; d < 3; ++d) {
+            const SparseRowMatrix& k = gradient_.k.comp[static_cast<size_t>(d)];
+            p.g.comp[static_cast<size_t>(d)] = gradient_.g.comp[static_cast<size_t>(d)] + k * kappa_c1_.asDiagonal();
+            p.g.comp[static_cast<size_t>(d)].makeCompressed();
+            p.g0.col(d) = k * kappa_c0_;
+        }
+        if (!p.g.shares_pattern()) throw std::logic_error("internal: gradient components lost their shared pattern");
+        p.div = plain_gradient();
+    } else {
+        p.g = VectorOperator();
+        p.g0 = Points();
+        p.div = VectorOperator();
     }
-    if (!p.g.shares_pattern()) throw std::logic_error("internal: gradient components lost their shared pattern");
-    p.div = plain_;
     p.lambda = material_.conductivity;
     p.inv_rho_c = (material_.rho.cwiseProduct(material_.c)).cwiseInverse();
     p.source = source_;
@@ -212,6 +237,7 @@ void Solver::prepare() {
     prepare_positive();
     work_ = StepWorkspace(n);
     stable_dt_ = -1.0;
+    gershgorin_dt_ = options_.scheme == Scheme::positive ? sphheat::gershgorin_dt(p.direct, p.fixed) : -1.0;
     ready_ = true;
 }
 
@@ -236,17 +262,14 @@ void Solver::prepare_positive() {
             c1[k] = f.c1;
         }
     }
-    Points div_lambda(n, 3);
-    for (int d = 0; d < 3; ++d) div_lambda.col(d) = plain_.comp[static_cast<size_t>(d)] * material_.conductivity.col(d);
-    positive_ = positive_laplacian(StencilContext{particles_, neighbours_, *kernel_, h_}, material_.conductivity, div_lambda,
-                                   p.fixed, ghost, options_.threads);
-    Eigen::VectorXd diag = -(positive_.weights * Eigen::VectorXd::Ones(n));
+    const StencilContext ctx{particles_, neighbours_, *kernel_, h_};
+    const Points div_lambda = plain_axis_derivatives(ctx, material_.conductivity, options_.threads);
+    positive_ = positive_laplacian(ctx, material_.conductivity, div_lambda, p.fixed, ghost, options_.threads);
+    // The diagonal is -sum_j w_ij (taken in the assembly) plus these boundary terms.
+    Eigen::VectorXd diag = Eigen::VectorXd::Zero(n);
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
     for (int i = 0; i < n; ++i) {
-        if (p.fixed[static_cast<size_t>(i)]) {
-            diag[i] = 0.0;
-            continue;
-        }
+        if (p.fixed[static_cast<size_t>(i)]) continue;
         for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k) {
             diag[i] += positive_.beta[k] * c1[k];
             rhs[i] += positive_.beta[k] * c0[k];
@@ -261,10 +284,7 @@ void Solver::prepare_positive() {
         diag[i] -= mm.gamma * c1[mm.a] * c1[mm.b];
         rhs[i] -= 0.5 * mm.gamma * (c1[mm.a] * c0[mm.b] + c1[mm.b] * c0[mm.a]);
     }
-    SparseRowMatrix a = positive_.weights;
-    a += SparseRowMatrix(diag.asDiagonal());
-    p.direct = p.inv_rho_c.asDiagonal() * a;
-    p.direct.makeCompressed();
+    p.direct = assemble_positive_operator(positive_.weights, diag, p.inv_rho_c, p.fixed, options_.threads);
     p.direct_b = p.inv_rho_c.cwiseProduct(rhs);
 }
 
@@ -289,8 +309,19 @@ double Solver::stable_dt() {
     return stable_dt_;
 }
 
+double Solver::gershgorin_dt() {
+    if (options_.scheme != Scheme::positive) {
+        throw std::invalid_argument("gershgorin_dt: the " + to_string(options_.scheme) +
+                                    " scheme's operator is not a Metzler matrix, so no Gershgorin limit holds; use stable_dt()");
+    }
+    prepare();
+    return gershgorin_dt_;
+}
+
 void Solver::check_dt(double dt) {
     if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("time step dt = " + fmt(dt) + " must be finite and positive");
+    // Inside the provable limit no estimate is needed (and the power iteration is not run).
+    if (options_.scheme == Scheme::positive && dt <= gershgorin_dt()) return;
     const double limit = stable_dt();
     if (dt > limit) {
         throw std::invalid_argument("time step dt = " + fmt(dt) + " exceeds the forward Euler stability limit " + fmt(limit) +
@@ -335,6 +366,7 @@ const Classification& Solver::classification() {
 
 const BoundaryGradient& Solver::boundary_gradient() {
     prepare();
+    if (!gradient_ready_) build_boundary_gradient();
     return gradient_;
 }
 
@@ -362,7 +394,18 @@ Eigen::VectorXd Solver::kappa() {
 Points Solver::flux() {
     prepare();
     Points q(n_particles(), 3);
-    apply_flux(problem_, temperature_, q, true);
+    if (options_.scheme != Scheme::positive) {
+        apply_flux(problem_, temperature_, q, true);
+        return q;
+    }
+    // grad T = G T + K kappa(T): the boundary gradient as built, kappa = c0 + c1 T, so no composed
+    // copy of the operator is kept.
+    const BoundaryGradient& g = boundary_gradient();
+    const Eigen::VectorXd kap = kappa();
+    for (int d = 0; d < 3; ++d) {
+        const size_t c = static_cast<size_t>(d);
+        q.col(d) = material_.conductivity.col(d).cwiseProduct(g.g.comp[c] * temperature_ + g.k.comp[c] * kap);
+    }
     return q;
 }
 

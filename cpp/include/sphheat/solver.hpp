@@ -50,8 +50,11 @@ struct SolverOptions {
 /// Transient heat conduction rho c dT/dt = div(Lambda grad T) + Q on a particle cloud with the
 /// symmetric particle method and the paper's boundary treatment.
 ///
-/// Geometry-only work (neighbours, the plain gradient) is done on construction; the boundary
-/// operators are rebuilt lazily after a change of material or boundary conditions. Patches with
+/// Geometry-only work (neighbours; the plain gradient for the paper and damped schemes) is done on
+/// construction; the stepped operator is rebuilt lazily after a change of material or boundary
+/// conditions. The positive scheme builds only what it steps with: the paper's gradients (plain,
+/// boundary, type II interpolation) are built when first asked for (plain_gradient(),
+/// boundary_gradient(), flux()), not at set-up. Patches with
 /// no condition set are insulated (flux 0). Units are those of the inputs (SI: m, s, K, W).
 /// Results do not depend on the thread count.
 class Solver {
@@ -115,8 +118,16 @@ public:
     void step(double dt);
     /// \returns the largest stable forward Euler step, 2 / rho(A), with rho(A) estimated by power
     /// iteration and the limit taken 5 % inside (the estimate approaches rho from below); cached
-    /// until the operators change. Infinite when A = 0.
+    /// until the operators change. Infinite when A = 0. For the positive scheme the power
+    /// iteration runs only when this is called, or when a step above gershgorin_dt() is asked for.
     double stable_dt();
+    /// \returns the positive scheme's provable limit 1 / max_i |A_ii| over free particles: any
+    /// step dt <= it keeps the maximum principle (I + dt A >= 0 entry-wise with row sums <= 1, see
+    /// time/stability.hpp); free to compute (found when the operator is assembled). It lies below
+    /// stable_dt() (measured 0.55-0.65 of it on the lattice cube). Infinite when A = 0.
+    /// \throws std::invalid_argument for the paper and damped schemes, whose operators are not
+    /// Metzler matrices.
+    double gershgorin_dt();
     /// \returns the number of steps taken so far.
     long steps_taken() const { return steps_; }
 
@@ -133,8 +144,9 @@ public:
     const NeighbourList& neighbours() const { return neighbours_; }
     /// \returns the classes under the current boundary conditions (N entries).
     const Classification& classification();
-    /// \returns the plain gradient operator (eqs. 3-4), also used as the divergence.
-    const VectorOperator& plain_gradient() const { return plain_; }
+    /// \returns the plain gradient operator (eqs. 3-4), also used as the divergence. Built on first
+    /// use for the positive scheme (not thread-safe then: call it from one thread).
+    const VectorOperator& plain_gradient() const;
     /// \returns the boundary gradient under the current conditions: grad T = g T + k kappa.
     const BoundaryGradient& boundary_gradient();
     /// \returns the type II interpolation weights (eqs. 14-16) under the current conditions (N x N).
@@ -149,7 +161,10 @@ public:
     const PositiveLaplacian& positive_stencils();
     /// \returns the semi-discrete problem (operators with the boundary data folded in).
     const SemiDiscrete& semi_discrete();
-    /// \returns lambda grad T at the current temperatures (N x 3).
+    /// \returns lambda grad T at the current temperatures (N x 3), from the paper's boundary
+    /// gradient (eqs. 3-4 and 10-16: exact for linear fields, n' . grad T = kappa to round-off at
+    /// type I particles) for every scheme; the positive scheme builds that gradient on the
+    /// first call.
     Points flux();
     /// \returns the total heat sum_i V_i rho_i c_i T_i.
     double heat_content() const;
@@ -168,13 +183,15 @@ private:
     };
     FaceCondition face_condition(int i, int k) const;
     std::vector<int> select(const std::vector<std::string>& patches) const;
+    void build_boundary_gradient();
 
     ParticleSet particles_;
     double h_;
     SolverOptions options_;
     std::shared_ptr<const Kernel> kernel_;
     NeighbourList neighbours_;
-    VectorOperator plain_;
+    mutable VectorOperator plain_;  // built on first use for the positive scheme
+    mutable bool plain_ready_ = false;
     Material material_;
     Eigen::VectorXd source_;
     std::vector<BoundaryCondition> bcs_;
@@ -188,10 +205,12 @@ private:
     Points constraint_normal_;
     Eigen::VectorXd kappa_c0_, kappa_c1_;  // kappa = c0 + c1 T at type I particles, 0 elsewhere
     BoundaryGradient gradient_;
+    bool gradient_ready_ = false;  // the positive scheme builds gradient_ only for flux output
     PositiveLaplacian positive_;
     SemiDiscrete problem_;
     StepWorkspace work_;
     double stable_dt_ = -1.0;  // < 0: not estimated yet
+    double gershgorin_dt_ = -1.0;  // positive scheme: found on assembly
 };
 
 }  // namespace sphheat

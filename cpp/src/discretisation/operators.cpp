@@ -121,8 +121,9 @@ double rcond_of(const Eigen::Matrix<double, K, K>& m) {
     return ev.minCoeff() / top;
 }
 
-// Plain gradient row (eqs. 3-4): w_j = W_ij V_j M_i^{-1} x_ji; row = sum_j w_j (e_j - e_i).
-bool plain_row(const StencilContext& ctx, int i, Row& row, FirstError& err) {
+// M_i^{-1} of the plain gradient (eqs. 3-4), M_i = sum_j W_ij V_j x_ji x_ji^T; records a degenerate
+// stencil and returns false.
+bool plain_moment_inverse(const StencilContext& ctx, int i, Eigen::Matrix3d& minv, FirstError& err) {
     const Points& x = ctx.particles.positions();
     const Eigen::VectorXd& vol = ctx.particles.volumes();
     const auto& nb = ctx.neighbours;
@@ -137,7 +138,17 @@ bool plain_row(const StencilContext& ctx, int i, Row& row, FirstError& err) {
         err.record(i, degenerate(ctx, i, "gradient moment matrix M", rc, nb.count(i)));
         return false;
     }
-    const Eigen::Matrix3d minv = m.inverse();
+    minv = m.inverse();
+    return true;
+}
+
+// Plain gradient row (eqs. 3-4): w_j = W_ij V_j M_i^{-1} x_ji; row = sum_j w_j (e_j - e_i).
+bool plain_row(const StencilContext& ctx, int i, Row& row, FirstError& err) {
+    const Points& x = ctx.particles.positions();
+    const Eigen::VectorXd& vol = ctx.particles.volumes();
+    const auto& nb = ctx.neighbours;
+    Eigen::Matrix3d minv;
+    if (!plain_moment_inverse(ctx, i, minv, err)) return false;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p) {
         const int j = nb.indices[static_cast<size_t>(p)];
@@ -284,6 +295,36 @@ VectorOperator plain_gradient(const StencilContext& ctx, int threads) {
     for (int i = 0; i < n; ++i) plain_row(ctx, i, rows[static_cast<size_t>(i)], err);
     err.raise();
     return to_operator(rows, n);
+}
+
+Points plain_axis_derivatives(const StencilContext& ctx, const Points& f, int threads) {
+    threads = resolve_thread_count(threads);
+    const int n = ctx.particles.size();
+    if (f.rows() != n) throw std::invalid_argument("plain_axis_derivatives: the field needs one row per particle");
+    Points out = Points::Zero(n, 3);
+    // A uniform field has zero derivatives, exactly: no stencil is needed.
+    bool uniform = true;
+    for (int i = 1; i < n && uniform; ++i) uniform = f.row(i) == f.row(0);
+    if (uniform) return out;
+    const Points& x = ctx.particles.positions();
+    const Eigen::VectorXd& vol = ctx.particles.volumes();
+    const auto& nb = ctx.neighbours;
+    FirstError err;
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
+    for (int i = 0; i < n; ++i) {
+        Eigen::Matrix3d minv;
+        if (!plain_moment_inverse(ctx, i, minv, err)) continue;
+        Eigen::Vector3d g = Eigen::Vector3d::Zero();
+        for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p) {
+            const int j = nb.indices[static_cast<size_t>(p)];
+            const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
+            const Eigen::Vector3d w = ctx.kernel.value(r.norm(), ctx.h) * vol[j] * (minv * r);
+            for (int a = 0; a < 3; ++a) g[a] += w[a] * (f(j, a) - f(i, a));
+        }
+        out.row(i) = g.transpose();
+    }
+    err.raise();
+    return out;
 }
 
 SparseRowMatrix pairwise_laplacian(const StencilContext& ctx, const Points& conductivity, int threads) {

@@ -265,19 +265,88 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
         throw std::invalid_argument(msg.str());
     }
     for (const auto& list : mixed) out.mixed.insert(out.mixed.end(), list.begin(), list.end());
-    out.weights.resize(n, n);
-    out.weights.resizeNonZeros(static_cast<Eigen::Index>(nb.indices.size()));
-    std::copy(nb.offsets.begin(), nb.offsets.end(), out.weights.outerIndexPtr());
-    std::copy(nb.indices.begin(), nb.indices.end(), out.weights.innerIndexPtr());
-    std::copy(values.begin(), values.end(), out.weights.valuePtr());
-    // Weights driven to underflow (directions a wedge stencil must not use) are dropped; the row
-    // sums are taken afterwards, so the operator stays exactly Metzler with zero row sums.
+    // Straight into CSR: weights driven to underflow (directions a wedge stencil must not use) are
+    // dropped, relative to the row's largest; counts first, then each thread fills whole rows.
+    const int nt = resolve_thread_count(threads);
     std::vector<double> row_max(static_cast<size_t>(n), 0.0);
-    for (int i = 0; i < n; ++i)
+    SparseRowMatrix& wm = out.weights;
+    wm.resize(n, n);
+    int* outer = wm.outerIndexPtr();
+    outer[0] = 0;
+#pragma omp parallel for schedule(static) num_threads(nt)
+    for (int i = 0; i < n; ++i) {
+        double top = 0.0;
         for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p)
-            row_max[static_cast<size_t>(i)] = std::max(row_max[static_cast<size_t>(i)], values[static_cast<size_t>(p)]);
-    out.weights.prune([&](Eigen::Index row, Eigen::Index, double v) { return v > 1e-14 * row_max[static_cast<size_t>(row)]; });
+            top = std::max(top, values[static_cast<size_t>(p)]);
+        int kept = 0;
+        for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p)
+            kept += values[static_cast<size_t>(p)] > 1e-14 * top;
+        row_max[static_cast<size_t>(i)] = top;
+        outer[i + 1] = kept;
+    }
+    for (int i = 0; i < n; ++i) outer[i + 1] += outer[i];
+    wm.resizeNonZeros(outer[n]);
+    int* inner = wm.innerIndexPtr();
+    double* val = wm.valuePtr();
+#pragma omp parallel for schedule(static) num_threads(nt)
+    for (int i = 0; i < n; ++i) {
+        int at = outer[i];
+        const double cut = 1e-14 * row_max[static_cast<size_t>(i)];
+        for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p) {
+            const double v = values[static_cast<size_t>(p)];
+            if (!(v > cut)) continue;
+            inner[at] = nb.indices[static_cast<size_t>(p)];
+            val[at] = v;
+            ++at;
+        }
+    }
     return out;
+}
+
+}  // namespace sphheat
+
+namespace sphheat {
+
+SparseRowMatrix assemble_positive_operator(const SparseRowMatrix& weights, const Eigen::VectorXd& extra_diagonal,
+                                           const Eigen::VectorXd& row_scale, const std::vector<char>& skip, int threads) {
+    const int n = static_cast<int>(weights.rows());
+    if (weights.cols() != n || extra_diagonal.size() != n || row_scale.size() != n || static_cast<int>(skip.size()) != n ||
+        !weights.isCompressed()) {
+        throw std::invalid_argument("assemble_positive_operator: weights must be a compressed N x N matrix with N "
+                                    "diagonal terms, row scales and skip flags");
+    }
+    const int nt = resolve_thread_count(threads);
+    const int* w_outer = weights.outerIndexPtr();
+    const int* w_inner = weights.innerIndexPtr();
+    const double* w_val = weights.valuePtr();
+    SparseRowMatrix a(n, n);
+    int* outer = a.outerIndexPtr();
+    outer[0] = 0;
+    // Counts: the stencil's neighbours plus the diagonal; rows of skipped particles stay empty.
+    for (int i = 0; i < n; ++i) outer[i + 1] = outer[i] + (skip[static_cast<size_t>(i)] ? 0 : w_outer[i + 1] - w_outer[i] + 1);
+    a.resizeNonZeros(outer[n]);
+    int* inner = a.innerIndexPtr();
+    double* val = a.valuePtr();
+#pragma omp parallel for schedule(static) num_threads(nt)
+    for (int i = 0; i < n; ++i) {
+        if (skip[static_cast<size_t>(i)]) continue;
+        const double scale = row_scale[i];
+        // The row sum in column order, as a sparse product with a vector of ones would take it.
+        double sum = 0.0;
+        for (int k = w_outer[i]; k < w_outer[i + 1]; ++k) sum += w_val[k];
+        int at = outer[i], diag = -1;
+        for (int k = w_outer[i]; k < w_outer[i + 1]; ++k) {
+            // Neighbour columns are sorted and exclude i: the diagonal goes in its sorted place.
+            if (diag < 0 && w_inner[k] > i) diag = at++;
+            inner[at] = w_inner[k];
+            val[at] = scale * w_val[k];
+            ++at;
+        }
+        if (diag < 0) diag = at;
+        inner[diag] = i;
+        val[diag] = scale * (-sum + extra_diagonal[i]);
+    }
+    return a;
 }
 
 }  // namespace sphheat

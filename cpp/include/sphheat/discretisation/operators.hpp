@@ -51,6 +51,13 @@ struct StencilContext {
 /// singular or ill-conditioned (too few or coplanar neighbours).
 VectorOperator plain_gradient(const StencilContext& ctx, int threads = 0);
 
+/// \returns row i = (d f_0/dx, d f_1/dy, d f_2/dz) at particle i for an N x 3 field f, by the plain
+/// gradient of eqs. 3-4 evaluated matrix-free (no operator is stored); zero, without a stencil,
+/// for a uniform f. Used for div Lambda of the positive scheme. Parallel over rows;
+/// bit-identical for any thread count.
+/// \throws std::invalid_argument as plain_gradient does, for a degenerate stencil.
+Points plain_axis_derivatives(const StencilContext& ctx, const Points& f, int threads = 0);
+
 /// \returns the N x N interpolation weights of eqs. 14-16: row i of a type II particle holds
 /// What_ij V_j for the neighbours j it interpolates from (not type II ones for `known`; all
 /// neighbours for `all`), so that (P f)_i reproduces f(x_i) for any linear field f. Other rows are

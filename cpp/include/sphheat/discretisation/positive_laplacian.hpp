@@ -74,4 +74,17 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
                                      const Points& ghost_normal, int threads = 0,
                                      PositiveLaplacianOptions options = {});
 
+/// \returns the N x N operator whose free row i is row_scale_i (w_ij on the stencil's neighbours,
+/// -sum_j w_ij + extra_diagonal_i on the diagonal), assembled straight into CSR (counts, then one
+/// parallel pass over whole rows; bit-identical for any thread count). Rows flagged in `skip` are
+/// empty. With w_ij >= 0, extra_diagonal <= 0 and row_scale > 0 the result is a Metzler matrix
+/// with row sums <= 0 (see stability.hpp).
+/// \param weights the stencils (PositiveLaplacian::weights: compressed, sorted columns, no diagonal).
+/// \param extra_diagonal N values added to the diagonal (boundary terms beta c1 and mixed moments).
+/// \param row_scale N row factors, e.g. 1 / (rho c).
+/// \throws std::invalid_argument when the sizes do not match.
+SparseRowMatrix assemble_positive_operator(const SparseRowMatrix& weights, const Eigen::VectorXd& extra_diagonal,
+                                           const Eigen::VectorXd& row_scale, const std::vector<char>& skip,
+                                           int threads = 0);
+
 }  // namespace sphheat

@@ -1,7 +1,7 @@
 #pragma once
 /// \file stepping.hpp
-/// Time integration of the semi-discrete problem: forward Euler (the paper's) and the estimate
-/// of its stability limit.
+/// Time integration of the semi-discrete problem: forward Euler (the paper's). Its step limits
+/// are in stability.hpp.
 
 #include <Eigen/Core>
 
@@ -23,9 +23,5 @@ struct StepWorkspace {
 /// \returns the index of the first particle whose new temperature is not finite, or -1
 /// (the state is then left at the new, non-finite values for inspection).
 int euler_step(const SemiDiscrete& p, Eigen::VectorXd& t, StepWorkspace& w, double dt);
-
-/// \returns an estimate of the spectral radius of A by power iteration (`iterations` products,
-/// from a fixed pseudo-random start, so the estimate is reproducible).
-double spectral_radius_estimate(const SemiDiscrete& p, int iterations = 60);
 
 }  // namespace sphheat

@@ -1,0 +1,71 @@
+#include "sphheat/time/stability.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "sphheat/time/stepping.hpp"
+
+namespace sphheat {
+
+double gershgorin_dt(const SparseRowMatrix& a, const std::vector<char>& fixed) {
+    const Eigen::Index n = a.rows();
+    if (a.cols() != n) throw std::invalid_argument("gershgorin_dt: the operator must be square");
+    if (!fixed.empty() && static_cast<Eigen::Index>(fixed.size()) != n)
+        throw std::invalid_argument("gershgorin_dt: one fixed flag per row is needed");
+    double top = 0.0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+        if (!fixed.empty() && fixed[static_cast<size_t>(i)]) continue;
+        double diag = 0.0, sum = 0.0, abs_sum = 0.0;
+        for (SparseRowMatrix::InnerIterator it(a, i); it; ++it) {
+            const double v = it.value();
+            if (it.col() == i) {
+                diag += v;
+            } else if (v < 0.0) {
+                std::ostringstream s;
+                s << "gershgorin_dt: row " << i << " has the negative off-diagonal entry " << v << " in column "
+                  << it.col() << "; the bound needs a Metzler matrix (the positive scheme's)";
+                throw std::invalid_argument(s.str());
+            }
+            sum += v;
+            abs_sum += std::abs(v);
+        }
+        // The row sums are zero in exact arithmetic in the interior; summing k terms leaves
+        // round-off of a few eps of the absolute sum.
+        if (sum > 4.0 * std::numeric_limits<double>::epsilon() * abs_sum) {
+            std::ostringstream s;
+            s << "gershgorin_dt: row " << i << " sums to " << sum << " > 0; the bound needs row sums <= 0";
+            throw std::invalid_argument(s.str());
+        }
+        top = std::max(top, std::abs(diag));
+    }
+    return top > 0.0 ? 1.0 / top : std::numeric_limits<double>::infinity();
+}
+
+double spectral_radius_estimate(const SemiDiscrete& p, int iterations) {
+    const int n = p.size();
+    Eigen::VectorXd v(n), av(n);
+    // Fixed start with components in every mode: a 64-bit linear congruential sequence.
+    std::uint64_t state = 0x9E3779B97F4A7C15ull;
+    for (int i = 0; i < n; ++i) {
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        v[i] = static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5;
+    }
+    StepWorkspace w(n);
+    double estimate = 0.0;
+    v /= v.norm();
+    for (int k = 0; k < iterations; ++k) {
+        apply_rate(p, v, w.q, w.tmp, av, false);
+        const double norm = av.norm();
+        if (!(norm > 0.0)) return 0.0;
+        // A complex dominant pair makes the ratio oscillate: keep the largest of the last few.
+        if (k >= iterations - 10) estimate = std::max(estimate, norm);
+        v = av / norm;
+    }
+    return estimate;
+}
+
+}  // namespace sphheat
