@@ -1,0 +1,111 @@
+"""Set-up of the positive scheme (issue 9): what is built, the time-step limit it proves, and
+thread independence of the assembly.
+
+Truths: the positive scheme's operator A is a Metzler matrix with row sums <= 0 (its
+construction), so forward Euler with dt <= 1 / max_i |A_ii| has I + dt A >= 0 entry-wise with row
+sums <= 1 (time/stability.hpp): the maximum principle, checked on A itself and on steps taken.
+Clouds: the cube [-1, 1]^3 of tests/python/cubes.py at dx = 0.2 (1,331 particles).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import sphheat_core as sh
+import cubes
+
+EPS = np.finfo(float).eps
+
+
+def jittered_anisotropic(threads: int = 0) -> sh.Solver:
+    """Jittered cube, every kind of face, a conductivity varying in space (so div Lambda != 0)."""
+    s = cubes.cube("mixed", "positive", dx=0.2, jitter=0.2, seed=11, threads=threads)
+    x = s.positions
+    lam = np.stack([1.0 + 0.3 * x[:, 0], 2.0 + 0.2 * x[:, 1] ** 2, 0.5 + 0.1 * x[:, 2]], axis=1)
+    s.set_material(rho=1.0, c=1.5, conductivity=lam)
+    return s
+
+
+def test_operator_and_flux_identical_for_one_and_two_threads():
+    """Assembly straight into CSR writes whole rows per thread: A, b and the reported flux are the
+    same bits for 1 and 2 threads (pattern and values)."""
+    out = []
+    for threads in (1, 2):
+        s = jittered_anisotropic(threads)
+        a, b = s.semi_discrete_operator()
+        s.temperature = np.random.default_rng(1).uniform(0.0, 2.0, s.n_particles)
+        out.append((a, b, s.flux(), s.gershgorin_dt()))
+    (a1, b1, q1, g1), (a2, b2, q2, g2) = out
+    np.testing.assert_array_equal(a1.indptr, a2.indptr)
+    np.testing.assert_array_equal(a1.indices, a2.indices)
+    np.testing.assert_array_equal(a1.data, a2.data)
+    np.testing.assert_array_equal(b1, b2)
+    np.testing.assert_array_equal(q1, q2)
+    assert g1 == g2
+
+
+def test_assembled_rows_are_sorted_with_one_diagonal():
+    """Every free row holds its stencil's neighbours and exactly one diagonal entry, columns
+    strictly increasing (CSR as SciPy and Eigen expect it); Dirichlet rows are empty."""
+    s = jittered_anisotropic()
+    a, _ = s.semi_discrete_operator()
+    fixed = s.particle_class == int(sh.ParticleClass.dirichlet)
+    for i in range(s.n_particles):
+        cols = a.indices[a.indptr[i]:a.indptr[i + 1]]
+        if fixed[i]:
+            assert cols.size == 0
+            continue
+        assert np.all(np.diff(cols) > 0)
+        assert np.count_nonzero(cols == i) == 1
+
+
+@pytest.mark.parametrize("jitter", [0.0, 0.2])
+def test_gershgorin_dt_keeps_the_maximum_principle(jitter):
+    """gershgorin_dt is 1 / max |A_ii| over free rows; at that dt, I + dt A has no negative entry
+    beyond round-off and row sums <= 1 + round-off, and every eigenvalue of A meets the forward
+    Euler condition |1 + dt lambda| <= 1. Round-off: entries are sums of a few terms of size
+    <= 1, so 1e-13 is ~450 eps."""
+    s = cubes.cube("R", "positive", dx=0.2, jitter=jitter, seed=3)
+    dt = s.gershgorin_dt()
+    a, _ = s.semi_discrete_operator()
+    free = s.particle_class != int(sh.ParticleClass.dirichlet)
+    assert dt == pytest.approx(1.0 / np.abs(a.diagonal()[free]).max(), rel=1e-15)
+    m = (dt * a).toarray()
+    m[np.arange(s.n_particles), np.arange(s.n_particles)] += 1.0
+    assert m.min() >= -1e-13
+    assert m.sum(axis=1).max() <= 1.0 + 1e-13
+    ev = np.linalg.eigvals(a.toarray())
+    assert np.abs(1.0 + dt * ev).max() <= 1.0 + 1e-12
+    # The provable limit lies inside the power-iteration estimate (measured ratio 0.55-0.61 on
+    # these clouds); it must not exceed it.
+    assert dt <= s.stable_dt()
+
+
+def test_steps_at_the_gershgorin_limit_keep_the_bounds():
+    """Insulated cube, random T in [0, 1], 50 steps at dt = gershgorin_dt: the maximum principle
+    keeps every temperature within [min T0, max T0] (to round-off, 1e-14 of the range)."""
+    s = cubes.cube("insulated", "positive", dx=0.2, jitter=0.2, seed=5)
+    t0 = np.random.default_rng(2).uniform(0.0, 1.0, s.n_particles)
+    s.temperature = t0
+    dt = s.gershgorin_dt()
+    s.advance(t_end=50 * dt, dt=dt)
+    assert s.temperature.min() >= t0.min() - 1e-14
+    assert s.temperature.max() <= t0.max() + 1e-14
+
+
+def test_gershgorin_dt_only_for_the_positive_scheme():
+    s = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.25, scheme="paper")
+    with pytest.raises(ValueError, match="not a Metzler matrix"):
+        s.gershgorin_dt()
+
+
+def test_step_above_gershgorin_still_checked_against_stable_dt():
+    """Between the provable and the estimated limit a step is accepted; above the estimate it is
+    refused with the limit named."""
+    s = cubes.cube("R", "positive", dx=0.25)
+    g, st = s.gershgorin_dt(), s.stable_dt()
+    assert g < st
+    s.advance(t_end=0.5 * (g + st), dt=0.5 * (g + st))
+    with pytest.raises(ValueError, match="exceeds the forward Euler stability limit"):
+        s.advance(t_end=1.0, dt=1.01 * st)
