@@ -4,6 +4,7 @@ add_library(sphheat STATIC
   src/geometry/box.cpp
   src/physics/material.cpp
   src/parallel.cpp
+  src/bandwidth.cpp
   src/discretisation/neighbours.cpp
   src/physics/boundary_conditions.cpp
   src/discretisation/classify.cpp

@@ -1,54 +1,427 @@
-"""Wall-time benchmark of the paper case: set-up (neighbours, operators) and forward Euler steps.
+"""Time to the answer for the paper's case R: sphheat against scikit-fem and a NumPy/SciPy
+implementation of the positive scheme, with the memory bandwidth the step reaches and a scaling row.
 
-For each scheme and thread count, builds the paper's case R cube and times the set-up and
-``--steps`` steps, ``--repeats`` times, and prints the medians with the ratio against the first
-row (the baseline: first scheme, first thread count, measured in the same run).
+Case R (Xiao, Zhang & Ping 2014): the cube [-1, 1]^3, rho = c = lambda = 1, T(0) = 1, convection
+alpha = 1, Ta = 0 on every face, to t = 0.2; exact solution sphheat_core.exact.case_r. Every figure
+comes from this one run on this machine; every measurement runs in a fresh child process (so its
+peak RSS is its own), and times are medians of ``--repeats`` repeats.
 
-Run:  python examples/benchmark.py [--dx 0.05] [--schemes positive paper] [--threads 1 2]
-      [--steps 50] [--repeats 3]
+Rows of the table:
+- ``sphheat``: set-up (construction + operator assembly), step (median over repeats of the mean
+  step of ``--steps`` steps), total = set-up + steps to t = 0.2 at the step it runs with, Re1/Re2,
+  the step's effective bandwidth against the triad (measured here, ``triad_bandwidth``), peak RSS;
+  also on a jittered cube (every interior coordinate moved by up to 0.2 dx), where no row repeats.
+- ``scikit-fem``: trilinear hexahedra on the same 41^3 nodes, lumped mass, explicit Euler at
+  dt = 1e-3, the Robin term assembled on the boundary facets.
+- ``numpy/scipy``: the positive scheme written with NumPy/SciPy (KD-tree neighbours, batched
+  Newton on the maximum-entropy dual, SciPy CSR steps); the speed ratio is its total over
+  sphheat's, and the largest field difference is against sphheat's final field.
+- ``scaling``: lattice cubes of growing N (set-up, step, peak RSS and bytes a particle).
+
+The effective bytes of a step: the CSR matrix (8 B value + 4 B column a non-zero, 4 B a row
+offset) plus one read and one write of T and one read of the boundary term (8 B each a particle),
+i.e. the traffic a step cannot avoid.
+
+Run:  python examples/benchmark.py            (dx = 0.05, about a minute)
+      python examples/benchmark.py --quick    (small sizes, for the test suite)
+Old form (per scheme and thread count):  python examples/benchmark.py --schemes positive paper
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import resource
 import statistics
+import subprocess
+import sys
 import time
 
-from sphheat_core.paper import paper_solver
+import numpy as np
+
+BOX = dict(lower=(-1.0, -1.0, -1.0), upper=(1.0, 1.0, 1.0))
+T_END = 0.2
 
 
-def measure(dx: float, scheme: str, threads: int, steps: int) -> tuple[float, float]:
+def rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def current_rss_mb() -> float:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def jittered_solver(sh, dx, h_over_dx, threads, jitter=0.2, seed=7):
+    """The lattice with every coordinate not on a face moved by up to jitter dx (fixed seed)."""
+    b = sh.Solver.box(**BOX, dx=dx, h_over_dx=h_over_dx, threads=threads)
+    p, patch, normal = b.boundary_membership
+    x = b.positions.copy()
+    step = np.random.default_rng(seed).uniform(-jitter * dx, jitter * dx, x.shape)
+    step[np.abs(np.abs(x) - 1.0) < 1e-12] = 0.0
+    return sh.Solver(x + step, b.volumes, b.h, p, patch, normal, b.patch_names, threads=threads)
+
+
+# --- children: each runs in its own process --------------------------------------------------------
+
+def child_sphheat(a: dict) -> dict:
+    import sphheat_core as sh
+    base = current_rss_mb()
     t0 = time.perf_counter()
-    s = paper_solver("R", dx=dx, threads=threads, scheme=scheme)
-    s.stable_dt()  # forces the operator build
+    if a.get("jitter"):
+        s = jittered_solver(sh, a["dx"], a["h_over_dx"], a["threads"])
+    else:
+        s = sh.Solver.box(**BOX, dx=a["dx"], h_over_dx=a["h_over_dx"], threads=a["threads"], scheme=a["scheme"])
+    s.set_material(rho=1.0, c=1.0, conductivity=1.0)
+    s.set_convection("all", alpha=1.0, ambient=0.0)
+    s.temperature = np.ones(s.n_particles)
+    limit = s.gershgorin_dt() if a["scheme"] == "positive" else s.stable_dt()
     setup = time.perf_counter() - t0
+    dt = min(a["dt"], limit) if a["dt"] > 0 else limit
+    n_steps = int(np.ceil(T_END / dt - 1e-9))
+    dt = T_END / n_steps
+    out = dict(n=s.n_particles, setup=setup, dt=dt, steps_to_end=n_steps)
+    if a.get("full", True):
+        t1 = time.perf_counter()
+        s.advance(T_END, dt)
+        out["run"] = time.perf_counter() - t1
+        re1, re2, _ = sh.error_measures(s.temperature, sh.exact.case_r(s.positions, T_END))
+        out.update(re1=re1, re2=re2, field=s.temperature.tolist() if a.get("field") else None)
+    steps = []
+    for _ in range(a["repeats"]):
+        t1 = time.perf_counter()
+        s.advance(s.time + a["steps"] * dt, dt)
+        steps.append((time.perf_counter() - t1) / a["steps"])
+    out["step"] = statistics.median(steps)
+    A, _ = s.semi_discrete_operator()
+    out["nnz"] = int(A.nnz)
+    out["bytes_step"] = 12.0 * A.nnz + 4.0 * (s.n_particles + 1) + 24.0 * s.n_particles
+    out["rss"] = rss_mb()
+    out["rss_over_base"] = rss_mb() - base
+    return out
+
+
+def child_skfem(a: dict) -> dict:
+    import scipy.sparse as sp
+    from skfem import Basis, ElementHex1, FacetBasis, MeshHex, asm
+    from skfem.models.poisson import laplace, mass
+
+    import sphheat_core as sh
+    t0 = time.perf_counter()
+    g = np.linspace(-1.0, 1.0, int(round(2.0 / a["dx"])) + 1)
+    m = MeshHex.init_tensor(g, g, g)
+    e = ElementHex1()
+    k = asm(laplace, Basis(m, e))
+    robin = asm(mass, FacetBasis(m, e))  # alpha = 1 on every face, Ta = 0
+    lumped = np.asarray(asm(mass, Basis(m, e)).sum(axis=1)).ravel()
+    a_mat = sp.csr_matrix(-sp.diags(1.0 / lumped) @ (k + robin))
+    setup = time.perf_counter() - t0
+    dt = a["dt"]
+    n_steps = int(np.ceil(T_END / dt - 1e-9))
+    dt = T_END / n_steps
+    t = np.ones(m.p.shape[1])
     t1 = time.perf_counter()
-    s.advance(t_end=steps * 1e-3, dt=1e-3)
-    return setup, (time.perf_counter() - t1) / steps
+    for _ in range(n_steps):
+        t = t + dt * (a_mat @ t)
+    run = time.perf_counter() - t1
+    re1, re2, _ = sh.error_measures(t, sh.exact.case_r(np.ascontiguousarray(m.p.T), T_END))
+    return dict(n=int(m.p.shape[1]), setup=setup, run=run, step=run / n_steps, dt=dt, steps_to_end=n_steps,
+                re1=re1, re2=re2, nnz=int(a_mat.nnz), rss=rss_mb())
 
 
-def main(argv=None) -> list[dict]:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--dx", type=float, default=0.05)
-    ap.add_argument("--schemes", nargs="+", default=["positive", "paper"], choices=["positive", "paper", "damped"])
-    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--steps", type=int, default=50)
-    ap.add_argument("--repeats", type=int, default=3)
-    args = ap.parse_args(argv)
-    rows = []
+def scipy_positive_operator(x, vol, h, member_particle, member_normal):
+    """The positive scheme's operator for rho = c = lambda = 1 and convection alpha = 1, Ta = 0 on
+    every membership (case R), in NumPy/SciPy: the same moment conditions, prior and Newton
+    iteration as cpp/src/discretisation/positive_laplacian.cpp, batched over particles."""
+    import scipy.sparse as sp
+    from scipy.spatial import cKDTree
+
+    n = x.shape[0]
+    radius = 2.0 * h
+    # Pairs strictly closer than 2h (a point exactly at 2h has zero kernel weight).
+    pairs = cKDTree(x).query_pairs(radius * (1.0 - 1e-12), output_type="ndarray")
+    rows = np.concatenate([pairs[:, 0], pairs[:, 1]])
+    cols = np.concatenate([pairs[:, 1], pairs[:, 0]])
+    order = np.lexsort((cols, rows))
+    rows, cols = rows[order], cols[order]
+    count = np.bincount(rows, minlength=n)
+    kmax = count.max()
+    start = np.concatenate([[0], np.cumsum(count)[:-1]])
+    slot = np.arange(rows.size) - start[rows]
+    nbr = np.full((n, kmax), -1)
+    nbr[rows, slot] = cols
+    valid = nbr >= 0
+    r = np.where(valid[..., None], x[np.maximum(nbr, 0)] - x[:, None, :], 0.0)
+    d = np.linalg.norm(r, axis=2)
+    xi = np.where(valid, d / h, 1.0)
+    dw = 3.0 / (2.0 * np.pi * h**3) * np.where(xi < 1.0, -2.0 * xi + 1.5 * xi**2, -0.5 * (2.0 - xi) ** 2) / h
+    dw = np.where(xi < 2.0, dw, 0.0)
+    w0 = np.where(valid, np.maximum(vol[np.maximum(nbr, 0)] * 2.0 * -dw / np.where(valid, d, 1.0) * h * h, 1e-300), 0.0)
+    u = r / h
+    phi = np.stack([u[..., 0], u[..., 1], u[..., 2], 0.5 * u[..., 0] ** 2, 0.5 * u[..., 1] ** 2, 0.5 * u[..., 2] ** 2,
+                    u[..., 0] * u[..., 1], u[..., 0] * u[..., 2], u[..., 1] * u[..., 2]], axis=2)
+    # Ghosts: one per membership, feature (n, 0), prior 1; up to 3 a particle (corners).
+    g_count = np.bincount(member_particle, minlength=n)
+    g_slot = np.arange(member_particle.size) - np.concatenate([[0], np.cumsum(g_count)[:-1]])[member_particle]
+    gphi = np.zeros((n, 3, 9))
+    gphi[member_particle, g_slot, :3] = member_normal
+    gw0 = np.zeros((n, 3))
+    gw0[member_particle, g_slot] = 1.0
+    phi = np.concatenate([phi, gphi], axis=1)
+    w0 = np.concatenate([w0, gw0], axis=1)
+    target = np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+    # Edges and corners: the mixed moment of each pair of orthogonal faces is dropped (the box is
+    # convex, so every such pair qualifies); for axis normals that is one feature each.
+    active = np.ones((n, 9), bool)
+    pair_features = {(0, 1): 6, (0, 2): 7, (1, 2): 8}
+    axis = np.argmax(np.abs(member_normal), axis=1)
+    dropped = []  # (particle, axis a, axis b)
+    for i in np.flatnonzero(g_count >= 2):
+        axes = sorted(axis[member_particle == i])
+        for p in range(len(axes)):
+            for q in range(p + 1, len(axes)):
+                active[i, pair_features[(axes[p], axes[q])]] = False
+                dropped.append((i, axes[p], axes[q]))
+    phi = phi * active[:, None, :]
+    d_vec = target * active
+    mu = np.zeros((n, 9))
+
+    def weights(m):
+        return w0 * np.exp(np.minimum(np.einsum("nkf,nf->nk", phi, m), 700.0))
+
+    def dual(m, w):
+        return w.sum(axis=1) - np.einsum("nf,nf->n", m, d_vec)
+
+    w = weights(mu)
+    f = dual(mu, w)
+    todo = np.ones(n, bool)
+    for _ in range(200):
+        g = np.einsum("nk,nkf->nf", w, phi) - d_vec
+        res = np.abs(np.where(active, g, 0.0)).max(axis=1)
+        todo &= res > 1e-11
+        if not todo.any():
+            break
+        idx = np.flatnonzero(todo)
+        hess = np.einsum("nk,nkf,nkg->nfg", w[idx], phi[idx], phi[idx])
+        hess[~active[idx]] = 0.0
+        diag = np.einsum("nff->nf", hess)
+        top = diag.max(axis=1)
+        diag += np.where(active[idx], 1e-14 * top[:, None], 1.0)
+        step = -np.linalg.solve(hess, g[idx][..., None])[..., 0]
+        slope = np.einsum("nf,nf->n", g[idx], step)
+        t = np.ones(idx.size)
+        moved = np.zeros(idx.size, bool)
+        for _ls in range(40):
+            left = ~moved
+            if not left.any():
+                break
+            j = idx[left]
+            m_try = mu[j] + t[left, None] * step[left]
+            w_try = w0[j] * np.exp(np.minimum(np.einsum("nkf,nf->nk", phi[j], m_try), 700.0))
+            f_try = w_try.sum(axis=1) - np.einsum("nf,nf->n", m_try, d_vec[j])
+            ok = f_try <= f[j] + 1e-4 * t[left] * slope[left]
+            near = ~ok & (f_try <= f[j] + 1e-13 * np.abs(f[j]))
+            if near.any():
+                g_try = np.einsum("nk,nkf->nf", w_try[near], phi[j][near]) - d_vec[j][near]
+                ok[near] = np.abs(np.where(active[j][near], g_try, 0.0)).max(axis=1) < res[j][near]
+            acc = j[ok]
+            mu[acc], w[acc], f[acc] = m_try[ok], w_try[ok], f_try[ok]
+            sub = np.flatnonzero(left)
+            moved[sub[ok]] = True
+            t[left] = np.where(ok, t[left], 0.5 * t[left])
+        todo[idx[~moved]] = False  # stagnated at round-off
+    kn = kmax
+    vals = w[:, :kn] / h**2
+    beta = w[:, kn:] / h
+    keep = valid & (vals > 1e-14 * vals.max(axis=1, keepdims=True))
+    c1 = -1.0  # convection alpha = 1 on |Lambda n| = 1, Ta = 0: kappa = -T
+    extra = c1 * beta.sum(axis=1)
+    for i, p_ax, q_ax in dropped:
+        # gamma = 2 n_a^T M n_b for the outward normals n_a, n_b of the two faces (M the second
+        # moments), the diagonal term of the face conditions' mixed derivative (Solver).
+        ri = r[i][keep[i]]
+        sa = np.sign(member_normal[(member_particle == i) & (axis == p_ax)][0, p_ax])
+        sb = np.sign(member_normal[(member_particle == i) & (axis == q_ax)][0, q_ax])
+        gamma = 2.0 * sa * sb * 0.5 * np.sum(vals[i][keep[i]] * ri[:, p_ax] * ri[:, q_ax])
+        if gamma > 0.0:
+            extra[i] -= gamma * c1 * c1
+    off = sp.csr_matrix((vals[keep], (np.nonzero(keep)[0], nbr[keep])), shape=(n, n))
+    diag = -np.asarray(off.sum(axis=1)).ravel() + extra
+    return sp.csr_matrix(off + sp.diags(diag)), diag
+
+
+def child_scipy(a: dict) -> dict:
+    import sphheat_core as sh
+    t0 = time.perf_counter()
+    # Only the particle arrays come from sphheat (make_box); everything else is NumPy/SciPy.
+    b = sh.Solver.box(**BOX, dx=a["dx"], h_over_dx=a["h_over_dx"], threads=1)
+    x, vol, h = b.positions, b.volumes, b.h
+    mp, _, mn = b.boundary_membership
+    mp, mn = np.asarray(mp), np.asarray(mn)
+    del b
+    t_box = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    a_mat, diag = scipy_positive_operator(x, vol, h, mp, mn)
+    setup = time.perf_counter() - t0
+    dt = a["dt"]
+    n_steps = int(np.ceil(T_END / dt - 1e-9))
+    dt = T_END / n_steps
+    t = np.ones(x.shape[0])
+    t1 = time.perf_counter()
+    for _ in range(n_steps):
+        t = t + dt * (a_mat @ t)
+    run = time.perf_counter() - t1
+    re1, re2, _ = sh.error_measures(t, sh.exact.case_r(x, T_END))
+    return dict(n=int(x.shape[0]), setup=setup, box=t_box, run=run, step=run / n_steps, dt=dt, steps_to_end=n_steps,
+                re1=re1, re2=re2, gershgorin_dt=float(1.0 / np.abs(diag).max()), field=t.tolist(), rss=rss_mb())
+
+
+def child_legacy(a: dict) -> dict:
+    from sphheat_core.paper import paper_solver
+    t0 = time.perf_counter()
+    s = paper_solver("R", dx=a["dx"], threads=a["threads"], scheme=a["scheme"], h_over_dx=a["h_over_dx"])
+    s.stable_dt()
+    setup = time.perf_counter() - t0
+    dt = min(1e-3, s.stable_dt())
+    t1 = time.perf_counter()
+    s.advance(t_end=a["steps"] * dt, dt=dt)
+    return dict(setup=setup, step=(time.perf_counter() - t1) / a["steps"])
+
+
+def child_triad(a: dict) -> dict:
+    from sphheat_core import _core
+    return dict(triad=_core.triad_bandwidth(n=a["n"], repeats=a["repeats"], threads=a["threads"]))
+
+
+CHILDREN = dict(sphheat=child_sphheat, skfem=child_skfem, scipy=child_scipy, legacy=child_legacy, triad=child_triad)
+
+
+def run_child(kind: str, **a) -> dict:
+    """Runs one measurement in a fresh interpreter with OMP_NUM_THREADS set to its thread count."""
+    env = dict(os.environ, OMP_NUM_THREADS=str(a.get("threads", 2)), OPENBLAS_NUM_THREADS="1")
+    cmd = [sys.executable, os.path.abspath(__file__), "--child", kind, json.dumps(a)]
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    if out.returncode != 0:
+        raise RuntimeError(f"benchmark child {kind} failed:\n{out.stderr}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def median_of(kind: str, children: int, keys, **a) -> dict:
+    """Medians of the timing keys over `children` fresh processes (other values from the last)."""
+    runs = [run_child(kind, **a) for _ in range(children)]
+    out = dict(runs[-1])
+    for k in keys:
+        out[k] = statistics.median(r[k] for r in runs)
+    return out
+
+
+class Table(list):
+    """The rows of the old per-scheme table (a list, as before) with the new sections attached."""
+    sections: dict
+
+
+def legacy(args) -> Table:
+    rows = Table()
     for scheme in args.schemes:
         for th in args.threads:
-            runs = [measure(args.dx, scheme, th, args.steps) for _ in range(args.repeats)]
-            rows.append({"scheme": scheme, "threads": th, "setup": statistics.median(r[0] for r in runs),
-                         "step": statistics.median(r[1] for r in runs)})
+            r = median_of("legacy", args.repeats, ["setup", "step"], dx=args.dx, scheme=scheme, threads=th,
+                          steps=args.steps, h_over_dx=args.h_over_dx)
+            rows.append({"scheme": scheme, "threads": th, "setup": r["setup"], "step": r["step"]})
     base = rows[0]
     print(f"paper case R, dx = {args.dx}, medians of {args.repeats} runs, {args.steps} steps each")
     print(f"{'scheme':>9} {'threads':>7} {'set-up s':>9} {'ratio':>6} {'step ms':>8} {'ratio':>6}")
     for r in rows:
         print(f"{r['scheme']:>9} {r['threads']:>7} {r['setup']:9.3f} {r['setup'] / base['setup']:6.2f} "
               f"{1e3 * r['step']:8.2f} {r['step'] / base['step']:6.2f}")
+    rows.sections = {}
     return rows
 
 
+def main(argv=None) -> Table:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--dx", type=float, default=0.05)
+    ap.add_argument("--h-over-dx", type=float, default=None,
+                    help="smoothing length of the positive scheme in units of dx (default: the solver's)")
+    ap.add_argument("--steps", type=int, default=50, help="steps a repeat for the step time")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--scaling", type=float, nargs="*", default=None,
+                    help="lattice spacings of the scaling rows (default 0.1, 0.05, 0.025, 0.0159: 9e3 to 2e6 particles)")
+    ap.add_argument("--quick", action="store_true", help="small sizes (dx = 0.2, scaling 0.2 and 0.1) for the tests")
+    ap.add_argument("--no-compare", action="store_true", help="skip scikit-fem and the NumPy/SciPy implementation")
+    ap.add_argument("--schemes", nargs="+", default=None, choices=["positive", "paper", "damped"],
+                    help="old form: one row per scheme and thread count, nothing else")
+    ap.add_argument("--threads", type=int, nargs="+", default=None,
+                    help="old form: thread counts of the per-scheme rows (default 1 2)")
+    args = ap.parse_args(argv)
+    if args.h_over_dx is None:
+        args.h_over_dx = default_h_over_dx()
+    if args.schemes or args.threads:
+        args.schemes = args.schemes or ["positive", "paper"]
+        args.threads = args.threads or [1, 2]
+        return legacy(args)
+    if args.quick:
+        args.dx, args.steps, args.repeats = 0.2, 5, 1
+        args.scaling = args.scaling if args.scaling is not None else [0.2, 0.1]
+    if args.scaling is None:
+        args.scaling = [0.1, 0.05, 0.025, 0.0159]  # 9,261 to 2,048,383 particles (127^3)
+    th = 2
+    load = os.getloadavg()[0]
+    triad = run_child("triad", n=1 << (22 if args.quick else 25), repeats=5 if args.quick else 10, threads=th)["triad"]
+    common = dict(dx=args.dx, h_over_dx=args.h_over_dx, threads=th, scheme="positive", steps=args.steps,
+                  repeats=args.repeats, dt=-1.0)
+    keys = ["setup", "step", "run"]
+    rows = {}
+    rows["sphheat"] = median_of("sphheat", args.repeats, keys, **common, field=True)
+    rows["sphheat, jittered"] = median_of("sphheat", args.repeats, keys, **common, jitter=True)
+    if not args.no_compare:
+        rows["scikit-fem"] = median_of("skfem", args.repeats, ["setup", "step", "run"], dx=args.dx, dt=1e-3, threads=th)
+        sp = run_child("scipy", dx=args.dx, h_over_dx=args.h_over_dx, dt=rows["sphheat"]["dt"], threads=1)
+        rows["numpy/scipy"] = sp
+    for r in rows.values():
+        r["total"] = r["setup"] + r["run"]
+    ref = rows["sphheat"]
+    print(f"case R to t = {T_END}, dx = {args.dx} ({ref['n']:,} particles), h = {args.h_over_dx} dx, {th} threads; "
+          f"medians of {args.repeats} runs; triad {triad:.1f} GB/s; load average at start {load:.1f}")
+    print(f"{'code':<18} {'set-up s':>9} {'step ms':>8} {'steps':>6} {'total s':>8} {'Re1 %':>7} {'Re2 %':>7} "
+          f"{'nnz/row':>7} {'GB/s':>6} {'% triad':>7} {'peak MB':>8} {'vs sphheat':>10}")
+    for name, r in rows.items():
+        gbs = r["bytes_step"] / r["step"] * 1e-9 if "bytes_step" in r else float("nan")
+        r["gbs"] = gbs
+        print(f"{name:<18} {r['setup']:9.3f} {1e3 * r['step']:8.3f} {r['steps_to_end']:6d} {r['total']:8.3f} "
+              f"{100 * r['re1']:7.4f} {100 * r['re2']:7.4f} {r['nnz'] / r['n'] if 'nnz' in r else float('nan'):7.1f} "
+              f"{gbs:6.1f} {100 * gbs / triad:7.1f} {r['rss']:8.0f} {r['total'] / ref['total']:10.2f}")
+    if "numpy/scipy" in rows:
+        diff = np.abs(np.array(rows["numpy/scipy"]["field"]) - np.array(ref["field"])).max()
+        rows["numpy/scipy"]["field_difference"] = diff
+        print(f"numpy/scipy against sphheat: largest field difference {diff:.2e} K at t = {T_END}; "
+              f"sphheat is {rows['numpy/scipy']['total'] / ref['total']:.1f} times faster in total")
+    for r in rows.values():
+        r.pop("field", None)
+    scaling = []
+    print(f"scaling, lattice cubes, h = {args.h_over_dx} dx, {th} threads (set-up, then {args.steps} steps x {args.repeats})")
+    print(f"{'N':>10} {'set-up s':>9} {'us/particle':>11} {'step ms':>8} {'ns/particle':>11} {'peak MB':>8} {'B/particle':>10}")
+    for dx in args.scaling:
+        r = run_child("sphheat", dx=dx, h_over_dx=args.h_over_dx, threads=th, scheme="positive", steps=args.steps,
+                      repeats=args.repeats, dt=-1.0, full=False)
+        r["bytes_per_particle"] = r["rss_over_base"] * 2**20 / r["n"]
+        scaling.append(r)
+        print(f"{r['n']:>10,} {r['setup']:9.3f} {1e6 * r['setup'] / r['n']:11.2f} {1e3 * r['step']:8.3f} "
+              f"{1e9 * r['step'] / r['n']:11.2f} {r['rss']:8.0f} {r['bytes_per_particle']:10.0f}")
+    table = Table()
+    table.sections = dict(rows=rows, scaling=scaling, triad=triad, load=load)
+    return table
+
+
+def default_h_over_dx() -> float:
+    """The smoothing length Solver.box uses when none is given (read from its signature)."""
+    import sphheat_core as sh
+    s = sh.Solver.box(**BOX, dx=1.0)
+    return s.h / 1.0
+
+
 if __name__ == "__main__":
-    main()
+    if len(sys.argv) >= 2 and sys.argv[1] == "--child":
+        print(json.dumps(CHILDREN[sys.argv[2]](json.loads(sys.argv[3]))))
+    else:
+        main()

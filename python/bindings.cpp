@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "sphheat/bandwidth.hpp"
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/verification/error_measures.hpp"
 #include "sphheat/verification/exact.hpp"
@@ -48,6 +49,13 @@ PYBIND11_MODULE(_core, m) {
 
     m.def("default_thread_count", &default_thread_count, "OMP_NUM_THREADS when set, else 2.");
     m.def("have_openmp", &have_openmp);
+    m.def("triad_bandwidth", &triad_bandwidth, py::arg("n") = 1L << 24, py::arg("repeats") = 10, py::arg("threads") = 0,
+          py::call_guard<py::gil_scoped_release>(),
+          "Memory bandwidth of the STREAM triad a = b + s c (median of `repeats` passes).\n\n"
+          "Parameters\n----------\nn : int\n    Doubles per array (three arrays; the default 2^24 is 384 MB in all).\n"
+          "repeats : int\n    Timed passes.\nthreads : int\n    OpenMP threads; 0 takes the default count.\n\n"
+          "Returns\n-------\nfloat\n    GB/s (1e9 bytes/s), counting 24 bytes an element.\n\n"
+          "Raises\n------\nValueError\n    For n < 1 or repeats < 1.");
     m.def("kernel_value", [](const std::string& name, double d, double h) { return make_kernel(name)->value(d, h); },
           py::arg("name"), py::arg("d"), py::arg("h"), "W(d, h) of the named kernel.");
     m.def("kernel_derivative", [](const std::string& name, double d, double h) { return make_kernel(name)->derivative(d, h); },

@@ -22,6 +22,20 @@ def test_benchmark_example(capsys):
     assert "ratio" in capsys.readouterr().out
 
 
+def test_benchmark_quick_table(capsys):
+    """The issue-9 benchmark at its --quick size prints one table; the NumPy/SciPy implementation
+    of the positive scheme reproduces sphheat's field (measured difference 5e-15 K at dx = 0.2: the
+    same Newton solve to 1e-11, so agreement far below the scheme's 0.7 % error; bound 1e-9)."""
+    table = benchmark.main(["--quick"])
+    rows = table.sections["rows"]
+    assert set(rows) == {"sphheat", "sphheat, jittered", "scikit-fem", "numpy/scipy"}
+    assert rows["numpy/scipy"]["field_difference"] < 1e-9
+    # Case R at dx = 0.2: measured Re1 0.69 % (sphheat) and 0.34 % (scikit-fem); bounds 1.5x.
+    assert rows["sphheat"]["re1"] < 0.0105 and rows["scikit-fem"]["re1"] < 0.0051
+    assert [r["n"] for r in table.sections["scaling"]] == [1331, 9261]
+    assert "% triad" in capsys.readouterr().out
+
+
 def test_heat_balance_and_long_run_examples(tmp_path):
     """The heat-balance and long-run scripts run on a coarse cube and report finite figures."""
     import heat_balance

@@ -92,9 +92,14 @@ Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const 
     for (s.iterations = 0;; ++s.iterations) {
         Vec9 g = -d;
         Mat9 hess = Mat9::Zero();
+        // Only the lower triangle: LDLT reads no other (half the work of the full outer products).
         for (size_t j = 0; j < k; ++j) {
-            g.noalias() += w[j] * phi[j];
-            hess.noalias() += w[j] * phi[j] * phi[j].transpose();
+            const Vec9& f = phi[j];
+            g.noalias() += w[j] * f;
+            for (int c = 0; c < 9; ++c) {
+                const double wf = w[j] * f[c];
+                for (int r = c; r < 9; ++r) hess(r, c) += wf * f[r];
+            }
         }
         s.residual = g.head(active).cwiseAbs().maxCoeff();
         if (s.residual <= o.tolerance || s.iterations >= o.max_iterations) break;
