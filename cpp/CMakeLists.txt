@@ -4,6 +4,7 @@ add_library(sphheat STATIC
   src/geometry/box.cpp
   src/physics/material.cpp
   src/parallel.cpp
+  src/bandwidth.cpp
   src/discretisation/neighbours.cpp
   src/physics/boundary_conditions.cpp
   src/discretisation/classify.cpp
@@ -11,6 +12,7 @@ add_library(sphheat STATIC
   src/discretisation/positive_laplacian.cpp
   src/time/semi_discrete.cpp
   src/time/stepping.cpp
+  src/time/stability.cpp
   src/solver.cpp
   src/verification/exact.cpp
   src/verification/error_measures.cpp

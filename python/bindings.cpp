@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "sphheat/bandwidth.hpp"
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/verification/error_measures.hpp"
 #include "sphheat/verification/exact.hpp"
@@ -120,6 +121,7 @@ PYBIND11_MODULE(_core, m) {
         .def("advance", py::overload_cast<double, double>(&Solver::advance), py::arg("t_end"), py::arg("dt"), py::call_guard<py::gil_scoped_release>(), doc::advance)
         .def("step", &Solver::step, py::arg("dt"), py::call_guard<py::gil_scoped_release>(), doc::step)
         .def("stable_dt", &Solver::stable_dt, py::call_guard<py::gil_scoped_release>(), doc::stable_dt)
+        .def("gershgorin_dt", &Solver::gershgorin_dt, py::call_guard<py::gil_scoped_release>(), doc::gershgorin_dt)
         .def_property_readonly("steps_taken", &Solver::steps_taken, doc::steps_taken)
         .def_property_readonly("n_particles", &Solver::n_particles, doc::n_particles)
         .def_property_readonly("h", &Solver::h, doc::h)

@@ -477,12 +477,32 @@ constexpr const char* stable_dt = R"doc(The largest forward Euler step that ``ad
 
 ``2 / rho(A)``, with the spectral radius of the semi-discrete operator ``A`` estimated by 60
 power iterations and the limit taken 5 % inside (the estimate approaches ``rho`` from below).
-Builds the operators if needed; cached until the material or the conditions change.
+Builds the operators if needed; cached until the material or the conditions change. For the
+positive scheme the power iteration runs only when this is called, or when a step above
+``gershgorin_dt()`` is asked for.
 
 Returns
 -------
 float
     The limit, s; infinite when ``A = 0`` (every particle fixed).
+)doc";
+
+constexpr const char* gershgorin_dt = R"doc(The positive scheme's provable forward Euler limit ``1 / max_i |A_ii|`` over free particles.
+
+Any ``dt`` at or below it keeps the maximum principle: ``I + dt A`` is entry-wise non-negative
+with row sums <= 1 (``A`` is a Metzler matrix with row sums <= 0), so no perturbation grows in the
+max norm. Found when the operator is assembled: free, no power iteration. Steps up to it are
+accepted without estimating ``stable_dt()``.
+
+Returns
+-------
+float
+    The limit, s; infinite when ``A = 0``.
+
+Raises
+------
+ValueError
+    For the ``"paper"`` and ``"damped"`` schemes (their operators are not Metzler matrices).
 )doc";
 
 constexpr const char* steps_taken = R"doc(Number of time steps taken so far (int).)doc";
