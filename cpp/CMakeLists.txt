@@ -11,6 +11,10 @@ add_library(sphheat STATIC
   src/discretisation/positive_laplacian.cpp
   src/time/semi_discrete.cpp
   src/time/stepping.cpp
+  src/time/integrator.cpp
+  src/time/explicit_integrators.cpp
+  src/time/linear_solve.cpp
+  src/time/theta_method.cpp
   src/solver.cpp
   src/verification/exact.cpp
   src/verification/error_measures.cpp

@@ -115,7 +115,61 @@ PYBIND11_MODULE(_core, m) {
         .def_property("temperature", &Solver::temperature,
                       [](Solver& s, const ArrayIn& t) { s.set_temperature_field(broadcast_scalar(view(t), s.n_particles(), "temperature", false)); })
         .def_property("time", &Solver::time, &Solver::set_time)
-        .def("advance", py::overload_cast<double, double>(&Solver::advance), py::arg("t_end"), py::arg("dt"), py::call_guard<py::gil_scoped_release>())
+        .def("advance", [](Solver& s, double t_end, double dt, const std::string& integrator, double theta,
+                           const std::string& linear_solver, double tol, int max_iterations) {
+                 const IntegratorOptions o{integrator, theta, linear_solver, tol, max_iterations};
+                 py::gil_scoped_release release;
+                 s.advance(t_end, dt, o);
+             },
+             py::arg("t_end"), py::arg("dt"), py::arg("integrator") = "euler", py::arg("theta") = 1.0,
+             py::arg("linear_solver") = "bicgstab", py::arg("tol") = 1e-10, py::arg("max_iterations") = 1000,
+             R"doc(Advance the temperatures from `time` to `t_end` in steps of `dt`.
+
+Parameters
+----------
+t_end : float
+    End time (s), not before `time`. The last step is shortened to land on it.
+dt : float
+    Step length (s), > 0. For 'euler' and 'rk2' at most `stable_dt()`.
+integrator : str
+    'euler' (forward Euler, the default), 'rk2' (Heun, second order), 'rkl2' (Runge-Kutta-Legendre
+    super-time-stepping, second order, any dt: s stages with dt rho <= (s^2 + s - 2) / 2, rho the
+    Gershgorin bound of A) or 'theta' (implicit, any dt).
+theta : float
+    For 'theta': 1 backward Euler (first order, keeps the maximum principle for the positive
+    scheme), 0.5 Crank-Nicolson (second order); in [0.5, 1].
+linear_solver : str
+    For 'theta': 'bicgstab' (BiCGSTAB with incomplete LU) or 'direct' (sparse LU), factorised
+    once per operator and dt and reused.
+tol : float
+    Relative residual every linear solve must reach, in (0, 1).
+max_iterations : int
+    BiCGSTAB iterations allowed per solve.
+
+Raises
+------
+ValueError
+    dt <= 0; an explicit dt above `stable_dt()` (the message names the limit and the integrators
+    that take that dt); unknown integrator or linear solver; theta outside [0.5, 1]; t_end before
+    `time`.
+RuntimeError
+    A temperature became non-finite, or a linear solve did not reach `tol` (iterations and
+    residual named). See `integrator_stats` for the counters.)doc")
+        .def_property_readonly("integrator_stats", [](const Solver& s) {
+            const IntegratorStats st = s.integrator_stats();
+            py::dict d;
+            d["steps"] = st.steps;
+            d["rate_evaluations"] = st.rate_evaluations;
+            d["stages"] = st.stages;
+            d["linear_solves"] = st.linear_solves;
+            d["linear_iterations"] = st.linear_iterations;
+            d["max_linear_iterations"] = st.max_linear_iterations;
+            d["max_linear_residual"] = st.max_linear_residual;
+            d["factorisations"] = st.factorisations;
+            return d;
+        }, "Counters of the integrator of the last `advance` (dict): steps, rate_evaluations (products A T), stages\n"
+           "(of the last step), linear_solves, linear_iterations (summed), max_linear_iterations, max_linear_residual,\n"
+           "factorisations. Kept while the same integrator options are used; zeros before any advance.")
         .def("step", &Solver::step, py::arg("dt"), py::call_guard<py::gil_scoped_release>())
         .def("stable_dt", &Solver::stable_dt, py::call_guard<py::gil_scoped_release>())
         .def_property_readonly("steps_taken", &Solver::steps_taken)

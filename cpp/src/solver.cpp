@@ -78,7 +78,10 @@ Solver Solver::box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, d
     return Solver(make_box(lower, upper, dx, volumes), h_over_dx * dx, std::move(options));
 }
 
-void Solver::invalidate() { ready_ = false; }
+void Solver::invalidate() {
+    ready_ = false;
+    if (integrator_) integrator_->reset();
+}
 
 void Solver::set_material(Material material) {
     const int n = n_particles();
@@ -289,25 +292,41 @@ double Solver::stable_dt() {
     return stable_dt_;
 }
 
-void Solver::check_dt(double dt) {
+void Solver::check_dt(double dt, const Integrator& integrator) {
     if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("time step dt = " + fmt(dt) + " must be finite and positive");
+    if (!integrator.is_explicit_limited()) return;
     const double limit = stable_dt();
     if (dt > limit) {
         throw std::invalid_argument("time step dt = " + fmt(dt) + " exceeds the forward Euler stability limit " + fmt(limit) +
-                                    " (2 / spectral radius of the operator, estimated by power iteration); use dt <= " +
-                                    fmt(limit));
+                                    " (2 / spectral radius of the operator, estimated by power iteration) of integrator '" +
+                                    integrator.options().name + "'; use dt <= " + fmt(limit) +
+                                    ", or integrator 'rkl2' (super-time-stepping) or 'theta' (implicit), which take any dt");
     }
 }
 
+Integrator& Solver::integrator_for(const IntegratorOptions& options) {
+    if (!integrator_ || integrator_->options() != options) integrator_ = make_integrator(options);
+    return *integrator_;
+}
+
+IntegratorStats Solver::integrator_stats() const { return integrator_ ? integrator_->stats() : IntegratorStats{}; }
+
 void Solver::step(double dt) { advance(time_ + dt, dt); }
 
-void Solver::advance(double t_end, double dt) { advance(t_end, dt, nullptr); }
+void Solver::advance(double t_end, double dt, const IntegratorOptions& integrator) { advance(t_end, dt, integrator, nullptr); }
 
 bool Solver::advance(double t_end, double dt, const std::function<bool(long, double)>& after_step) {
+    return advance(t_end, dt, IntegratorOptions{}, after_step);
+}
+
+bool Solver::advance(double t_end, double dt, const IntegratorOptions& options,
+                     const std::function<bool(long, double)>& after_step) {
     if (!std::isfinite(t_end) || t_end < time_) {
         throw std::invalid_argument("t_end = " + fmt(t_end) + " must be finite and not before the current time " + fmt(time_));
     }
-    check_dt(dt);
+    Integrator& integrator = integrator_for(options);
+    check_dt(dt, integrator);
+    prepare();
     impose_dirichlet();
     const double t0 = time_;
     // The 1e-9 keeps round-off in (t_end - t0)/dt from adding a sliver of a step.
@@ -315,7 +334,7 @@ bool Solver::advance(double t_end, double dt, const std::function<bool(long, dou
     double t_prev = t0;
     for (long k = 1; k <= n; ++k) {
         const double tk = k == n ? t_end : t0 + static_cast<double>(k) * dt;
-        const int bad = euler_step(problem_, temperature_, work_, tk - t_prev);
+        const int bad = integrator.step(problem_, t_prev, temperature_, tk - t_prev);
         ++steps_;
         time_ = tk;
         t_prev = tk;

@@ -19,6 +19,7 @@
 #include "sphheat/discretisation/operators.hpp"
 #include "sphheat/geometry/particles.hpp"
 #include "sphheat/discretisation/positive_laplacian.hpp"
+#include "sphheat/time/integrator.hpp"
 #include "sphheat/time/semi_discrete.hpp"
 #include "sphheat/time/stepping.hpp"
 
@@ -102,17 +103,27 @@ public:
     void set_time(double t);
 
     // --- stepping -------------------------------------------------------------------------------
-    /// Forward Euler steps of length dt from time() to t_end, the last one shortened to land on
-    /// t_end exactly. dt is checked against the explicit stability limit (stable_dt()).
-    /// \throws std::invalid_argument for dt <= 0, dt > stable_dt(), or t_end < time();
-    /// std::runtime_error if a temperature becomes non-finite (naming the particle and the step).
-    void advance(double t_end, double dt);
-    /// As advance(t_end, dt), calling `after_step(steps_taken(), time())` after every step; a
-    /// false return stops the run there (the state is that of the completed step).
+    /// Steps of length dt from time() to t_end with the integrator `integrator` (time/integrator.hpp;
+    /// default forward Euler), the last one shortened to land on t_end exactly. For "euler" and
+    /// "rk2", dt is checked against the explicit stability limit (stable_dt()); "rkl2" and "theta"
+    /// take any dt. The integrator (and a theta factorisation) is kept between calls while its
+    /// options, the operator and dt stay the same.
+    /// \throws std::invalid_argument for dt <= 0, an explicit dt > stable_dt() (naming the limit and
+    /// the integrators that can take dt), bad integrator options, or t_end < time();
+    /// std::runtime_error if a temperature becomes non-finite (naming the particle and the step) or
+    /// a linear solve does not converge.
+    void advance(double t_end, double dt, const IntegratorOptions& integrator = {});
+    /// As advance(t_end, dt, integrator), calling `after_step(steps_taken(), time())` after every
+    /// step; a false return stops the run there (the state is that of the completed step).
     /// \returns true when t_end was reached.
+    bool advance(double t_end, double dt, const IntegratorOptions& integrator,
+                 const std::function<bool(long, double)>& after_step);
+    /// As above with forward Euler.
     bool advance(double t_end, double dt, const std::function<bool(long, double)>& after_step);
     /// One forward Euler step of length dt (same checks as advance).
     void step(double dt);
+    /// \returns the counters of the integrator of the last advance (zeros before any).
+    IntegratorStats integrator_stats() const;
     /// \returns the largest stable forward Euler step, 2 / rho(A), with rho(A) estimated by power
     /// iteration and the limit taken 5 % inside (the estimate approaches rho from below); cached
     /// until the operators change. Infinite when A = 0.
@@ -157,7 +168,8 @@ public:
 private:
     void invalidate();
     void prepare();
-    void check_dt(double dt);
+    void check_dt(double dt, const Integrator& integrator);
+    Integrator& integrator_for(const IntegratorOptions& options);
     void impose_dirichlet();
     void prepare_positive();
     /// The condition of membership k of particle i as n' . grad T = kappa = c0 + c1 T
@@ -192,6 +204,7 @@ private:
     SemiDiscrete problem_;
     StepWorkspace work_;
     double stable_dt_ = -1.0;  // < 0: not estimated yet
+    std::unique_ptr<Integrator> integrator_;  // of the last advance; reset when the operators change
 };
 
 }  // namespace sphheat

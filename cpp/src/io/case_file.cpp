@@ -240,9 +240,26 @@ CaseFile parse_case_file(const std::string& path) {
         }
     }
     {
-        TableReader t(path, subtable(root, path, "time", true), "time");
+        const toml::table& tt = subtable(root, path, "time", true);
+        cf.time_line = static_cast<int>(tt.source().begin.line);
+        TableReader t(path, tt, "time");
         cf.t_end = t.positive("t_end", 0.0, true);
         cf.dt = t.positive("dt", 0.0, true);
+        IntegratorOptions& io = cf.integrator;
+        io.name = t.string("integrator", io.name);
+        if (io.name != "euler" && io.name != "rk2" && io.name != "rkl2" && io.name != "theta")
+            t.fail(t.get("integrator"), "integrator",
+                   "expected \"euler\", \"rk2\", \"rkl2\" or \"theta\", found \"" + io.name + "\"");
+        io.theta = t.number("theta", io.theta);
+        if (!(io.theta >= 0.5 && io.theta <= 1.0)) t.fail(t.get("theta"), "theta", "must be in [0.5, 1] (1 backward Euler, 0.5 Crank-Nicolson)");
+        io.linear_solver = t.string("linear_solver", io.linear_solver);
+        if (io.linear_solver != "bicgstab" && io.linear_solver != "direct")
+            t.fail(t.get("linear_solver"), "linear_solver", "expected \"bicgstab\" or \"direct\", found \"" + io.linear_solver + "\"");
+        io.tol = t.number("tol", io.tol);
+        if (!(io.tol > 0.0 && io.tol < 1.0)) t.fail(t.get("tol"), "tol", "must be in (0, 1)");
+        const double it = t.number("max_iterations", io.max_iterations);
+        if (it < 1 || it != std::floor(it) || it > 1e9) t.fail(t.get("max_iterations"), "max_iterations", "expected a whole number >= 1");
+        io.max_iterations = static_cast<int>(it);
         t.finish();
     }
     {

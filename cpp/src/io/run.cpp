@@ -157,10 +157,14 @@ std::vector<Probe> build_probes(const CaseFile& cf, Solver& s) {
     }
 }
 
+bool explicit_limited(const CaseFile& cf) { return cf.integrator.name == "euler" || cf.integrator.name == "rk2"; }
+
 void check_case_dt(const CaseFile& cf, Solver& s) {
-    if (cf.dt > s.stable_dt()) {
-        throw std::invalid_argument(cf.path + ": time.dt = " + fmt(cf.dt, 6) + " exceeds the forward Euler stability limit " +
-                                    fmt(s.stable_dt(), 6));
+    if (explicit_limited(cf) && cf.dt > s.stable_dt()) {
+        throw std::invalid_argument(cf.path + ":" + std::to_string(cf.time_line) + ": time.dt = " + fmt(cf.dt, 6) +
+                                    " exceeds the forward Euler stability limit " + fmt(s.stable_dt(), 6) +
+                                    " of time.integrator \"" + cf.integrator.name +
+                                    "\"; lower time.dt, or set time.integrator = \"rkl2\" or \"theta\", which take any dt");
     }
 }
 
@@ -192,11 +196,21 @@ std::string json_string(const std::string& s) {
     return out + "\"";
 }
 
+std::string integrator_json(const CaseFile& cf, const IntegratorStats& st) {
+    std::ostringstream j;
+    j << "{\"name\": " << json_string(cf.integrator.name) << ", \"theta\": " << fmt(cf.integrator.theta)
+      << ", \"linear_solver\": " << json_string(cf.integrator.linear_solver) << ", \"tol\": " << fmt(cf.integrator.tol)
+      << ", \"rate_evaluations\": " << st.rate_evaluations << ", \"stages\": " << st.stages
+      << ", \"linear_solves\": " << st.linear_solves << ", \"linear_iterations\": " << st.linear_iterations
+      << ", \"max_linear_iterations\": " << st.max_linear_iterations << ", \"factorisations\": " << st.factorisations << "}";
+    return j.str();
+}
+
 // Progress: a rewritten line on a terminal, a plain line every 10 % otherwise.
 class Progress {
 public:
     Progress(bool quiet, long total) : quiet_(quiet), tty_(::isatty(::fileno(stdout)) != 0), total_(total), start_(clock::now()) {}
-    void update(long step, double t) {
+    void update(long step, double t, double dt) {
         if (quiet_ || total_ <= 0) return;
         const double elapsed = std::chrono::duration<double>(clock::now() - start_).count();
         const bool last = step >= total_;
@@ -210,7 +224,7 @@ public:
         shown_ = elapsed;
         const double rate = step / std::max(elapsed, 1e-9);
         const double left = (total_ - step) / std::max(rate, 1e-9);
-        std::printf("%sstep %ld/%ld  t = %.6g  %.1f steps/s  %.1f s left%s", tty_ ? "\r" : "", step, total_, t, rate, left,
+        std::printf("%sstep %ld/%ld  t = %.6g  dt = %.3g  %.1f steps/s  %.1f s left%s", tty_ ? "\r" : "", step, total_, t, dt, rate, left,
                     tty_ ? "   " : "\n");
         if (tty_ && last) std::printf("\n");
         std::fflush(stdout);
@@ -295,7 +309,7 @@ std::string check_report(const CaseFile& cf, Solver& s) {
       << count[2] << ", type_ii " << count[3] << "), h = " << fmt(s.h(), 6) << "\n"
       << "neighbours within 2h: min " << lo << ", mean " << fmt(mean, 4) << ", max " << hi << "\n"
       << "explicit stability limit dt <= " << fmt(stable, 4) << " (case dt = " << fmt(cf.dt, 6) << ": "
-      << (cf.dt <= stable ? "ok" : "TOO LARGE") << "); " << static_cast<long>(std::ceil(cf.t_end / cf.dt - 1e-9))
+      << (cf.dt <= stable ? "ok" : explicit_limited(cf) ? "TOO LARGE" : "above, taken by " + cf.integrator.name) << "); " << static_cast<long>(std::ceil(cf.t_end / cf.dt - 1e-9))
       << " steps to t_end = " << fmt(cf.t_end, 6) << "\n"
       << "scheme " << to_string(s.options().scheme) << stencil_report(s) << "\n"
       << probes.size() << " probes";
@@ -386,6 +400,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
           << ",\n  \"stencil_residual_max\": " << fmt(stencil_residual(s))
           << ",\n  \"threads\": " << s.options().threads << ",\n  \"dt\": " << fmt(cf.dt) << ",\n  \"stable_dt\": "
           << fmt(s.stable_dt()) << ",\n  \"t_end\": " << fmt(cf.t_end) << ",\n  \"time\": " << fmt(s.time())
+          << ",\n  \"integrator\": " << integrator_json(cf, s.integrator_stats())
           << ",\n  \"steps\": " << s.steps_taken() << ",\n  \"wall_time_s\": {\"setup\": " << fmt(setup_s, 6)
           << ", \"stepping\": " << fmt(stepping_s, 6) << "}\n}\n";
         write_file_atomically((out / "run.json").string(), j.str());
@@ -403,7 +418,8 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     Progress progress(opt.quiet, total);
     const auto t_step = clock::now();
     int stopped_by = 0;
-    const bool done = s.advance(cf.t_end, cf.dt, [&](long step, double t) {
+    double t_last = s.time();
+    const bool done = s.advance(cf.t_end, cf.dt, cf.integrator, [&](long step, double t) {
         bool due = (cf.every > 0 && step % cf.every == 0) || step == total;
         while (next_time < times.size() && times[next_time] <= t + 1e-9 * cf.dt) {
             due = true;
@@ -414,7 +430,8 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         if (due) record_fields(step, t);
         // Rewritten whole at each record and on a stop, not every step: it grows with the run.
         if (due || stop) write_file_atomically((out / "probes.csv").string(), probes_csv);
-        progress.update(step, t);
+        progress.update(step, t, t - t_last);
+        t_last = t;
         if (stop) {
             stopped_by = opt.stop->load();
             return false;

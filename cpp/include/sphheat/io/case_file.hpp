@@ -10,6 +10,7 @@
 #include "sphheat/physics/boundary_conditions.hpp"
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/discretisation/operators.hpp"
+#include "sphheat/time/integrator.hpp"
 
 namespace sphheat {
 
@@ -45,6 +46,8 @@ struct CaseFile {
     std::vector<BoundarySpec> boundaries;
     // [time]
     double t_end = 0.0, dt = 0.0;
+    IntegratorOptions integrator;  ///< time.integrator, time.theta, time.linear_solver, time.tol, time.max_iterations
+    int time_line = 0;             ///< line of the [time] table, for messages
     // [output]
     long every = 0;                      ///< write fields every this many steps (0: never)
     std::vector<double> times;           ///< and at these times (the first step at or after each)

@@ -1,0 +1,79 @@
+#pragma once
+/// \file integrator.hpp
+/// The interface of a time integrator over the semi-discrete problem dT/dt = A T + b, and the
+/// factory that builds one by name ("euler", "rk2", "rkl2", "theta").
+
+#include <limits>
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "sphheat/time/semi_discrete.hpp"
+
+namespace sphheat {
+
+/// How a time integrator is chosen and tuned. The linear-solver fields serve only "theta".
+struct IntegratorOptions {
+    std::string name = "euler";             ///< "euler" (default), "rk2", "rkl2" or "theta"
+    double theta = 1.0;                     ///< theta method: 1 backward Euler, 0.5 Crank-Nicolson; in [0.5, 1]
+    std::string linear_solver = "bicgstab"; ///< "bicgstab" (with incomplete LU) or "direct" (sparse LU, reused)
+    double tol = 1e-10;                     ///< relative residual |K x - r| / |r| a linear solve must reach
+    int max_iterations = 1000;              ///< iterations a BiCGSTAB solve may take before it is an error
+
+    bool operator==(const IntegratorOptions& o) const {
+        return name == o.name && theta == o.theta && linear_solver == o.linear_solver && tol == o.tol &&
+               max_iterations == o.max_iterations;
+    }
+    bool operator!=(const IntegratorOptions& o) const { return !(*this == o); }
+};
+
+/// Counters of an integrator since it was built (or since the operator last changed for the
+/// factorisation count).
+struct IntegratorStats {
+    long steps = 0;                 ///< steps taken
+    long rate_evaluations = 0;      ///< products A T (+ b), the cost unit of explicit integrators
+    int stages = 0;                 ///< stages of the last rkl2 step (1 for euler, 2 for rk2)
+    long linear_solves = 0;         ///< sparse solves (theta)
+    long linear_iterations = 0;     ///< BiCGSTAB iterations summed over all solves
+    int max_linear_iterations = 0;  ///< largest iteration count of one solve
+    double max_linear_residual = 0.0;  ///< largest relative residual reached by a solve
+    long factorisations = 0;        ///< LU or incomplete-LU factorisations (once per operator and dt)
+};
+
+/// One integrator of dT/dt = A T + b(t) (SemiDiscrete), with the imposed temperatures of fixed
+/// (Dirichlet) particles held at every stage. Implementations own their work arrays and any
+/// factorisation, reused while the operator and dt stay the same. Results do not depend on the
+/// thread count.
+class Integrator {
+public:
+    explicit Integrator(IntegratorOptions options) : options_(std::move(options)) {}
+    virtual ~Integrator() = default;
+
+    /// Advances `t` (N temperatures at time `time`) by one step of length dt.
+    /// \returns the first particle whose new temperature is not finite, or -1.
+    /// \throws std::runtime_error when a linear solve does not converge.
+    virtual int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) = 0;
+    /// \returns true when dt is bounded by the forward Euler limit (euler, rk2).
+    virtual bool is_explicit_limited() const = 0;
+    /// Drops everything derived from the operator (call after the problem changed).
+    virtual void reset() {}
+
+    const IntegratorOptions& options() const { return options_; }
+    const IntegratorStats& stats() const { return stats_; }
+
+protected:
+    IntegratorOptions options_;
+    IntegratorStats stats_;
+};
+
+/// \returns the integrator named by options.name.
+/// \throws std::invalid_argument for an unknown name, theta outside [0.5, 1], an unknown linear
+/// solver, tol not in (0, 1) or max_iterations < 1.
+std::unique_ptr<Integrator> make_integrator(const IntegratorOptions& options);
+
+/// \returns a provable bound on the spectral radius of A: the largest absolute row sum
+/// max_i sum_j |A_ij| (Gershgorin). For the positive scheme it equals 2 max |A_ii|.
+double gershgorin_radius(const SemiDiscrete& p);
+
+}  // namespace sphheat

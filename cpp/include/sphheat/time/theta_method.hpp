@@ -1,0 +1,34 @@
+#pragma once
+/// \file theta_method.hpp
+/// The implicit theta method: (I - theta dt A) T' = T + dt ((1 - theta) A T + (1 - theta) b(t) +
+/// theta b(t + dt)); theta = 1 is backward Euler (first order, L-stable), theta = 0.5
+/// Crank-Nicolson (second order, A-stable). Rows of fixed particles are identity rows with their
+/// imposed temperature on the right.
+
+#include "sphheat/time/integrator.hpp"
+#include "sphheat/time/linear_solve.hpp"
+#include "sphheat/time/stepping.hpp"
+
+namespace sphheat {
+
+/// For the positive scheme I - theta dt A is a non-singular M-matrix for every dt (off-diagonals
+/// of A >= 0, rows summing to <= 0), so backward Euler keeps the discrete maximum principle at
+/// any step. The matrix is assembled once per operator and factorised once per dt.
+class ThetaIntegrator : public Integrator {
+public:
+    /// \throws std::invalid_argument for theta outside [0.5, 1] or an unknown linear solver.
+    explicit ThetaIntegrator(IntegratorOptions options);
+    int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
+    bool is_explicit_limited() const override { return false; }
+    void reset() override;
+
+private:
+    bool have_a_ = false;
+    SparseRowMatrix a_;
+    double factor_dt_ = -1.0;  // dt of the current factorisation (< 0: none)
+    LinearSolver solver_;
+    StepWorkspace work_;
+    Eigen::VectorXd rate_, at_, rhs_, next_;
+};
+
+}  // namespace sphheat

@@ -1,0 +1,113 @@
+#include "sphheat/time/explicit_integrators.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "sphheat/parallel.hpp"
+
+namespace sphheat {
+
+namespace {
+
+void ensure(Eigen::VectorXd& v, int n) {
+    if (v.size() != n) v.resize(n);
+}
+
+void ensure(StepWorkspace& w, int n) {
+    if (w.next.size() != n) w = StepWorkspace(n);
+}
+
+// \returns the first non-finite entry of t, or -1 (serial: a min-reduction of indices is exact,
+// but this keeps the scan trivially deterministic).
+int first_non_finite(const Eigen::VectorXd& t) {
+    for (int i = 0; i < t.size(); ++i)
+        if (!std::isfinite(t[i])) return i;
+    return -1;
+}
+
+}  // namespace
+
+int EulerIntegrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
+    ensure(work_, p.size());
+    stats_.steps += 1;
+    stats_.rate_evaluations += 1;
+    stats_.stages = 1;
+    return euler_step(p, t, work_, dt);
+}
+
+int Rk2Integrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
+    const int n = p.size();
+    ensure(work_, n);
+    ensure(k1_, n);
+    ensure(k2_, n);
+    ensure(y_, n);
+    apply_rate(p, t, work_.q, work_.tmp, k1_, true);
+    const int threads = resolve_thread_count(p.threads);
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (int i = 0; i < n; ++i) y_[i] = t[i] + dt * k1_[i];
+    apply_rate(p, y_, work_.q, work_.tmp, k2_, true);
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (int i = 0; i < n; ++i)
+        t[i] = p.fixed[static_cast<size_t>(i)] ? p.fixed_value[i] : t[i] + 0.5 * dt * (k1_[i] + k2_[i]);
+    stats_.steps += 1;
+    stats_.rate_evaluations += 2;
+    stats_.stages = 2;
+    return first_non_finite(t);
+}
+
+int Rkl2Integrator::stages_for(double dt, double rho) {
+    // Stable for dt rho <= (s^2 + s - 2) / 2 (the stability polynomial a_s + b_s T_s(1 + w1 z)
+    // stays in [-1, 1] for z in [-2 / w1, 0], w1 = 4 / (s^2 + s - 2)).
+    const double r = dt * rho;
+    int s = static_cast<int>(std::ceil(0.5 * (-1.0 + std::sqrt(9.0 + 8.0 * r))));
+    while (0.5 * (static_cast<double>(s) * s + s - 2.0) < r) ++s;  // guard the rounding of the root
+    return std::max(s, 2);
+}
+
+int Rkl2Integrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
+    const int n = p.size();
+    if (rho_ < 0.0) rho_ = gershgorin_radius(p);
+    ensure(work_, n);
+    for (Eigen::VectorXd* v : {&y0_, &f0_, &y1_, &y2_, &f_}) ensure(*v, n);
+    const int s = stages_for(dt, rho_);
+    const double sd = static_cast<double>(s);
+    // Coefficients of Meyer, Balsara & Aslam (2014), eqs. 16-17: b_j = (j^2 + j - 2) / (2 j (j + 1))
+    // for j >= 2, b_0 = b_1 = b_2 = 1/3, a_j = 1 - b_j, w1 = 4 / (s^2 + s - 2).
+    std::vector<double> b(static_cast<size_t>(s) + 1);
+    for (int j = 0; j <= s; ++j) {
+        const double jd = j;
+        b[static_cast<size_t>(j)] = j < 2 ? 1.0 / 3.0 : (jd * jd + jd - 2.0) / (2.0 * jd * (jd + 1.0));
+    }
+    const double w1 = 4.0 / (sd * sd + sd - 2.0);
+    const int threads = resolve_thread_count(p.threads);
+
+    y0_ = t;
+    apply_rate(p, y0_, work_.q, work_.tmp, f0_, true);
+    const double mu1 = b[1] * w1;
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (int i = 0; i < n; ++i) y1_[i] = y0_[i] + mu1 * dt * f0_[i];
+    // y2_ holds Y_{j-2}, y1_ Y_{j-1}; the new stage is written into y2_ and the roles swapped.
+    y2_ = y0_;
+    for (int j = 2; j <= s; ++j) {
+        const double jd = j;
+        const size_t k = static_cast<size_t>(j);
+        const double mu = (2.0 * jd - 1.0) / jd * b[k] / b[k - 1];
+        const double nu = -(jd - 1.0) / jd * b[k] / b[k - 2];
+        const double mut = mu * w1;
+        const double gat = -(1.0 - b[k - 1]) * mut;
+        apply_rate(p, y1_, work_.q, work_.tmp, f_, true);
+#pragma omp parallel for schedule(static) num_threads(threads)
+        for (int i = 0; i < n; ++i)
+            y2_[i] = mu * y1_[i] + nu * y2_[i] + (1.0 - mu - nu) * y0_[i] + mut * dt * f_[i] + gat * dt * f0_[i];
+        y1_.swap(y2_);
+    }
+    // Rates vanish at fixed particles, so every stage keeps their values; set them exactly.
+    for (int i = 0; i < n; ++i) t[i] = p.fixed[static_cast<size_t>(i)] ? p.fixed_value[i] : y1_[i];
+    stats_.steps += 1;
+    stats_.rate_evaluations += s;
+    stats_.stages = s;
+    return first_non_finite(t);
+}
+
+}  // namespace sphheat

@@ -1,0 +1,82 @@
+#include "sphheat/time/theta_method.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "sphheat/parallel.hpp"
+
+namespace sphheat {
+
+namespace {
+
+IntegratorOptions checked(IntegratorOptions o) {
+    if (!(o.theta >= 0.5 && o.theta <= 1.0)) {
+        std::ostringstream s;
+        s << "theta = " << o.theta << " must be in [0.5, 1] (1 backward Euler, 0.5 Crank-Nicolson; below 0.5 the method "
+             "is only conditionally stable: use an explicit integrator)";
+        throw std::invalid_argument(s.str());
+    }
+    return o;
+}
+
+}  // namespace
+
+ThetaIntegrator::ThetaIntegrator(IntegratorOptions options)
+    : Integrator(checked(std::move(options))), solver_(options_.linear_solver, options_.tol, options_.max_iterations) {}
+
+void ThetaIntegrator::reset() {
+    have_a_ = false;
+    a_ = SparseRowMatrix();
+    factor_dt_ = -1.0;
+}
+
+int ThetaIntegrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
+    const int n = p.size();
+    const double theta = options_.theta;
+    if (!have_a_) {
+        a_ = assemble_matrix(p);  // rows of fixed particles are zero
+        have_a_ = true;
+        factor_dt_ = -1.0;
+    }
+    // Steps of one advance differ from dt by round-off (t0 + k dt - t_prev): those reuse the
+    // factorisation; the mismatch in K is then of the order of the round-off itself.
+    if (!(std::abs(dt - factor_dt_) <= 1e-10 * dt)) {
+        // K = I - theta dt A: fixed particles get identity rows (their A rows are zero).
+        SparseRowMatrix k = (-theta * dt) * a_;
+        SparseRowMatrix id(n, n);
+        id.setIdentity();
+        k += id;
+        solver_.factorise(k, "theta step");
+        factor_dt_ = dt;
+        stats_.factorisations += 1;
+    }
+    if (work_.next.size() != n) work_ = StepWorkspace(n);
+    for (Eigen::VectorXd* v : {&rate_, &at_, &rhs_}) if (v->size() != n) v->resize(n);
+    // rate = A T + b, at = A T, so b = rate - at; the data b is constant in time here.
+    apply_rate(p, t, work_.q, work_.tmp, rate_, true);
+    apply_rate(p, t, work_.q, work_.tmp, at_, false);
+    const int threads = resolve_thread_count(p.threads);
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (int i = 0; i < n; ++i) {
+        rhs_[i] = p.fixed[static_cast<size_t>(i)] ? p.fixed_value[i]
+                                                   : t[i] + dt * ((1.0 - theta) * at_[i] + (rate_[i] - at_[i]));
+    }
+    next_ = t;
+    for (int i = 0; i < n; ++i)
+        if (p.fixed[static_cast<size_t>(i)]) next_[i] = p.fixed_value[i];
+    const SolveReport r = solver_.solve(rhs_, next_, "theta step");
+    stats_.steps += 1;
+    stats_.rate_evaluations += 2;
+    stats_.stages = 1;
+    stats_.linear_solves += 1;
+    stats_.linear_iterations += r.iterations;
+    stats_.max_linear_iterations = std::max(stats_.max_linear_iterations, r.iterations);
+    stats_.max_linear_residual = std::max(stats_.max_linear_residual, r.residual);
+    t.swap(next_);
+    for (int i = 0; i < n; ++i)
+        if (!std::isfinite(t[i])) return i;
+    return -1;
+}
+
+}  // namespace sphheat

@@ -1,0 +1,215 @@
+"""Time integrators (issue 11): forward Euler, Heun (rk2), Runge-Kutta-Legendre super-time-stepping
+(rkl2) and the theta method (backward Euler, Crank-Nicolson), on case R (convection alpha = 1,
+Ta = 0 on every face of [-1, 1]^3, T0 = 1) with the positive scheme.
+
+Truth for the temporal order: the exact solution of the semi-discrete system dT/dt = A T + b
+itself, exp(t [[A, b], [0, 0]]) [T0; 1] by scipy's expm_multiply (independent of the solver's
+stepping), so the spatial error cancels and only the integrator's error is measured.
+"""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spl
+
+import sphheat_core as sh
+from cubes import cube
+
+T_END = 1.0
+
+
+def semi_discrete_exact(s: sh.Solver, t0: np.ndarray, t: float) -> np.ndarray:
+    """exp(A t) T0 + the response to the constant b, from the assembled (A, b) of `s`."""
+    a, b = s.semi_discrete_operator()
+    n = a.shape[0]
+    aug = sp.bmat([[a, b[:, None]], [None, sp.csr_matrix((1, 1))]]).tocsc()
+    return spl.expm_multiply(aug * t, np.r_[t0, 1.0])[:n]
+
+
+@pytest.fixture(scope="module")
+def case_r():
+    """Case R at dx = 0.1 (9261 particles), its Euler limit and the semi-discrete exact solution at T_END."""
+    s = cube("R", "positive", dx=0.1)
+    return s, s.stable_dt(), semi_discrete_exact(s, np.ones(s.n_particles), T_END)
+
+
+def run(s: sh.Solver, dt: float, t_end: float = T_END, **kw) -> np.ndarray:
+    s.temperature = 1.0
+    s.time = 0.0
+    s.advance(t_end, dt, **kw)
+    return s.temperature.copy()
+
+
+def test_euler_integrator_is_the_default_bit_for_bit():
+    """integrator='euler' is today's forward Euler: the same numbers, bit for bit."""
+    a = cube("R", "positive", dx=0.2)
+    b = cube("R", "positive", dx=0.2)
+    dt = 0.5 * a.stable_dt()
+    for s in (a, b):
+        s.temperature = 1.0
+    a.advance(0.1, dt)
+    b.advance(0.1, dt, integrator="euler")
+    np.testing.assert_array_equal(a.temperature, b.temperature)
+    assert b.integrator_stats["steps"] == a.steps_taken
+
+
+# Multiples of the Euler limit (stable_dt = 6.76e-3 at dx = 0.1), the expected order, and the
+# slope measured when the test was written (asserted to +-0.15 around it; the expected order to
+# +-0.25), plus the finest relative error measured (bounded at 1.5x).
+ORDERS = [
+    ("euler", {}, [1.0, 0.5, 0.25], 1, 0.99, 3.3e-2),
+    ("rk2", {}, [1.0, 0.5, 0.25], 2, 2.02, 1.7e-4),
+    ("rkl2", {}, [10.0, 5.0, 2.5], 2, 2.04, 2.3e-4),
+    ("theta", dict(theta=1.0), [25.0, 12.5, 6.25], 1, 0.97, 1.03e-1),
+    ("theta", dict(theta=0.5), [6.25, 3.125, 1.5625], 2, 2.00, 1.03e-4),
+]
+
+
+@pytest.mark.parametrize("name, kw, mults, order, measured, finest", ORDERS,
+                         ids=["euler", "rk2", "rkl2", "backward_euler", "crank_nicolson"])
+def test_temporal_order_on_case_r(case_r, name, kw, mults, order, measured, finest):
+    """Error at t = 1 against the semi-discrete exact solution, relative to its maximum, over three
+    step sizes halving: the fitted log-log slope is the integrator's order."""
+    s, limit, ref = case_r
+    dts, errs = [], []
+    for m in mults:
+        dt = T_END / np.ceil(T_END / (m * limit))
+        t = run(s, dt, integrator=name, **kw)
+        dts.append(dt)
+        errs.append(np.abs(t - ref).max() / np.abs(ref).max())
+    slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
+    assert abs(slope - order) <= 0.25, (slope, errs)
+    assert abs(slope - measured) <= 0.15, (slope, errs)
+    assert errs[-1] <= 1.5 * finest, errs
+
+
+def test_backward_euler_keeps_the_maximum_principle_at_100x_the_euler_limit():
+    """Backward Euler at dt = 100 stable_dt(): every temperature of every step stays within the range
+    of the initial and boundary data (T0 = 1, ambient 0, a fixed face at 0.3), as the M-matrix
+    structure of I - dt A promises for the positive scheme; forward Euler at that dt is refused."""
+    s = cube("R", "positive", dx=0.1)
+    s.set_temperature("z-", 0.3)
+    s.temperature = 1.0
+    dt = 100.0 * s.stable_dt()
+    for k in range(8):
+        s.advance(s.time + dt, dt, integrator="theta")
+        t = s.temperature
+        assert t.min() >= 0.0 and t.max() <= 1.0, (k, t.min(), t.max())
+    assert s.integrator_stats["factorisations"] == 1  # one factorisation for all eight steps
+    with pytest.raises(ValueError, match="exceeds the forward Euler stability limit"):
+        s.advance(s.time + dt, dt)
+
+
+def test_rkl2_is_stable_at_50x_the_euler_limit(case_r):
+    """rkl2 at dt = 50 stable_dt() for 100 steps (t = 34, past every time scale of the cube): the
+    field decays to the ambient 0 monotonically in max norm instead of growing. (Stable is not
+    accurate: at this dt, 0.34, a third of the cube's slowest time constant 1 / 2.2, the error at
+    t = 1 after 3 steps is 62 %; the order test above covers 2.5-10x, the slow test 10-40x at dx = 0.05.)"""
+    s, limit, ref = case_r
+    dt = 50.0 * limit
+    s.temperature = 1.0
+    s.time = 0.0
+    peak = []
+    for _ in range(100):
+        s.advance(s.time + dt, dt, integrator="rkl2")
+        peak.append(np.abs(s.temperature).max())
+    assert s.integrator_stats["stages"] >= 10  # ~ sqrt(dt rho) stages per step
+    assert np.all(np.diff(peak) <= 1e-15), "max |T| grew"
+    assert peak[-1] < 1e-12
+
+
+@pytest.mark.parametrize("name", ["euler", "rk2"])
+def test_explicit_dt_above_the_limit_is_refused(name):
+    """The message names the limit and the integrators that take the step."""
+    s = cube("R", "positive", dx=0.2)
+    with pytest.raises(ValueError, match=r"exceeds the forward Euler stability limit 0\.02.*'rkl2'.*'theta'"):
+        s.advance(1.0, 2.0 * s.stable_dt(), integrator=name)
+
+
+@pytest.mark.parametrize("kw, message", [
+    (dict(integrator="rk4"), "unknown integrator 'rk4'"),
+    (dict(integrator="theta", theta=0.3), r"theta = 0\.3 must be in \[0\.5, 1\]"),
+    (dict(integrator="theta", linear_solver="cg"), "unknown linear solver 'cg'"),
+    (dict(integrator="theta", tol=0.0), r"tol = 0 must be in \(0, 1\)"),
+    (dict(integrator="theta", max_iterations=0), "max_iterations = 0 must be >= 1"),
+])
+def test_bad_integrator_options(kw, message):
+    s = cube("R", "positive", dx=0.25)
+    with pytest.raises(ValueError, match=message):
+        s.advance(0.1, 0.01, **kw)
+
+
+def test_non_converged_linear_solve_is_an_error():
+    """One BiCGSTAB iteration cannot reach 1e-14: RuntimeError naming iterations and residual."""
+    s = cube("R", "positive", dx=0.2)
+    s.temperature = 1.0
+    with pytest.raises(RuntimeError, match=r"BiCGSTAB did not converge: relative residual .* after 1 iterations"):
+        s.advance(0.5, 0.5, integrator="theta", tol=1e-14, max_iterations=1)
+
+
+def test_iteration_counts_and_factorisation_reuse():
+    """Counters: one factorisation per operator and dt, reused across advance calls; a new boundary
+    condition forces a new one; BiCGSTAB iterations are counted and the residual meets tol."""
+    s = cube("R", "positive", dx=0.2)
+    s.temperature = 1.0
+    s.advance(0.5, 0.1, integrator="theta", tol=1e-9)
+    s.advance(1.0, 0.1, integrator="theta", tol=1e-9)
+    st = s.integrator_stats
+    assert st["steps"] == 10 and st["linear_solves"] == 10 and st["factorisations"] == 1
+    assert 1 <= st["max_linear_iterations"] <= 100 and st["linear_iterations"] >= 10
+    assert st["max_linear_residual"] <= 1e-9
+    s.set_convection("x+", alpha=2.0, ambient=0.0)
+    s.advance(1.1, 0.1, integrator="theta", tol=1e-9)
+    assert s.integrator_stats["factorisations"] == 2
+
+
+def test_direct_and_iterative_solves_agree():
+    """Sparse LU and BiCGSTAB give the same Crank-Nicolson steps to the solve tolerance."""
+    s = cube("mixed", "positive", dx=0.2)
+    a = run(s, 0.05, 0.5, integrator="theta", theta=0.5, linear_solver="direct")
+    b = run(s, 0.05, 0.5, integrator="theta", theta=0.5, tol=1e-12)
+    np.testing.assert_allclose(a, b, rtol=0, atol=1e-10)
+
+
+@pytest.mark.parametrize("name, kw", [("rk2", {}), ("rkl2", {}), ("theta", {}), ("theta", dict(theta=0.5))])
+def test_results_do_not_depend_on_the_thread_count(name, kw):
+    out = []
+    for threads in (1, 2):
+        s = cube("mixed", "positive", dx=0.2, threads=threads)
+        dt = 0.9 * s.stable_dt() if name == "rk2" else 0.1
+        out.append(run(s, dt, 0.5, integrator=name, **kw))
+    np.testing.assert_array_equal(out[0], out[1])
+
+
+@pytest.mark.parametrize("scheme", ["paper", "damped"])
+def test_integrators_converge_on_the_two_pass_schemes(scheme):
+    """The integrators run on the paper's operators too (assembled for theta). Against rk2 at
+    dt / 8, halving dt divides each error by 2^order: measured log2 ratios at dx = 0.25, mixed
+    faces: euler 1.04, rk2 and rkl2 (2 stages at this dt) 2.37, backward Euler 0.96,
+    Crank-Nicolson 1.87; asserted within [order - 0.25, order + 0.5]."""
+    s = cube("mixed", scheme, dx=0.25)
+    dt = 0.25 * s.stable_dt()
+    ref = run(s, dt / 8, 0.2, integrator="rk2")
+    for name, kw, order in [("euler", {}, 1), ("rk2", {}, 2), ("rkl2", {}, 2), ("theta", {}, 1),
+                            ("theta", dict(theta=0.5), 2)]:
+        e = [np.abs(run(s, d, 0.2, integrator=name, **kw) - ref).max() for d in (dt, dt / 2)]
+        assert order - 0.25 <= np.log2(e[0] / e[1]) <= order + 0.5, (name, kw, e)
+
+
+@pytest.mark.slow
+def test_backward_euler_and_rkl2_orders_at_dx_0_05():
+    """At dx = 0.05 (68921 particles, Euler limit 1.7e-3) the large multiples are in the asymptotic
+    range: backward Euler at 100, 50, 25x and rkl2 at 40, 20, 10x of the limit, to t = 1."""
+    s = cube("R", "positive", dx=0.05)
+    limit = s.stable_dt()
+    ref = semi_discrete_exact(s, np.ones(s.n_particles), T_END)
+    for name, mults, order in [("theta", [100, 50, 25], 1), ("rkl2", [40, 20, 10], 2)]:
+        dts, errs = [], []
+        for m in mults:
+            dt = T_END / np.ceil(T_END / (m * limit))
+            t = run(s, dt, integrator=name)
+            dts.append(dt)
+            errs.append(np.abs(t - ref).max() / np.abs(ref).max())
+        slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
+        print(name, dts, errs, slope)
+        assert abs(slope - order) <= 0.3, (name, slope, errs)
