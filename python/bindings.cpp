@@ -118,7 +118,28 @@ PYBIND11_MODULE(_core, m) {
                       [](Solver& s, const ArrayIn& t) { s.set_temperature_field(broadcast_scalar(view(t), s.n_particles(), "temperature", false)); },
                       doc::temperature)
         .def_property("time", &Solver::time, &Solver::set_time, doc::time)
-        .def("advance", py::overload_cast<double, double>(&Solver::advance), py::arg("t_end"), py::arg("dt"), py::call_guard<py::gil_scoped_release>(), doc::advance)
+        .def("advance", [](Solver& s, double t_end, double dt, const std::string& integrator, double theta,
+                           const std::string& linear_solver, double tol, int max_iterations) {
+                 const IntegratorOptions o{integrator, theta, linear_solver, tol, max_iterations};
+                 py::gil_scoped_release release;
+                 s.advance(t_end, dt, o);
+             },
+             py::arg("t_end"), py::arg("dt"), py::arg("integrator") = "euler", py::arg("theta") = 1.0,
+             py::arg("linear_solver") = "bicgstab", py::arg("tol") = 1e-10, py::arg("max_iterations") = 1000,
+             doc::advance)
+        .def_property_readonly("integrator_stats", [](const Solver& s) {
+            const IntegratorStats st = s.integrator_stats();
+            py::dict d;
+            d["steps"] = st.steps;
+            d["rate_evaluations"] = st.rate_evaluations;
+            d["stages"] = st.stages;
+            d["linear_solves"] = st.linear_solves;
+            d["linear_iterations"] = st.linear_iterations;
+            d["max_linear_iterations"] = st.max_linear_iterations;
+            d["max_linear_residual"] = st.max_linear_residual;
+            d["factorisations"] = st.factorisations;
+            return d;
+        }, doc::integrator_stats)
         .def("step", &Solver::step, py::arg("dt"), py::call_guard<py::gil_scoped_release>(), doc::step)
         .def("stable_dt", &Solver::stable_dt, py::call_guard<py::gil_scoped_release>(), doc::stable_dt)
         .def("gershgorin_dt", &Solver::gershgorin_dt, py::call_guard<py::gil_scoped_release>(), doc::gershgorin_dt)

@@ -428,24 +428,38 @@ the next step. Setting it raises ValueError for a wrong shape or a non-finite va
 
 constexpr const char* time = R"doc(Simulated time, s (float). Settable (finite), e.g. to restart a run.)doc";
 
-constexpr const char* advance = R"doc(Forward Euler steps of length ``dt`` from the current time to ``t_end``.
-
-The last step is shortened to land on ``t_end`` exactly. Releases the GIL while it runs.
+constexpr const char* advance = R"doc(Advance the temperatures from `time` to `t_end` in steps of `dt`.
 
 Parameters
 ----------
 t_end : float
-    End time, s (>= the current ``time``).
+    End time (s), not before `time`. The last step is shortened to land on it.
 dt : float
-    Time step, s: finite, > 0 and at most ``stable_dt()``.
+    Step length (s), > 0. For 'euler' and 'rk2' at most `stable_dt()`.
+integrator : str
+    'euler' (forward Euler, the default), 'rk2' (Heun, second order), 'rkl2' (Runge-Kutta-Legendre
+    super-time-stepping, second order, any dt: s stages with dt rho <= (s^2 + s - 2) / 2, rho the
+    Gershgorin bound of A) or 'theta' (implicit, any dt).
+theta : float
+    For 'theta': 1 backward Euler (first order, keeps the maximum principle for the positive
+    scheme), 0.5 Crank-Nicolson (second order); in [0.5, 1].
+linear_solver : str
+    For 'theta': 'bicgstab' (BiCGSTAB with incomplete LU) or 'direct' (sparse LU), factorised
+    once per operator and dt and reused.
+tol : float
+    Relative residual every linear solve must reach, in (0, 1).
+max_iterations : int
+    BiCGSTAB iterations allowed per solve.
 
 Raises
 ------
 ValueError
-    When ``dt <= 0``, ``dt > stable_dt()`` (the message gives the limit), or ``t_end`` is before
-    the current time.
+    dt <= 0; an explicit dt above `stable_dt()` (the message names the limit and the integrators
+    that take that dt); unknown integrator or linear solver; theta outside [0.5, 1]; t_end before
+    `time`.
 RuntimeError
-    When a temperature becomes non-finite, naming the particle, the step and the time.
+    A temperature became non-finite, or a linear solve did not reach `tol` (iterations and
+    residual named). See `integrator_stats` for the counters.
 
 Examples
 --------
@@ -457,6 +471,10 @@ Examples
 >>> s.time, s.steps_taken
 (0.1, 10)
 )doc";
+
+constexpr const char* integrator_stats = R"doc(Counters of the integrator of the last `advance` (dict): steps, rate_evaluations (products A T), stages
+(of the last step), linear_solves, linear_iterations (summed), max_linear_iterations, max_linear_residual,
+factorisations. Kept while the same integrator options are used; zeros before any advance.)doc";
 
 constexpr const char* step = R"doc(One forward Euler step of length ``dt``.
 
