@@ -2,6 +2,8 @@ add_library(sphheat STATIC
   src/discretisation/kernel.cpp
   src/geometry/particles.cpp
   src/geometry/box.cpp
+  src/geometry/point_grid.cpp
+  src/geometry/lattice_fill.cpp
   src/physics/material.cpp
   src/parallel.cpp
   src/discretisation/neighbours.cpp
