@@ -4,6 +4,9 @@ add_library(sphheat STATIC
   src/geometry/box.cpp
   src/geometry/point_grid.cpp
   src/geometry/lattice_fill.cpp
+  src/geometry/shape.cpp
+  src/geometry/csg.cpp
+  src/geometry/cloud.cpp
   src/physics/material.cpp
   src/parallel.cpp
   src/discretisation/neighbours.cpp
@@ -17,6 +20,8 @@ add_library(sphheat STATIC
   src/verification/exact.cpp
   src/verification/error_measures.cpp
   src/io/probes.cpp
+  src/io/vtk.cpp
+  src/io/atomic.cpp
 )
 add_library(sphheat::sphheat ALIAS sphheat)
 target_include_directories(sphheat PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -32,7 +37,7 @@ target_compile_definitions(sphheat PUBLIC SPHHEAT_VERSION="${PROJECT_VERSION}")
 # Case files and output writers: the executable's library (the Python module does not need it).
 if(SPHHEAT_BUILD_APP)
   find_package(tomlplusplus 3 REQUIRED)
-  add_library(sphheat_run STATIC src/io/case_file.cpp src/io/run.cpp src/io/atomic.cpp src/io/vtk.cpp)
+  add_library(sphheat_run STATIC src/io/case_file.cpp src/io/run.cpp)
   target_link_libraries(sphheat_run PUBLIC sphheat::sphheat PRIVATE tomlplusplus::tomlplusplus)
   target_compile_options(sphheat_run PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wno-unknown-pragmas>)
   add_executable(sphheat_app app/main.cpp)

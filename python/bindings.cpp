@@ -7,6 +7,10 @@
 #include <pybind11/stl.h>
 
 #include "sphheat/geometry/box.hpp"
+#include "sphheat/geometry/cloud.hpp"
+#include "sphheat/geometry/csg.hpp"
+#include "sphheat/geometry/shape.hpp"
+#include "sphheat/io/vtk.hpp"
 #include "sphheat/verification/error_measures.hpp"
 #include "sphheat/verification/exact.hpp"
 #include "sphheat/discretisation/kernel.hpp"
@@ -33,6 +37,35 @@ py::tuple neighbour_tuple(const NeighbourList& nb) {
 }
 
 std::vector<std::string> one(const std::string& s) { return {s}; }
+
+using ShapeHolder = std::shared_ptr<Shape>;
+ShapeHolder hold(ShapePtr p) { return std::const_pointer_cast<Shape>(p); }
+
+py::dict report_dict(const CloudReport& r, const std::vector<std::string>& names) {
+    py::dict d;
+    d["dx"] = r.dx;
+    d["interior"] = r.interior;
+    d["faces"] = r.faces;
+    d["edges"] = r.edges;
+    d["corners"] = r.corners;
+    py::dict per;
+    for (size_t p = 0; p < names.size(); ++p) per[py::str(names[p])] = r.per_patch[p];
+    d["per_patch"] = per;
+    d["volume"] = r.volume;
+    d["volume_exact"] = r.volume_exact;
+    d["volume_sum"] = r.volume_sum;
+    d["relative_volume_error"] = r.relative_volume_error;
+    d["smallest_spacing"] = r.smallest_spacing;
+    d["closest"] = py::make_tuple(r.closest[0], r.closest[1]);
+    d["text"] = r.text(names);
+    return d;
+}
+
+ParticleClass class_from(const std::string& name) {
+    if (name == "type_i") return ParticleClass::type_i;
+    if (name == "type_ii") return ParticleClass::type_ii;
+    throw std::invalid_argument("unknown particle class '" + name + "'; choose 'type_i' or 'type_ii'");
+}
 
 }  // namespace
 
@@ -70,6 +103,87 @@ PYBIND11_MODULE(_core, m) {
            py::call_guard<py::gil_scoped_release>());
     ex.def("case_n", &exact::case_n, py::arg("positions"), py::arg("t"), py::call_guard<py::gil_scoped_release>());
 
+    py::module_ sm = m.def_submodule("shapes", "Analytic solids (Box, Cylinder, Sphere) and their combinations (|, -, &).");
+    py::class_<Shape, ShapeHolder>(sm, "Shape",
+                                   "A solid with named boundary patches: signed distance, outward normals, surface sampler.\n"
+                                   "Combine with a | b (union), a - b (difference), a & b (intersection).")
+        .def("distance", [](const Shape& sh, const Points& x) {
+                 Eigen::VectorXd d(x.rows());
+                 for (Eigen::Index i = 0; i < x.rows(); ++i) d[i] = sh.distance(x.row(i).transpose());
+                 return d;
+             }, py::arg("points"),
+             "Signed distance to the surface.\n\nParameters\n----------\npoints : (N, 3) array, length\n\n"
+             "Returns\n-------\n(N,) array: < 0 inside, > 0 outside (exact for primitives, a lower bound of the distance for CSG).")
+        .def("normal", [](const Shape& sh, const Points& x) {
+                 Points n(x.rows(), 3);
+                 for (Eigen::Index i = 0; i < x.rows(); ++i) n.row(i) = sh.normal(x.row(i).transpose()).transpose();
+                 return n;
+             }, py::arg("points"),
+             "Outward unit normal of the nearest surface point.\n\nParameters\n----------\npoints : (N, 3) array, length\n\n"
+             "Returns\n-------\n(N, 3) array of unit vectors.")
+        .def("volume", [](const Shape& sh, double resolution) { return sh.volume(resolution); }, py::arg("resolution") = 1e-3,
+             "Volume of the solid (length^3): exact for primitives, an adaptive integral down to cells of side `resolution` for CSG.")
+        .def_property_readonly("volume_is_exact", &Shape::volume_is_exact)
+        .def_property_readonly("patch_names", &Shape::patch_names, "Names of the patches, in id order.")
+        .def_property_readonly("bounds", [](const Shape& sh) {
+            Eigen::Vector3d lo, hi;
+            sh.bounds(lo, hi);
+            return py::make_tuple(lo, hi);
+        }, "(lower (3,), upper (3,)): an axis-aligned box holding the solid.")
+        .def("__repr__", [](const Shape& sh) { return "<sphheat shape: " + sh.describe() + ">"; })
+        .def("renamed", [](const ShapeHolder& sh, const std::string& prefix, const std::map<std::string, std::string>& names) {
+                 return hold(make_renamed(sh, prefix, names));
+             }, py::arg("prefix") = "", py::arg("names") = std::map<std::string, std::string>{},
+             "The same solid with renamed patches.\n\nParameters\n----------\nprefix : str\n    put in front of every name not in `names`.\n"
+             "names : dict of str to str\n    new names of some patches.\n\nReturns\n-------\nShape\n\n"
+             "Raises\n------\nValueError\n    for a name that is not a patch, or names that collide.")
+        .def("__or__", [](const ShapeHolder& a, const ShapeHolder& b) { return hold(make_csg(CsgOp::unite, a, b)); })
+        .def("__sub__", [](const ShapeHolder& a, const ShapeHolder& b) { return hold(make_csg(CsgOp::subtract, a, b)); })
+        .def("__and__", [](const ShapeHolder& a, const ShapeHolder& b) { return hold(make_csg(CsgOp::intersect, a, b)); })
+        .def("cloud", [](const Shape& sh, double dx, double interior_depth, double min_spacing, int threads) {
+                 CloudOptions o;
+                 o.interior_depth = interior_depth;
+                 o.min_spacing = min_spacing;
+                 o.threads = threads;
+                 std::unique_ptr<Cloud> c;
+                 {
+                     py::gil_scoped_release release;
+                     c = std::make_unique<Cloud>(make_cloud(sh, dx, o));
+                 }
+                 const ParticleSet& p = c->particles;
+                 py::dict d;
+                 d["positions"] = p.positions();
+                 d["volumes"] = p.volumes();
+                 d["boundary_particle"] = p.member_particle();
+                 d["boundary_patch"] = p.member_patch();
+                 d["boundary_normal"] = p.member_normal();
+                 d["patch_names"] = p.patch_names();
+                 d["feature"] = py::array_t<std::uint8_t>(static_cast<py::ssize_t>(c->feature.size()), c->feature.data());
+                 d["report"] = report_dict(c->report, p.patch_names());
+                 return d;
+             }, py::arg("dx"), py::arg("interior_depth") = 0.5, py::arg("min_spacing") = 0.4, py::arg("threads") = 0,
+             "The particle cloud of the solid at spacing dx.\n\nParameters\n----------\ndx : float\n    particle spacing (length).\n"
+             "interior_depth : float\n    lattice nodes closer to the surface than this times dx are left out.\n"
+             "min_spacing : float\n    two particles closer than this times dx are an error (a sliver).\nthreads : int\n\n"
+             "Returns\n-------\ndict with positions (N, 3), volumes (N,), boundary_particle, boundary_patch (M,), "
+             "boundary_normal (M, 3), patch_names, feature (N,: 0 face, 1 edge, 2 corner, 255 interior) and report (dict: counts, "
+             "per_patch, volume, volume_sum, relative_volume_error, smallest_spacing over dx, closest pair, text).\n\n"
+             "Raises\n------\nValueError\n    when dx exceeds the part, no lattice node is inside, or the part is a sliver.");
+    sm.def("Box", [](const Eigen::Vector3d& lower, const Eigen::Vector3d& upper) { return hold(make_box_shape(lower, upper)); },
+           py::arg("lower"), py::arg("upper"),
+           "Box [lower, upper] with patches x-, x+, y-, y+, z-, z+.\n\nParameters\n----------\nlower, upper : (3,) arrays, length\n\n"
+           "Returns\n-------\nShape\n\nRaises\n------\nValueError\n    unless lower < upper on every axis.");
+    sm.def("Cylinder", [](const Eigen::Vector3d& centre, double radius, double length, const Eigen::Vector3d& axis) {
+               return hold(make_cylinder(centre, radius, length, axis));
+           }, py::arg("center"), py::arg("radius"), py::arg("length"), py::arg("axis") = Eigen::Vector3d(0, 0, 1),
+           "Solid cylinder with patches side, bottom (at center - length/2 axis), top.\n\nParameters\n----------\n"
+           "center : (3,) array\n    midpoint of the axis (length).\nradius, length : float (length)\naxis : (3,) array\n    direction (normalised).\n\n"
+           "Returns\n-------\nShape\n\nRaises\n------\nValueError\n    for a non-positive radius or length or a zero axis.");
+    sm.def("Sphere", [](const Eigen::Vector3d& centre, double radius) { return hold(make_sphere(centre, radius)); },
+           py::arg("center"), py::arg("radius"),
+           "Solid sphere with one patch, surface.\n\nParameters\n----------\ncenter : (3,) array (length)\nradius : float (length)\n\n"
+           "Returns\n-------\nShape\n\nRaises\n------\nValueError\n    for a non-positive radius.");
+
     py::class_<Solver>(m, "Solver", "Transient heat conduction on a particle cloud (see README for units and signs).")
         .def(py::init([](const Points& positions, const Eigen::VectorXd& volumes, double h,
                          const std::vector<int>& boundary_particle, const std::vector<int>& boundary_patch,
@@ -97,6 +211,61 @@ PYBIND11_MODULE(_core, m) {
                     py::arg("volumes") = "uniform", py::arg("scheme") = "positive", py::arg("damping") = 0.005,
                     "Box lattice [lower, upper] with spacing dx and patches x-, x+, y-, y+, z-, z+; h = h_over_dx dx.\n"
                     "volumes: 'uniform' (dx^3 each, the paper's) or 'trapezoid' (halved per face, summing to the box volume).")
+        .def_static("from_shape", [](const ShapeHolder& shape, double dx, double h_over_dx, const std::string& kernel,
+                                     const std::string& type_ii, int threads, const std::string& scheme, double damping,
+                                     double interior_depth) {
+                        SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping};
+                        CloudOptions c;
+                        c.interior_depth = interior_depth;
+                        py::gil_scoped_release release;
+                        return Solver::from_shape(*shape, dx, h_over_dx, o, c);
+                    },
+                    py::arg("shape"), py::arg("dx"), py::arg("h_over_dx") = 1.5, py::arg("kernel") = "cubic_spline",
+                    py::arg("type_ii") = "known", py::arg("threads") = 0, py::arg("scheme") = "positive", py::arg("damping") = 0.005,
+                    py::arg("interior_depth") = 0.5,
+                    "Solver on the particle cloud of a shape (see Shape.cloud).\n\nParameters\n----------\nshape : sphheat_core.shapes.Shape\n"
+                    "dx : float\n    particle spacing (length).\nh_over_dx : float\n    smoothing length over dx.\n"
+                    "interior_depth : float\n    interior particles keep at least this times dx from the surface.\n\n"
+                    "Returns\n-------\nSolver\n\nRaises\n------\nValueError\n    as Shape.cloud, or for a bad option.")
+        .def_static("sphere", [](const Eigen::Vector3d& centre, double radius, double dx, double h_over_dx, const std::string& kernel,
+                                 const std::string& type_ii, int threads, const std::string& scheme, double damping) {
+                        SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping};
+                        py::gil_scoped_release release;
+                        return Solver::sphere(centre, radius, dx, h_over_dx, o);
+                    },
+                    py::arg("center"), py::arg("radius"), py::arg("dx"), py::arg("h_over_dx") = 1.5, py::arg("kernel") = "cubic_spline",
+                    py::arg("type_ii") = "known", py::arg("threads") = 0, py::arg("scheme") = "positive", py::arg("damping") = 0.005,
+                    "Solver on a sphere (patch 'surface').\n\nParameters\n----------\ncenter : (3,) array (length)\n"
+                    "radius, dx : float (length)\nh_over_dx : float\n\nReturns\n-------\nSolver\n\n"
+                    "Raises\n------\nValueError\n    for a non-positive radius, dx larger than the sphere, or a bad option.")
+        .def_static("cylinder", [](const Eigen::Vector3d& centre, double radius, double length, double dx, const Eigen::Vector3d& axis,
+                                   double h_over_dx, const std::string& kernel, const std::string& type_ii, int threads,
+                                   const std::string& scheme, double damping) {
+                        SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping};
+                        py::gil_scoped_release release;
+                        return Solver::cylinder(centre, radius, length, dx, axis, h_over_dx, o);
+                    },
+                    py::arg("center"), py::arg("radius"), py::arg("length"), py::arg("dx"), py::arg("axis") = Eigen::Vector3d(0, 0, 1),
+                    py::arg("h_over_dx") = 1.5, py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
+                    py::arg("scheme") = "positive", py::arg("damping") = 0.005,
+                    "Solver on a cylinder (patches 'side', 'bottom', 'top'; rims are type II).\n\nParameters\n----------\n"
+                    "center : (3,) array\n    midpoint of the axis (length).\nradius, length, dx : float (length)\naxis : (3,) array\n"
+                    "h_over_dx : float\n\nReturns\n-------\nSolver\n\nRaises\n------\nValueError\n    for bad dimensions, dx larger than the part, or a bad option.")
+        .def("override_class", [](Solver& s, const std::vector<int>& particles, const std::string& cls) {
+                 s.override_class(particles, class_from(cls));
+             }, py::arg("particles"), py::arg("cls"),
+             "Forces the class of boundary particles (paper and damped schemes).\n\nParameters\n----------\nparticles : list of int\n"
+             "cls : {'type_i', 'type_ii'}\n\nRaises\n------\nValueError\n    for another class, a bad index or an interior particle.")
+        .def("clear_class_overrides", &Solver::clear_class_overrides, "Removes every class override.")
+        .def("write_cloud", [](const Solver& s, const std::string& path) { write_cloud_vtu(path, s.particles()); }, py::arg("path"),
+             "Writes the cloud (positions, volumes, every membership with its patch and normal) to one .vtu file, which a case file "
+             "reads back whole with geometry.type = 'particles'.\n\nParameters\n----------\npath : str\n\n"
+             "Raises\n------\nValueError\n    when the file cannot be written.")
+        .def("cloud_report", [](const Solver& s, double dx, double volume) {
+                 return report_dict(report_cloud(s.particles(), dx, volume), s.particles().patch_names());
+             }, py::arg("dx") = 0.0, py::arg("volume") = 0.0,
+             "Counts per feature kind and patch, the volume check against `volume` (if > 0) and the smallest spacing (over dx if "
+             "dx > 0).\n\nParameters\n----------\ndx : float (length)\nvolume : float (length^3)\n\nReturns\n-------\ndict (see Shape.cloud)")
         .def("set_material", [](Solver& s, const ArrayIn& rho, const ArrayIn& c, const ArrayIn& conductivity) {
                  const int n = s.n_particles();
                  s.set_material(Material{broadcast_scalar(view(rho), n, "rho", true), broadcast_scalar(view(c), n, "c", true),

@@ -23,6 +23,30 @@ std::string fmt(double v) {
 // cannot tell them apart and they would double that point's weight.
 constexpr double coincidence = 1e-8;
 
+// A normal that points into the solid has the particle's neighbours on its outer side. The mean
+// offset is used, not every neighbour: near a concave edge some neighbours lie beyond the face's
+// plane (measured: n . mean offset stays below -0.1 h at the L-bracket's inner edge).
+void check_outward_normals(const ParticleSet& particles, const NeighbourList& nb, double h) {
+    const Points& x = particles.positions();
+    for (int i = 0; i < particles.size(); ++i) {
+        if (particles.patch_count(i) == 0) continue;
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p)
+            mean += (x.row(nb.indices[static_cast<size_t>(p)]) - x.row(i)).transpose();
+        mean /= static_cast<double>(nb.count(i));
+        for (int k = particles.patch_begin(i); k < particles.patch_begin(i + 1); ++k) {
+            const Eigen::Vector3d n = particles.member_normal().row(k).transpose();
+            const double side = n.dot(mean);
+            if (side > 1e-9 * h) {
+                throw std::invalid_argument("the normal " + format_point(n) + " of " + describe_particle(particles, i) + " on patch '" +
+                                            particles.patch_names()[static_cast<size_t>(particles.member_patch()[static_cast<size_t>(k)])] +
+                                            "' points into the solid: its neighbours lie on the outer side (n . mean(x_j - x_i) = " +
+                                            fmt(side / h) + " h > 0); normals must point outward");
+            }
+        }
+    }
+}
+
 }  // namespace
 
 std::string to_string(Scheme s) {
@@ -65,6 +89,7 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
             }
         }
     }
+    check_outward_normals(particles_, neighbours_, h_);
     plain_ = sphheat::plain_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, options_.threads);
     material_ = Material::unit(n);
     source_ = Eigen::VectorXd::Zero(n);
@@ -76,6 +101,41 @@ Solver Solver::box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, d
                    SolverOptions options, BoxVolumes volumes) {
     if (!(h_over_dx > 0.0) || !std::isfinite(h_over_dx)) throw std::invalid_argument("h_over_dx = " + fmt(h_over_dx) + " must be finite and positive");
     return Solver(make_box(lower, upper, dx, volumes), h_over_dx * dx, std::move(options));
+}
+
+Solver Solver::from_shape(const Shape& shape, double dx, double h_over_dx, SolverOptions options, const CloudOptions& cloud) {
+    if (!(h_over_dx > 0.0) || !std::isfinite(h_over_dx)) throw std::invalid_argument("h_over_dx = " + fmt(h_over_dx) + " must be finite and positive");
+    CloudOptions c = cloud;
+    if (c.threads == 0) c.threads = options.threads;
+    return Solver(make_cloud(shape, dx, c).particles, h_over_dx * dx, std::move(options));
+}
+
+Solver Solver::sphere(const Eigen::Vector3d& centre, double radius, double dx, double h_over_dx, SolverOptions options) {
+    return from_shape(*make_sphere(centre, radius), dx, h_over_dx, std::move(options));
+}
+
+Solver Solver::cylinder(const Eigen::Vector3d& centre, double radius, double length, double dx, const Eigen::Vector3d& axis,
+                        double h_over_dx, SolverOptions options) {
+    return from_shape(*make_cylinder(centre, radius, length, axis), dx, h_over_dx, std::move(options));
+}
+
+void Solver::override_class(const std::vector<int>& particles, ParticleClass cls) {
+    if (cls != ParticleClass::type_i && cls != ParticleClass::type_ii)
+        throw std::invalid_argument("override_class: only type_i or type_ii can be forced, not " + to_string(cls));
+    for (int i : particles) {
+        if (i < 0 || i >= n_particles())
+            throw std::invalid_argument("override_class: particle " + std::to_string(i) + " is outside [0, " + std::to_string(n_particles()) + ")");
+        if (particles_.patch_count(i) == 0)
+            throw std::invalid_argument("override_class: " + describe_particle(particles_, i) + " lies on no patch (interior)");
+    }
+    if (class_override_.empty()) class_override_.assign(static_cast<size_t>(n_particles()), -1);
+    for (int i : particles) class_override_[static_cast<size_t>(i)] = static_cast<std::int8_t>(cls);
+    invalidate();
+}
+
+void Solver::clear_class_overrides() {
+    class_override_.clear();
+    invalidate();
 }
 
 void Solver::invalidate() { ready_ = false; }
@@ -166,7 +226,7 @@ Solver::FaceCondition Solver::face_condition(int i, int k) const {
 void Solver::prepare() {
     if (ready_) return;
     const int n = n_particles();
-    classes_ = classify(particles_, bcs_);
+    classes_ = classify(particles_, bcs_, class_override_);
     constraint_normal_ = Points::Zero(n, 3);
     kappa_c0_ = Eigen::VectorXd::Zero(n);
     kappa_c1_ = Eigen::VectorXd::Zero(n);

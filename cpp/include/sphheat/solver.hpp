@@ -12,6 +12,7 @@
 
 #include "sphheat/physics/boundary_conditions.hpp"
 #include "sphheat/geometry/box.hpp"
+#include "sphheat/geometry/cloud.hpp"
 #include "sphheat/discretisation/classify.hpp"
 #include "sphheat/discretisation/kernel.hpp"
 #include "sphheat/physics/material.hpp"
@@ -58,14 +59,40 @@ class Solver {
 public:
     /// \param particles the cloud (see ParticleSet).
     /// \param h smoothing length (> 0); the kernel support is 2h.
-    /// \throws std::invalid_argument for h <= 0, coincident particles (naming both), or a particle
-    /// whose stencil is degenerate (naming it, its position and neighbour count).
+    /// \throws std::invalid_argument for h <= 0, coincident particles (naming both), a particle
+    /// whose stencil is degenerate (naming it, its position and neighbour count), or a boundary
+    /// normal that points into the solid: the mean offset x_j - x_i of a boundary particle's
+    /// neighbours must lie on the inner side of each of its normals, n . mean(x_j - x_i) < 0
+    /// (true on flat faces, convex and 90-degree concave edges), naming the particle and patch.
     Solver(ParticleSet particles, double h, SolverOptions options = {});
 
     /// \returns a solver on make_box(lower, upper, dx, volumes) with h = h_over_dx * dx.
     static Solver box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx,
                       double h_over_dx = 1.5, SolverOptions options = {},
                       BoxVolumes volumes = BoxVolumes::uniform);
+
+    /// \returns a solver on make_cloud(shape, dx) with h = h_over_dx * dx.
+    static Solver from_shape(const Shape& shape, double dx, double h_over_dx = 1.5, SolverOptions options = {},
+                             const CloudOptions& cloud = {});
+    /// \returns a solver on the sphere of `radius` about `centre` (make_sphere; patch "surface").
+    static Solver sphere(const Eigen::Vector3d& centre, double radius, double dx, double h_over_dx = 1.5,
+                         SolverOptions options = {});
+    /// \returns a solver on the cylinder make_cylinder(centre, radius, length, axis) (patches
+    /// "side", "bottom", "top").
+    static Solver cylinder(const Eigen::Vector3d& centre, double radius, double length, double dx,
+                           const Eigen::Vector3d& axis = Eigen::Vector3d::UnitZ(), double h_over_dx = 1.5,
+                           SolverOptions options = {});
+
+    // --- classification -------------------------------------------------------------------------
+    /// Forces the class of the given boundary particles to `cls` (type_i or type_ii) where their
+    /// conditions are flux or convection; a temperature patch still makes a particle Dirichlet.
+    /// A forced type I particle on several patches is governed by its lowest-id patch. Affects
+    /// the paper and damped schemes (the positive scheme gives every membership its own ghost).
+    /// \throws std::invalid_argument for another class, an index out of range or an interior
+    /// particle (naming it).
+    void override_class(const std::vector<int>& particles, ParticleClass cls);
+    /// Removes every override: classes follow the patch counts again.
+    void clear_class_overrides();
 
     // --- material and sources -------------------------------------------------------------------
     /// Sets rho, c (N each) and the N x 3 conductivity (see material.hpp for the broadcasting).
@@ -170,6 +197,7 @@ private:
     std::vector<int> select(const std::vector<std::string>& patches) const;
 
     ParticleSet particles_;
+    std::vector<std::int8_t> class_override_;  // N entries: -1 none, else a ParticleClass
     double h_;
     SolverOptions options_;
     std::shared_ptr<const Kernel> kernel_;

@@ -14,7 +14,8 @@ std::string to_string(ParticleClass c) {
     return "unknown";
 }
 
-Classification classify(const ParticleSet& particles, const std::vector<BoundaryCondition>& per_patch) {
+Classification classify(const ParticleSet& particles, const std::vector<BoundaryCondition>& per_patch,
+                        const std::vector<std::int8_t>& overrides) {
     if (per_patch.size() != particles.patch_names().size()) {
         throw std::invalid_argument("classify: " + std::to_string(per_patch.size()) + " conditions for " +
                                     std::to_string(particles.patch_names().size()) + " patches");
@@ -35,6 +36,9 @@ Classification classify(const ParticleSet& particles, const std::vector<Boundary
         if (dirichlet >= 0) {
             out.cls[static_cast<size_t>(i)] = ParticleClass::dirichlet;
             out.membership[static_cast<size_t>(i)] = dirichlet;
+        } else if (!overrides.empty() && overrides[static_cast<size_t>(i)] >= 0) {
+            out.cls[static_cast<size_t>(i)] = static_cast<ParticleClass>(overrides[static_cast<size_t>(i)]);
+            out.membership[static_cast<size_t>(i)] = out.cls[static_cast<size_t>(i)] == ParticleClass::type_i ? begin : -1;
         } else if (end - begin == 1) {
             out.cls[static_cast<size_t>(i)] = ParticleClass::type_i;
             out.membership[static_cast<size_t>(i)] = begin;

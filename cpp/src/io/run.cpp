@@ -97,6 +97,13 @@ ParticleSet read_particles(const CaseFile& cf) {
     Eigen::VectorXd v;
     if (ppath.size() > 4 && ppath.compare(ppath.size() - 4, 4, ".vtu") == 0) {
         const VtuPoints vtu = read_vtu_points(ppath);
+        if (vtu_has_memberships(vtu)) {
+            // A whole cloud, memberships included (write_cloud_vtu).
+            if (!cf.boundary_file.empty())
+                throw std::invalid_argument(cf.path + ": geometry.boundary: " + ppath +
+                                            " already carries the memberships (patch_k, normal_k); leave geometry.boundary out");
+            return read_cloud_vtu(ppath);
+        }
         const Eigen::VectorXd* vol = vtu.scalar("volume");
         if (!vol) throw std::invalid_argument(ppath + ": no point data 'volume' (one value per particle, length^3)");
         x = vtu.positions;

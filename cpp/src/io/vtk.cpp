@@ -1,11 +1,15 @@
 #include "sphheat/io/vtk.hpp"
 
+#include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+
+#include "sphheat/io/atomic.hpp"
 
 namespace sphheat {
 
@@ -127,6 +131,12 @@ std::vector<double> decode_array(const std::string& path, const std::string& tag
 
 }  // namespace
 
+const Points* VtuPoints::vector(const std::string& name) const {
+    for (const auto& [n, v] : vectors)
+        if (n == name) return &v;
+    return nullptr;
+}
+
 const Eigen::VectorXd* VtuPoints::scalar(const std::string& name) const {
     for (const auto& [n, v] : scalars)
         if (n == name) return &v;
@@ -162,8 +172,37 @@ VtuPoints read_vtu_points(const std::string& path) {
         throw std::invalid_argument(path + ": Points has " + std::to_string(xyz.size()) + " values for " + std::to_string(n) + " points");
     }
     out.positions = Eigen::Map<const Points>(xyz.data(), n, 3);
+    {
+        // Field data (before the Piece): String arrays, as VTK writes them (ascii character codes,
+        // each string ended by a 0).
+        const size_t fd = doc.find("<FieldData");
+        const size_t fd_end = fd == std::string::npos ? fd : doc.find("</FieldData>", fd);
+        if (fd != std::string::npos && fd_end != std::string::npos && fd < piece) {
+            for (const auto& [tag, body] : data_arrays(doc.substr(fd, fd_end - fd))) {
+                if (attribute(tag, "type") != "String") continue;
+                std::vector<std::string> names(1);
+                std::istringstream in(body);
+                int ch;
+                while (in >> ch) {
+                    if (ch == 0) names.emplace_back();
+                    else names.back() += static_cast<char>(ch);
+                }
+                if (names.back().empty()) names.pop_back();
+                out.strings.emplace_back(attribute(tag, "Name"), names);
+            }
+        }
+    }
     for (const auto& [tag, body] : data_arrays(section("PointData"))) {
         const std::string comps = attribute(tag, "NumberOfComponents");
+        if (comps == "3") {
+            const std::vector<double> v = decode_array(path, tag, body, header64);
+            if (static_cast<long>(v.size()) != 3 * n) {
+                throw std::invalid_argument(path + ": point data '" + attribute(tag, "Name") + "' has " + std::to_string(v.size()) +
+                                            " values for " + std::to_string(n) + " points of 3 components");
+            }
+            out.vectors.emplace_back(attribute(tag, "Name"), Eigen::Map<const Points>(v.data(), n, 3));
+            continue;
+        }
         if (!comps.empty() && comps != "1") continue;
         const std::vector<double> v = decode_array(path, tag, body, header64);
         if (static_cast<long>(v.size()) != n) {
@@ -202,6 +241,92 @@ std::string vtu_document(const Points& positions, const VtuFields& fields, doubl
     array(s, "UInt8", "types", 1, std::vector<std::uint8_t>(n, 1));  // VTK_VERTEX
     s << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
     return s.str();
+}
+
+std::string cloud_vtu_document(const ParticleSet& particles) {
+    const int n = particles.size();
+    int most = 0;
+    for (int i = 0; i < n; ++i) most = std::max(most, particles.patch_count(i));
+    std::ostringstream s;
+    s << "<?xml version=\"1.0\"?>\n"
+         "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+         "  <UnstructuredGrid>\n    <FieldData>\n"
+         "      <DataArray type=\"String\" Name=\"patch_names\" NumberOfTuples=\""
+      << particles.patch_names().size() << "\" format=\"ascii\">";
+    for (const auto& name : particles.patch_names()) {
+        for (char ch : name) s << static_cast<int>(static_cast<unsigned char>(ch)) << " ";
+        s << "0 ";
+    }
+    s << "</DataArray>\n    </FieldData>\n"
+      << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n      <PointData>\n";
+    array(s, "Float64", "volume", 1, std::vector<double>(particles.volumes().data(), particles.volumes().data() + n));
+    for (int k = 0; k < most; ++k) {
+        std::vector<std::int32_t> patch(static_cast<size_t>(n), -1);
+        Points normal = Points::Zero(n, 3);
+        for (int i = 0; i < n; ++i) {
+            if (k >= particles.patch_count(i)) continue;
+            const int m = particles.patch_begin(i) + k;
+            patch[static_cast<size_t>(i)] = particles.member_patch()[static_cast<size_t>(m)];
+            normal.row(i) = particles.member_normal().row(m);
+        }
+        array(s, "Int32", "patch_" + std::to_string(k), 1, patch);
+        array(s, "Float64", "normal_" + std::to_string(k), 3, flat(normal));
+    }
+    s << "      </PointData>\n      <Points>\n";
+    array(s, "Float64", "Points", 3, flat(particles.positions()));
+    s << "      </Points>\n      <Cells>\n";
+    std::vector<std::int64_t> conn(static_cast<size_t>(n)), offs(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) {
+        conn[static_cast<size_t>(i)] = i;
+        offs[static_cast<size_t>(i)] = i + 1;
+    }
+    array(s, "Int64", "connectivity", 1, conn);
+    array(s, "Int64", "offsets", 1, offs);
+    array(s, "UInt8", "types", 1, std::vector<std::uint8_t>(static_cast<size_t>(n), 1));
+    s << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+    return s.str();
+}
+
+void write_cloud_vtu(const std::string& path, const ParticleSet& particles) {
+    write_file_atomically(path, cloud_vtu_document(particles));
+}
+
+bool vtu_has_memberships(const VtuPoints& vtu) { return vtu.scalar("patch_0") != nullptr; }
+
+ParticleSet read_cloud_vtu(const std::string& path) {
+    const VtuPoints vtu = read_vtu_points(path);
+    const Eigen::VectorXd* vol = vtu.scalar("volume");
+    if (!vol) throw std::invalid_argument(path + ": no point data 'volume' (one value per particle, length^3)");
+    std::vector<std::string> names;
+    for (const auto& [name, list] : vtu.strings)
+        if (name == "patch_names") names = list;
+    std::vector<int> mp, mpatch;
+    std::vector<Eigen::Vector3d> nrm;
+    for (int k = 0;; ++k) {
+        const Eigen::VectorXd* patch = vtu.scalar("patch_" + std::to_string(k));
+        if (!patch) break;
+        const Points* normal = vtu.vector("normal_" + std::to_string(k));
+        if (!normal) throw std::invalid_argument(path + ": point data 'patch_" + std::to_string(k) + "' has no 'normal_" + std::to_string(k) + "'");
+        for (Eigen::Index i = 0; i < patch->size(); ++i) {
+            const double id = (*patch)[i];
+            if (id < 0) continue;
+            if (id != std::floor(id) || id >= static_cast<double>(names.size())) {
+                throw std::invalid_argument(path + ": particle " + std::to_string(i) + " has patch_" + std::to_string(k) + " = " +
+                                            std::to_string(id) + ", not an index into the " + std::to_string(names.size()) +
+                                            " names of field data 'patch_names'");
+            }
+            mp.push_back(static_cast<int>(i));
+            mpatch.push_back(static_cast<int>(id));
+            nrm.push_back(normal->row(i).transpose());
+        }
+    }
+    Points normals(static_cast<Eigen::Index>(nrm.size()), 3);
+    for (size_t k = 0; k < nrm.size(); ++k) normals.row(static_cast<Eigen::Index>(k)) = nrm[k].transpose();
+    try {
+        return ParticleSet(vtu.positions, *vol, names, mp, mpatch, normals);
+    } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(path + ": " + e.what());
+    }
 }
 
 std::string pvd_document(const std::vector<std::pair<double, std::string>>& steps) {

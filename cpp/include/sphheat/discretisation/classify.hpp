@@ -32,6 +32,10 @@ struct Classification {
 
 /// Classifies the particles given one condition per patch (`per_patch` has P entries).
 /// Where a temperature patch meets a flux or convection patch, the temperature wins.
-Classification classify(const ParticleSet& particles, const std::vector<BoundaryCondition>& per_patch);
+/// `overrides` (empty, or N entries: -1 none, else type_i or type_ii as an integer) forces the
+/// class of non-Dirichlet boundary particles; a forced type I particle is governed by its first
+/// membership.
+Classification classify(const ParticleSet& particles, const std::vector<BoundaryCondition>& per_patch,
+                        const std::vector<std::int8_t>& overrides = {});
 
 }  // namespace sphheat

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "sphheat/geometry/particles.hpp"
 #include "sphheat/types.hpp"
 
 namespace sphheat {
@@ -30,9 +31,30 @@ std::string pvd_document(const std::vector<std::pair<double, std::string>>& step
 struct VtuPoints {
     Points positions;                                        ///< N x 3
     std::vector<std::pair<std::string, Eigen::VectorXd>> scalars;  ///< one-component point data
+    std::vector<std::pair<std::string, Points>> vectors;           ///< three-component point data
+    std::vector<std::pair<std::string, std::vector<std::string>>> strings;  ///< String field data
     /// \returns the scalar point data called `name`, or nullptr.
     const Eigen::VectorXd* scalar(const std::string& name) const;
+    /// \returns the 3-component point data called `name`, or nullptr.
+    const Points* vector(const std::string& name) const;
 };
+
+/// \returns the .vtu document of a whole cloud: point data "volume", and for k = 0 .. K-1 (K the
+/// most patches any particle lies on) "patch_k" (Int32 patch id, -1 for none) and "normal_k"
+/// (its outward normal, zero for none); field data "patch_names" (a VTK String array).
+std::string cloud_vtu_document(const ParticleSet& particles);
+
+/// Writes cloud_vtu_document(particles) to `path` atomically. \throws std::runtime_error naming
+/// the path when it cannot be written.
+void write_cloud_vtu(const std::string& path, const ParticleSet& particles);
+
+/// \returns the cloud of a .vtu file: positions, point data "volume" and, when present, the
+/// memberships written by cloud_vtu_document. \throws std::invalid_argument naming the file and
+/// what is missing or wrong (a patch id outside the names, a membership with a zero normal).
+ParticleSet read_cloud_vtu(const std::string& path);
+
+/// \returns true when the .vtu file carries memberships ("patch_0" point data).
+bool vtu_has_memberships(const VtuPoints& vtu);
 
 /// \returns the points and one-component point data of a VTK XML UnstructuredGrid file whose
 /// arrays are "ascii" or inline "binary" (base64, UInt32 or UInt64 header, uncompressed), as

@@ -1,0 +1,133 @@
+#include "sphheat/geometry/cloud.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "sphheat/geometry/point_grid.hpp"
+
+namespace sphheat {
+
+namespace {
+
+std::string num(double v, int precision = 6) {
+    std::ostringstream s;
+    s.precision(precision);
+    s << v;
+    return s.str();
+}
+
+}  // namespace
+
+std::string CloudReport::text(const std::vector<std::string>& patch_names) const {
+    std::ostringstream s;
+    const int boundary = faces + edges + corners;
+    s << "cloud: " << interior + boundary << " particles: " << interior << " interior, " << boundary << " on the boundary ("
+      << faces << " on faces, " << edges << " on edges, " << corners << " at corners)\n";
+    s << "patches:";
+    for (size_t p = 0; p < patch_names.size() && p < per_patch.size(); ++p) s << " " << patch_names[p] << " " << per_patch[p] << (p + 1 < patch_names.size() ? "," : "");
+    s << "\n";
+    if (volume > 0.0) {
+        s << "volume: particles " << num(volume_sum, 10) << ", solid " << num(volume, 10) << (volume_exact ? " (exact)" : " (integrated)")
+          << ", relative error " << num(relative_volume_error, 3) << "\n";
+    } else {
+        s << "volume: particles " << num(volume_sum, 10) << " (no reference volume)\n";
+    }
+    if (dx > 0.0) s << "smallest spacing: " << num(smallest_spacing, 4) << " dx";
+    else s << "smallest spacing: " << num(smallest_spacing, 6);
+    s << " (particles " << closest[0] << " and " << closest[1] << ")";
+    return s.str();
+}
+
+CloudReport report_cloud(const ParticleSet& particles, double dx, double volume, bool volume_exact) {
+    CloudReport r;
+    r.dx = dx;
+    r.per_patch.assign(particles.patch_names().size(), 0);
+    for (int i = 0; i < particles.size(); ++i) {
+        const int c = particles.patch_count(i);
+        if (c == 0) ++r.interior;
+        else if (c == 1) ++r.faces;
+        else if (c == 2) ++r.edges;
+        else ++r.corners;
+        for (int k = particles.patch_begin(i); k < particles.patch_begin(i + 1); ++k)
+            ++r.per_patch[static_cast<size_t>(particles.member_patch()[static_cast<size_t>(k)])];
+    }
+    r.volume = volume;
+    r.volume_exact = volume_exact;
+    r.volume_sum = particles.volumes().sum();
+    r.relative_volume_error = volume > 0.0 ? (r.volume_sum - volume) / volume : 0.0;
+    // Search up to the spacing a cloud of this many particles would have on average.
+    const double cell = dx > 0.0 ? dx : std::cbrt(r.volume_sum / particles.size());
+    const PointGrid grid(particles.positions(), cell);
+    const double d = grid.smallest_spacing(&r.closest[0], &r.closest[1]);
+    r.smallest_spacing = dx > 0.0 ? d / dx : d;
+    return r;
+}
+
+Cloud make_cloud(const Shape& shape, double dx, const CloudOptions& options) {
+    if (!(dx > 0.0) || !std::isfinite(dx)) throw std::invalid_argument("particle spacing dx = " + num(dx) + " must be finite and positive");
+    if (!(options.interior_depth > 0.0)) throw std::invalid_argument("interior_depth must be > 0");
+    Eigen::Vector3d lower, upper;
+    shape.bounds(lower, upper);
+    const double extent = (upper - lower).minCoeff();
+    if (!(extent > 0.0)) throw std::invalid_argument("the " + shape.describe() + " is empty");
+    if (dx > extent) {
+        throw std::invalid_argument("dx = " + num(dx) + " is larger than the part: the " + shape.describe() +
+                                    " is only " + num(extent) + " across its thinnest axis; reduce dx");
+    }
+    const std::vector<SurfaceSample> samples = shape.sample_surface(dx);
+    const SignedDistance sdf = [&shape](const Eigen::Vector3d& p) { return shape.distance(p); };
+    const Lattice lattice = shape.lattice(dx);
+    const Points interior = fill_interior(sdf, lattice, options.interior_depth * dx, options.threads);
+    if (interior.rows() == 0) {
+        throw std::invalid_argument("no lattice node of spacing dx = " + num(dx) + " lies inside the " + shape.describe() +
+                                    " deeper than " + num(options.interior_depth) + " dx: the part is too thin; reduce dx");
+    }
+    const Eigen::Index nb = static_cast<Eigen::Index>(samples.size()), ni = interior.rows();
+    Points x(nb + ni, 3);
+    for (Eigen::Index k = 0; k < nb; ++k) x.row(k) = samples[static_cast<size_t>(k)].x.transpose();
+    x.bottomRows(ni) = interior;
+    const double volume = shape.volume(dx / 32.0);
+    const Eigen::VectorXd vb = boundary_volumes(sdf, lattice, interior, x.topRows(nb), volume, 4, options.threads);
+    Eigen::VectorXd v(nb + ni);
+    v.head(nb) = vb;
+    v.tail(ni).setConstant(lattice.cell_volume());
+    // Keep only patches with particles, in their order.
+    const std::vector<std::string> all = shape.patch_names();
+    std::vector<int> remap(all.size(), -1);
+    for (const auto& s : samples)
+        for (const auto& m : s.members) remap[static_cast<size_t>(m.patch)] = 0;
+    std::vector<std::string> names;
+    for (size_t p = 0; p < all.size(); ++p)
+        if (remap[p] == 0) {
+            remap[p] = static_cast<int>(names.size());
+            names.push_back(all[p]);
+        }
+    std::vector<int> mp, mpatch;
+    std::vector<Eigen::Vector3d> nrm;
+    std::vector<std::uint8_t> feature(static_cast<size_t>(nb + ni), 255);
+    for (Eigen::Index k = 0; k < nb; ++k) {
+        const SurfaceSample& s = samples[static_cast<size_t>(k)];
+        feature[static_cast<size_t>(k)] = static_cast<std::uint8_t>(s.kind);
+        for (const auto& m : s.members) {
+            mp.push_back(static_cast<int>(k));
+            mpatch.push_back(remap[static_cast<size_t>(m.patch)]);
+            nrm.push_back(m.normal);
+        }
+    }
+    Points normals(static_cast<Eigen::Index>(nrm.size()), 3);
+    for (size_t k = 0; k < nrm.size(); ++k) normals.row(static_cast<Eigen::Index>(k)) = nrm[k].transpose();
+    Cloud c{ParticleSet(std::move(x), std::move(v), names, mp, mpatch, normals), CloudReport{}, std::move(feature)};
+    c.report = report_cloud(c.particles, dx, volume, shape.volume_is_exact());
+    if (c.report.smallest_spacing < options.min_spacing) {
+        const int i = c.report.closest[0], j = c.report.closest[1];
+        throw std::invalid_argument("the " + shape.describe() + " is too thin for dx = " + num(dx) + " somewhere: " +
+                                    describe_particle(c.particles, i) + " and " + describe_particle(c.particles, j) +
+                                    " are only " + num(c.report.smallest_spacing, 3) + " dx apart (a sliver thinner than the spacing, "
+                                    "or features closer than dx); reduce dx or thicken the part");
+    }
+    return c;
+}
+
+}  // namespace sphheat
