@@ -145,10 +145,10 @@ PYBIND11_MODULE(_core, m) {
                  o.interior_depth = interior_depth;
                  o.min_spacing = min_spacing;
                  o.threads = threads;
-                 std::unique_ptr<Cloud> c;
+                 std::unique_ptr<ShapeCloud> c;
                  {
                      py::gil_scoped_release release;
-                     c = std::make_unique<Cloud>(make_cloud(sh, dx, o));
+                     c = std::make_unique<ShapeCloud>(make_cloud(sh, dx, o));
                  }
                  const ParticleSet& p = c->particles;
                  py::dict d;

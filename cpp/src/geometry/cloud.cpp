@@ -65,7 +65,7 @@ CloudReport report_cloud(const ParticleSet& particles, double dx, double volume,
     return r;
 }
 
-Cloud make_cloud(const Shape& shape, double dx, const CloudOptions& options) {
+ShapeCloud make_cloud(const Shape& shape, double dx, const CloudOptions& options) {
     if (!(dx > 0.0) || !std::isfinite(dx)) throw std::invalid_argument("particle spacing dx = " + num(dx) + " must be finite and positive");
     if (!(options.interior_depth > 0.0)) throw std::invalid_argument("interior_depth must be > 0");
     Eigen::Vector3d lower, upper;
@@ -118,7 +118,7 @@ Cloud make_cloud(const Shape& shape, double dx, const CloudOptions& options) {
     }
     Points normals(static_cast<Eigen::Index>(nrm.size()), 3);
     for (size_t k = 0; k < nrm.size(); ++k) normals.row(static_cast<Eigen::Index>(k)) = nrm[k].transpose();
-    Cloud c{ParticleSet(std::move(x), std::move(v), names, mp, mpatch, normals), CloudReport{}, std::move(feature)};
+    ShapeCloud c{ParticleSet(std::move(x), std::move(v), names, mp, mpatch, normals), CloudReport{}, std::move(feature)};
     c.report = report_cloud(c.particles, dx, volume, shape.volume_is_exact());
     if (c.report.smallest_spacing < options.min_spacing) {
         const int i = c.report.closest[0], j = c.report.closest[1];

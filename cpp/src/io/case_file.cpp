@@ -1,12 +1,17 @@
 #include "sphheat/io/case_file.hpp"
 
+#include <cctype>
 #include <cmath>
+#include <functional>
+#include <map>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include <toml++/toml.h>
+
+#include "sphheat/geometry/csg.hpp"
 
 namespace sphheat {
 
@@ -136,6 +141,91 @@ const toml::table& subtable(TableReader& root, const std::string& path, const st
     return *n->as_table();
 }
 
+// One primitive of [geometry.parts.NAME] (or the [geometry] table itself for sphere/cylinder).
+ShapePtr read_primitive(const std::string& path, TableReader& t, const std::string& kind) {
+    try {
+        if (kind == "box") return make_box_shape(t.vec3("lower", Eigen::Vector3d::Constant(-1)), t.vec3("upper", Eigen::Vector3d::Ones()));
+        if (kind == "sphere") return make_sphere(t.vec3("center", Eigen::Vector3d::Zero()), t.positive("radius", 0.0, true));
+        if (kind == "cylinder")
+            return make_cylinder(t.vec3("center", Eigen::Vector3d::Zero()), t.positive("radius", 0.0, true), t.positive("length", 0.0, true),
+                                 t.vec3("axis", Eigen::Vector3d::UnitZ()));
+    } catch (const std::invalid_argument& e) {
+        if (std::string(e.what()).rfind(path, 0) == 0) throw;
+        t.fail(nullptr, kind, e.what());
+    }
+    t.fail(t.get("kind"), "kind", "expected \"box\", \"cylinder\" or \"sphere\", found \"" + kind + "\"");
+}
+
+// A CSG expression over part names: expr := term (('|' | '-') term)*, term := factor ('&'
+// factor)*, factor := NAME | '(' expr ')'.
+class CsgParser {
+public:
+    CsgParser(const std::string& text, const std::map<std::string, ShapePtr>& parts, std::function<void(const std::string&)> fail)
+        : s_(text), parts_(parts), fail_(std::move(fail)) {}
+    ShapePtr parse() {
+        ShapePtr r = expr();
+        skip();
+        if (at_ < s_.size()) fail_("unexpected '" + s_.substr(at_, 1) + "' at column " + std::to_string(at_ + 1));
+        return r;
+    }
+
+private:
+    void skip() {
+        while (at_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[at_]))) ++at_;
+    }
+    ShapePtr expr() {
+        ShapePtr a = term();
+        for (skip(); at_ < s_.size() && (s_[at_] == '|' || s_[at_] == '-' || s_[at_] == '+'); skip()) {
+            const char op = s_[at_++];
+            ShapePtr b = term();
+            a = combine(op == '-' ? CsgOp::subtract : CsgOp::unite, a, b);
+        }
+        return a;
+    }
+    ShapePtr term() {
+        ShapePtr a = factor();
+        for (skip(); at_ < s_.size() && s_[at_] == '&'; skip()) {
+            ++at_;
+            a = combine(CsgOp::intersect, a, factor());
+        }
+        return a;
+    }
+    ShapePtr factor() {
+        skip();
+        if (at_ < s_.size() && s_[at_] == '(') {
+            ++at_;
+            ShapePtr r = expr();
+            skip();
+            if (at_ >= s_.size() || s_[at_] != ')') fail_("missing ')'");
+            ++at_;
+            return r;
+        }
+        const size_t start = at_;
+        while (at_ < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[at_])) || s_[at_] == '_')) ++at_;
+        const std::string name = s_.substr(start, at_ - start);
+        if (name.empty()) fail_("expected a part name at column " + std::to_string(start + 1));
+        const auto it = parts_.find(name);
+        if (it == parts_.end()) {
+            std::string known;
+            for (const auto& [k, v] : parts_) known += (known.empty() ? "" : ", ") + k;
+            fail_("no part '" + name + "' in [geometry.parts] (parts: " + known + ")");
+        }
+        return it->second;
+    }
+    ShapePtr combine(CsgOp op, ShapePtr a, ShapePtr b) {
+        try {
+            return make_csg(op, std::move(a), std::move(b));
+        } catch (const std::invalid_argument& e) {
+            fail_(e.what());
+        }
+        return nullptr;
+    }
+    const std::string& s_;
+    const std::map<std::string, ShapePtr>& parts_;
+    std::function<void(const std::string&)> fail_;
+    size_t at_ = 0;
+};
+
 }  // namespace
 
 CaseFile parse_case_file(const std::string& path) {
@@ -170,8 +260,46 @@ CaseFile parse_case_file(const std::string& path) {
         } else if (cf.geometry == "particles") {
             cf.particles_file = g.string("particles", "", true);
             cf.boundary_file = g.string("boundary", "");
+        } else if (cf.geometry == "sphere" || cf.geometry == "cylinder") {
+            cf.dx = g.positive("dx", 0.0, true);
+            cf.interior_depth = g.positive("interior_depth", 0.5);
+            cf.shape = read_primitive(path, g, cf.geometry);
+        } else if (cf.geometry == "shape") {
+            cf.dx = g.positive("dx", 0.0, true);
+            cf.interior_depth = g.positive("interior_depth", 0.5);
+            const toml::node* parts = g.get("parts");
+            if (!parts || !parts->is_table()) g.fail(parts, "parts", "expected [geometry.parts.NAME] tables, one per primitive");
+            std::map<std::string, ShapePtr> named;
+            for (const auto& [key, node] : *parts->as_table()) {
+                const std::string name(key.str());
+                if (!node.is_table()) g.fail(&node, "parts." + name, "expected a table [geometry.parts." + name + "]");
+                TableReader t(path, *node.as_table(), "geometry.parts." + name);
+                const std::string kind = t.string("kind", "", true);
+                ShapePtr shape = read_primitive(path, t, kind);
+                // Patches are called NAME.PATCH unless the part says otherwise.
+                const std::string prefix = t.string("prefix", name + ".");
+                std::map<std::string, std::string> rename;
+                if (const toml::node* n = t.get("names")) {
+                    if (!n->is_table()) t.fail(n, "names", "expected a table of old = \"new\" patch names");
+                    for (const auto& [k, v] : *n->as_table()) {
+                        if (!v.is_string()) t.fail(&v, "names", "expected a table of old = \"new\" patch names");
+                        rename[std::string(k.str())] = v.value<std::string>().value();
+                    }
+                }
+                try {
+                    shape = make_renamed(shape, prefix, rename);
+                } catch (const std::invalid_argument& e) {
+                    t.fail(t.get("names"), "names", e.what());
+                }
+                t.finish();
+                named[name] = shape;
+            }
+            const std::string expr = g.string("csg", "", true);
+            const toml::node* at = g.get("csg");
+            cf.shape = CsgParser(expr, named, [&](const std::string& msg) { g.fail(at, "csg", msg); }).parse();
         } else {
-            g.fail(g.get("type"), "type", "expected \"box\" or \"particles\", found \"" + cf.geometry + "\"");
+            g.fail(g.get("type"), "type",
+                   "expected \"box\", \"particles\", \"sphere\", \"cylinder\" or \"shape\", found \"" + cf.geometry + "\"");
         }
         g.finish();
     }

@@ -246,6 +246,12 @@ Solver build_solver(const CaseFile& cf, int threads) {
         if (cf.geometry == "box") {
             const double h = cf.h > 0.0 ? cf.h : cf.h_over_dx * cf.dx;
             s = std::make_unique<Solver>(make_box(cf.lower, cf.upper, cf.dx, cf.volumes), h, o);
+        } else if (cf.shape) {
+            const double h = cf.h > 0.0 ? cf.h : cf.h_over_dx * cf.dx;
+            CloudOptions co;
+            co.interior_depth = cf.interior_depth;
+            co.threads = threads;
+            s = std::make_unique<Solver>(make_cloud(*cf.shape, cf.dx, co).particles, h, o);
         } else {
             s = std::make_unique<Solver>(read_particles(cf), cf.h, o);
         }
@@ -305,7 +311,16 @@ std::string check_report(const CaseFile& cf, Solver& s) {
       << (cf.dt <= stable ? "ok" : "TOO LARGE") << "); " << static_cast<long>(std::ceil(cf.t_end / cf.dt - 1e-9))
       << " steps to t_end = " << fmt(cf.t_end, 6) << "\n"
       << "scheme " << to_string(s.options().scheme) << stencil_report(s) << "\n"
-      << probes.size() << " probes";
+      << probes.size() << " probes\n";
+    // The cloud: counts per patch and kind, the volume check, the smallest spacing.
+    double volume = 0.0;
+    bool exact = true;
+    if (cf.geometry == "box") volume = (cf.upper - cf.lower).prod();
+    if (cf.shape) {
+        volume = cf.shape->volume(cf.dx / 32.0);
+        exact = cf.shape->volume_is_exact();
+    }
+    r << report_cloud(s.particles(), cf.geometry == "particles" ? 0.0 : cf.dx, volume, exact).text(s.particles().patch_names());
     check_case_dt(cf, s);
     return r.str();
 }

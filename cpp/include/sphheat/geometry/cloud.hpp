@@ -39,7 +39,7 @@ struct CloudReport {
 };
 
 /// A cloud and its report; feature[i] is the FeatureKind of boundary particle i, 255 inside.
-struct Cloud {
+struct ShapeCloud {
     ParticleSet particles;
     CloudReport report;
     std::vector<std::uint8_t> feature;
@@ -53,7 +53,7 @@ struct Cloud {
 /// \throws std::invalid_argument when dx exceeds the smallest extent of the shape, when no
 /// lattice node lies inside, or when two particles are closer than options.min_spacing dx (a
 /// sliver thinner than the spacing), naming the particles and their positions.
-Cloud make_cloud(const Shape& shape, double dx, const CloudOptions& options = {});
+ShapeCloud make_cloud(const Shape& shape, double dx, const CloudOptions& options = {});
 
 /// \returns the report of any cloud against a reference volume (<= 0: unknown, no volume
 /// check); features are counted from the membership counts (1 face, 2 edge, >= 3 corner).

@@ -9,6 +9,7 @@
 
 #include "sphheat/physics/boundary_conditions.hpp"
 #include "sphheat/geometry/box.hpp"
+#include "sphheat/geometry/shape.hpp"
 #include "sphheat/discretisation/operators.hpp"
 
 namespace sphheat {
@@ -25,12 +26,14 @@ struct CaseFile {
     std::string path;  ///< the file it came from
     std::string text;  ///< its contents, as read
     // [geometry]
-    std::string geometry = "box";  ///< "box" or "particles"
+    std::string geometry = "box";  ///< "box", "particles", "sphere", "cylinder" or "shape"
     Eigen::Vector3d lower = Eigen::Vector3d::Constant(-1), upper = Eigen::Vector3d::Constant(1);
     double dx = 0.0;
     BoxVolumes volumes = BoxVolumes::uniform;
     std::string particles_file;  ///< CSV x,y,z,volume (geometry = "particles"), relative to the case file
     std::string boundary_file;   ///< CSV particle,patch,nx,ny,nz (geometry = "particles")
+    ShapePtr shape;              ///< geometry = "sphere", "cylinder" or "shape" (a CSG expression of parts)
+    double interior_depth = 0.5; ///< geometry.interior_depth (shapes): interior particles keep this times dx from the surface
     // [method]
     double h = 0.0;          ///< smoothing length, or 0 to use h_over_dx * dx
     double h_over_dx = 1.5;
