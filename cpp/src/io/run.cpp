@@ -97,6 +97,13 @@ ParticleSet read_particles(const CaseFile& cf) {
     Eigen::VectorXd v;
     if (ppath.size() > 4 && ppath.compare(ppath.size() - 4, 4, ".vtu") == 0) {
         const VtuPoints vtu = read_vtu_points(ppath);
+        if (vtu_has_memberships(vtu)) {
+            // A whole cloud, memberships included (write_cloud_vtu).
+            if (!cf.boundary_file.empty())
+                throw std::invalid_argument(cf.path + ": geometry.boundary: " + ppath +
+                                            " already carries the memberships (patch_k, normal_k); leave geometry.boundary out");
+            return read_cloud_vtu(ppath);
+        }
         const Eigen::VectorXd* vol = vtu.scalar("volume");
         if (!vol) throw std::invalid_argument(ppath + ": no point data 'volume' (one value per particle, length^3)");
         x = vtu.positions;
@@ -253,6 +260,12 @@ Solver build_solver(const CaseFile& cf, int threads) {
         if (cf.geometry == "box") {
             const double h = cf.h > 0.0 ? cf.h : cf.h_over_dx * cf.dx;
             s = std::make_unique<Solver>(make_box(cf.lower, cf.upper, cf.dx, cf.volumes), h, o);
+        } else if (cf.shape) {
+            const double h = cf.h > 0.0 ? cf.h : cf.h_over_dx * cf.dx;
+            CloudOptions co;
+            co.interior_depth = cf.interior_depth;
+            co.threads = threads;
+            s = std::make_unique<Solver>(make_cloud(*cf.shape, cf.dx, co).particles, h, o);
         } else {
             s = std::make_unique<Solver>(read_particles(cf), cf.h, o);
         }
@@ -312,7 +325,16 @@ std::string check_report(const CaseFile& cf, Solver& s) {
       << (cf.dt <= stable ? "ok" : explicit_limited(cf) ? "TOO LARGE" : "above, taken by " + cf.integrator.name) << "); " << static_cast<long>(std::ceil(cf.t_end / cf.dt - 1e-9))
       << " steps to t_end = " << fmt(cf.t_end, 6) << "\n"
       << "scheme " << to_string(s.options().scheme) << stencil_report(s) << "\n"
-      << probes.size() << " probes";
+      << probes.size() << " probes\n";
+    // The cloud: counts per patch and kind, the volume check, the smallest spacing.
+    double volume = 0.0;
+    bool exact = true;
+    if (cf.geometry == "box") volume = (cf.upper - cf.lower).prod();
+    if (cf.shape) {
+        volume = cf.shape->volume(cf.dx / 32.0);
+        exact = cf.shape->volume_is_exact();
+    }
+    r << report_cloud(s.particles(), cf.geometry == "particles" ? 0.0 : cf.dx, volume, exact).text(s.particles().patch_names());
     check_case_dt(cf, s);
     return r.str();
 }
