@@ -53,14 +53,14 @@ def current_rss_mb() -> float:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
 
 
-def jittered_solver(sh, dx, h_over_dx, threads, jitter=0.2, seed=7):
+def jittered_solver(sh, dx, h_over_dx, threads, support, jitter=0.2, seed=7):
     """The lattice with every coordinate not on a face moved by up to jitter dx (fixed seed)."""
     b = sh.Solver.box(**BOX, dx=dx, h_over_dx=h_over_dx, threads=threads)
     p, patch, normal = b.boundary_membership
     x = b.positions.copy()
     step = np.random.default_rng(seed).uniform(-jitter * dx, jitter * dx, x.shape)
     step[np.abs(np.abs(x) - 1.0) < 1e-12] = 0.0
-    return sh.Solver(x + step, b.volumes, b.h, p, patch, normal, b.patch_names, threads=threads)
+    return sh.Solver(x + step, b.volumes, b.h, p, patch, normal, b.patch_names, threads=threads, support=support)
 
 
 # --- children: each runs in its own process --------------------------------------------------------
@@ -70,9 +70,10 @@ def child_sphheat(a: dict) -> dict:
     base = current_rss_mb()
     t0 = time.perf_counter()
     if a.get("jitter"):
-        s = jittered_solver(sh, a["dx"], a["h_over_dx"], a["threads"])
+        s = jittered_solver(sh, a["dx"], a["h_over_dx"], a["threads"], a["support"])
     else:
-        s = sh.Solver.box(**BOX, dx=a["dx"], h_over_dx=a["h_over_dx"], threads=a["threads"], scheme=a["scheme"])
+        s = sh.Solver.box(**BOX, dx=a["dx"], h_over_dx=a["h_over_dx"], threads=a["threads"], scheme=a["scheme"],
+                          support=a["support"])
     s.set_material(rho=1.0, c=1.0, conductivity=1.0)
     s.set_convection("all", alpha=1.0, ambient=0.0)
     s.temperature = np.ones(s.n_particles)
@@ -299,7 +300,10 @@ CHILDREN = dict(sphheat=child_sphheat, skfem=child_skfem, scipy=child_scipy, leg
 
 def run_child(kind: str, **a) -> dict:
     """Runs one measurement in a fresh interpreter with OMP_NUM_THREADS set to its thread count."""
+    # Passive waiting: on a machine shared with other jobs, spinning OpenMP threads that lose their
+    # core turn a 1 ms step into 20 ms (measured at load 10 on 2 cores); idle, it costs little.
     env = dict(os.environ, OMP_NUM_THREADS=str(a.get("threads", 2)), OPENBLAS_NUM_THREADS="1")
+    env.setdefault("OMP_WAIT_POLICY", "passive")
     cmd = [sys.executable, os.path.abspath(__file__), "--child", kind, json.dumps(a)]
     out = subprocess.run(cmd, env=env, capture_output=True, text=True)
     if out.returncode != 0:
@@ -326,7 +330,7 @@ def legacy(args) -> Table:
     for scheme in args.schemes:
         for th in args.threads:
             r = median_of("legacy", args.repeats, ["setup", "step"], dx=args.dx, scheme=scheme, threads=th,
-                          steps=args.steps, h_over_dx=args.h_over_dx)
+                          steps=args.steps, h_over_dx=1.5)
             rows.append({"scheme": scheme, "threads": th, "setup": r["setup"], "step": r["step"]})
     base = rows[0]
     print(f"paper case R, dx = {args.dx}, medians of {args.repeats} runs, {args.steps} steps each")
@@ -341,12 +345,12 @@ def legacy(args) -> Table:
 def main(argv=None) -> Table:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--dx", type=float, default=0.05)
-    ap.add_argument("--h-over-dx", type=float, default=None,
-                    help="smoothing length of the positive scheme in units of dx (default: the solver's)")
+    ap.add_argument("--h-over-dx", type=float, default=1.0,
+                    help="smoothing length (largest support 2h) in units of dx")
     ap.add_argument("--steps", type=int, default=50, help="steps a repeat for the step time")
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--scaling", type=float, nargs="*", default=None,
-                    help="lattice spacings of the scaling rows (default 0.1, 0.05, 0.025, 0.0159: 9e3 to 2e6 particles)")
+    ap.add_argument("--scaling", type=int, nargs="*", default=None,
+                    help="particles a side of the scaling cubes (default 22 41 81 127: 1.1e4 to 2.0e6 particles)")
     ap.add_argument("--quick", action="store_true", help="small sizes (dx = 0.2, scaling 0.2 and 0.1) for the tests")
     ap.add_argument("--no-compare", action="store_true", help="skip scikit-fem and the NumPy/SciPy implementation")
     ap.add_argument("--schemes", nargs="+", default=None, choices=["positive", "paper", "damped"],
@@ -354,56 +358,60 @@ def main(argv=None) -> Table:
     ap.add_argument("--threads", type=int, nargs="+", default=None,
                     help="old form: thread counts of the per-scheme rows (default 1 2)")
     args = ap.parse_args(argv)
-    if args.h_over_dx is None:
-        args.h_over_dx = default_h_over_dx()
     if args.schemes or args.threads:
         args.schemes = args.schemes or ["positive", "paper"]
         args.threads = args.threads or [1, 2]
         return legacy(args)
     if args.quick:
         args.dx, args.steps, args.repeats = 0.2, 5, 1
-        args.scaling = args.scaling if args.scaling is not None else [0.2, 0.1]
+        args.scaling = args.scaling if args.scaling is not None else [11, 21]
     if args.scaling is None:
-        args.scaling = [0.1, 0.05, 0.025, 0.0159]  # 9,261 to 2,048,383 particles (127^3)
+        args.scaling = [22, 41, 81, 127]  # 10,648 to 2,048,383 particles
     th = 2
     load = os.getloadavg()[0]
     triad = run_child("triad", n=1 << (22 if args.quick else 25), repeats=5 if args.quick else 10, threads=th)["triad"]
     common = dict(dx=args.dx, h_over_dx=args.h_over_dx, threads=th, scheme="positive", steps=args.steps,
-                  repeats=args.repeats, dt=-1.0)
+                  repeats=args.repeats, dt=-1.0, support="compact")
     keys = ["setup", "step", "run"]
+    coarse = 2.0 * args.dx
     rows = {}
-    rows["sphheat"] = median_of("sphheat", args.repeats, keys, **common, field=True)
+    rows["sphheat"] = median_of("sphheat", args.repeats, keys, **common)
     rows["sphheat, jittered"] = median_of("sphheat", args.repeats, keys, **common, jitter=True)
+    rows[f"sphheat, dx = {coarse:g}"] = median_of("sphheat", args.repeats, keys, **dict(common, dx=coarse))
+    rows["sphheat, fixed"] = median_of("sphheat", args.repeats, keys, **dict(common, support="fixed"), field=True)
     if not args.no_compare:
+        sp = run_child("scipy", dx=args.dx, h_over_dx=args.h_over_dx, dt=rows["sphheat, fixed"]["dt"], threads=1)
+        rows["numpy/scipy, fixed"] = sp
         rows["scikit-fem"] = median_of("skfem", args.repeats, ["setup", "step", "run"], dx=args.dx, dt=1e-3, threads=th)
-        sp = run_child("scipy", dx=args.dx, h_over_dx=args.h_over_dx, dt=rows["sphheat"]["dt"], threads=1)
-        rows["numpy/scipy"] = sp
     for r in rows.values():
         r["total"] = r["setup"] + r["run"]
     ref = rows["sphheat"]
-    print(f"case R to t = {T_END}, dx = {args.dx} ({ref['n']:,} particles), h = {args.h_over_dx} dx, {th} threads; "
-          f"medians of {args.repeats} runs; triad {triad:.1f} GB/s; load average at start {load:.1f}")
-    print(f"{'code':<18} {'set-up s':>9} {'step ms':>8} {'steps':>6} {'total s':>8} {'Re1 %':>7} {'Re2 %':>7} "
+    print(f"case R to t = {T_END}; sphheat positive scheme, supports at most 2h, h = {args.h_over_dx} dx ('compact': "
+          f"smallest feasible per particle; 'fixed': 2h), dx = {args.dx} ({ref['n']:,} particles) unless named; "
+          f"{th} threads; medians of {args.repeats} runs; triad {triad:.1f} GB/s; load average at start {load:.1f}")
+    print(f"{'code':<22} {'set-up s':>9} {'step ms':>8} {'steps':>6} {'total s':>8} {'Re1 %':>7} {'Re2 %':>7} "
           f"{'nnz/row':>7} {'GB/s':>6} {'% triad':>7} {'peak MB':>8} {'vs sphheat':>10}")
     for name, r in rows.items():
         gbs = r["bytes_step"] / r["step"] * 1e-9 if "bytes_step" in r else float("nan")
         r["gbs"] = gbs
-        print(f"{name:<18} {r['setup']:9.3f} {1e3 * r['step']:8.3f} {r['steps_to_end']:6d} {r['total']:8.3f} "
+        print(f"{name:<22} {r['setup']:9.3f} {1e3 * r['step']:8.3f} {r['steps_to_end']:6d} {r['total']:8.3f} "
               f"{100 * r['re1']:7.4f} {100 * r['re2']:7.4f} {r['nnz'] / r['n'] if 'nnz' in r else float('nan'):7.1f} "
               f"{gbs:6.1f} {100 * gbs / triad:7.1f} {r['rss']:8.0f} {r['total'] / ref['total']:10.2f}")
-    if "numpy/scipy" in rows:
-        diff = np.abs(np.array(rows["numpy/scipy"]["field"]) - np.array(ref["field"])).max()
-        rows["numpy/scipy"]["field_difference"] = diff
-        print(f"numpy/scipy against sphheat: largest field difference {diff:.2e} K at t = {T_END}; "
-              f"sphheat is {rows['numpy/scipy']['total'] / ref['total']:.1f} times faster in total")
+    if "numpy/scipy, fixed" in rows:
+        fx, sp = rows["sphheat, fixed"], rows["numpy/scipy, fixed"]
+        diff = np.abs(np.array(sp["field"]) - np.array(fx["field"])).max()
+        sp["field_difference"] = diff
+        print(f"numpy/scipy against sphheat (both fixed supports, same dt): largest field difference {diff:.2e} K at "
+              f"t = {T_END}; sphheat {sp['total'] / fx['total']:.1f} times faster in total "
+              f"({sp['setup'] / fx['setup']:.1f} in set-up, {sp['step'] / fx['step']:.1f} a step)")
     for r in rows.values():
         r.pop("field", None)
     scaling = []
-    print(f"scaling, lattice cubes, h = {args.h_over_dx} dx, {th} threads (set-up, then {args.steps} steps x {args.repeats})")
+    print(f"scaling, lattice cubes, compact supports, h = {args.h_over_dx} dx, {th} threads (set-up, then {args.steps} steps x {args.repeats})")
     print(f"{'N':>10} {'set-up s':>9} {'us/particle':>11} {'step ms':>8} {'ns/particle':>11} {'peak MB':>8} {'B/particle':>10}")
-    for dx in args.scaling:
-        r = run_child("sphheat", dx=dx, h_over_dx=args.h_over_dx, threads=th, scheme="positive", steps=args.steps,
-                      repeats=args.repeats, dt=-1.0, full=False)
+    for side in args.scaling:
+        r = run_child("sphheat", dx=2.0 / (side - 1), h_over_dx=args.h_over_dx, threads=th, scheme="positive", steps=args.steps,
+                      repeats=args.repeats, dt=-1.0, full=False, support="compact")
         r["bytes_per_particle"] = r["rss_over_base"] * 2**20 / r["n"]
         scaling.append(r)
         print(f"{r['n']:>10,} {r['setup']:9.3f} {1e6 * r['setup'] / r['n']:11.2f} {1e3 * r['step']:8.3f} "
@@ -411,13 +419,6 @@ def main(argv=None) -> Table:
     table = Table()
     table.sections = dict(rows=rows, scaling=scaling, triad=triad, load=load)
     return table
-
-
-def default_h_over_dx() -> float:
-    """The smoothing length Solver.box uses when none is given (read from its signature)."""
-    import sphheat_core as sh
-    s = sh.Solver.box(**BOX, dx=1.0)
-    return s.h / 1.0
 
 
 if __name__ == "__main__":

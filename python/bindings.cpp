@@ -83,19 +83,21 @@ PYBIND11_MODULE(_core, m) {
                          const std::vector<int>& boundary_particle, const std::vector<int>& boundary_patch,
                          const Points& boundary_normal, const std::vector<std::string>& patch_names,
                          const std::string& kernel, const std::string& type_ii, int threads, const std::string& scheme,
-                         double damping) {
-                 SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping};
+                         double damping, const std::string& support) {
+                 SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping,
+                                 support_from_string(support)};
                  py::gil_scoped_release release;
                  return Solver(ParticleSet(positions, volumes, patch_names, boundary_particle, boundary_patch, boundary_normal), h, o);
              }),
              py::arg("positions"), py::arg("volumes"), py::arg("h"), py::arg("boundary_particle"),
              py::arg("boundary_patch"), py::arg("boundary_normal"), py::arg("patch_names"),
              py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
-             py::arg("scheme") = "positive", py::arg("damping") = 0.005)
+             py::arg("scheme") = "positive", py::arg("damping") = 0.005, py::arg("support") = "fixed")
         .def_static("box", [](const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx, double h_over_dx,
                               const std::string& kernel, const std::string& type_ii, int threads, const std::string& volumes,
-                              const std::string& scheme, double damping) {
-                        SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping};
+                              const std::string& scheme, double damping, const std::string& support) {
+                        SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping,
+                                        support_from_string(support)};
                         const BoxVolumes v = box_volumes_from_string(volumes);
                         py::gil_scoped_release release;
                         return Solver::box(lower, upper, dx, h_over_dx, o, v);
@@ -103,6 +105,7 @@ PYBIND11_MODULE(_core, m) {
                     py::arg("lower"), py::arg("upper"), py::arg("dx"), py::arg("h_over_dx") = 1.5,
                     py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
                     py::arg("volumes") = "uniform", py::arg("scheme") = "positive", py::arg("damping") = 0.005,
+                    py::arg("support") = "fixed",
                     "Box lattice [lower, upper] with spacing dx and patches x-, x+, y-, y+, z-, z+; h = h_over_dx dx.\n"
                     "volumes: 'uniform' (dx^3 each, the paper's) or 'trapezoid' (halved per face, summing to the box volume).")
         .def("set_material", [](Solver& s, const ArrayIn& rho, const ArrayIn& c, const ArrayIn& conductivity) {
@@ -143,6 +146,8 @@ PYBIND11_MODULE(_core, m) {
         .def_property_readonly("type_ii", [](const Solver& s) { return to_string(s.options().type_ii); })
         .def_property_readonly("scheme", [](const Solver& s) { return to_string(s.options().scheme); })
         .def_property_readonly("damping", [](const Solver& s) { return s.options().damping; })
+        .def_property_readonly("support", [](const Solver& s) { return to_string(s.options().support); },
+                               "'compact' (the positive scheme's stencils on the smallest feasible support, at most 2h) or 'fixed' (2h).")
         .def_property_readonly("positions", [](const Solver& s) { return s.particles().positions(); })
         .def_property_readonly("volumes", [](const Solver& s) { return s.particles().volumes(); })
         .def_property_readonly("patch_names", [](const Solver& s) { return s.particles().patch_names(); })
@@ -199,10 +204,12 @@ PYBIND11_MODULE(_core, m) {
             d["beta"] = p.beta;
             d["residual"] = p.residual;
             d["iterations"] = p.iterations;
+            d["support"] = p.support;
             return d;
         },
            "The positive scheme's stencils: dict of weights (N x N CSR, w_ij >= 0), beta (M, per membership), "
-           "residual and iterations (N) of the per-particle moment solve. Empty for other schemes.")
+           "residual and iterations (N) of the per-particle moment solve, support (N, the smoothing length of each "
+           "stencil, m; its radius is twice that). Empty for other schemes.")
         .def("flux", &Solver::flux, "lambda grad T (N, 3) at the current temperatures.")
         .def("heat_content", &Solver::heat_content, "sum_i V_i rho_i c_i T_i.");
 }

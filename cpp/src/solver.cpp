@@ -264,7 +264,9 @@ void Solver::prepare_positive() {
     }
     const StencilContext ctx{particles_, neighbours_, *kernel_, h_};
     const Points div_lambda = plain_axis_derivatives(ctx, material_.conductivity, options_.threads);
-    positive_ = positive_laplacian(ctx, material_.conductivity, div_lambda, p.fixed, ghost, options_.threads);
+    PositiveLaplacianOptions po;
+    po.compact = options_.support == Support::compact;
+    positive_ = positive_laplacian(ctx, material_.conductivity, div_lambda, p.fixed, ghost, options_.threads, po);
     // The diagonal is -sum_j w_ij (taken in the assembly) plus these boundary terms.
     Eigen::VectorXd diag = Eigen::VectorXd::Zero(n);
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);

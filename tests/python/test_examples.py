@@ -28,10 +28,12 @@ def test_benchmark_quick_table(capsys):
     same Newton solve to 1e-11, so agreement far below the scheme's 0.7 % error; bound 1e-9)."""
     table = benchmark.main(["--quick"])
     rows = table.sections["rows"]
-    assert set(rows) == {"sphheat", "sphheat, jittered", "scikit-fem", "numpy/scipy"}
-    assert rows["numpy/scipy"]["field_difference"] < 1e-9
-    # Case R at dx = 0.2: measured Re1 0.69 % (sphheat) and 0.34 % (scikit-fem); bounds 1.5x.
-    assert rows["sphheat"]["re1"] < 0.0105 and rows["scikit-fem"]["re1"] < 0.0051
+    assert set(rows) == {"sphheat", "sphheat, jittered", "sphheat, dx = 0.4", "sphheat, fixed", "numpy/scipy, fixed",
+                         "scikit-fem"}
+    assert rows["numpy/scipy, fixed"]["field_difference"] < 1e-9
+    # Case R at dx = 0.2: measured Re1 0.101 % (sphheat, compact supports) and 0.34 % (scikit-fem);
+    # bounds 1.5x the measured.
+    assert rows["sphheat"]["re1"] < 0.0015 and rows["scikit-fem"]["re1"] < 0.0051
     assert [r["n"] for r in table.sections["scaling"]] == [1331, 9261]
     assert "% triad" in capsys.readouterr().out
 

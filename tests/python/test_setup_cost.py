@@ -77,8 +77,8 @@ def test_gershgorin_dt_keeps_the_maximum_principle(jitter):
     assert m.sum(axis=1).max() <= 1.0 + 1e-13
     ev = np.linalg.eigvals(a.toarray())
     assert np.abs(1.0 + dt * ev).max() <= 1.0 + 1e-12
-    # The provable limit lies inside the power-iteration estimate (measured ratio 0.55-0.61 on
-    # these clouds); it must not exceed it.
+    # The provable limit lies inside the power-iteration estimate (measured ratio 0.563 and
+    # 0.556 on these clouds); it must not exceed it.
     assert dt <= s.stable_dt()
 
 
@@ -109,3 +109,76 @@ def test_step_above_gershgorin_still_checked_against_stable_dt():
     s.advance(t_end=0.5 * (g + st), dt=0.5 * (g + st))
     with pytest.raises(ValueError, match="exceeds the forward Euler stability limit"):
         s.advance(t_end=1.0, dt=1.01 * st)
+
+
+# --- compact supports -------------------------------------------------------------------------------
+
+import supports  # examples/, on the path through conftest  # noqa: E402
+
+
+def compact_cube(bc, jitter):
+    return cubes.cube(bc, "positive", dx=0.2, jitter=jitter, seed=7, support="compact")
+
+
+def test_compact_supports_on_the_lattice_are_seven_point_stencils():
+    """On the lattice the 6 face neighbours (first support 1.2 dx, h_i = 0.6 dx) already admit the
+    non-negative quadratic-exact stencil: the standard 7-point Laplacian, w = 1/dx^2, at interior
+    particles; every stencil takes that first support (Seibold's minimal count in 3-D)."""
+    s = compact_cube("R", 0.0)
+    st = s.positive_stencils()
+    assert np.allclose(st["support"], 0.6 * 0.2, rtol=1e-12)
+    w = st["weights"]
+    counts = np.diff(w.indptr)
+    interior = s.particle_class == int(sh.ParticleClass.interior)
+    assert np.all(counts[interior] == 6)
+    np.testing.assert_allclose(w.data[np.repeat(interior, counts)], 1.0 / 0.2**2, rtol=1e-9)
+
+
+@pytest.mark.parametrize("jitter", [0.0, 0.2])
+def test_compact_stencils_exact_for_quadratics(jitter):
+    """T = |x|^2/2: Laplacian 3, n . grad T = 1 on every face; flux q = 1 on all faces, so
+    A T + b = 3 at every particle with compact supports too (measured 2.1e-11 and 7.5e-11; bound 1e-8, that
+    of the fixed-support test), and the weights stay non-negative."""
+    s = compact_cube("N", jitter)
+    a, b = s.semi_discrete_operator()
+    x = s.positions
+    assert np.abs(a @ (0.5 * np.sum(x**2, axis=1)) + b - 3.0).max() < 1e-8
+    assert s.positive_stencils()["weights"].data.min() >= 0.0
+
+
+def test_compact_stencils_on_a_sphere_are_exact_for_quadratics_and_do_not_grow():
+    """The curved body of examples/supports.py (lattice inside, Fibonacci points on the unit
+    sphere, dx = 0.25, 380 particles): with flux q = 1 through the surface, T = |x|^2/2 (radial
+    derivative r = 1 on it) has A T + b = 3 everywhere (measured 3.9e-11; bound 1e-8), and the
+    dense spectrum with convection has no growing mode (Metzler rows: max Re <= round-off)."""
+    s = supports.sphere_cloud(0.25, 1.5, support="compact")
+    s.set_flux("all", q=1.0)
+    a, b = s.semi_discrete_operator()
+    x = s.positions
+    assert np.abs(a @ (0.5 * np.sum(x**2, axis=1)) + b - 3.0).max() < 1e-8
+    s.set_convection("all", alpha=1.0, ambient=0.0)
+    a, _ = s.semi_discrete_operator()
+    ev = np.linalg.eigvals(a.toarray())
+    assert ev.real.max() <= 1e-9 * np.abs(ev).max()
+
+
+def test_sphere_exact_solution_is_the_series():
+    """The ball's exact solution (Bi = 1, roots mu_n = (n - 1/2) pi) starts at T = 1 inside (the
+    series converges slowly at t = 0: 2e-3 at 200 terms away from the surface) and meets the
+    convection condition -dT/dr = T at r = 1 for t > 0 (central difference, 1e-6)."""
+    x = np.array([[0.0, 0.0, 0.0], [0.3, 0.2, 0.1], [0.0, 0.5, 0.0]])
+    np.testing.assert_allclose(supports.sphere_exact(x, 0.0, terms=2000), 1.0, atol=2e-3)
+    e = 1e-5
+    r = np.array([[1.0 - e, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0 + e, 0.0, 0.0]])
+    t = supports.sphere_exact(r, 0.1)
+    assert abs(-(t[2] - t[0]) / (2 * e) - t[1]) < 1e-6
+
+
+def test_supports_example_compact_is_more_accurate():
+    """examples/supports.py at dx = 0.2 on the three bodies: compact supports reach a smaller Re1
+    than the fixed support of 2h = 3 dx on each (measured at dx = 0.1: 0.028 against 0.171 %
+    (lattice), 0.040 against 0.175 % (jittered), 0.040 against 0.145 % (sphere))."""
+    rows = supports.main(["--dx", "0.2", "--configs", "compact:1.5", "fixed:1.5"])
+    by = {(r["body"], r["support"]): r for r in rows}
+    for body in ("lattice", "jittered", "sphere"):
+        assert by[(body, "compact")]["re1"] < by[(body, "fixed")]["re1"], body

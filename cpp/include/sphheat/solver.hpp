@@ -45,6 +45,10 @@ struct SolverOptions {
     /// beta of the damped scheme: dT/dt -= beta h^2 (V rho c)^-1 S (V lambda_mean)^-1 S T, S the
     /// pairwise Laplacian (operators.hpp); dimensionless, >= 0.
     double damping = 0.005;
+    /// Positive scheme: each particle's stencil on the full 2h (fixed, the default) or on the
+    /// smallest feasible support within 2h (compact); see PositiveLaplacianOptions::compact and
+    /// docs/performance.md (compact is faster and more accurate, but needs smaller steps).
+    Support support = Support::fixed;
 };
 
 /// Transient heat conduction rho c dT/dt = div(Lambda grad T) + Q on a particle cloud with the

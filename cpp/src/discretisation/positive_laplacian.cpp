@@ -73,8 +73,10 @@ struct Solve {
 
 // Maximum-entropy weights w_k = w0_k exp(phi_k . mu) meeting phi^T w = d, by Newton on the
 // convex dual F(mu) = sum_k w_k(mu) - mu . d with backtracking. `w` returns the weights.
+// With `unbounded` > 0 the solve also stops once F < -unbounded: the dual of an infeasible moment
+// problem is unbounded below, and a trial support need not be followed that far.
 Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const Vec9& d, int active,
-             const PositiveLaplacianOptions& o, std::vector<double>& w) {
+             const PositiveLaplacianOptions& o, std::vector<double>& w, double unbounded = 0.0) {
     const size_t k = phi.size();
     Vec9 mu = Vec9::Zero();
     w.assign(k, 0.0);
@@ -129,6 +131,7 @@ Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const 
             }
         }
         if (!moved) break;  // stagnated: round-off level of the dual
+        if (unbounded > 0.0 && f < -unbounded) break;
     }
     return s;
 }
@@ -143,38 +146,39 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
     const int n = particles.size();
     const Points& x = particles.positions();
     const Eigen::VectorXd& vol = particles.volumes();
-    const double s = ctx.h;
+    if (!(options.first_radius > 0.0) || !(options.growth > 1.0) || options.trial_iterations < 1)
+        throw std::invalid_argument("positive_laplacian: compact supports need first_radius > 0, growth > 1 and "
+                                    "trial_iterations >= 1");
 
     PositiveLaplacian out;
     out.beta = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(particles.member_patch().size()));
     out.residual = Eigen::VectorXd::Zero(n);
     out.iterations = Eigen::VectorXi::Zero(n);
+    out.support = Eigen::VectorXd::Zero(n);
     std::vector<double> values(nb.indices.size(), 0.0);
     std::vector<int> failed(static_cast<size_t>(resolve_thread_count(threads)), -1);
     std::vector<std::vector<MixedMoment>> mixed(static_cast<size_t>(n));
 
+    const double full_radius = ctx.kernel.support_factor() * ctx.h;
+
 #pragma omp parallel num_threads(resolve_thread_count(threads))
     {
         std::vector<Vec9> phi;
-        std::vector<double> w0, w;
+        std::vector<double> w0, w, dist, radii;
         std::vector<Eigen::Vector3d> normals;
-        std::vector<int> ghost_member;
+        std::vector<int> ghost_member, sel;
 #pragma omp for schedule(dynamic, 64)
         for (int i = 0; i < n; ++i) {
             if (skip[static_cast<size_t>(i)]) continue;
             const int begin = nb.offsets[static_cast<size_t>(i)], end = nb.offsets[static_cast<size_t>(i) + 1];
-            phi.clear();
-            w0.clear();
-            normals.clear();
-            ghost_member.clear();
+            dist.clear();
+            double nearest = std::numeric_limits<double>::infinity();
             for (int p = begin; p < end; ++p) {
-                const int j = nb.indices[static_cast<size_t>(p)];
-                const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
-                const double d = r.norm();
-                phi.push_back(features(r, s));
-                // Brookshaw prior 2 V_j F(r) / r, scaled by s^2 to be dimensionless.
-                w0.push_back(std::max(vol[j] * 2.0 * -ctx.kernel.derivative(d, ctx.h) / d * s * s, 1e-300));
+                const double d = (x.row(nb.indices[static_cast<size_t>(p)]) - x.row(i)).norm();
+                dist.push_back(d);
+                nearest = std::min(nearest, d);
             }
+            ghost_member.clear();
             for (int m = particles.patch_begin(i); m < particles.patch_begin(i + 1); ++m)
                 if (ghost_normal.row(m).squaredNorm() > 0.0) ghost_member.push_back(m);
             // Ghosts in an order fixed by their normals, not by patch numbering, so that the same
@@ -183,78 +187,115 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
                 const auto ra = ghost_normal.row(a), rb = ghost_normal.row(b);
                 return std::lexicographical_compare(ra.data(), ra.data() + 3, rb.data(), rb.data() + 3);
             });
-            for (int m : ghost_member) {
-                const Eigen::Vector3d nrm = ghost_normal.row(m).transpose();
-                Vec9 f = Vec9::Zero();
-                f.head<3>() = nrm;
-                phi.push_back(f);
-                w0.push_back(1.0);
-                normals.push_back(nrm);
+            // Supports to try: the full 2h only, or (compact) radii growing geometrically from
+            // first_radius times the nearest neighbour's distance, the full 2h last.
+            radii.clear();
+            if (options.compact) {
+                for (double r = options.first_radius * nearest; r < full_radius; r *= options.growth) radii.push_back(r);
             }
+            radii.push_back(full_radius);
             const Eigen::Vector3d lam = conductivity.row(i).transpose();
             const double scale = lam.mean();
-            Vec9 d;
-            d << div_conductivity.row(i).transpose() * (s / scale), lam / scale, 0.0, 0.0, 0.0;
-            // A mixed moment n'_a^T M n'_b is dropped only where no non-negative stencil can meet it:
-            // a convex wedge (no neighbour outside either face) between faces that are not nearly
-            // parallel (a seam between two patches of one face keeps every constraint).
-            std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> dropped;
-            std::vector<std::pair<size_t, size_t>> dropped_index;
-            for (size_t a = 0; a < normals.size(); ++a) {
-                for (size_t b = a + 1; b < normals.size(); ++b) {
-                    if (std::abs(normals[a].dot(normals[b])) > 0.9) continue;
-                    bool convex = true;
-                    for (int p = begin; p < end && convex; ++p) {
-                        const int j = nb.indices[static_cast<size_t>(p)];
-                        const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
-                        convex = r.dot(normals[a]) <= 1e-6 * s && r.dot(normals[b]) <= 1e-6 * s;
-                    }
-                    if (!convex) continue;
-                    dropped.emplace_back(normals[a], normals[b]);
-                    dropped_index.emplace_back(a, b);
+            for (size_t c = 0; c < radii.size(); ++c) {
+                const bool last = c + 1 == radii.size();
+                const double hs = last ? ctx.h : radii[c] / ctx.kernel.support_factor();  // this stencil's h
+                const double s = hs;  // length scale of the solve
+                sel.clear();
+                phi.clear();
+                w0.clear();
+                normals.clear();
+                for (int p = begin; p < end; ++p) {
+                    const double d = dist[static_cast<size_t>(p - begin)];
+                    if (!last && !(d < radii[c])) continue;
+                    const int j = nb.indices[static_cast<size_t>(p)];
+                    const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
+                    sel.push_back(p);
+                    phi.push_back(features(r, s));
+                    // Brookshaw prior 2 V_j F(r) / r, scaled by s^2 to be dimensionless.
+                    w0.push_back(std::max(vol[j] * 2.0 * -ctx.kernel.derivative(d, hs) / d * s * s, 1e-300));
                 }
-            }
-            Mat9 proj;
-            const int active = constraint_map(dropped, proj);
-            for (auto& f : phi) f = proj * f;
-            const Vec9 dp = proj * d;
-            const Solve result = newton(phi, w0, dp, active, options, w);
-            out.residual[i] = result.residual;
-            out.iterations[i] = result.iterations;
-            bool finite = std::isfinite(result.residual);
-            for (double v : w) finite = finite && std::isfinite(v);
-            if (!finite) out.residual[i] = std::numeric_limits<double>::infinity();
-            if (!finite || !(result.residual <= options.accept)) {
-                int& slot = failed[static_cast<size_t>(thread_index())];
-                if (slot < 0 || i < slot) slot = i;
-                continue;
-            }
-            const int count = end - begin;
-            for (int p = 0; p < count; ++p) values[static_cast<size_t>(begin + p)] = w[static_cast<size_t>(p)] * scale / (s * s);
-            for (size_t g = 0; g < ghost_member.size(); ++g)
-                out.beta[ghost_member[g]] = w[static_cast<size_t>(count) + g] * scale / s;
-            if (dropped.empty()) continue;
-            // E = M - Lambda, M = 1/2 sum_j w_ij x_ji x_ji^T: what the dropped constraints left.
-            Eigen::Matrix3d e = -lam.asDiagonal().toDenseMatrix();
-            for (int p = 0; p < count; ++p) {
-                const Eigen::Vector3d r = (x.row(nb.indices[static_cast<size_t>(begin + p)]) - x.row(i)).transpose();
-                e.noalias() += 0.5 * values[static_cast<size_t>(begin + p)] * r * r.transpose();
-            }
-            const Points& raw = particles.member_normal();
-            for (const auto& [a, b] : dropped_index) {
-                const int ma = ghost_member[a], mb = ghost_member[b];
-                const Eigen::Vector3d& na = normals[a];
-                const Eigen::Vector3d& nbv = normals[b];
-                // The face conditions give n'_a^T H n'_b only when each direction is tangent to the
-                // other face; otherwise the dropped term stays a truncation error.
-                if (std::abs(nbv.dot(raw.row(ma).transpose())) > 1e-9 || std::abs(na.dot(raw.row(mb).transpose())) > 1e-9)
-                    continue;
-                // E : S / (S : S) with S = sym(n'_a n'_b^T) (the S of different pairs are orthogonal
-                // for orthonormal n'). gamma = 2 n'_a^T M n'_b >= 0 on a convex wedge; a
-                // round-off negative one is not used, so the diagonal can only decrease.
-                const Eigen::Matrix3d sym = 0.5 * (na * nbv.transpose() + nbv * na.transpose());
-                const double gamma = (e.cwiseProduct(sym)).sum() / sym.squaredNorm();
-                if (gamma > 0.0) mixed[static_cast<size_t>(i)].push_back(MixedMoment{i, ma, mb, gamma});
+                // Six points are the fewest a quadratic-exact 3-D stencil can have (the 7-point one).
+                if (!last && sel.size() + ghost_member.size() < 6) continue;
+                for (int m : ghost_member) {
+                    const Eigen::Vector3d nrm = ghost_normal.row(m).transpose();
+                    Vec9 f = Vec9::Zero();
+                    f.head<3>() = nrm;
+                    phi.push_back(f);
+                    w0.push_back(1.0);
+                    normals.push_back(nrm);
+                }
+                Vec9 d;
+                d << div_conductivity.row(i).transpose() * (s / scale), lam / scale, 0.0, 0.0, 0.0;
+                // A mixed moment n'_a^T M n'_b is dropped only where no non-negative stencil can meet
+                // it: a convex wedge (no neighbour outside either face) between faces that are not
+                // nearly parallel (a seam between two patches of one face keeps every constraint).
+                std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> dropped;
+                std::vector<std::pair<size_t, size_t>> dropped_index;
+                for (size_t a = 0; a < normals.size(); ++a) {
+                    for (size_t b = a + 1; b < normals.size(); ++b) {
+                        if (std::abs(normals[a].dot(normals[b])) > 0.9) continue;
+                        bool convex = true;
+                        for (size_t q = 0; q < sel.size() && convex; ++q) {
+                            const int j = nb.indices[static_cast<size_t>(sel[q])];
+                            const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
+                            convex = r.dot(normals[a]) <= 1e-6 * s && r.dot(normals[b]) <= 1e-6 * s;
+                        }
+                        if (!convex) continue;
+                        dropped.emplace_back(normals[a], normals[b]);
+                        dropped_index.emplace_back(a, b);
+                    }
+                }
+                Mat9 proj;
+                const int active = constraint_map(dropped, proj);
+                for (auto& f : phi) f = proj * f;
+                const Vec9 dp = proj * d;
+                PositiveLaplacianOptions o = options;
+                if (!last) o.max_iterations = options.trial_iterations;
+                // F starts at sum_j w0_j = O(10) and ends near it when the problem is well posed
+                // (weights and multipliers O(1) in the scaled units); -1e4 is far below any
+                // comfortably feasible optimum.
+                const Solve result = newton(phi, w0, dp, active, o, w, last ? 0.0 : 1e4);
+                bool finite = std::isfinite(result.residual);
+                for (double v : w) finite = finite && std::isfinite(v);
+                // A smaller support is taken only when its problem is comfortably feasible (Newton
+                // converged to the tolerance); a thin feasible set grows to the next support.
+                const bool ok = finite && result.residual <= (last ? options.accept : options.tolerance);
+                if (!ok && !last) continue;
+                out.residual[i] = finite ? result.residual : std::numeric_limits<double>::infinity();
+                out.iterations[i] = result.iterations;
+                if (!ok) {
+                    int& slot = failed[static_cast<size_t>(thread_index())];
+                    if (slot < 0 || i < slot) slot = i;
+                    break;
+                }
+                out.support[i] = hs;
+                const size_t count = sel.size();
+                for (size_t q = 0; q < count; ++q) values[static_cast<size_t>(sel[q])] = w[q] * scale / (s * s);
+                for (size_t g = 0; g < ghost_member.size(); ++g) out.beta[ghost_member[g]] = w[count + g] * scale / s;
+                if (dropped.empty()) break;
+                // E = M - Lambda, M = 1/2 sum_j w_ij x_ji x_ji^T: what the dropped constraints left.
+                Eigen::Matrix3d e = -lam.asDiagonal().toDenseMatrix();
+                for (size_t q = 0; q < count; ++q) {
+                    const Eigen::Vector3d r = (x.row(nb.indices[static_cast<size_t>(sel[q])]) - x.row(i)).transpose();
+                    e.noalias() += 0.5 * values[static_cast<size_t>(sel[q])] * r * r.transpose();
+                }
+                const Points& raw = particles.member_normal();
+                for (const auto& [a, b] : dropped_index) {
+                    const int ma = ghost_member[a], mb = ghost_member[b];
+                    const Eigen::Vector3d& na = normals[a];
+                    const Eigen::Vector3d& nbv = normals[b];
+                    // The face conditions give n'_a^T H n'_b only when each direction is tangent to
+                    // the other face; otherwise the dropped term stays a truncation error.
+                    if (std::abs(nbv.dot(raw.row(ma).transpose())) > 1e-9 || std::abs(na.dot(raw.row(mb).transpose())) > 1e-9)
+                        continue;
+                    // E : S / (S : S) with S = sym(n'_a n'_b^T) (the S of different pairs are
+                    // orthogonal for orthonormal n'). gamma = 2 n'_a^T M n'_b >= 0 on a convex wedge;
+                    // a round-off negative one is not used, so the diagonal can only decrease.
+                    const Eigen::Matrix3d sym = 0.5 * (na * nbv.transpose() + nbv * na.transpose());
+                    const double gamma = (e.cwiseProduct(sym)).sum() / sym.squaredNorm();
+                    if (gamma > 0.0) mixed[static_cast<size_t>(i)].push_back(MixedMoment{i, ma, mb, gamma});
+                }
+                break;
             }
         }
     }
@@ -311,6 +352,15 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
 }  // namespace sphheat
 
 namespace sphheat {
+
+std::string to_string(Support s) { return s == Support::compact ? "compact" : "fixed"; }
+
+Support support_from_string(const std::string& name) {
+    if (name == "compact") return Support::compact;
+    if (name == "fixed") return Support::fixed;
+    throw std::invalid_argument("unknown support '" + name + "'; choose 'compact' (the smallest feasible stencil per "
+                                "particle) or 'fixed' (the full 2h)");
+}
 
 SparseRowMatrix assemble_positive_operator(const SparseRowMatrix& weights, const Eigen::VectorXd& extra_diagonal,
                                            const Eigen::VectorXd& row_scale, const std::vector<char>& skip, int threads) {

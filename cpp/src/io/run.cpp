@@ -157,7 +157,14 @@ std::vector<Probe> build_probes(const CaseFile& cf, Solver& s) {
     }
 }
 
+// The positive scheme's provable limit accepts most case steps for free; only a step above it is
+// checked against the power-iteration estimate (which is then computed).
+bool within_gershgorin(const CaseFile& cf, Solver& s) {
+    return s.options().scheme == Scheme::positive && cf.dt <= s.gershgorin_dt();
+}
+
 void check_case_dt(const CaseFile& cf, Solver& s) {
+    if (within_gershgorin(cf, s)) return;
     if (cf.dt > s.stable_dt()) {
         throw std::invalid_argument(cf.path + ": time.dt = " + fmt(cf.dt, 6) + " exceeds the forward Euler stability limit " +
                                     fmt(s.stable_dt(), 6));
@@ -309,7 +316,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     const auto t_setup = clock::now();
     Solver s = build_solver(cf, opt.threads);
     const std::vector<Probe> probes = build_probes(cf, s);
-    s.stable_dt();  // builds the operators now, so they count as set-up
+    s.semi_discrete();  // builds the operators now, so they count as set-up
     const double setup_s = std::chrono::duration<double>(clock::now() - t_setup).count();
     check_case_dt(cf, s);
     const Points& x = s.particles().positions();
@@ -384,8 +391,10 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
           << count[1] << ", \"type_i\": " << count[2] << ", \"type_ii\": " << count[3] << "},\n  \"h\": " << fmt(s.h())
           << ",\n  \"scheme\": " << json_string(to_string(s.options().scheme))
           << ",\n  \"stencil_residual_max\": " << fmt(stencil_residual(s))
-          << ",\n  \"threads\": " << s.options().threads << ",\n  \"dt\": " << fmt(cf.dt) << ",\n  \"stable_dt\": "
-          << fmt(s.stable_dt()) << ",\n  \"t_end\": " << fmt(cf.t_end) << ",\n  \"time\": " << fmt(s.time())
+          << ",\n  \"threads\": " << s.options().threads << ",\n  \"dt\": " << fmt(cf.dt)
+          << (s.options().scheme == Scheme::positive ? ",\n  \"gershgorin_dt\": " + fmt(s.gershgorin_dt()) : std::string())
+          // The power-iteration estimate only where the run needed it (a step above gershgorin_dt).
+          << (within_gershgorin(cf, s) ? std::string() : ",\n  \"stable_dt\": " + fmt(s.stable_dt())) << ",\n  \"t_end\": " << fmt(cf.t_end) << ",\n  \"time\": " << fmt(s.time())
           << ",\n  \"steps\": " << s.steps_taken() << ",\n  \"wall_time_s\": {\"setup\": " << fmt(setup_s, 6)
           << ", \"stepping\": " << fmt(stepping_s, 6) << "}\n}\n";
         write_file_atomically((out / "run.json").string(), j.str());

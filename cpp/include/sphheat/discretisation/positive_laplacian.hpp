@@ -17,6 +17,8 @@
 /// Non-negative off-diagonal weights and zero row sums make the assembled operator a Metzler
 /// matrix whose Gershgorin discs lie in Re <= 0: no eigenvalue can have a positive real part.
 
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -48,8 +50,11 @@ struct PositiveLaplacian {
     Eigen::VectorXd beta;
     /// N values: max-norm residual of the scaled moment conditions at each particle (0 if skipped).
     Eigen::VectorXd residual;
-    /// N values: Newton iterations taken at each particle.
+    /// N values: Newton iterations taken at each particle (in the solve that was kept).
     Eigen::VectorXi iterations;
+    /// N values: the smoothing length of each particle's stencil (its support is 2 support_i),
+    /// the solver's h unless compact supports are on; 0 if skipped.
+    Eigen::VectorXd support;
 };
 
 /// Settings of the per-particle Newton solve.
@@ -58,7 +63,25 @@ struct PositiveLaplacianOptions {
     double accept = 1e-6;      ///< largest residual accepted when Newton stagnates (slow convergence
                                ///< where the feasible set is thin, at some jittered edges)
     int max_iterations = 200;
+    /// Compact supports: each particle's stencil uses the smallest support that admits a
+    /// comfortably feasible (Newton converged to `tolerance`) non-negative quadratic-exact stencil,
+    /// trying the radii first_radius * (nearest neighbour distance) * growth^k below 2h, then 2h
+    /// (the full neighbour list). Off: every stencil uses the full 2h (the earlier behaviour).
+    bool compact = false;
+    double first_radius = 1.2;  ///< in units of the nearest neighbour's distance: on a lattice only the 6 face neighbours
+    double growth = 1.2;        ///< ratio of successive radii (> 1)
+    int trial_iterations = 12;  ///< Newton cap below 2h (feasible ones converge in 3-9 steps, measured)
 };
+
+/// How each particle's support is chosen (see PositiveLaplacianOptions::compact).
+enum class Support : std::uint8_t {
+    fixed = 0,    ///< the full 2h everywhere
+    compact = 1,  ///< the smallest feasible support per particle, at most 2h
+};
+
+/// \returns "fixed" or "compact"; support_from_string is the inverse (throws on other names).
+std::string to_string(Support s);
+Support support_from_string(const std::string& name);
 
 /// Builds the stencils.
 /// \param conductivity N x 3 per-axis conductivities Lambda_i.
