@@ -273,6 +273,9 @@ scheme : str, optional
     hyperviscosity).
 damping : float, optional
     ``beta`` of the damped scheme (default 0.005, dimensionless, >= 0).
+support : {"fixed", "compact"}, optional
+    The positive scheme's stencil support: ``"fixed"`` (every stencil over the kernel support
+    ``2h``, the default) or ``"compact"`` (each particle's smallest feasible support, at most ``2h``).
 
 Raises
 ------
@@ -529,6 +532,7 @@ constexpr const char* h = R"doc(Smoothing length, m (float); the kernel support 
 constexpr const char* threads = R"doc(Number of OpenMP threads the solver uses (int).)doc";
 constexpr const char* type_ii = R"doc(Type II neighbours, ``"known"`` or ``"all"`` (str).)doc";
 constexpr const char* scheme = R"doc(The discretisation, ``"positive"``, ``"paper"`` or ``"damped"`` (str).)doc";
+constexpr const char* support = R"doc(The positive scheme's stencil support, ``"fixed"`` (2h) or ``"compact"`` (each particle's smallest feasible support) (str).)doc";
 constexpr const char* damping = R"doc(``beta`` of the damped scheme (float, dimensionless).)doc";
 constexpr const char* positions = R"doc(Particle positions, m: numpy.ndarray, shape (N, 3).)doc";
 constexpr const char* volumes = R"doc(Particle volumes, m^3: numpy.ndarray, shape (N,).)doc";
@@ -631,7 +635,8 @@ dict
     numpy.ndarray (M,), the ghost weight of each boundary membership, W/(m^2 K);
     ``residual``: numpy.ndarray (N,), the max-norm residual of each particle's scaled moment
     conditions; ``iterations``:
-    numpy.ndarray (N,), its Newton steps. The arrays are empty for the other schemes.
+    numpy.ndarray (N,), its Newton steps; ``support``: numpy.ndarray (N,), the smoothing length
+    of each stencil, m (its radius is twice that). The arrays are empty for the other schemes.
 
 Raises
 ------
