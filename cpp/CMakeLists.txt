@@ -15,6 +15,7 @@ add_library(sphheat STATIC
   src/time/explicit_integrators.cpp
   src/time/linear_solve.cpp
   src/time/theta_method.cpp
+  src/time/steady_state.cpp
   src/solver.cpp
   src/verification/exact.cpp
   src/verification/error_measures.cpp

@@ -6,6 +6,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <optional>
+
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/verification/error_measures.hpp"
 #include "sphheat/verification/exact.hpp"
@@ -155,6 +157,57 @@ ValueError
 RuntimeError
     A temperature became non-finite, or a linear solve did not reach `tol` (iterations and
     residual named). See `integrator_stats` for the counters.)doc")
+        .def("solve_steady", [](Solver& s, double tol, std::optional<double> reference, const std::string& linear_solver,
+                                int max_iterations) {
+                 SteadyOptions o;
+                 o.tol = tol;
+                 o.linear_solver = linear_solver;
+                 o.max_iterations = max_iterations;
+                 o.has_reference = reference.has_value();
+                 o.reference = reference.value_or(0.0);
+                 SteadyReport r;
+                 {
+                     py::gil_scoped_release release;
+                     r = s.solve_steady(o);
+                 }
+                 py::dict d;
+                 d["iterations"] = r.iterations;
+                 d["residual"] = r.residual;
+                 d["rate_residual"] = r.rate_residual;
+                 d["level_fixed"] = r.level_fixed;
+                 return d;
+             },
+             py::arg("tol") = 1e-10, py::arg("reference") = py::none(), py::arg("linear_solver") = "bicgstab",
+             py::arg("max_iterations") = 5000,
+             R"doc(Set `temperature` to the steady state, A T = -b (`time` is unchanged).
+
+Parameters
+----------
+tol : float
+    Relative residual the sparse solve must reach, in (0, 1).
+reference : float, optional
+    Only when every boundary is a prescribed flux with zero net input (the level is then free):
+    the heat-weighted mean temperature sum(V rho c T) / sum(V rho c) of the answer, in K.
+linear_solver : str
+    'bicgstab' (BiCGSTAB with incomplete LU, starting from the current temperatures) or 'direct'
+    (sparse LU).
+max_iterations : int
+    BiCGSTAB iterations allowed.
+
+Returns
+-------
+dict
+    iterations, residual (relative, of the linear solve), rate_residual (max |A T + b| in K/s at
+    the answer, over all particles) and level_fixed (True when `reference` set the level).
+
+Raises
+------
+ValueError
+    No steady state exists (all boundaries flux, net heat input; the message names it in W), the
+    level is undetermined (all flux, zero net input, no `reference`), or `reference` is given
+    where the boundaries fix the level.
+RuntimeError
+    The solve did not reach `tol`.)doc")
         .def_property_readonly("integrator_stats", [](const Solver& s) {
             const IntegratorStats st = s.integrator_stats();
             py::dict d;

@@ -309,6 +309,19 @@ Integrator& Solver::integrator_for(const IntegratorOptions& options) {
     return *integrator_;
 }
 
+SteadyReport Solver::solve_steady(const SteadyOptions& options) {
+    prepare();
+    impose_dirichlet();
+    const Eigen::VectorXd capacity =
+        particles_.volumes().cwiseProduct(material_.rho).cwiseProduct(material_.c);
+    Eigen::VectorXd t = temperature_;
+    const SteadyReport r = sphheat::solve_steady(problem_, capacity, options, t);
+    for (int i = 0; i < t.size(); ++i)
+        if (!std::isfinite(t[i])) throw std::runtime_error("steady temperature of " + describe_particle(particles_, i) + " is not finite");
+    temperature_ = std::move(t);
+    return r;
+}
+
 IntegratorStats Solver::integrator_stats() const { return integrator_ ? integrator_->stats() : IntegratorStats{}; }
 
 void Solver::step(double dt) { advance(time_ + dt, dt); }

@@ -21,6 +21,7 @@
 #include "sphheat/discretisation/positive_laplacian.hpp"
 #include "sphheat/time/integrator.hpp"
 #include "sphheat/time/semi_discrete.hpp"
+#include "sphheat/time/steady_state.hpp"
 #include "sphheat/time/stepping.hpp"
 
 namespace sphheat {
@@ -122,6 +123,11 @@ public:
     bool advance(double t_end, double dt, const std::function<bool(long, double)>& after_step);
     /// One forward Euler step of length dt (same checks as advance).
     void step(double dt);
+    /// Sets the temperatures to the steady state A T = -b (time() unchanged), starting an
+    /// iterative solve from the current temperatures. See steady_state.hpp for the all-flux cases.
+    /// \throws std::invalid_argument when no steady state exists or its level is undetermined
+    /// (messages say why and what to change); std::runtime_error when the solve does not converge.
+    SteadyReport solve_steady(const SteadyOptions& options = {});
     /// \returns the counters of the integrator of the last advance (zeros before any).
     IntegratorStats integrator_stats() const;
     /// \returns the largest stable forward Euler step, 2 / rho(A), with rho(A) estimated by power

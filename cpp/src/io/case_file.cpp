@@ -240,11 +240,29 @@ CaseFile parse_case_file(const std::string& path) {
         }
     }
     {
-        const toml::table& tt = subtable(root, path, "time", true);
+        cf.steady = root.has("steady");
+        {
+            TableReader st(path, subtable(root, path, "steady", false), "steady");
+            SteadyOptions& so = cf.steady_options;
+            so.tol = st.number("tol", so.tol);
+            if (!(so.tol > 0.0 && so.tol < 1.0)) st.fail(st.get("tol"), "tol", "must be in (0, 1)");
+            so.linear_solver = st.string("linear_solver", so.linear_solver);
+            if (so.linear_solver != "bicgstab" && so.linear_solver != "direct")
+                st.fail(st.get("linear_solver"), "linear_solver", "expected \"bicgstab\" or \"direct\", found \"" + so.linear_solver + "\"");
+            const double it = st.number("max_iterations", so.max_iterations);
+            if (it < 1 || it != std::floor(it) || it > 1e9) st.fail(st.get("max_iterations"), "max_iterations", "expected a whole number >= 1");
+            so.max_iterations = static_cast<int>(it);
+            so.has_reference = st.has("reference");
+            so.reference = st.number("reference", 0.0);
+            st.finish();
+        }
+        const bool time_required = !cf.steady && !(root.has("time") && top["time"]["steady"].value_or(false));
+        const toml::table& tt = subtable(root, path, "time", !cf.steady);
         cf.time_line = static_cast<int>(tt.source().begin.line);
         TableReader t(path, tt, "time");
-        cf.t_end = t.positive("t_end", 0.0, true);
-        cf.dt = t.positive("dt", 0.0, true);
+        cf.steady = t.boolean("steady", false) || cf.steady;
+        cf.t_end = t.positive("t_end", 0.0, time_required);
+        cf.dt = t.positive("dt", 0.0, time_required);
         IntegratorOptions& io = cf.integrator;
         io.name = t.string("integrator", io.name);
         if (io.name != "euler" && io.name != "rk2" && io.name != "rkl2" && io.name != "theta")

@@ -160,7 +160,7 @@ std::vector<Probe> build_probes(const CaseFile& cf, Solver& s) {
 bool explicit_limited(const CaseFile& cf) { return cf.integrator.name == "euler" || cf.integrator.name == "rk2"; }
 
 void check_case_dt(const CaseFile& cf, Solver& s) {
-    if (explicit_limited(cf) && cf.dt > s.stable_dt()) {
+    if (!cf.steady && explicit_limited(cf) && cf.dt > s.stable_dt()) {
         throw std::invalid_argument(cf.path + ":" + std::to_string(cf.time_line) + ": time.dt = " + fmt(cf.dt, 6) +
                                     " exceeds the forward Euler stability limit " + fmt(s.stable_dt(), 6) +
                                     " of time.integrator \"" + cf.integrator.name +
@@ -308,9 +308,16 @@ std::string check_report(const CaseFile& cf, Solver& s) {
     r << cf.path << ": " << s.n_particles() << " particles (interior " << count[0] << ", dirichlet " << count[1] << ", type_i "
       << count[2] << ", type_ii " << count[3] << "), h = " << fmt(s.h(), 6) << "\n"
       << "neighbours within 2h: min " << lo << ", mean " << fmt(mean, 4) << ", max " << hi << "\n"
-      << "explicit stability limit dt <= " << fmt(stable, 4) << " (case dt = " << fmt(cf.dt, 6) << ": "
-      << (cf.dt <= stable ? "ok" : explicit_limited(cf) ? "TOO LARGE" : "above, taken by " + cf.integrator.name) << "); " << static_cast<long>(std::ceil(cf.t_end / cf.dt - 1e-9))
-      << " steps to t_end = " << fmt(cf.t_end, 6) << "\n"
+      << "explicit stability limit dt <= " << fmt(stable, 4);
+    if (cf.steady) {
+        r << " (steady state: solves A T = -b, no time steps)\n";
+    } else {
+        r << " (case dt = " << fmt(cf.dt, 6) << ": "
+          << (cf.dt <= stable ? "ok" : explicit_limited(cf) ? "TOO LARGE" : "above, taken by " + cf.integrator.name) << "); "
+          << static_cast<long>(std::ceil(cf.t_end / cf.dt - 1e-9)) << " steps to t_end = " << fmt(cf.t_end, 6)
+          << " with integrator " << cf.integrator.name << "\n";
+    }
+    r
       << "scheme " << to_string(s.options().scheme) << stencil_report(s) << "\n"
       << probes.size() << " probes";
     check_case_dt(cf, s);
@@ -406,6 +413,21 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         write_file_atomically((out / "run.json").string(), j.str());
     };
 
+    if (cf.steady) {
+        const auto t0 = clock::now();
+        const SteadyReport rep = s.solve_steady(cf.steady_options);
+        const double solve_s = std::chrono::duration<double>(clock::now() - t0).count();
+        record_fields(0, s.time());
+        record_probes(s.time());
+        write_file_atomically((out / "probes.csv").string(), probes_csv);
+        write_run_json("steady", solve_s);
+        if (!opt.quiet) {
+            std::printf("steady state: %d iterations, relative residual %.3g, max |A T + b| = %.3g K/s; set-up %.2f s, "
+                        "solve %.2f s; outputs in %s\n",
+                        rep.iterations, rep.residual, rep.rate_residual, setup_s, solve_s, opt.out_dir.c_str());
+        }
+        return 0;
+    }
     std::vector<double> times = cf.times;
     std::sort(times.begin(), times.end());
     size_t next_time = 0;

@@ -11,6 +11,7 @@
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/discretisation/operators.hpp"
 #include "sphheat/time/integrator.hpp"
+#include "sphheat/time/steady_state.hpp"
 
 namespace sphheat {
 
@@ -48,6 +49,9 @@ struct CaseFile {
     double t_end = 0.0, dt = 0.0;
     IntegratorOptions integrator;  ///< time.integrator, time.theta, time.linear_solver, time.tol, time.max_iterations
     int time_line = 0;             ///< line of the [time] table, for messages
+    // [steady] (or time.steady = true): solve A T = -b instead of stepping
+    bool steady = false;
+    SteadyOptions steady_options;  ///< steady.tol, steady.reference, steady.linear_solver, steady.max_iterations
     // [output]
     long every = 0;                      ///< write fields every this many steps (0: never)
     std::vector<double> times;           ///< and at these times (the first step at or after each)

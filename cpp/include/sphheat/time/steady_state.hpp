@@ -1,0 +1,43 @@
+#pragma once
+/// \file steady_state.hpp
+/// The steady state of the semi-discrete problem: A T = -b, with the imposed temperatures of
+/// fixed particles as identity rows, by a sparse solve (linear_solve.hpp).
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "sphheat/time/semi_discrete.hpp"
+
+namespace sphheat {
+
+/// How the steady state is solved.
+struct SteadyOptions {
+    double tol = 1e-10;                     ///< relative residual |K T - r| / |r| of the solve
+    std::string linear_solver = "bicgstab"; ///< "bicgstab" (with incomplete LU) or "direct" (sparse LU)
+    int max_iterations = 5000;              ///< BiCGSTAB budget
+    bool has_reference = false;             ///< a reference level is given (all-flux problems only)
+    double reference = 0.0;                 ///< heat-weighted mean temperature sum C T / sum C for it
+};
+
+/// What the solve did.
+struct SteadyReport {
+    int iterations = 0;         ///< BiCGSTAB iterations (1 for the direct solver)
+    double residual = 0.0;      ///< relative residual of the linear solve
+    double rate_residual = 0.0; ///< max_i |(A T + b)_i| at the solution (K/s), over all particles
+    bool level_fixed = false;   ///< true for an all-flux problem solved at the reference level
+};
+
+/// Solves A T = -b into `t` (N values; its input is the iterative solver's start).
+///
+/// When no particle is fixed and A 1 = 0 (every boundary a prescribed flux, no convection), A is
+/// singular: with a net heat input P = sum_i C_i b_i != 0 (C_i = V_i rho_i c_i, the heat
+/// capacities, N values) no steady state exists; with P = 0 the level is undetermined and is set
+/// by options.reference (the equation of particle 0 is dropped, then T shifted to the level).
+/// \throws std::invalid_argument for those two cases (the first naming P in W), or for a reference
+/// given to a problem whose level the boundary data fix; std::runtime_error when the solve does
+/// not converge.
+SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_capacity, const SteadyOptions& options,
+                          Eigen::VectorXd& t);
+
+}  // namespace sphheat

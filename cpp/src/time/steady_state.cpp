@@ -1,0 +1,93 @@
+#include "sphheat/time/steady_state.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "sphheat/time/integrator.hpp"
+#include "sphheat/time/linear_solve.hpp"
+
+namespace sphheat {
+
+namespace {
+
+std::string fmt(double v) {
+    std::ostringstream s;
+    s.precision(6);
+    s << v;
+    return s.str();
+}
+
+// A 1 = 0 to this fraction of the Gershgorin bound means no row loses heat to a fixed or
+// convective boundary: rows then sum to zero up to round-off (measured ~1e-15 relative).
+constexpr double singular_rows = 1e-10;
+// |P| below this fraction of sum C |b| is a zero net input: opposite fluxes on a symmetric cloud
+// cancel to round-off, while a real imbalance is a finite fraction.
+constexpr double zero_input = 1e-9;
+
+}  // namespace
+
+SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_capacity, const SteadyOptions& o,
+                          Eigen::VectorXd& t) {
+    const int n = p.size();
+    if (!(o.tol > 0.0 && o.tol < 1.0)) throw std::invalid_argument("steady tol = " + fmt(o.tol) + " must be in (0, 1)");
+    if (o.max_iterations < 1) throw std::invalid_argument("steady max_iterations must be >= 1");
+    if (o.has_reference && !std::isfinite(o.reference)) throw std::invalid_argument("steady reference must be finite");
+    const SparseRowMatrix a = assemble_matrix(p);
+    const Eigen::VectorXd b = assemble_vector(p);
+    bool any_fixed = false;
+    for (int i = 0; i < n; ++i) any_fixed = any_fixed || p.fixed[static_cast<size_t>(i)];
+    const double rho = gershgorin_radius(p);
+    const bool singular = !any_fixed && (a * Eigen::VectorXd::Ones(n)).cwiseAbs().maxCoeff() <= singular_rows * rho;
+    SteadyReport rep;
+    if (singular) {
+        const double input = heat_capacity.dot(b);
+        const double scale = heat_capacity.dot(b.cwiseAbs());
+        if (std::abs(input) > zero_input * scale) {
+            throw std::invalid_argument(
+                "no steady state exists: every boundary is a prescribed flux and the net heat input is " + fmt(input) +
+                " W (sum of boundary fluxes and sources), so the mean temperature rises by " + fmt(input / heat_capacity.sum()) +
+                " K/s for ever; balance the inputs or add a temperature or convection boundary");
+        }
+        if (!o.has_reference) {
+            throw std::invalid_argument(
+                "the steady temperature level is undetermined: every boundary is a prescribed flux with zero net heat "
+                "input, so T + any constant is also steady; give a reference level (the heat-weighted mean temperature)");
+        }
+        rep.level_fixed = true;
+    } else if (o.has_reference) {
+        throw std::invalid_argument(
+            "a reference level was given, but the temperature or convection boundaries already fix the steady level; "
+            "drop the reference");
+    }
+    // K T = r: A's rows at free particles, identity rows (A's are zero) at fixed ones; for the
+    // singular case particle 0's equation is replaced by T_0 = 0 and the level set afterwards.
+    SparseRowMatrix k = a;
+    Eigen::VectorXd r = -b;
+    std::vector<Eigen::Triplet<double>> id;
+    for (int i = 0; i < n; ++i) {
+        const bool pin = p.fixed[static_cast<size_t>(i)] || (singular && i == 0);
+        if (!pin) continue;
+        id.emplace_back(i, i, 1.0);
+        r[i] = singular ? 0.0 : p.fixed_value[i];
+    }
+    if (singular) k.row(0) *= 0.0;
+    SparseRowMatrix d(n, n);
+    d.setFromTriplets(id.begin(), id.end());
+    k += d;
+    k.prune(0.0);
+    LinearSolver solver(o.linear_solver, o.tol, o.max_iterations);
+    solver.factorise(k, "steady state");
+    if (t.size() != n) t = Eigen::VectorXd::Zero(n);
+    const SolveReport s = solver.solve(r, t, "steady state");
+    if (singular) t.array() += o.reference - heat_capacity.dot(t) / heat_capacity.sum();
+    rep.iterations = s.iterations;
+    rep.residual = s.residual;
+    Eigen::VectorXd rate = a * t + b;
+    for (int i = 0; i < n; ++i)
+        if (p.fixed[static_cast<size_t>(i)]) rate[i] = 0.0;
+    rep.rate_residual = rate.cwiseAbs().maxCoeff();
+    return rep;
+}
+
+}  // namespace sphheat
