@@ -7,6 +7,8 @@
 #include <pybind11/stl.h>
 
 #include "sphheat/bandwidth.hpp"
+#include <optional>
+
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/geometry/cloud.hpp"
 #include "sphheat/geometry/csg.hpp"
@@ -298,6 +300,29 @@ PYBIND11_MODULE(_core, m) {
              py::arg("t_end"), py::arg("dt"), py::arg("integrator") = "euler", py::arg("theta") = 1.0,
              py::arg("linear_solver") = "bicgstab", py::arg("tol") = 1e-10, py::arg("max_iterations") = 1000,
              doc::advance)
+        .def("solve_steady", [](Solver& s, double tol, std::optional<double> reference, const std::string& linear_solver,
+                                int max_iterations) {
+                 SteadyOptions o;
+                 o.tol = tol;
+                 o.linear_solver = linear_solver;
+                 o.max_iterations = max_iterations;
+                 o.has_reference = reference.has_value();
+                 o.reference = reference.value_or(0.0);
+                 SteadyReport r;
+                 {
+                     py::gil_scoped_release release;
+                     r = s.solve_steady(o);
+                 }
+                 py::dict d;
+                 d["iterations"] = r.iterations;
+                 d["residual"] = r.residual;
+                 d["rate_residual"] = r.rate_residual;
+                 d["level_fixed"] = r.level_fixed;
+                 return d;
+             },
+             py::arg("tol") = 1e-10, py::arg("reference") = py::none(), py::arg("linear_solver") = "bicgstab",
+             py::arg("max_iterations") = 5000,
+             doc::solve_steady)
         .def_property_readonly("integrator_stats", [](const Solver& s) {
             const IntegratorStats st = s.integrator_stats();
             py::dict d;

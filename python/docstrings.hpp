@@ -664,4 +664,34 @@ float
     J (relative to ``T = 0``).
 )doc";
 
+constexpr const char* solve_steady = R"doc(Set `temperature` to the steady state, A T = -b (`time` is unchanged).
+
+Parameters
+----------
+tol : float
+    Relative residual the sparse solve must reach, in (0, 1).
+reference : float, optional
+    Only when every boundary is a prescribed flux with zero net input (the level is then free):
+    the heat-weighted mean temperature sum(V rho c T) / sum(V rho c) of the answer, in K.
+linear_solver : str
+    'bicgstab' (BiCGSTAB with incomplete LU, starting from the current temperatures) or 'direct'
+    (sparse LU).
+max_iterations : int
+    BiCGSTAB iterations allowed.
+
+Returns
+-------
+dict
+    iterations, residual (relative, of the linear solve), rate_residual (max |A T + b| in K/s at
+    the answer, over all particles) and level_fixed (True when `reference` set the level).
+
+Raises
+------
+ValueError
+    No steady state exists (all boundaries flux, net heat input; the message names it in W), the
+    level is undetermined (all flux, zero net input, no `reference`), or `reference` is given
+    where the boundaries fix the level.
+RuntimeError
+    The solve did not reach `tol`.)doc";
+
 }  // namespace sphheat::doc
