@@ -10,6 +10,7 @@ add_library(sphheat STATIC
   src/discretisation/classify.cpp
   src/discretisation/operators.cpp
   src/discretisation/positive_laplacian.cpp
+  src/discretisation/stencil_gradient.cpp
   src/time/semi_discrete.cpp
   src/time/stepping.cpp
   src/time/stability.cpp

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "sphheat/geometry/box.hpp"
+#include "sphheat/discretisation/stencil_gradient.hpp"
 #include "sphheat/parallel.hpp"
 #include "sphheat/time/stability.hpp"
 
@@ -251,8 +252,12 @@ void Solver::prepare_positive() {
     const Eigen::Index m = static_cast<Eigen::Index>(particles_.member_patch().size());
     // Every membership of a free particle carries a ghost with its face's condition
     // n' . grad T = kappa = c0 + c1 T (an unset patch is insulated: c0 = c1 = 0).
-    Points ghost = Points::Zero(m, 3);
-    Eigen::VectorXd c0 = Eigen::VectorXd::Zero(m), c1 = Eigen::VectorXd::Zero(m);
+    ghost_normal_ = Points::Zero(m, 3);
+    ghost_c0_ = Eigen::VectorXd::Zero(m);
+    ghost_c1_ = Eigen::VectorXd::Zero(m);
+    Points& ghost = ghost_normal_;
+    Eigen::VectorXd& c0 = ghost_c0_;
+    Eigen::VectorXd& c1 = ghost_c1_;
     for (int i = 0; i < n; ++i) {
         if (p.fixed[static_cast<size_t>(i)]) continue;
         for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k) {
@@ -400,14 +405,13 @@ Points Solver::flux() {
         apply_flux(problem_, temperature_, q, true);
         return q;
     }
-    // grad T = G T + K kappa(T): the boundary gradient as built, kappa = c0 + c1 T, so no composed
-    // copy of the operator is kept.
-    const BoundaryGradient& g = boundary_gradient();
-    const Eigen::VectorXd kap = kappa();
-    for (int d = 0; d < 3; ++d) {
-        const size_t c = static_cast<size_t>(d);
-        q.col(d) = material_.conductivity.col(d).cwiseProduct(g.g.comp[c] * temperature_ + g.k.comp[c] * kap);
-    }
+    // The ghosts' kappa at the current temperatures, then the fit over each stencil.
+    Eigen::VectorXd kap(ghost_c0_.size());
+    const auto& owner = particles_.member_particle();
+    for (Eigen::Index k = 0; k < kap.size(); ++k) kap[k] = ghost_c0_[k] + ghost_c1_[k] * temperature_[owner[static_cast<size_t>(k)]];
+    q = stencil_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, positive_.weights, ghost_normal_, kap,
+                         temperature_, options_.threads);
+    for (int d = 0; d < 3; ++d) q.col(d) = q.col(d).cwiseProduct(material_.conductivity.col(d));
     return q;
 }
 

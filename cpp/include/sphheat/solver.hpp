@@ -58,7 +58,7 @@ struct SolverOptions {
 /// construction; the stepped operator is rebuilt lazily after a change of material or boundary
 /// conditions. The positive scheme builds only what it steps with: the paper's gradients (plain,
 /// boundary, type II interpolation) are built when first asked for (plain_gradient(),
-/// boundary_gradient(), flux()), not at set-up. Patches with
+/// boundary_gradient()), not at set-up, and its flux() is evaluated from its own stencils. Patches with
 /// no condition set are insulated (flux 0). Units are those of the inputs (SI: m, s, K, W).
 /// Results do not depend on the thread count.
 class Solver {
@@ -165,10 +165,12 @@ public:
     const PositiveLaplacian& positive_stencils();
     /// \returns the semi-discrete problem (operators with the boundary data folded in).
     const SemiDiscrete& semi_discrete();
-    /// \returns lambda grad T at the current temperatures (N x 3), from the paper's boundary
-    /// gradient (eqs. 3-4 and 10-16: exact for linear fields, n' . grad T = kappa to round-off at
-    /// type I particles) for every scheme; the positive scheme builds that gradient on the
-    /// first call.
+    /// \returns lambda grad T at the current temperatures (N x 3). Paper and damped schemes: from
+    /// the paper's boundary gradient (eqs. 3-4 and 10-16). Positive scheme: the constrained
+    /// least-squares fit over each particle's own stencil (discretisation/stencil_gradient.hpp),
+    /// evaluated on the call, nothing built. Both are exact for linear fields and meet
+    /// n' . grad T = kappa to round-off at type I particles (the positive fit at edges and corners
+    /// too, for each face).
     Points flux();
     /// \returns the total heat sum_i V_i rho_i c_i T_i.
     double heat_content() const;
@@ -211,6 +213,8 @@ private:
     BoundaryGradient gradient_;
     bool gradient_ready_ = false;  // the positive scheme builds gradient_ only for flux output
     PositiveLaplacian positive_;
+    Points ghost_normal_;                   // M x 3: positive scheme ghosts (zero rows: none)
+    Eigen::VectorXd ghost_c0_, ghost_c1_;   // M values: kappa = c0 + c1 T of each ghost
     SemiDiscrete problem_;
     StepWorkspace work_;
     double stable_dt_ = -1.0;  // < 0: not estimated yet

@@ -177,6 +177,47 @@ Eigen::VectorXd exact_at(const CaseFile& cf, const Points& x, double t) {
     return cf.exact == "paper_r" ? exact::case_r(x, t) : exact::case_n(x, t);
 }
 
+// Both exact solutions are separable, T = f(x) f(y) f(z) (paper_r) or 1 + f(x) + f(y) + f(z)
+// (paper_n), with the 1-D slab f of exact.hpp, the very function case_r and case_n evaluate. On a
+// lattice the particles share few coordinate values (41 at dx = 0.05 against 68,921 particles), so
+// the field is f at the distinct values, indexed: the same bits as exact_at, at a fraction of its
+// cost (each output evaluated the series 3N times).
+struct SeparableExact {
+    std::vector<double> values;  // distinct coordinates, sorted
+    std::vector<int> index;      // 3N: position of each particle coordinate in `values`
+    bool used = false;
+
+    SeparableExact(const CaseFile& cf, const Points& x) {
+        if (!has_exact(cf)) return;
+        values.assign(x.data(), x.data() + x.size());
+        std::sort(values.begin(), values.end());
+        values.erase(std::unique(values.begin(), values.end()), values.end());
+        // Worth it only when coordinates repeat (a lattice); a jittered cloud takes exact_at.
+        used = values.size() * 8 <= static_cast<size_t>(x.size());
+        if (!used) return;
+        index.resize(static_cast<size_t>(x.size()));
+        for (Eigen::Index k = 0; k < x.size(); ++k)
+            index[static_cast<size_t>(k)] =
+                static_cast<int>(std::lower_bound(values.begin(), values.end(), x.data()[k]) - values.begin());
+    }
+
+    Eigen::VectorXd operator()(const CaseFile& cf, const Points& x, double t) const {
+        if (!used) return exact_at(cf, x, t);
+        const bool r = cf.exact == "paper_r";
+        std::vector<double> f(values.size());
+        if (r && t == 0.0) return Eigen::VectorXd::Ones(x.rows());
+        for (size_t k = 0; k < values.size(); ++k) f[k] = r ? exact::convection_slab(values[k], t) : exact::flux_slab(values[k], t);
+        Eigen::VectorXd out(x.rows());
+        for (Eigen::Index i = 0; i < x.rows(); ++i) {
+            const double a = f[static_cast<size_t>(index[static_cast<size_t>(3 * i)])];
+            const double b = f[static_cast<size_t>(index[static_cast<size_t>(3 * i + 1)])];
+            const double c = f[static_cast<size_t>(index[static_cast<size_t>(3 * i + 2)])];
+            out[i] = r ? a * b * c : 1.0 + a + b + c;
+        }
+        return out;
+    }
+};
+
 std::string json_string(const std::string& s) {
     std::string out = "\"";
     for (char ch : s) {
@@ -344,6 +385,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         errors_csv = "# sphheat errors against the exact solution '" + cf.exact + "' (paper eq. 17)\nt,Re1,Re2,Re2_particle\n";
     }
     const Points pts = probe_points(cf);
+    const SeparableExact exact_field(cf, x);
     auto record_probes = [&](double t) {
         std::ostringstream r;
         r.precision(17);
@@ -359,7 +401,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     auto record_fields = [&](long step, double t) {
         Eigen::VectorXd ex, err;
         if (has_exact(cf)) {
-            ex = exact_at(cf, x, t);
+            ex = exact_field(cf, x, t);
             err = s.temperature() - ex;
             const ErrorMeasures e = error_measures(s.temperature(), ex);
             errors_csv += fmt(t) + "," + fmt(e.re1) + "," + fmt(e.re2) + "," + std::to_string(e.re2_at) + "\n";
