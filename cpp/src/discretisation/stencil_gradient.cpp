@@ -64,11 +64,15 @@ Points stencil_gradient(const StencilContext& ctx, const SparseRowMatrix& weight
                 rhs.noalias() += w * (t[j] - t[i]) * r;
             }
         }
-        if (!(rcond3(m) >= min_rcond)) {
+        // The Cholesky factor's diagonal ratio squared estimates the reciprocal condition (cheaper
+        // than an eigen-solve per particle on every output); the eigenvalues decide when it is low.
+        const Eigen::LLT<Eigen::Matrix3d> llt(m);
+        const Eigen::Vector3d ld = llt.matrixLLT().diagonal();
+        const double est = llt.info() == Eigen::Success ? std::pow(ld.minCoeff() / ld.maxCoeff(), 2) : 0.0;
+        if (!(est >= 1e3 * min_rcond) && !(rcond3(m) >= min_rcond)) {
             bad[static_cast<size_t>(i)] = 1;
             continue;
         }
-        const Eigen::LLT<Eigen::Matrix3d> llt(m);
         Eigen::Vector3d g = llt.solve(rhs);
         if (stencil) {
             // The face conditions, at most three independent ones.
@@ -86,10 +90,14 @@ Points stencil_gradient(const StencilContext& ctx, const SparseRowMatrix& weight
                 ++c;
             }
             if (c > 0) {
-                const Eigen::MatrixXd nn = nmat.leftCols(c);
-                const Eigen::MatrixXd minv_n = llt.solve(nn);  // 3 x c
-                const Eigen::MatrixXd s = nn.transpose() * minv_n;
-                const Eigen::VectorXd lagrange = s.ldlt().solve(kap.head(c) - nn.transpose() * g);
+                // Fixed-capacity (at most 3 columns) so that no row allocates.
+                using Cols = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 3>;
+                using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
+                using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
+                const Cols nn = nmat.leftCols(c);
+                const Cols minv_n = llt.solve(nn);
+                const Small s = nn.transpose() * minv_n;
+                const SmallVec lagrange = s.ldlt().solve(SmallVec(kap.head(c) - nn.transpose() * g));
                 g += minv_n * lagrange;
             }
         }

@@ -386,6 +386,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     }
     const Points pts = probe_points(cf);
     const SeparableExact exact_field(cf, x);
+    const std::string geometry = cf.fields ? vtu_geometry(x) : std::string();  // the particles do not move
     auto record_probes = [&](double t) {
         std::ostringstream r;
         r.precision(17);
@@ -419,7 +420,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         f.labels.emplace_back("class", cls);
         char name[64];
         std::snprintf(name, sizeof name, "fields_%06ld.vtu", step);
-        write_file_atomically((out / name).string(), vtu_document(x, f, t));
+        write_file_atomically((out / name).string(), vtu_document(geometry, static_cast<long>(x.rows()), f, t));
         series.emplace_back(t, name);
         write_file_atomically((out / "series.pvd").string(), pvd_document(series));
     };

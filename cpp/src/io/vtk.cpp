@@ -11,38 +11,51 @@ namespace sphheat {
 
 namespace {
 
-std::string base64(const unsigned char* data, size_t n) {
+// Appends the base64 of n bytes to `out`, written through a pointer into storage sized once (a
+// character at a time through += was most of an output's cost: 8 MB a field file at dx = 0.05).
+void base64_append(const unsigned char* data, size_t n, std::string& out) {
     static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    out.reserve(4 * ((n + 2) / 3));
-    for (size_t i = 0; i < n; i += 3) {
-        const unsigned v = (unsigned(data[i]) << 16) | (i + 1 < n ? unsigned(data[i + 1]) << 8 : 0u) | (i + 2 < n ? unsigned(data[i + 2]) : 0u);
-        out += table[(v >> 18) & 63];
-        out += table[(v >> 12) & 63];
-        out += i + 1 < n ? table[(v >> 6) & 63] : '=';
-        out += i + 2 < n ? table[v & 63] : '=';
+    const size_t at = out.size();
+    out.resize(at + 4 * ((n + 2) / 3));
+    char* o = &out[at];
+    size_t i = 0;
+    for (; i + 3 <= n; i += 3, o += 4) {
+        const unsigned v = (unsigned(data[i]) << 16) | (unsigned(data[i + 1]) << 8) | unsigned(data[i + 2]);
+        o[0] = table[(v >> 18) & 63];
+        o[1] = table[(v >> 12) & 63];
+        o[2] = table[(v >> 6) & 63];
+        o[3] = table[v & 63];
     }
-    return out;
+    if (i < n) {
+        const unsigned v = (unsigned(data[i]) << 16) | (i + 1 < n ? unsigned(data[i + 1]) << 8 : 0u);
+        o[0] = table[(v >> 18) & 63];
+        o[1] = table[(v >> 12) & 63];
+        o[2] = i + 1 < n ? table[(v >> 6) & 63] : '=';
+        o[3] = '=';
+    }
 }
 
 // VTK's inline binary: base64 of a UInt32 byte count followed by the raw little-endian data.
 template <class T>
-std::string encode(const std::vector<T>& v) {
-    const std::uint32_t bytes = static_cast<std::uint32_t>(v.size() * sizeof(T));
+void encode_append(const T* v, size_t count, std::string& out) {
+    const std::uint32_t bytes = static_cast<std::uint32_t>(count * sizeof(T));
     std::vector<unsigned char> buf(sizeof(bytes) + bytes);
     std::memcpy(buf.data(), &bytes, sizeof(bytes));
-    if (bytes) std::memcpy(buf.data() + sizeof(bytes), v.data(), bytes);
-    return base64(buf.data(), buf.size());
+    if (bytes) std::memcpy(buf.data() + sizeof(bytes), v, bytes);
+    base64_append(buf.data(), buf.size(), out);
 }
 
 template <class T>
-void array(std::ostringstream& s, const char* type, const std::string& name, int comps, const std::vector<T>& v) {
-    s << "        <DataArray type=\"" << type << "\" Name=\"" << name << "\"";
-    if (comps > 1) s << " NumberOfComponents=\"" << comps << "\"";
-    s << " format=\"binary\">\n          " << encode(v) << "\n        </DataArray>\n";
+void array(std::string& s, const char* type, const std::string& name, int comps, const T* v, size_t count) {
+    s += "        <DataArray type=\"";
+    s += type;
+    s += "\" Name=\"" + name + "\"";
+    if (comps > 1) s += " NumberOfComponents=\"" + std::to_string(comps) + "\"";
+    s += " format=\"binary\">\n          ";
+    encode_append(v, count, s);
+    s += "\n        </DataArray>\n";
 }
 
-std::vector<double> flat(const Points& p) { return std::vector<double>(p.data(), p.data() + p.size()); }
 
 std::vector<unsigned char> unbase64(const std::string& text) {
     std::vector<unsigned char> out;
@@ -175,33 +188,52 @@ VtuPoints read_vtu_points(const std::string& path) {
     return out;
 }
 
-std::string vtu_document(const Points& positions, const VtuFields& fields, double time) {
+std::string vtu_geometry(const Points& positions) {
     const auto n = static_cast<size_t>(positions.rows());
-    std::ostringstream s;
-    s.precision(17);
-    s << "<?xml version=\"1.0\"?>\n"
-         "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
-         "  <UnstructuredGrid>\n"
-         "    <FieldData>\n"
-         "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">"
-      << time << "</DataArray>\n    </FieldData>\n"
-      << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n      <PointData>\n";
-    for (const auto& [name, v] : fields.scalars) array(s, "Float64", name, 1, std::vector<double>(v->data(), v->data() + v->size()));
-    for (const auto& [name, v] : fields.vectors) array(s, "Float64", name, 3, flat(*v));
-    for (const auto& [name, v] : fields.labels) array(s, "UInt8", name, 1, v);
-    s << "      </PointData>\n      <Points>\n";
-    array(s, "Float64", "Points", 3, flat(positions));
-    s << "      </Points>\n      <Cells>\n";
+    std::string s;
+    s.reserve(4 * (24 * n + 17 * n) / 3 + 1024);
+    s += "      <Points>\n";
+    array(s, "Float64", "Points", 3, positions.data(), 3 * n);
+    s += "      </Points>\n      <Cells>\n";
     std::vector<std::int64_t> conn(n), offs(n);
     for (size_t i = 0; i < n; ++i) {
         conn[i] = static_cast<std::int64_t>(i);
         offs[i] = static_cast<std::int64_t>(i + 1);
     }
-    array(s, "Int64", "connectivity", 1, conn);
-    array(s, "Int64", "offsets", 1, offs);
-    array(s, "UInt8", "types", 1, std::vector<std::uint8_t>(n, 1));  // VTK_VERTEX
-    s << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
-    return s.str();
+    array(s, "Int64", "connectivity", 1, conn.data(), n);
+    array(s, "Int64", "offsets", 1, offs.data(), n);
+    const std::vector<std::uint8_t> types(n, 1);  // VTK_VERTEX
+    array(s, "UInt8", "types", 1, types.data(), n);
+    s += "      </Cells>\n";
+    return s;
+}
+
+std::string vtu_document(const std::string& geometry, long n_points, const VtuFields& fields, double time) {
+    const size_t n = static_cast<size_t>(n_points);
+    std::ostringstream head;
+    head.precision(17);
+    head << "<?xml version=\"1.0\"?>\n"
+            "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+            "  <UnstructuredGrid>\n"
+            "    <FieldData>\n"
+            "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">"
+         << time << "</DataArray>\n    </FieldData>\n"
+         << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n      <PointData>\n";
+    const size_t bytes = fields.scalars.size() * (8 * n + 200) + fields.vectors.size() * (24 * n + 200) +
+                         fields.labels.size() * (n + 200);
+    std::string s = head.str();
+    s.reserve(s.size() + 4 * bytes / 3 + geometry.size() + 256);
+    for (const auto& [name, v] : fields.scalars) array(s, "Float64", name, 1, v->data(), static_cast<size_t>(v->size()));
+    for (const auto& [name, v] : fields.vectors) array(s, "Float64", name, 3, v->data(), static_cast<size_t>(v->size()));
+    for (const auto& [name, v] : fields.labels) array(s, "UInt8", name, 1, v.data(), v.size());
+    s += "      </PointData>\n";
+    s += geometry;
+    s += "    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+    return s;
+}
+
+std::string vtu_document(const Points& positions, const VtuFields& fields, double time) {
+    return vtu_document(vtu_geometry(positions), static_cast<long>(positions.rows()), fields, time);
 }
 
 std::string pvd_document(const std::vector<std::pair<double, std::string>>& steps) {

@@ -23,6 +23,14 @@ struct VtuFields {
 /// carrying `fields`, with the simulated time as field data "TimeValue".
 std::string vtu_document(const Points& positions, const VtuFields& fields, double time);
 
+/// \returns the <Points> and <Cells> sections of a .vtu for these N x 3 positions, encoded once so
+/// that a series of outputs on fixed particles need not encode them again.
+std::string vtu_geometry(const Points& positions);
+
+/// \returns the .vtu document as vtu_document(positions, ...) does, with the geometry sections
+/// given pre-encoded (vtu_geometry of the same `n_points` positions).
+std::string vtu_document(const std::string& geometry, long n_points, const VtuFields& fields, double time);
+
 /// \returns the .pvd collection listing (time, file name) pairs.
 std::string pvd_document(const std::vector<std::pair<double, std::string>>& steps);
 
