@@ -69,6 +69,7 @@ def child_sphheat(a: dict) -> dict:
     import sphheat_core as sh
     base = current_rss_mb()
     t0 = time.perf_counter()
+    c0 = time.process_time()
     if a.get("jitter"):
         s = jittered_solver(sh, a["dx"], a["h_over_dx"], a["threads"], a["support"])
     else:
@@ -79,10 +80,11 @@ def child_sphheat(a: dict) -> dict:
     s.temperature = np.ones(s.n_particles)
     limit = s.gershgorin_dt() if a["scheme"] == "positive" else s.stable_dt()
     setup = time.perf_counter() - t0
+    setup_cpu = time.process_time() - c0  # CPU seconds of all threads: robust to a loaded machine
     dt = min(a["dt"], limit) if a["dt"] > 0 else limit
     n_steps = int(np.ceil(T_END / dt - 1e-9))
     dt = T_END / n_steps
-    out = dict(n=s.n_particles, setup=setup, dt=dt, steps_to_end=n_steps)
+    out = dict(n=s.n_particles, setup=setup, setup_cpu=setup_cpu, dt=dt, steps_to_end=n_steps)
     if a.get("full", True):
         t1 = time.perf_counter()
         s.advance(T_END, dt)
@@ -372,7 +374,7 @@ def main(argv=None) -> Table:
     triad = run_child("triad", n=1 << (22 if args.quick else 25), repeats=5 if args.quick else 10, threads=th)["triad"]
     common = dict(dx=args.dx, h_over_dx=args.h_over_dx, threads=th, scheme="positive", steps=args.steps,
                   repeats=args.repeats, dt=-1.0, support="compact")
-    keys = ["setup", "step", "run"]
+    keys = ["setup", "setup_cpu", "step", "run"]
     coarse = 2.0 * args.dx
     rows = {}
     rows["sphheat"] = median_of("sphheat", args.repeats, keys, **common)
@@ -389,12 +391,12 @@ def main(argv=None) -> Table:
     print(f"case R to t = {T_END}; sphheat positive scheme, supports at most 2h, h = {args.h_over_dx} dx ('compact': "
           f"smallest feasible per particle; 'fixed': 2h), dx = {args.dx} ({ref['n']:,} particles) unless named; "
           f"{th} threads; medians of {args.repeats} runs; triad {triad:.1f} GB/s; load average at start {load:.1f}")
-    print(f"{'code':<22} {'set-up s':>9} {'step ms':>8} {'steps':>6} {'total s':>8} {'Re1 %':>7} {'Re2 %':>7} "
+    print(f"{'code':<22} {'set-up s':>9} {'cpu s':>7} {'step ms':>8} {'steps':>6} {'total s':>8} {'Re1 %':>7} {'Re2 %':>7} "
           f"{'nnz/row':>7} {'GB/s':>6} {'% triad':>7} {'peak MB':>8} {'vs sphheat':>10}")
     for name, r in rows.items():
         gbs = r["bytes_step"] / r["step"] * 1e-9 if "bytes_step" in r else float("nan")
         r["gbs"] = gbs
-        print(f"{name:<22} {r['setup']:9.3f} {1e3 * r['step']:8.3f} {r['steps_to_end']:6d} {r['total']:8.3f} "
+        print(f"{name:<22} {r['setup']:9.3f} {r.get('setup_cpu', float('nan')):7.3f} {1e3 * r['step']:8.3f} {r['steps_to_end']:6d} {r['total']:8.3f} "
               f"{100 * r['re1']:7.4f} {100 * r['re2']:7.4f} {r['nnz'] / r['n'] if 'nnz' in r else float('nan'):7.1f} "
               f"{gbs:6.1f} {100 * gbs / triad:7.1f} {r['rss']:8.0f} {r['total'] / ref['total']:10.2f}")
     if "numpy/scipy, fixed" in rows:
@@ -408,13 +410,14 @@ def main(argv=None) -> Table:
         r.pop("field", None)
     scaling = []
     print(f"scaling, lattice cubes, compact supports, h = {args.h_over_dx} dx, {th} threads (set-up, then {args.steps} steps x {args.repeats})")
-    print(f"{'N':>10} {'set-up s':>9} {'us/particle':>11} {'step ms':>8} {'ns/particle':>11} {'peak MB':>8} {'B/particle':>10}")
+    print(f"{'N':>10} {'set-up s':>9} {'cpu s':>7} {'us/particle':>11} {'step ms':>8} {'ns/particle':>11} {'peak MB':>8} "
+          f"{'B/particle':>10}")
     for side in args.scaling:
         r = run_child("sphheat", dx=2.0 / (side - 1), h_over_dx=args.h_over_dx, threads=th, scheme="positive", steps=args.steps,
                       repeats=args.repeats, dt=-1.0, full=False, support="compact")
         r["bytes_per_particle"] = r["rss_over_base"] * 2**20 / r["n"]
         scaling.append(r)
-        print(f"{r['n']:>10,} {r['setup']:9.3f} {1e6 * r['setup'] / r['n']:11.2f} {1e3 * r['step']:8.3f} "
+        print(f"{r['n']:>10,} {r['setup']:9.3f} {r['setup_cpu']:7.3f} {1e6 * r['setup'] / r['n']:11.2f} {1e3 * r['step']:8.3f} "
               f"{1e9 * r['step'] / r['n']:11.2f} {r['rss']:8.0f} {r['bytes_per_particle']:10.0f}")
     table = Table()
     table.sections = dict(rows=rows, scaling=scaling, triad=triad, load=load)
