@@ -141,8 +141,8 @@ theta : float
     For 'theta': 1 backward Euler (first order, keeps the maximum principle for the positive
     scheme), 0.5 Crank-Nicolson (second order); in [0.5, 1].
 linear_solver : str
-    For 'theta': 'bicgstab' (BiCGSTAB with incomplete LU) or 'direct' (sparse LU), factorised
-    once per operator and dt and reused.
+    For 'theta': 'bicgstab' (BiCGSTAB, diagonal preconditioner), 'bicgstab_ilut' (BiCGSTAB with
+    incomplete LU) or 'direct' (sparse LU), set up once per operator and dt and reused.
 tol : float
     Relative residual every linear solve must reach, in (0, 1).
 max_iterations : int
@@ -189,8 +189,8 @@ reference : float, optional
     Only when every boundary is a prescribed flux with zero net input (the level is then free):
     the heat-weighted mean temperature sum(V rho c T) / sum(V rho c) of the answer, in K.
 linear_solver : str
-    'bicgstab' (BiCGSTAB with incomplete LU, starting from the current temperatures) or 'direct'
-    (sparse LU).
+    'bicgstab' (BiCGSTAB, diagonal preconditioner, starting from the current temperatures),
+    'bicgstab_ilut' (BiCGSTAB with incomplete LU) or 'direct' (sparse LU).
 max_iterations : int
     BiCGSTAB iterations allowed.
 

@@ -37,7 +37,7 @@ def slab_exact(x: np.ndarray) -> np.ndarray:
     return T1 + g * x - Q * x**2 / (2 * LAM)
 
 
-@pytest.mark.parametrize("linear_solver", ["bicgstab", "direct"])
+@pytest.mark.parametrize("linear_solver", ["bicgstab", "bicgstab_ilut", "direct"])
 def test_steady_slab_against_its_exact_quadratic(linear_solver):
     """The exact solution is quadratic in x, which the positive scheme differentiates exactly
     (boundary rows included), so the steady field equals it to the solve tolerance: measured
@@ -155,7 +155,7 @@ def test_cli_runs_an_implicit_integrator_above_the_euler_limit(tmp_path):
 @pytest.mark.parametrize("time, message", [
     ('[time]\nt_end = 1\ndt = 0.1\nintegrator = "rk4"\n', r':\d+: time\.integrator: expected "euler", "rk2", "rkl2" or "theta"'),
     ('[time]\nt_end = 1\ndt = 0.1\nintegrator = "theta"\ntheta = 0.2\n', r":\d+: time\.theta: must be in \[0\.5, 1\]"),
-    ('[steady]\nlinear_solver = "cg"\n', r':\d+: steady\.linear_solver: expected "bicgstab" or "direct"'),
+    ('[steady]\nlinear_solver = "cg"\n', r':\d+: steady\.linear_solver: expected "bicgstab", "bicgstab_ilut" or "direct"'),
     ('[time]\nt_end = 1\n', r":\d+: time\.dt: required key is missing"),
 ])
 def test_cli_bad_time_keys(tmp_path, time, message):
@@ -163,3 +163,11 @@ def test_cli_bad_time_keys(tmp_path, time, message):
     case.write_text(CASE.format(time=time))
     r = run_cli("check", case)
     assert r.returncode != 0 and re.search(message, r.stderr), r.stderr
+
+
+def test_integrators_example_runs(capsys):
+    """examples/integrators.py at dx = 0.25: a table row per target and integrator."""
+    import integrators
+    rows = integrators.main(["--dx", "0.25", "--t-end", "0.2", "--min-dt", "0.02"])
+    assert len(rows) == 2 * len(integrators.INTEGRATORS)
+    assert "| t_end | target Re1 |" in capsys.readouterr().out

@@ -57,11 +57,11 @@ def test_euler_integrator_is_the_default_bit_for_bit():
 # slope measured when the test was written (asserted to +-0.15 around it; the expected order to
 # +-0.25), plus the finest relative error measured (bounded at 1.5x).
 ORDERS = [
-    ("euler", {}, [1.0, 0.5, 0.25], 1, 0.99, 3.3e-2),
-    ("rk2", {}, [1.0, 0.5, 0.25], 2, 2.02, 1.7e-4),
-    ("rkl2", {}, [10.0, 5.0, 2.5], 2, 2.04, 2.3e-4),
-    ("theta", dict(theta=1.0), [25.0, 12.5, 6.25], 1, 0.97, 1.03e-1),
-    ("theta", dict(theta=0.5), [6.25, 3.125, 1.5625], 2, 2.00, 1.03e-4),
+    ("euler", {}, [1.0, 0.5, 0.25], 1, 1.00, 4.2e-3),
+    ("rk2", {}, [1.0, 0.5, 0.25], 2, 2.01, 5.3e-6),
+    ("rkl2", {}, [10.0, 5.0, 2.5], 2, 2.04, 2.23e-4),
+    ("theta", dict(theta=1.0), [25.0, 12.5, 6.25], 1, 0.97, 1.02e-1),
+    ("theta", dict(theta=0.5), [6.25, 3.125, 1.5625], 2, 2.00, 1.02e-4),
 ]
 
 
@@ -78,6 +78,9 @@ def test_temporal_order_on_case_r(case_r, name, kw, mults, order, measured, fine
         dts.append(dt)
         errs.append(np.abs(t - ref).max() / np.abs(ref).max())
     slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
+    st = s.integrator_stats
+    print(f"\n{name} {kw}: dt {['%.4g' % d for d in dts]} error {['%.3e' % e for e in errs]} slope {slope:.3f}"
+          f" (last stages {st['stages']}, max linear iterations {st['max_linear_iterations']})")
     assert abs(slope - order) <= 0.25, (slope, errs)
     assert abs(slope - measured) <= 0.15, (slope, errs)
     assert errs[-1] <= 1.5 * finest, errs

@@ -8,6 +8,8 @@
 
 #include <toml++/toml.h>
 
+#include "sphheat/time/linear_solve.hpp"
+
 namespace sphheat {
 
 namespace {
@@ -247,8 +249,8 @@ CaseFile parse_case_file(const std::string& path) {
             so.tol = st.number("tol", so.tol);
             if (!(so.tol > 0.0 && so.tol < 1.0)) st.fail(st.get("tol"), "tol", "must be in (0, 1)");
             so.linear_solver = st.string("linear_solver", so.linear_solver);
-            if (so.linear_solver != "bicgstab" && so.linear_solver != "direct")
-                st.fail(st.get("linear_solver"), "linear_solver", "expected \"bicgstab\" or \"direct\", found \"" + so.linear_solver + "\"");
+            if (!is_linear_solver(so.linear_solver))
+                st.fail(st.get("linear_solver"), "linear_solver", "expected \"bicgstab\", \"bicgstab_ilut\" or \"direct\", found \"" + so.linear_solver + "\"");
             const double it = st.number("max_iterations", so.max_iterations);
             if (it < 1 || it != std::floor(it) || it > 1e9) st.fail(st.get("max_iterations"), "max_iterations", "expected a whole number >= 1");
             so.max_iterations = static_cast<int>(it);
@@ -271,8 +273,8 @@ CaseFile parse_case_file(const std::string& path) {
         io.theta = t.number("theta", io.theta);
         if (!(io.theta >= 0.5 && io.theta <= 1.0)) t.fail(t.get("theta"), "theta", "must be in [0.5, 1] (1 backward Euler, 0.5 Crank-Nicolson)");
         io.linear_solver = t.string("linear_solver", io.linear_solver);
-        if (io.linear_solver != "bicgstab" && io.linear_solver != "direct")
-            t.fail(t.get("linear_solver"), "linear_solver", "expected \"bicgstab\" or \"direct\", found \"" + io.linear_solver + "\"");
+        if (!is_linear_solver(io.linear_solver))
+            t.fail(t.get("linear_solver"), "linear_solver", "expected \"bicgstab\", \"bicgstab_ilut\" or \"direct\", found \"" + io.linear_solver + "\"");
         io.tol = t.number("tol", io.tol);
         if (!(io.tol > 0.0 && io.tol < 1.0)) t.fail(t.get("tol"), "tol", "must be in (0, 1)");
         const double it = t.number("max_iterations", io.max_iterations);

@@ -17,7 +17,7 @@ namespace sphheat {
 struct IntegratorOptions {
     std::string name = "euler";             ///< "euler" (default), "rk2", "rkl2" or "theta"
     double theta = 1.0;                     ///< theta method: 1 backward Euler, 0.5 Crank-Nicolson; in [0.5, 1]
-    std::string linear_solver = "bicgstab"; ///< "bicgstab" (with incomplete LU) or "direct" (sparse LU, reused)
+    std::string linear_solver = "bicgstab"; ///< "bicgstab" (Jacobi), "bicgstab_ilut" (incomplete LU) or "direct" (sparse LU)
     double tol = 1e-10;                     ///< relative residual |K x - r| / |r| a linear solve must reach
     int max_iterations = 1000;              ///< iterations a BiCGSTAB solve may take before it is an error
 

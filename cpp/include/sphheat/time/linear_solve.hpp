@@ -1,8 +1,8 @@
 #pragma once
 /// \file linear_solve.hpp
-/// Sparse linear solves K x = r for the implicit integrators and the steady state: BiCGSTAB with
-/// an incomplete-LU (ILUT) preconditioner, or a sparse LU factorisation (Eigen::SparseLU), both
-/// factorised once per matrix and reused.
+/// Sparse linear solves K x = r for the implicit integrators and the steady state: BiCGSTAB with a
+/// diagonal (Jacobi) or an incomplete-LU (ILUT) preconditioner, or a sparse LU factorisation
+/// (Eigen::SparseLU), each set up once per matrix and reused.
 
 #include <memory>
 #include <string>
@@ -22,7 +22,7 @@ struct SolveReport {
 /// A factorised sparse matrix K (N x N) and its solver.
 class LinearSolver {
 public:
-    /// \param method "bicgstab" or "direct".
+    /// \param method "bicgstab" (diagonal preconditioner), "bicgstab_ilut" or "direct".
     /// \param tol relative residual a solve must reach; max_iterations the BiCGSTAB budget.
     /// \throws std::invalid_argument for an unknown method.
     LinearSolver(std::string method, double tol, int max_iterations);

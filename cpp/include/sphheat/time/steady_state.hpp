@@ -14,7 +14,7 @@ namespace sphheat {
 /// How the steady state is solved.
 struct SteadyOptions {
     double tol = 1e-10;                     ///< relative residual |K T - r| / |r| of the solve
-    std::string linear_solver = "bicgstab"; ///< "bicgstab" (with incomplete LU) or "direct" (sparse LU)
+    std::string linear_solver = "bicgstab"; ///< "bicgstab" (Jacobi), "bicgstab_ilut" (incomplete LU) or "direct" (sparse LU)
     int max_iterations = 5000;              ///< BiCGSTAB budget
     bool has_reference = false;             ///< a reference level is given (all-flux problems only)
     double reference = 0.0;                 ///< heat-weighted mean temperature sum C T / sum C for it
