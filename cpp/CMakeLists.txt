@@ -16,6 +16,7 @@ add_library(sphheat STATIC
   src/time/linear_solve.cpp
   src/time/theta_method.cpp
   src/time/steady_state.cpp
+  src/time/adaptive.cpp
   src/solver.cpp
   src/verification/exact.cpp
   src/verification/error_measures.cpp

@@ -52,17 +52,22 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--t-end", type=float, nargs="+", default=[0.2, 2.0])
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--min-dt", type=float, default=2e-4, help="smallest step tried")
+    ap.add_argument("--only", nargs="+", default=[n for n, _ in INTEGRATORS], choices=[n for n, _ in INTEGRATORS],
+                    help="integrators to run")
+    ap.add_argument("--no-baseline", action="store_true", help="skip the forward Euler dt = 1e-3 baseline run")
     args = ap.parse_args(argv)
     s = paper_solver("R", dx=args.dx, threads=args.threads)
     limit = s.stable_dt()
     print(f"case R, dx = {args.dx}, {s.n_particles} particles, {s.threads} threads, stable_dt = {limit:.4g}")
     rows = []
     for t_end in args.t_end:
-        base = timed_run(s, t_end, 1e-3, {})
-        print(f"\nt_end = {t_end}: baseline forward Euler dt = 1e-3: {base['steps']} steps, "
-              f"{base['wall']:.2f} s, Re1 = {100 * base['re1']:.3f} %")
+        base = dict(wall=float("nan")) if args.no_baseline else timed_run(s, t_end, 1e-3, {})
+        if not args.no_baseline:
+            print(f"\nt_end = {t_end}: baseline forward Euler dt = 1e-3: {base['steps']} steps, "
+                  f"{base['wall']:.2f} s, Re1 = {100 * base['re1']:.3f} %")
+        integrators = [(n, kw) for n, kw in INTEGRATORS if n in args.only]
         runs = {}
-        for name, kw in INTEGRATORS:
+        for name, kw in integrators:
             kw = dict(kw) if "integrator" in kw else dict(integrator=name)
             dt = min(limit, t_end) if kw["integrator"] in ("euler", "rk2") else t_end / 2
             runs[name] = []
@@ -80,7 +85,7 @@ def main(argv=None) -> list[dict]:
         print(f"\n| t_end | target Re1 | integrator | dt | steps | wall time (s) | Re1 (%) | ratio to baseline |")
         print("|---|---|---|---|---|---|---|---|")
         for target in TARGETS:
-            for name, _ in INTEGRATORS:
+            for name, _ in integrators:
                 # A dt counts when it and every smaller dt tried reach the target.
                 rs = runs[name]
                 ok = [r for k, r in enumerate(rs) if all(x["re1"] <= target for x in rs[k:])]

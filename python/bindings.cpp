@@ -117,22 +117,42 @@ PYBIND11_MODULE(_core, m) {
         .def_property("temperature", &Solver::temperature,
                       [](Solver& s, const ArrayIn& t) { s.set_temperature_field(broadcast_scalar(view(t), s.n_particles(), "temperature", false)); })
         .def_property("time", &Solver::time, &Solver::set_time)
-        .def("advance", [](Solver& s, double t_end, double dt, const std::string& integrator, double theta,
-                           const std::string& linear_solver, double tol, int max_iterations) {
+        .def("advance", [](Solver& s, double t_end, const py::object& dt, const std::string& integrator, double theta,
+                           const std::string& linear_solver, double tol, int max_iterations, double rtol, double atol,
+                           double dt_initial) -> py::object {
                  const IntegratorOptions o{integrator, theta, linear_solver, tol, max_iterations};
+                 if (py::isinstance<py::str>(dt)) {
+                     if (dt.cast<std::string>() != "auto") throw py::value_error("dt must be a number or 'auto'");
+                     AdaptiveReport r;
+                     {
+                         py::gil_scoped_release release;
+                         r = s.advance_adaptive(t_end, o, AdaptiveOptions{rtol, atol, dt_initial, 0.0});
+                     }
+                     py::dict d;
+                     d["accepted"] = r.accepted;
+                     d["rejected"] = r.rejected;
+                     d["last_dt"] = r.last_dt;
+                     d["next_dt"] = r.next_dt;
+                     return std::move(d);
+                 }
+                 const double step = dt.cast<double>();
                  py::gil_scoped_release release;
-                 s.advance(t_end, dt, o);
+                 s.advance(t_end, step, o);
+                 return py::none();
              },
              py::arg("t_end"), py::arg("dt"), py::arg("integrator") = "euler", py::arg("theta") = 1.0,
              py::arg("linear_solver") = "bicgstab", py::arg("tol") = 1e-10, py::arg("max_iterations") = 1000,
+             py::arg("rtol") = 1e-3, py::arg("atol") = 1e-6, py::arg("dt_initial") = 0.0,
              R"doc(Advance the temperatures from `time` to `t_end` in steps of `dt`.
 
 Parameters
 ----------
 t_end : float
     End time (s), not before `time`. The last step is shortened to land on it.
-dt : float
-    Step length (s), > 0. For 'euler' and 'rk2' at most `stable_dt()`.
+dt : float or "auto"
+    Step length (s), > 0. For 'euler' and 'rk2' at most `stable_dt()`. "auto": steps chosen by
+    step doubling so that the local error estimate stays within atol + rtol |T| at every particle
+    (explicit integrators capped at `stable_dt()`).
 integrator : str
     'euler' (forward Euler, the default), 'rk2' (Heun, second order), 'rkl2' (Runge-Kutta-Legendre
     super-time-stepping, second order, any dt: s stages with dt rho <= (s^2 + s - 2) / 2, rho the
@@ -147,6 +167,15 @@ tol : float
     Relative residual every linear solve must reach, in (0, 1).
 max_iterations : int
     BiCGSTAB iterations allowed per solve.
+rtol, atol : float
+    For dt="auto": relative and absolute (K) local error tolerances.
+dt_initial : float
+    For dt="auto": first trial step (s); 0 takes (t_end - time) / 100.
+
+Returns
+-------
+None, or for dt="auto" a dict: accepted and rejected step counts, last_dt (the last accepted
+step) and next_dt (the next trial step).
 
 Raises
 ------
@@ -155,8 +184,8 @@ ValueError
     that take that dt); unknown integrator or linear solver; theta outside [0.5, 1]; t_end before
     `time`.
 RuntimeError
-    A temperature became non-finite, or a linear solve did not reach `tol` (iterations and
-    residual named). See `integrator_stats` for the counters.)doc")
+    A temperature became non-finite, a linear solve did not reach `tol` (iterations and residual
+    named), or an adaptive step fell below 1e-12 of the span. See `integrator_stats`.)doc")
         .def("solve_steady", [](Solver& s, double tol, std::optional<double> reference, const std::string& linear_solver,
                                 int max_iterations) {
                  SteadyOptions o;

@@ -309,6 +309,22 @@ Integrator& Solver::integrator_for(const IntegratorOptions& options) {
     return *integrator_;
 }
 
+AdaptiveReport Solver::advance_adaptive(double t_end, const IntegratorOptions& options, const AdaptiveOptions& adaptive,
+                                       const std::function<bool(long, double)>& after_step) {
+    if (!std::isfinite(t_end) || t_end < time_) {
+        throw std::invalid_argument("t_end = " + fmt(t_end) + " must be finite and not before the current time " + fmt(time_));
+    }
+    Integrator& integrator = integrator_for(options);
+    prepare();
+    impose_dirichlet();
+    AdaptiveOptions o = adaptive;
+    if (integrator.is_explicit_limited()) o.dt_max = o.dt_max > 0.0 ? std::min(o.dt_max, stable_dt()) : stable_dt();
+    return sphheat::advance_adaptive(integrator, problem_, time_, temperature_, t_end, o, [&](double) {
+        ++steps_;
+        return after_step ? after_step(steps_, time_) : true;
+    });
+}
+
 SteadyReport Solver::solve_steady(const SteadyOptions& options) {
     prepare();
     impose_dirichlet();

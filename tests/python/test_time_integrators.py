@@ -216,3 +216,37 @@ def test_backward_euler_and_rkl2_orders_at_dx_0_05():
         slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
         print(name, dts, errs, slope)
         assert abs(slope - order) <= 0.3, (name, slope, errs)
+
+
+def test_adaptive_steps_meet_their_tolerance():
+    """dt="auto" (step doubling): on case R at dx = 0.2 to t = 1, the error against the
+    semi-discrete exact solution falls as rtol falls, the report counts accepted and rejected
+    steps. Measured (rkl2, atol 1e-8): rtol 1e-2 / 1e-3 / 1e-4 give errors 8.7e-3 / 2.3e-3 / 7.5e-4
+    in 12 / 21 / 43 steps; Crank-Nicolson at rtol 1e-3: 2.5e-3 in 18 steps. Bounds 1.5x."""
+    s = cube("R", "positive", dx=0.2)
+    ref = semi_discrete_exact(s, np.ones(s.n_particles), T_END)
+    errs = []
+    for rtol, bound in [(1e-2, 8.7e-3), (1e-3, 2.3e-3), (1e-4, 7.5e-4)]:
+        s.temperature = 1.0
+        s.time = 0.0
+        r = s.advance(T_END, "auto", integrator="rkl2", rtol=rtol, atol=1e-8)
+        assert s.time == T_END and r["accepted"] >= 5 and r["rejected"] >= 0 and r["last_dt"] > 0
+        errs.append(np.abs(s.temperature - ref).max() / np.abs(ref).max())
+        assert errs[-1] <= 1.5 * bound, (rtol, errs)
+    assert errs[0] > errs[1] > errs[2]
+    s.temperature = 1.0
+    s.time = 0.0
+    r = s.advance(T_END, "auto", integrator="theta", theta=0.5, rtol=1e-3, atol=1e-8)
+    assert np.abs(s.temperature - ref).max() / np.abs(ref).max() <= 1.5 * 2.5e-3
+    assert r["accepted"] <= 30
+
+
+def test_adaptive_explicit_steps_stay_under_the_limit():
+    """rk2 with dt="auto" and a loose tolerance is capped at stable_dt()."""
+    s = cube("R", "positive", dx=0.2)
+    s.temperature = 1.0
+    r = s.advance(1.0, "auto", integrator="rk2", rtol=0.1, atol=1e-3)
+    assert r["last_dt"] <= s.stable_dt() and r["next_dt"] <= s.stable_dt()
+    assert s.steps_taken == r["accepted"] >= 1.0 / s.stable_dt()
+    with pytest.raises(ValueError, match="dt must be a number or 'auto'"):
+        s.advance(2.0, "fast")

@@ -19,6 +19,7 @@
 #include "sphheat/discretisation/operators.hpp"
 #include "sphheat/geometry/particles.hpp"
 #include "sphheat/discretisation/positive_laplacian.hpp"
+#include "sphheat/time/adaptive.hpp"
 #include "sphheat/time/integrator.hpp"
 #include "sphheat/time/semi_discrete.hpp"
 #include "sphheat/time/steady_state.hpp"
@@ -121,6 +122,13 @@ public:
                  const std::function<bool(long, double)>& after_step);
     /// As above with forward Euler.
     bool advance(double t_end, double dt, const std::function<bool(long, double)>& after_step);
+    /// Steps from time() to t_end of lengths chosen by step doubling (adaptive.hpp) to keep the
+    /// local error within atol + rtol |T|; for "euler" and "rk2" no step exceeds stable_dt().
+    /// `after_step(steps_taken(), time())` as in advance. steps_taken() counts accepted steps; the
+    /// integrator's own counters include the two half steps of every trial.
+    /// \throws as advance, and std::runtime_error when the step would fall below 1e-12 of the span.
+    AdaptiveReport advance_adaptive(double t_end, const IntegratorOptions& integrator = {}, const AdaptiveOptions& options = {},
+                                    const std::function<bool(long, double)>& after_step = nullptr);
     /// One forward Euler step of length dt (same checks as advance).
     void step(double dt);
     /// Sets the temperatures to the steady state A T = -b (time() unchanged), starting an
