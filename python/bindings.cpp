@@ -291,14 +291,32 @@ PYBIND11_MODULE(_core, m) {
                       [](Solver& s, const ArrayIn& t) { s.set_temperature_field(broadcast_scalar(view(t), s.n_particles(), "temperature", false)); },
                       doc::temperature)
         .def_property("time", &Solver::time, &Solver::set_time, doc::time)
-        .def("advance", [](Solver& s, double t_end, double dt, const std::string& integrator, double theta,
-                           const std::string& linear_solver, double tol, int max_iterations) {
+        .def("advance", [](Solver& s, double t_end, const py::object& dt, const std::string& integrator, double theta,
+                           const std::string& linear_solver, double tol, int max_iterations, double rtol, double atol,
+                           double dt_initial) -> py::object {
                  const IntegratorOptions o{integrator, theta, linear_solver, tol, max_iterations};
+                 if (py::isinstance<py::str>(dt)) {
+                     if (dt.cast<std::string>() != "auto") throw py::value_error("dt must be a number or 'auto'");
+                     AdaptiveReport r;
+                     {
+                         py::gil_scoped_release release;
+                         r = s.advance_adaptive(t_end, o, AdaptiveOptions{rtol, atol, dt_initial, 0.0});
+                     }
+                     py::dict d;
+                     d["accepted"] = r.accepted;
+                     d["rejected"] = r.rejected;
+                     d["last_dt"] = r.last_dt;
+                     d["next_dt"] = r.next_dt;
+                     return std::move(d);
+                 }
+                 const double step = dt.cast<double>();
                  py::gil_scoped_release release;
-                 s.advance(t_end, dt, o);
+                 s.advance(t_end, step, o);
+                 return py::none();
              },
              py::arg("t_end"), py::arg("dt"), py::arg("integrator") = "euler", py::arg("theta") = 1.0,
              py::arg("linear_solver") = "bicgstab", py::arg("tol") = 1e-10, py::arg("max_iterations") = 1000,
+             py::arg("rtol") = 1e-3, py::arg("atol") = 1e-6, py::arg("dt_initial") = 0.0,
              doc::advance)
         .def("solve_steady", [](Solver& s, double tol, std::optional<double> reference, const std::string& linear_solver,
                                 int max_iterations) {

@@ -437,8 +437,10 @@ Parameters
 ----------
 t_end : float
     End time (s), not before `time`. The last step is shortened to land on it.
-dt : float
-    Step length (s), > 0. For 'euler' and 'rk2' at most `stable_dt()`.
+dt : float or "auto"
+    Step length (s), > 0. For 'euler' and 'rk2' at most `stable_dt()`. "auto": steps chosen by
+    step doubling so that the local error estimate stays within atol + rtol |T| at every particle
+    (explicit integrators capped at `stable_dt()`).
 integrator : str
     'euler' (forward Euler, the default), 'rk2' (Heun, second order), 'rkl2' (Runge-Kutta-Legendre
     super-time-stepping, second order, any dt: s stages with dt rho <= (s^2 + s - 2) / 2, rho the
@@ -447,12 +449,21 @@ theta : float
     For 'theta': 1 backward Euler (first order, keeps the maximum principle for the positive
     scheme), 0.5 Crank-Nicolson (second order); in [0.5, 1].
 linear_solver : str
-    For 'theta': 'bicgstab' (BiCGSTAB with incomplete LU) or 'direct' (sparse LU), factorised
-    once per operator and dt and reused.
+    For 'theta': 'bicgstab' (BiCGSTAB, diagonal preconditioner), 'bicgstab_ilut' (BiCGSTAB with
+    incomplete LU) or 'direct' (sparse LU), set up once per operator and dt and reused.
 tol : float
     Relative residual every linear solve must reach, in (0, 1).
 max_iterations : int
     BiCGSTAB iterations allowed per solve.
+rtol, atol : float
+    For dt="auto": relative and absolute (K) local error tolerances.
+dt_initial : float
+    For dt="auto": first trial step (s); 0 takes (t_end - time) / 100.
+
+Returns
+-------
+None, or for dt="auto" a dict: accepted and rejected step counts, last_dt (the last accepted
+step) and next_dt (the next trial step).
 
 Raises
 ------
@@ -461,8 +472,8 @@ ValueError
     that take that dt); unknown integrator or linear solver; theta outside [0.5, 1]; t_end before
     `time`.
 RuntimeError
-    A temperature became non-finite, or a linear solve did not reach `tol` (iterations and
-    residual named). See `integrator_stats` for the counters.
+    A temperature became non-finite, a linear solve did not reach `tol` (iterations and residual
+    named), or an adaptive step fell below 1e-12 of the span. See `integrator_stats`.
 
 Examples
 --------
@@ -674,8 +685,8 @@ reference : float, optional
     Only when every boundary is a prescribed flux with zero net input (the level is then free):
     the heat-weighted mean temperature sum(V rho c T) / sum(V rho c) of the answer, in K.
 linear_solver : str
-    'bicgstab' (BiCGSTAB with incomplete LU, starting from the current temperatures) or 'direct'
-    (sparse LU).
+    'bicgstab' (BiCGSTAB, diagonal preconditioner, starting from the current temperatures),
+    'bicgstab_ilut' (BiCGSTAB with incomplete LU) or 'direct' (sparse LU).
 max_iterations : int
     BiCGSTAB iterations allowed.
 

@@ -57,11 +57,11 @@ def test_euler_integrator_is_the_default_bit_for_bit():
 # slope measured when the test was written (asserted to +-0.15 around it; the expected order to
 # +-0.25), plus the finest relative error measured (bounded at 1.5x).
 ORDERS = [
-    ("euler", {}, [1.0, 0.5, 0.25], 1, 0.99, 3.3e-2),
-    ("rk2", {}, [1.0, 0.5, 0.25], 2, 2.02, 1.7e-4),
-    ("rkl2", {}, [10.0, 5.0, 2.5], 2, 2.04, 2.3e-4),
-    ("theta", dict(theta=1.0), [25.0, 12.5, 6.25], 1, 0.97, 1.03e-1),
-    ("theta", dict(theta=0.5), [6.25, 3.125, 1.5625], 2, 2.00, 1.03e-4),
+    ("euler", {}, [1.0, 0.5, 0.25], 1, 1.00, 4.2e-3),
+    ("rk2", {}, [1.0, 0.5, 0.25], 2, 2.01, 5.3e-6),
+    ("rkl2", {}, [10.0, 5.0, 2.5], 2, 2.04, 2.23e-4),
+    ("theta", dict(theta=1.0), [25.0, 12.5, 6.25], 1, 0.97, 1.02e-1),
+    ("theta", dict(theta=0.5), [6.25, 3.125, 1.5625], 2, 2.00, 1.02e-4),
 ]
 
 
@@ -78,6 +78,9 @@ def test_temporal_order_on_case_r(case_r, name, kw, mults, order, measured, fine
         dts.append(dt)
         errs.append(np.abs(t - ref).max() / np.abs(ref).max())
     slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
+    st = s.integrator_stats
+    print(f"\n{name} {kw}: dt {['%.4g' % d for d in dts]} error {['%.3e' % e for e in errs]} slope {slope:.3f}"
+          f" (last stages {st['stages']}, max linear iterations {st['max_linear_iterations']})")
     assert abs(slope - order) <= 0.25, (slope, errs)
     assert abs(slope - measured) <= 0.15, (slope, errs)
     assert errs[-1] <= 1.5 * finest, errs
@@ -213,3 +216,37 @@ def test_backward_euler_and_rkl2_orders_at_dx_0_05():
         slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
         print(name, dts, errs, slope)
         assert abs(slope - order) <= 0.3, (name, slope, errs)
+
+
+def test_adaptive_steps_meet_their_tolerance():
+    """dt="auto" (step doubling): on case R at dx = 0.2 to t = 1, the error against the
+    semi-discrete exact solution falls as rtol falls, the report counts accepted and rejected
+    steps. Measured (rkl2, atol 1e-8): rtol 1e-2 / 1e-3 / 1e-4 give errors 8.7e-3 / 2.3e-3 / 7.5e-4
+    in 12 / 21 / 43 steps; Crank-Nicolson at rtol 1e-3: 2.5e-3 in 18 steps. Bounds 1.5x."""
+    s = cube("R", "positive", dx=0.2)
+    ref = semi_discrete_exact(s, np.ones(s.n_particles), T_END)
+    errs = []
+    for rtol, bound in [(1e-2, 8.7e-3), (1e-3, 2.3e-3), (1e-4, 7.5e-4)]:
+        s.temperature = 1.0
+        s.time = 0.0
+        r = s.advance(T_END, "auto", integrator="rkl2", rtol=rtol, atol=1e-8)
+        assert s.time == T_END and r["accepted"] >= 5 and r["rejected"] >= 0 and r["last_dt"] > 0
+        errs.append(np.abs(s.temperature - ref).max() / np.abs(ref).max())
+        assert errs[-1] <= 1.5 * bound, (rtol, errs)
+    assert errs[0] > errs[1] > errs[2]
+    s.temperature = 1.0
+    s.time = 0.0
+    r = s.advance(T_END, "auto", integrator="theta", theta=0.5, rtol=1e-3, atol=1e-8)
+    assert np.abs(s.temperature - ref).max() / np.abs(ref).max() <= 1.5 * 2.5e-3
+    assert r["accepted"] <= 30
+
+
+def test_adaptive_explicit_steps_stay_under_the_limit():
+    """rk2 with dt="auto" and a loose tolerance is capped at stable_dt()."""
+    s = cube("R", "positive", dx=0.2)
+    s.temperature = 1.0
+    r = s.advance(1.0, "auto", integrator="rk2", rtol=0.1, atol=1e-3)
+    assert r["last_dt"] <= s.stable_dt() and r["next_dt"] <= s.stable_dt()
+    assert s.steps_taken == r["accepted"] >= 1.0 / s.stable_dt()
+    with pytest.raises(ValueError, match="dt must be a number or 'auto'"):
+        s.advance(2.0, "fast")
