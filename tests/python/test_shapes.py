@@ -49,9 +49,9 @@ CASES = {
     # L-bracket: the square 2 x 2 without its quarter [1, 2]^2, 0.5 thick: 20 across 1
     "l_bracket": (lambda: S.Box((0, 0, 0), (2, 2, 0.5)) - S.Box((1, 1, -1), (3, 3, 1)).renamed("notch."),
                   0.05, 1.5, dict(BOX_NORMALS, **{"notch.x-": axis_normal(0, 1), "notch.y-": axis_normal(1, 1)})),
-    # pipe of outer radius 0.5, bore 0.3, length 1
+    # pipe of outer radius 0.5 (20 across its diameter), bore 0.3, length 1
     "pipe": (lambda: S.Cylinder((0, 0, 0), 0.5, 1.0) - S.Cylinder((0, 0, 0), 0.3, 1.5).renamed("bore."),
-             0.02, np.pi * (0.25 - 0.09) * 1.0, dict(CYL_NORMALS, **{"bore.side": lambda x: -radial(x)})),
+             0.05, np.pi * (0.25 - 0.09) * 1.0, dict(CYL_NORMALS, **{"bore.side": lambda x: -radial(x)})),
 }
 
 # Measured (dx as in CASES): |relative volume error| of the volume sum against the exact volume,
@@ -179,9 +179,9 @@ def test_bad_input_dx_larger_than_part():
 
 
 def test_bad_input_sliver():
-    """A wall 0.2 dx thick left between a box and a hole: two layers of surface particles 0.2 dx
+    """A wall 0.2 dx thick left standing beside a pocket: two layers of surface particles 0.2 dx
     apart, named in the error."""
-    part = S.Box((0, 0, 0), (1, 1, 1)) - S.Box((0.01, -1, -1), (2, 2, 2)).renamed("cut.")
+    part = S.Box((0, 0, 0), (1, 1, 1)) - S.Box((0.3, -1, 0.3), (0.99, 2, 2)).renamed("cut.")
     with pytest.raises(ValueError, match=r"too thin for dx = 0.05 .* particle \d+ at .* are only"):
         part.cloud(0.05)
 
