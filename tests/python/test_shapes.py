@@ -62,7 +62,7 @@ MEASURED = {
     "sphere": (1e-13, 0.5143, 0.0),
     "plate_with_hole": (3.7e-5, 0.6477, 0.0),
     "l_bracket": (1e-13, 1.0, 0.0),
-    "pipe": (2.9e-5, 0.5, 0.0),
+    "pipe": (3.6e-5, 0.5137, 0.0),
 }
 
 
@@ -77,7 +77,7 @@ def test_volume_sum_matches_exact_volume(case):
     name, shape, dx, volume, _, c = case
     err = abs(c["volumes"].sum() - volume) / volume
     # Issue bound 1 %; the CSG volume is an adaptive integral (cells dx/32), measured 3.7e-5 for
-    # the plate and 2.9e-5 for the pipe; the primitives' is exact. Margin 1.5x (or round-off).
+    # the plate and 3.6e-5 for the pipe; the primitives' is exact. Margin 1.5x (or round-off).
     assert err < 0.01
     assert err <= max(1.5 * MEASURED[name][0], 1e-12), err
     assert c["report"]["relative_volume_error"] == pytest.approx(0.0, abs=1e-12)
@@ -257,3 +257,83 @@ def test_cloud_vtu_round_trip(tmp_path):
     for name, count in rep["per_patch"].items():
         assert f"{name} {count}" in out.stdout
     assert f"type_ii {rep['edges'] + rep['corners']}" in out.stdout
+
+
+def test_cloud_independent_of_thread_count():
+    shape = CASES["plate_with_hole"][0]()
+    one, two = shape.cloud(0.1, threads=1), shape.cloud(0.1, threads=2)
+    assert np.array_equal(one["positions"], two["positions"])
+    assert np.array_equal(one["volumes"], two["volumes"])
+
+
+PLATE_CASE = """[geometry]
+type = "shape"
+dx = 0.1
+csg = "plate - hole"
+[geometry.parts.plate]
+kind = "box"
+lower = [0, 0, 0]
+upper = [2, 1, 0.4]
+prefix = ""
+[geometry.parts.hole]
+kind = "cylinder"
+center = [1, 0.5, 0.2]
+radius = 0.25
+length = 1.0
+[[boundary]]
+patches = "all"
+kind = "convection"
+alpha = 1.0
+ambient = 0.0
+[[boundary]]
+patches = "hole.side"
+kind = "flux"
+q = 1.0
+[time]
+t_end = 0.002
+dt = 0.001
+"""
+
+
+def run_cli(tmp_path, text, command="check"):
+    import shutil, subprocess
+    case = tmp_path / "case.toml"
+    case.write_text(text)
+    args = [shutil.which("sphheat"), command, str(case)] + (["--out", str(tmp_path / "out"), "--quiet"] if command == "run" else [])
+    return subprocess.run(args, capture_output=True, text=True)
+
+
+def test_case_file_shape_check_and_run(tmp_path):
+    """geometry.type = "shape": `sphheat check` prints the counts per patch, the volume check and
+    the smallest spacing, equal to the Python cloud's; `sphheat run` runs it."""
+    out = run_cli(tmp_path, PLATE_CASE)
+    assert out.returncode == 0, out.stderr
+    c = CASES["plate_with_hole"][0]().cloud(0.1)
+    for name, count in c["report"]["per_patch"].items():
+        assert f"{name} {count}" in out.stdout
+    assert "(integrated), relative error" in out.stdout and "smallest spacing:" in out.stdout
+    assert run_cli(tmp_path, PLATE_CASE, "run").returncode == 0
+
+
+def test_case_file_sphere_and_cylinder(tmp_path):
+    body = '\n[[boundary]]\npatches = "all"\nkind = "convection"\nalpha = 1.0\nambient = 0.0\n[time]\nt_end = 0.01\ndt = 0.001\n'
+    out = run_cli(tmp_path, '[geometry]\ntype = "sphere"\ndx = 0.1\nradius = 0.5\ncenter = [1, 2, 3]\n' + body)
+    assert out.returncode == 0, out.stderr
+    assert "surface " in out.stdout and "(exact), relative error" in out.stdout
+    out = run_cli(tmp_path, '[geometry]\ntype = "cylinder"\ndx = 0.1\nradius = 0.5\nlength = 1.0\naxis = [1, 0, 0]\n' + body)
+    assert out.returncode == 0, out.stderr
+    assert "side " in out.stdout and "bottom " in out.stdout and "top " in out.stdout
+
+
+@pytest.mark.parametrize("change, message", [
+    (('csg = "plate - hole"', 'csg = "plate - (hole"'), r"case.toml:4: geometry.csg: missing '\)'"),
+    (('csg = "plate - hole"', 'csg = "plate - pin"'), r"case.toml:4: geometry.csg: no part 'pin'"),
+    (("length = 1.0", 'length = 1.0\nnames = { side = "x-" }'), r"case.toml:4: geometry.csg: CSG: both operands have a patch 'x-'"),
+    (("radius = 0.25", "radius = -0.25"), r"case.toml:\d+: geometry.parts.hole.radius: must be > 0"),
+    (('kind = "cylinder"', 'kind = "cone"'), r"case.toml:\d+: geometry.parts.hole.kind: expected \"box\", \"cylinder\" or \"sphere\""),
+])
+def test_case_file_shape_errors(tmp_path, change, message):
+    import re
+    out = run_cli(tmp_path, PLATE_CASE.replace(*change))
+    assert out.returncode == 1
+    assert re.search(message, out.stderr), out.stderr

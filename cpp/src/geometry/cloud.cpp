@@ -20,6 +20,15 @@ std::string num(double v, int precision = 6) {
 
 }  // namespace
 
+double volume_resolution(const Shape& shape, double dx) {
+    Eigen::Vector3d lower, upper;
+    shape.bounds(lower, upper);
+    // dx/32 gave relative errors near 3e-5 on the plate with a hole and the pipe at dx = 0.05;
+    // the floor of extent/2048 keeps the integral's cost bounded for fine clouds (the cut cells
+    // grow as area / resolution^2) at a similar relative error.
+    return std::max(dx / 32.0, (upper - lower).maxCoeff() / 2048.0);
+}
+
 std::string CloudReport::text(const std::vector<std::string>& patch_names) const {
     std::ostringstream s;
     const int boundary = faces + edges + corners;
@@ -88,7 +97,7 @@ ShapeCloud make_cloud(const Shape& shape, double dx, const CloudOptions& options
     Points x(nb + ni, 3);
     for (Eigen::Index k = 0; k < nb; ++k) x.row(k) = samples[static_cast<size_t>(k)].x.transpose();
     x.bottomRows(ni) = interior;
-    const double volume = shape.volume(dx / 32.0);
+    const double volume = shape.volume(volume_resolution(shape, dx));
     const Eigen::VectorXd vb = boundary_volumes(sdf, lattice, interior, x.topRows(nb), volume, 4, options.threads);
     Eigen::VectorXd v(nb + ni);
     v.head(nb) = vb;

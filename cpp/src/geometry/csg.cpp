@@ -300,6 +300,7 @@ std::vector<SurfaceSample> CsgShape::sample_surface(double dx) const {
     for (auto& s : curve) {
         bool dup = false;
         for (auto& m : merged) {
+            if (s.kind != FeatureKind::corner) break;
             if (m.kind == FeatureKind::corner && s.kind == FeatureKind::corner && (m.x - s.x).norm() < 1e-4 * dx) {
                 dup = true;
                 break;

@@ -317,7 +317,7 @@ std::string check_report(const CaseFile& cf, Solver& s) {
     bool exact = true;
     if (cf.geometry == "box") volume = (cf.upper - cf.lower).prod();
     if (cf.shape) {
-        volume = cf.shape->volume(cf.dx / 32.0);
+        volume = cf.shape->volume(volume_resolution(*cf.shape, cf.dx));
         exact = cf.shape->volume_is_exact();
     }
     r << report_cloud(s.particles(), cf.geometry == "particles" ? 0.0 : cf.dx, volume, exact).text(s.particles().patch_names());

@@ -49,11 +49,14 @@ struct ShapeCloud {
 /// faces), then interior ones in lattice order. Patches that get no particle are dropped.
 /// Interior particles carry a lattice cell (dx^3); the boundary ones share the rest of the
 /// volume (lattice_fill.hpp), the volume being the shape's exact one or, for CSG, its integral
-/// at resolution dx/32.
+/// at volume_resolution(shape, dx).
 /// \throws std::invalid_argument when dx exceeds the smallest extent of the shape, when no
 /// lattice node lies inside, or when two particles are closer than options.min_spacing dx (a
 /// sliver thinner than the spacing), naming the particles and their positions.
 ShapeCloud make_cloud(const Shape& shape, double dx, const CloudOptions& options = {});
+
+/// \returns the cell size of the CSG volume integral: max(dx / 32, largest extent / 2048).
+double volume_resolution(const Shape& shape, double dx);
 
 /// \returns the report of any cloud against a reference volume (<= 0: unknown, no volume
 /// check); features are counted from the membership counts (1 face, 2 edge, >= 3 corner).
