@@ -2,6 +2,12 @@ add_library(sphheat STATIC
   src/discretisation/kernel.cpp
   src/geometry/particles.cpp
   src/geometry/box.cpp
+  src/geometry/surface_mesh.cpp
+  src/geometry/mesh_features.cpp
+  src/geometry/surface_sampling.cpp
+  src/geometry/surface_fill.cpp
+  src/geometry/surface_cloud.cpp
+  src/geometry/cloud_report.cpp
   src/physics/material.cpp
   src/parallel.cpp
   src/discretisation/neighbours.cpp

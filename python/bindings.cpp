@@ -1,12 +1,15 @@
 // pybind11 binding of the sphheat library: the module sphheat_core._core. Thin by design: every
 // branch, loop and formula lives in C++; lambdas here only convert arrays and return values.
 
+#include <memory>
+
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include "sphheat/geometry/box.hpp"
+#include "sphheat/geometry/surface_cloud.hpp"
 #include "sphheat/verification/error_measures.hpp"
 #include "sphheat/verification/exact.hpp"
 #include "sphheat/discretisation/kernel.hpp"
@@ -33,6 +36,86 @@ py::tuple neighbour_tuple(const NeighbourList& nb) {
 }
 
 std::vector<std::string> one(const std::string& s) { return {s}; }
+
+// --- surface clouds ---
+py::dict cloud_report_dict(const CloudReport& r) {
+    py::dict d;
+    py::dict per_patch;
+    for (size_t p = 0; p < r.patch_names.size(); ++p) per_patch[py::str(r.patch_names[p])] = r.n_per_patch[p];
+    d["n_per_patch"] = per_patch;
+    d["n_interior"] = r.n_interior;
+    d["n_face"] = r.n_face;
+    d["n_edge"] = r.n_edge;
+    d["n_corner"] = r.n_corner;
+    d["volume"] = r.volume;
+    d["exact_volume"] = r.exact_volume;
+    d["volume_error"] = r.volume_error;
+    d["min_spacing_over_dx"] = r.min_spacing_over_dx;
+    d["boundary_volume_scale"] = r.boundary_volume_scale;
+    d["n_triangles"] = r.n_triangles;
+    d["n_feature_edges"] = r.n_feature_edges;
+    d["warnings"] = r.warnings;
+    py::dict stages;
+    for (const auto& [name, sec] : r.stage_seconds) stages[py::str(name)] = sec;
+    d["stage_seconds"] = stages;
+    d["text"] = r.to_string();
+    return d;
+}
+
+// Passes the generator's warnings to Python's warnings module (an error under -W error).
+void emit_warnings(const CloudReport& r) {
+    for (const auto& w : r.warnings)
+        if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1) != 0) throw py::error_already_set();
+}
+
+SurfaceCloudOptions surface_options(double feature_angle, double scale, double clearance, int threads) {
+    SurfaceCloudOptions o;
+    o.feature_angle = feature_angle;
+    o.scale = scale;
+    o.clearance = clearance;
+    o.threads = threads;
+    return o;
+}
+
+constexpr const char* surface_cloud_doc = R"doc(Particle cloud of the solid bounded by a closed triangle surface.
+
+Parameters
+----------
+path : str
+    ``.stl`` (binary or ASCII; each ``solid NAME`` block is a group) or ``.obj`` (``g``/``o`` groups).
+dx : float
+    Particle spacing, in the file's length unit times ``scale``.
+feature_angle : float
+    Degrees; an edge whose two triangles' normals differ by more is sharp and splits patches.
+scale : float
+    Multiplies the file's coordinates (e.g. 1e-3 for a file in mm, to get metres).
+clearance : float
+    Interior lattice points keep ``clearance * dx`` from the surface.
+threads : int
+    Threads of the interior fill (0: default); the cloud does not depend on it.
+
+Returns
+-------
+dict
+    ``positions`` (N, 3), ``volumes`` (N,) summing to the enclosed volume, ``patch_names`` (P,),
+    ``boundary_particle`` (M,), ``boundary_patch`` (M,), ``boundary_normal`` (M, 3) outward unit
+    normals (the general ``Solver`` constructor's arguments), and ``report``: a dict with
+    ``n_per_patch``, ``n_interior``, ``n_face``, ``n_edge``, ``n_corner``, ``volume``,
+    ``exact_volume``, ``volume_error``, ``min_spacing_over_dx``, ``boundary_volume_scale``,
+    ``n_triangles``, ``n_feature_edges``, ``warnings``, ``stage_seconds`` and ``text``.
+
+Raises
+------
+ValueError
+    Unreadable or malformed file (file and line named), an open, non-manifold or inconsistently
+    wound surface (count of bad edges and one position), zero volume, dx larger than the part, or
+    a part too thin for dx (the two particles named).
+
+Warns
+-----
+UserWarning
+    A surface wound inward is flipped to face outward.
+)doc";
 
 }  // namespace
 
@@ -61,6 +144,27 @@ PYBIND11_MODULE(_core, m) {
               const ErrorMeasures e = error_measures(computed, exact);
               return py::make_tuple(e.re1, e.re2, e.re2_at);
           }, py::arg("computed"), py::arg("exact"), "(Re1, Re2, index of Re2) of paper eq. 17.");
+
+    m.def("surface_cloud", [](const std::string& path, double dx, double feature_angle, double scale, double clearance, int threads) {
+              CloudReport report;
+              std::unique_ptr<ParticleSet> set;
+              {
+                  py::gil_scoped_release release;
+                  set = std::make_unique<ParticleSet>(read_surface_cloud(path, dx, surface_options(feature_angle, scale, clearance, threads), &report));
+              }
+              emit_warnings(report);
+              py::dict d;
+              d["positions"] = set->positions();
+              d["volumes"] = set->volumes();
+              d["patch_names"] = set->patch_names();
+              d["boundary_particle"] = set->member_particle();
+              d["boundary_patch"] = set->member_patch();
+              d["boundary_normal"] = set->member_normal();
+              d["report"] = cloud_report_dict(report);
+              return d;
+          },
+          py::arg("path"), py::arg("dx"), py::arg("feature_angle") = 30.0, py::arg("scale") = 1.0, py::arg("clearance") = 0.5,
+          py::arg("threads") = 0, surface_cloud_doc);
 
     py::module_ ex = m.def_submodule("exact", "Exact solutions of the paper's cube [-1,1]^3, rho = c = lambda = 1, T0 = 1.");
     ex.def("convection_roots", &exact::convection_roots, py::arg("biot"), py::arg("count"));
@@ -97,6 +201,29 @@ PYBIND11_MODULE(_core, m) {
                     py::arg("volumes") = "uniform", py::arg("scheme") = "positive", py::arg("damping") = 0.005,
                     "Box lattice [lower, upper] with spacing dx and patches x-, x+, y-, y+, z-, z+; h = h_over_dx dx.\n"
                     "volumes: 'uniform' (dx^3 each, the paper's) or 'trapezoid' (halved per face, summing to the box volume).")
+        .def_static("from_surface", [](const std::string& path, double dx, double feature_angle, double h_over_dx, double scale,
+                                       double clearance, const std::string& kernel, const std::string& type_ii, int threads,
+                                       const std::string& scheme, double damping) {
+                        SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping};
+                        CloudReport report;
+                        std::unique_ptr<Solver> s;
+                        {
+                            py::gil_scoped_release release;
+                            s = std::make_unique<Solver>(Solver::from_surface(path, dx, h_over_dx, o,
+                                                                              surface_options(feature_angle, scale, clearance, threads), &report));
+                        }
+                        emit_warnings(report);
+                        return std::move(*s);
+                    },
+                    py::arg("path"), py::arg("dx"), py::arg("feature_angle") = 30.0, py::arg("h_over_dx") = 1.5,
+                    py::arg("scale") = 1.0, py::arg("clearance") = 0.5, py::arg("kernel") = "cubic_spline",
+                    py::arg("type_ii") = "known", py::arg("threads") = 0, py::arg("scheme") = "positive",
+                    py::arg("damping") = 0.005,
+                    "Solver on the particle cloud of a closed STL/OBJ surface (see ``surface_cloud`` for the cloud,\n"
+                    "its patches and report, and for the errors and warnings); h = h_over_dx dx.\n\n"
+                    "Parameters\n----------\npath, dx, feature_angle, scale, clearance\n    As in ``surface_cloud``.\n"
+                    "h_over_dx : float\n    Smoothing length over dx.\nkernel, type_ii, threads, scheme, damping\n    As in ``Solver``.\n\n"
+                    "Returns\n-------\nSolver\n\nRaises\n------\nValueError\n    As ``surface_cloud``, or the solver's own checks.")
         .def("set_material", [](Solver& s, const ArrayIn& rho, const ArrayIn& c, const ArrayIn& conductivity) {
                  const int n = s.n_particles();
                  s.set_material(Material{broadcast_scalar(view(rho), n, "rho", true), broadcast_scalar(view(c), n, "c", true),

@@ -78,6 +78,14 @@ Solver Solver::box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, d
     return Solver(make_box(lower, upper, dx, volumes), h_over_dx * dx, std::move(options));
 }
 
+Solver Solver::from_surface(const std::string& path, double dx, double h_over_dx, SolverOptions options,
+                            const SurfaceCloudOptions& surface, CloudReport* report) {
+    if (!(h_over_dx > 0.0) || !std::isfinite(h_over_dx)) throw std::invalid_argument("h_over_dx = " + fmt(h_over_dx) + " must be finite and positive");
+    SurfaceCloudOptions o = surface;
+    if (o.threads == 0) o.threads = options.threads;
+    return Solver(read_surface_cloud(path, dx, o, report), h_over_dx * dx, std::move(options));
+}
+
 void Solver::invalidate() { ready_ = false; }
 
 void Solver::set_material(Material material) {

@@ -17,5 +17,6 @@ from ._core import (  # noqa: F401
     have_openmp,
     kernel_derivative,
     kernel_value,
+    surface_cloud,
 )
 from .paper import PROBES, paper_solver  # noqa: F401

@@ -12,6 +12,7 @@
 
 #include "sphheat/physics/boundary_conditions.hpp"
 #include "sphheat/geometry/box.hpp"
+#include "sphheat/geometry/surface_cloud.hpp"
 #include "sphheat/discretisation/classify.hpp"
 #include "sphheat/discretisation/kernel.hpp"
 #include "sphheat/physics/material.hpp"
@@ -66,6 +67,13 @@ public:
     static Solver box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx,
                       double h_over_dx = 1.5, SolverOptions options = {},
                       BoxVolumes volumes = BoxVolumes::uniform);
+
+    /// \returns a solver on the cloud of the closed surface in `path` (.stl or .obj; see
+    /// read_surface_cloud) at spacing dx, with h = h_over_dx * dx. Patches are the file's groups
+    /// split at sharp edges; `report`, when given, receives the cloud's summary and warnings.
+    /// \throws std::invalid_argument for a bad file, surface or spacing (see make_surface_cloud).
+    static Solver from_surface(const std::string& path, double dx, double h_over_dx = 1.5, SolverOptions options = {},
+                               const SurfaceCloudOptions& surface = {}, CloudReport* report = nullptr);
 
     // --- material and sources -------------------------------------------------------------------
     /// Sets rho, c (N each) and the N x 3 conductivity (see material.hpp for the broadcasting).
