@@ -116,8 +116,8 @@ def _ear_clip(poly: np.ndarray) -> list[tuple[int, int, int]]:
 def extrude_profile(profile, y0: float, y1: float) -> np.ndarray:
     """Outward triangles of the prism {(x, y, z): (x, z) in profile, y0 <= y <= y1}.
 
-    ``profile`` is a simple polygon (K, 2) of (x, z) points, counter-clockwise in the (x, z)
-    plane seen from -y... i.e. with the signed area sum x_k z_{k+1} - x_{k+1} z_k > 0.
+    ``profile`` is a simple polygon (K, 2) of (x, z) points with positive signed area
+    sum x_k z_{k+1} - x_{k+1} z_k (counter-clockwise in the (x, z) axes).
     """
     p = np.asarray(profile, float)
     area = np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])
@@ -129,23 +129,12 @@ def extrude_profile(profile, y0: float, y1: float) -> np.ndarray:
     tris = []
     for i in range(k):
         j = (i + 1) % k
-        # Side quad of edge i -> j; the outward normal is (dz, 0, -dx) of the profile edge.
-        tris += [(lo[i], lo[j], hi[j]), (lo[i], hi[j], hi[i])]
+        # Side quad of edge i -> j; its outward normal is (dz, 0, -dx) for a counter-clockwise profile.
+        tris += [(lo[i], hi[j], lo[j]), (lo[i], hi[i], hi[j])]
     for a, b, c in _ear_clip(p):
-        # Counter-clockwise in (x, z) faces +y... the cap at y0 must face -y.
+        # x cross z = -y: a counter-clockwise (x, z) triangle faces -y, as the cap at y0 must.
         tris += [(lo[a], lo[b], lo[c]), (hi[a], hi[c], hi[b])]
-    t = np.array(tris)
-    # Orient every triangle outward with the centroid test of the prism (convex along y).
-    return _orient_outward_prism(t, y0, y1)
-
-
-def _orient_outward_prism(t: np.ndarray, y0: float, y1: float) -> np.ndarray:
-    n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
-    vol = np.sum(np.einsum("ij,ij->i", t[:, 0], np.cross(t[:, 1], t[:, 2]))) / 6.0
-    if vol < 0:  # the whole surface came out inward: flip all
-        t = t[:, [0, 2, 1]]
-    del n
-    return t
+    return np.array(tris)
 
 
 def signed_volume(tris: np.ndarray) -> float:
