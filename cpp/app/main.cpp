@@ -134,8 +134,9 @@ int run_command(int argc, char** argv, bool check) {
     }
     const sphheat::CaseFile cf = sphheat::parse_case_file(argv[2]);
     if (check) {
-        sphheat::Solver s = sphheat::build_solver(cf, opt.threads);
-        std::printf("%s\n", sphheat::check_report(cf, s).c_str());
+        sphheat::CloudReport cloud;
+        sphheat::Solver s = sphheat::build_solver(cf, opt.threads, &cloud);
+        std::printf("%s\n", sphheat::check_report(cf, s, cf.geometry == "surface" ? &cloud : nullptr).c_str());
         return 0;
     }
     struct sigaction sa {};

@@ -5,46 +5,73 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
-#include <unordered_map>
+
+#include "sphheat/parallel.hpp"
 
 namespace sphheat {
 
-double smallest_spacing(const Points& x, double radius, int* first, int* second) {
+double smallest_spacing(const Points& x, double radius, int* first, int* second, int threads) {
     const Eigen::Index n = x.rows();
     double best = radius;
     if (n < 2) return best;
-    const Eigen::Vector3d lo = x.colwise().minCoeff().transpose();
-    auto key = [&](long i, long j, long k) { return (i * 2097152L + j) * 2097152L + k; };
-    std::unordered_map<long, std::vector<int>> grid;
-    grid.reserve(static_cast<size_t>(n));
-    std::vector<std::array<long, 3>> cell(static_cast<size_t>(n));
-    for (Eigen::Index p = 0; p < n; ++p) {
-        for (int a = 0; a < 3; ++a) cell[static_cast<size_t>(p)][static_cast<size_t>(a)] = static_cast<long>(std::floor((x(p, a) - lo[a]) / radius));
-        const auto& c = cell[static_cast<size_t>(p)];
-        grid[key(c[0], c[1], c[2])].push_back(static_cast<int>(p));
+    const Eigen::Vector3d lo = x.colwise().minCoeff().transpose(), hi = x.colwise().maxCoeff().transpose();
+    // Dense cell list (counting sort); cells grow past `radius` only to keep at most 8e6 of them.
+    double cell = radius;
+    long m[3];
+    for (;;) {
+        for (int a = 0; a < 3; ++a) m[a] = static_cast<long>(std::floor((hi[a] - lo[a]) / cell)) + 1;
+        if (static_cast<double>(m[0]) * m[1] * m[2] <= 8e6) break;
+        cell *= 1.25;
     }
+    auto index = [&](Eigen::Index p, int a) {
+        return std::clamp(static_cast<long>(std::floor((x(p, a) - lo[a]) / cell)), 0L, m[a] - 1);
+    };
+    std::vector<long> key(static_cast<size_t>(n));
+    std::vector<int> start(static_cast<size_t>(m[0] * m[1] * m[2]) + 1, 0), order(static_cast<size_t>(n));
     for (Eigen::Index p = 0; p < n; ++p) {
-        const auto& c = cell[static_cast<size_t>(p)];
-        for (long di = -1; di <= 1; ++di)
-            for (long dj = -1; dj <= 1; ++dj)
-                for (long dk = -1; dk <= 1; ++dk) {
-                    const auto it = grid.find(key(c[0] + di, c[1] + dj, c[2] + dk));
-                    if (it == grid.end()) continue;
-                    for (int q : it->second) {
+        key[static_cast<size_t>(p)] = (index(p, 0) * m[1] + index(p, 1)) * m[2] + index(p, 2);
+        ++start[static_cast<size_t>(key[static_cast<size_t>(p)]) + 1];
+    }
+    for (size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+    {
+        std::vector<int> fill(start.begin(), start.end() - 1);
+        for (Eigen::Index p = 0; p < n; ++p) order[static_cast<size_t>(fill[static_cast<size_t>(key[static_cast<size_t>(p)])]++)] = static_cast<int>(p);
+    }
+    // Each particle's nearest later neighbour, in parallel; the minimum is then taken serially,
+    // so the pair found does not depend on the thread count.
+    std::vector<double> near(static_cast<size_t>(n), radius);
+    std::vector<int> with(static_cast<size_t>(n), -1);
+    const int nthreads = resolve_thread_count(threads);
+    (void)nthreads;
+#pragma omp parallel for schedule(dynamic, 4096) num_threads(nthreads)
+    for (Eigen::Index p = 0; p < n; ++p) {
+        const long ci = index(p, 0), cj = index(p, 1), ck = index(p, 2);
+        for (long i = std::max(0L, ci - 1); i <= std::min(m[0] - 1, ci + 1); ++i)
+            for (long j = std::max(0L, cj - 1); j <= std::min(m[1] - 1, cj + 1); ++j)
+                for (long k = std::max(0L, ck - 1); k <= std::min(m[2] - 1, ck + 1); ++k) {
+                    const long c = (i * m[1] + j) * m[2] + k;
+                    for (int r = start[static_cast<size_t>(c)]; r < start[static_cast<size_t>(c) + 1]; ++r) {
+                        const int q = order[static_cast<size_t>(r)];
                         if (q <= p) continue;
                         const double d = (x.row(p) - x.row(q)).norm();
-                        if (d < best) {
-                            best = d;
-                            if (first) *first = static_cast<int>(p);
-                            if (second) *second = q;
+                        if (d < near[static_cast<size_t>(p)] || (d == near[static_cast<size_t>(p)] && q < with[static_cast<size_t>(p)])) {
+                            near[static_cast<size_t>(p)] = d;
+                            with[static_cast<size_t>(p)] = q;
                         }
                     }
                 }
     }
+    for (Eigen::Index p = 0; p < n; ++p) {
+        if (with[static_cast<size_t>(p)] >= 0 && near[static_cast<size_t>(p)] < best) {
+            best = near[static_cast<size_t>(p)];
+            if (first) *first = static_cast<int>(p);
+            if (second) *second = with[static_cast<size_t>(p)];
+        }
+    }
     return best;
 }
 
-void summarise_cloud(const ParticleSet& particles, double dx, double exact_volume, CloudReport& r) {
+void summarise_cloud(const ParticleSet& particles, double dx, double exact_volume, CloudReport& r, double min_spacing) {
     r.patch_names = particles.patch_names();
     r.n_per_patch.assign(r.patch_names.size(), 0);
     r.n_interior = r.n_face = r.n_edge = r.n_corner = 0;
@@ -57,7 +84,7 @@ void summarise_cloud(const ParticleSet& particles, double dx, double exact_volum
     r.volume = particles.volumes().sum();
     r.exact_volume = exact_volume;
     r.volume_error = std::abs(r.volume - exact_volume) / exact_volume;
-    r.min_spacing_over_dx = smallest_spacing(particles.positions(), dx) / dx;
+    r.min_spacing_over_dx = (min_spacing >= 0.0 ? min_spacing : smallest_spacing(particles.positions(), dx)) / dx;
 }
 
 std::string CloudReport::to_string() const {

@@ -75,21 +75,22 @@ ParticleSet make_surface_cloud(SurfaceMesh mesh, double dx, const SurfaceCloudOp
     // 0.3 dx: sampling keeps 0.7 dx between particles on one wall and 0.5 dx between the surface
     // and the lattice, so only walls closer than this to each other come this close.
     int a = -1, b = -1;
-    const double closest = smallest_spacing(x, 0.3 * dx, &a, &b);
-    if (a >= 0) {
+    const double closest = smallest_spacing(x, dx, &a, &b, options.threads);
+    if (closest < 0.3 * dx) {
         std::ostringstream s;
         s << mesh.source << ": the part is too thin for dx = " << dx << " near " << format_point(x.row(a).transpose())
           << ": particles " << a << " and " << b << " (at " << format_point(x.row(b).transpose()) << ") are only " << closest / dx
           << " dx apart across it; use dx below about 3x the thickness there";
         throw std::invalid_argument(s.str());
     }
+    lap("spacing");
     ParticleSet set(std::move(x), std::move(v), patches.names, mp, mpatch, mn);
     lap("assemble");
     r.n_triangles = mesh.n_triangles();
     r.n_feature_edges = 0;
     for (char e : patches.edge_boundary) r.n_feature_edges += e;
     r.boundary_volume_scale = scale;
-    summarise_cloud(set, dx, volume, r);
+    summarise_cloud(set, dx, volume, r, closest);
     lap("report");
     return set;
 }

@@ -170,8 +170,14 @@ CaseFile parse_case_file(const std::string& path) {
         } else if (cf.geometry == "particles") {
             cf.particles_file = g.string("particles", "", true);
             cf.boundary_file = g.string("boundary", "");
+        } else if (cf.geometry == "surface") {
+            cf.surface_file = g.string("file", "", true);
+            cf.dx = g.positive("dx", 0.0, true);
+            cf.feature_angle = g.positive("feature_angle", 30.0);
+            if (cf.feature_angle >= 180.0) g.fail(g.get("feature_angle"), "feature_angle", "must be below 180 degrees");
+            cf.surface_scale = g.positive("scale", 1.0);
         } else {
-            g.fail(g.get("type"), "type", "expected \"box\" or \"particles\", found \"" + cf.geometry + "\"");
+            g.fail(g.get("type"), "type", "expected \"box\", \"particles\" or \"surface\", found \"" + cf.geometry + "\"");
         }
         g.finish();
     }

@@ -227,7 +227,25 @@ private:
 
 }  // namespace
 
-Solver build_solver(const CaseFile& cf, int threads) {
+// A name that is not a patch but the group of patches "NAME_1", "NAME_2", ... selects them all.
+static std::vector<std::string> expand_surface_groups(const std::vector<std::string>& patches, const std::vector<std::string>& names) {
+    std::vector<std::string> out;
+    for (const auto& n : names) {
+        if (n == "all" || std::find(patches.begin(), patches.end(), n) != patches.end()) {
+            out.push_back(n);
+            continue;
+        }
+        const size_t before = out.size();
+        for (const auto& p : patches)
+            if (p.size() > n.size() + 1 && p.compare(0, n.size(), n) == 0 && p[n.size()] == '_' &&
+                p.find_first_not_of("0123456789", n.size() + 1) == std::string::npos)
+                out.push_back(p);
+        if (out.size() == before) out.push_back(n);  // unknown: set_boundary names it
+    }
+    return out;
+}
+
+Solver build_solver(const CaseFile& cf, int threads, CloudReport* cloud) {
     SolverOptions o;
     o.type_ii = cf.type_ii;
     o.threads = threads;
@@ -239,6 +257,15 @@ Solver build_solver(const CaseFile& cf, int threads) {
         if (cf.geometry == "box") {
             const double h = cf.h > 0.0 ? cf.h : cf.h_over_dx * cf.dx;
             s = std::make_unique<Solver>(make_box(cf.lower, cf.upper, cf.dx, cf.volumes), h, o);
+        } else if (cf.geometry == "surface") {
+            SurfaceCloudOptions so;
+            so.feature_angle = cf.feature_angle;
+            so.scale = cf.surface_scale;
+            CloudReport local;
+            CloudReport& rep = cloud ? *cloud : local;
+            const double h_over_dx = cf.h > 0.0 ? cf.h / cf.dx : cf.h_over_dx;
+            s = std::make_unique<Solver>(Solver::from_surface(resolve(cf, cf.surface_file), cf.dx, h_over_dx, o, so, &rep));
+            for (const auto& w : rep.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
         } else {
             s = std::make_unique<Solver>(read_particles(cf), cf.h, o);
         }
@@ -254,7 +281,9 @@ Solver build_solver(const CaseFile& cf, int threads) {
                              cf.conductivity.transpose().replicate(s->n_particles(), 1)});
     for (const auto& b : cf.boundaries) {
         try {
-            s->set_boundary(b.patches, b.bc);
+            std::vector<std::string> names = b.patches;
+            if (cf.geometry == "surface") names = expand_surface_groups(s->particles().patch_names(), names);
+            s->set_boundary(names, b.bc);
         } catch (const std::invalid_argument& e) {
             throw std::invalid_argument(located(b.line, std::string("boundary: ") + e.what()));
         }
@@ -276,7 +305,7 @@ static std::string stencil_report(Solver& s) {
     return ": non-negative stencils, largest moment residual " + fmt(stencil_residual(s), 3);
 }
 
-std::string check_report(const CaseFile& cf, Solver& s) {
+std::string check_report(const CaseFile& cf, Solver& s, const CloudReport* cloud) {
     const std::vector<Probe> probes = build_probes(cf, s);
     int count[4] = {0, 0, 0, 0};
     for (auto c : s.classification().cls) ++count[static_cast<int>(c)];
@@ -299,6 +328,7 @@ std::string check_report(const CaseFile& cf, Solver& s) {
       << " steps to t_end = " << fmt(cf.t_end, 6) << "\n"
       << "scheme " << to_string(s.options().scheme) << stencil_report(s) << "\n"
       << probes.size() << " probes";
+    if (cloud) r << "\n" << cloud->to_string();
     check_case_dt(cf, s);
     return r.str();
 }

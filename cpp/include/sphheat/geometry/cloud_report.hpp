@@ -40,10 +40,14 @@ struct CloudReport {
 /// and the smallest spacing over dx of `particles` into `report` (other fields untouched).
 /// \note The smallest spacing is found with a bucket grid of cell dx; pairs farther than dx
 /// apart are not examined, so a cloud whose particles are all farther apart reports >= 1.
-void summarise_cloud(const ParticleSet& particles, double dx, double exact_volume, CloudReport& report);
+/// `min_spacing` >= 0 is taken as the smallest spacing already found (length unit).
+void summarise_cloud(const ParticleSet& particles, double dx, double exact_volume, CloudReport& report,
+                     double min_spacing = -1.0);
 
 /// \returns the smallest distance between two of the N x 3 points, looking only at pairs closer
-/// than `radius` (the value `radius` when there are none); `first` and `second` get the pair.
-double smallest_spacing(const Points& x, double radius, int* first = nullptr, int* second = nullptr);
+/// than `radius` (the value `radius` when there are none); `first` and `second` get the pair
+/// (untouched when there is none). Parallel over points on `threads` (0: default); the result
+/// does not depend on the thread count.
+double smallest_spacing(const Points& x, double radius, int* first = nullptr, int* second = nullptr, int threads = 0);
 
 }  // namespace sphheat

@@ -25,12 +25,15 @@ struct CaseFile {
     std::string path;  ///< the file it came from
     std::string text;  ///< its contents, as read
     // [geometry]
-    std::string geometry = "box";  ///< "box" or "particles"
+    std::string geometry = "box";  ///< "box", "particles" or "surface"
     Eigen::Vector3d lower = Eigen::Vector3d::Constant(-1), upper = Eigen::Vector3d::Constant(1);
     double dx = 0.0;
     BoxVolumes volumes = BoxVolumes::uniform;
     std::string particles_file;  ///< CSV x,y,z,volume (geometry = "particles"), relative to the case file
     std::string boundary_file;   ///< CSV particle,patch,nx,ny,nz (geometry = "particles")
+    std::string surface_file;    ///< .stl/.obj (geometry = "surface"), relative to the case file
+    double feature_angle = 30.0; ///< degrees (geometry = "surface")
+    double surface_scale = 1.0;  ///< multiplies the surface file's coordinates (geometry = "surface")
     // [method]
     double h = 0.0;          ///< smoothing length, or 0 to use h_over_dx * dx
     double h_over_dx = 1.5;

@@ -22,11 +22,16 @@ struct RunOptions {
 /// \returns the solver the case describes (geometry, material, conditions, initial state).
 /// \throws std::invalid_argument naming the case file, line and key for a face that does not
 /// exist, a bad particle file, or the solver's own complaints.
-Solver build_solver(const CaseFile& cf, int threads = 0);
+/// For geometry = "surface", `cloud` (when given) receives the cloud's report; its warnings are
+/// also printed to stderr as "warning: ...". A boundary patch that names a surface group split
+/// at sharp edges selects all its patches "GROUP_1", "GROUP_2", ...
+Solver build_solver(const CaseFile& cf, int threads = 0, CloudReport* cloud = nullptr);
 
 /// \returns the text of `sphheat check`: particle counts per class, neighbour statistics and the
 /// explicit stability limit. Validates the probes too.
-std::string check_report(const CaseFile& cf, Solver& solver);
+/// With `cloud` (geometry = "surface"), also its counts per patch and class, volume check and
+/// smallest spacing.
+std::string check_report(const CaseFile& cf, Solver& solver, const CloudReport* cloud = nullptr);
 
 /// Runs the case. \returns 0 when t_end was reached, 128 + the signal number when stopped.
 int run_case(const CaseFile& cf, const RunOptions& options);
