@@ -147,7 +147,8 @@ def run_sphere(tmp_path, dx, level):
 
 def test_sphere_from_stl_converges_to_the_radial_series(tmp_path):
     """Icospheres (level 3, 4, 5: 1280, 5120, 20480 triangles) at dx = 0.2, 0.1, 0.05, positive
-    scheme, Bi = 1. Measured Re1 at t = 0.2: 0.81 %, 0.22 %, 0.060 % (slope 1.9); at t = 0.01 at
+    scheme, Bi = 1, dt = min(0.9 stable, 0.002). Measured Re1 at t = 0.2: 0.84 %, 0.16 %, 0.060 %
+    (slope 1.9); at t = 0.01 at
     dx = 0.05: 0.21 % (the issue's external sphere cloud: 0.24 %)."""
     res = {dx: run_sphere(tmp_path, dx, lev) for dx, lev in ((0.2, 3), (0.1, 4), (0.05, 5))}
     dxs = np.array(sorted(res))
