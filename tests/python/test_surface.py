@@ -185,9 +185,7 @@ def test_cylinder_rims_are_type_ii(tmp_path):
     a = 2 * np.pi * np.arange(k) / k
     tris = extrude_profile(np.column_stack([0.5 * np.cos(a), 0.5 * np.sin(a)]), 0.0, 1.0)
     write_stl_ascii(tmp_path / "cyl.stl", {"cyl": tris})
-    # Classes do not depend on the scheme; the paper scheme avoids the positive scheme's stencil
-    # failure at rim particles (test_cylinder_positive_scheme_stencils below).
-    s = sh.Solver.from_surface(str(tmp_path / "cyl.stl"), 0.05, scheme="paper")
+    s = sh.Solver.from_surface(str(tmp_path / "cyl.stl"), 0.05)
     assert len(s.patch_names) == 3
     s.set_convection("all", 1.0, 0.0)
     cls = s.particle_class
@@ -202,16 +200,84 @@ def test_cylinder_rims_are_type_ii(tmp_path):
     assert np.all(rad > 0.5 * np.cos(np.pi / k) - 1e-12)
 
 
-@pytest.mark.xfail(raises=ValueError, strict=True,
-                   reason="open: the positive scheme finds no non-negative stencil at some rim particles of a "
-                          "sampled cylinder (residual ~5e-4 at h = 1.5 dx, also at 1.7 and 2.0 dx)")
-def test_cylinder_positive_scheme_stencils(tmp_path):
-    k = 64
-    a = 2 * np.pi * np.arange(k) / k
-    write_stl_ascii(tmp_path / "cyl.stl", {"cyl": extrude_profile(np.column_stack([0.5 * np.cos(a), 0.5 * np.sin(a)]), 0.0, 1.0)})
-    s = sh.Solver.from_surface(str(tmp_path / "cyl.stl"), 0.05)
+def cylinder_roots(biot, count):
+    """The first roots of z J1(z) = Bi J0(z) (infinite cylinder, convection)."""
+    from scipy.optimize import brentq
+    from scipy.special import j0, j1
+
+    f = lambda z: z * j1(z) - biot * j0(z)  # noqa: E731
+    grid = np.linspace(1e-9, count * np.pi + 3, 40 * count)
+    v = f(grid)
+    roots = [brentq(f, a, b) for a, b, fa, fb in zip(grid[:-1], grid[1:], v[:-1], v[1:]) if fa * fb < 0]
+    return np.array(roots[:count])
+
+
+def finite_cylinder_exact(x, t, roots):
+    """Cylinder r <= 1, |y| <= 1, rho = c = lambda = 1, T0 = 1, convection alpha = 1 to 0 on all
+    faces: the product of the infinite cylinder's series sum C_n exp(-z_n^2 t) J0(z_n r),
+    C_n = 2 J1(z_n) / (z_n (J0(z_n)^2 + J1(z_n)^2)), z_n J1(z_n) = Bi J0(z_n), Bi = 1, and the
+    slab's (sh.exact.convection_slab)."""
+    from scipy.special import j0, j1
+
+    r = np.hypot(x[:, 0], x[:, 2])
+    cn = 2 * j1(roots) / (roots * (j0(roots) ** 2 + j1(roots) ** 2))
+    radial = np.sum(cn * np.exp(-roots**2 * t) * j0(np.outer(r, roots)), axis=1)
+    return radial * sh.exact.convection_slab(x[:, 1], t, 1.0)
+
+
+def test_finite_cylinder_series_is_exact():
+    """The radial factor satisfies its convection condition -dP/dr = P at r = 1 and the equation."""
+    from scipy.special import j0, j1
+
+    z = cylinder_roots(1.0, 40)
+    assert np.allclose(z * j1(z), j0(z), atol=1e-12)
+    t, e = 0.05, 1e-5
+    pts = lambda r: np.column_stack([r, np.zeros_like(r), np.zeros_like(r)])  # noqa: E731
+    radial = lambda r, tt: finite_cylinder_exact(pts(np.atleast_1d(r)), tt, z) / sh.exact.convection_slab(0.0, tt, 1.0)  # noqa: E731
+    d = (radial(1 + e, t) - radial(1 - e, t)) / (2 * e)
+    assert abs(-d[0] - radial(1.0, t)[0]) < 1e-7
+    r = np.linspace(0.1, 0.9, 5)
+    lap = (radial(r + e, t) - 2 * radial(r, t) + radial(r - e, t)) / e**2 + (radial(r + e, t) - radial(r - e, t)) / (2 * e) / r
+    dt = (radial(r, t + e) - radial(r, t - e)) / (2 * e)
+    assert np.abs(dt - lap).max() < 1e-4
+
+
+def run_cylinder(tmp_path, dx, sides=128):
+    a = 2 * np.pi * np.arange(sides) / sides
+    path = tmp_path / f"cyl{sides}.stl"
+    write_stl_ascii(path, {"cyl": extrude_profile(np.column_stack([np.cos(a), np.sin(a)]), -1.0, 1.0)})
+    s = sh.Solver.from_surface(str(path), dx)
+    s.set_material(1.0, 1.0, 1.0)
     s.set_convection("all", 1.0, 0.0)
-    assert s.stable_dt() > 0
+    s.temperature = np.ones(s.n_particles)
+    dt = min(0.9 * s.stable_dt(), 0.002)
+    z = cylinder_roots(1.0, 60)
+    out = {}
+    for t in (0.01, 0.2):
+        s.advance(t, dt)
+        out[t] = sh.error_measures(s.temperature, finite_cylinder_exact(s.positions, t, z))[:2]
+    return s, out
+
+
+def test_finite_cylinder_from_stl_positive_scheme(tmp_path):
+    """Radius 1, length 2 (a 128-gon prism), dx = 0.1, positive scheme, convection Bi = 1 on all
+    faces, against the product series. Measured: Re1 1.01 % (t = 0.01), 0.233 % (t = 0.2);
+    Re2 0.334 % at t = 0.2. Bounds 1.5x."""
+    s, out = run_cylinder(tmp_path, 0.1)
+    count = np.bincount(np.asarray(s.boundary_membership[0]), minlength=s.n_particles)
+    assert np.all(s.particle_class[count == 2] == int(sh.ParticleClass.type_ii))
+    assert out[0.01][0] < 1.5 * 1.01e-2
+    assert out[0.2][0] < 1.5 * 2.33e-3
+    assert out[0.2][1] < 1.5 * 3.34e-3
+
+
+@pytest.mark.slow
+def test_finite_cylinder_from_stl_converges(tmp_path):
+    """dx = 0.2, 0.1, 0.05: Re1 at t = 0.2 measured 1.26 %, 0.233 %, 0.058 % (order 2.2)."""
+    re1 = [run_cylinder(tmp_path, dx)[1][0.2][0] for dx in (0.2, 0.1, 0.05)]
+    slope = np.polyfit(np.log([0.2, 0.1, 0.05]), np.log(re1), 1)[0]
+    assert slope > 1.7
+    assert re1[-1] < 1.5 * 5.8e-4
 
 
 def test_thread_count_does_not_change_the_cloud(tmp_path):

@@ -154,10 +154,12 @@ SurfaceSamples sample_surface(const SurfaceMesh& mesh, const MeshEdges& edges, c
             const int va = vs[seg], vb = vs[seg + 1], k = es[seg];
             const Eigen::Vector3d p = (1.0 - w) * vtx(va) + w * vtx(vb);
             std::vector<std::pair<int, Eigen::Vector3d>> members;
-            for (int f : edges.face[static_cast<size_t>(k)]) {
-                const int patch = sp.face_patch[static_cast<size_t>(f)];
-                members.emplace_back(patch, ((1.0 - w) * sp.vertex_normal(va, patch) + w * sp.vertex_normal(vb, patch)).normalized());
-            }
+            // The normal of the triangle the edge bounds, not an interpolated one: an edge particle
+            // lies on the triangles' planes, and with their normals every neighbour on a convex
+            // part lies on the inner side of both faces, as the positive scheme's edge stencils
+            // need (a smooth normal on a faceted rim puts neighbours on the same facet outside).
+            for (int f : edges.face[static_cast<size_t>(k)])
+                members.emplace_back(sp.face_patch[static_cast<size_t>(f)], sp.face_normal.row(f).transpose());
             if (members[0].first > members[1].first) std::swap(members[0], members[1]);
             push(p, dihedral[static_cast<size_t>(k)] / (2.0 * pi), members);
             grid.add(p, Eigen::Vector3d::Zero(), true);

@@ -27,8 +27,8 @@ struct SurfaceSamples {
 /// \returns the boundary particles of the oriented surface `mesh` with its `edges` and `patches`.
 /// Corners are particles at their vertex on every patch that meets there (the patch's vertex
 /// normal each). Each chain of patch-boundary edges between corners (or closed loop) of length L
-/// gets round(L / dx) equal steps, each point on both patches, with normals interpolated along
-/// the mesh edge. Face candidates (flat patches: a square lattice of step dx in the patch's plane,
+/// gets round(L / dx) equal steps, each point on both patches, with the normals of the two
+/// triangles of its mesh edge. Face candidates (flat patches: a square lattice of step dx in the patch's plane,
 /// started at one of its corners and aligned with an edge there; curved patches: 12 random points
 /// per dx^2, fixed seed) are accepted in turn when no accepted particle lies closer than
 /// 0.7 dx (flat) or 0.8 dx (curved), particles on facing walls (normals more than 120 degrees
