@@ -96,7 +96,24 @@ def main() -> None:
         print(f"| {dx} | {20 * 4**lev} | {s.n_particles} | {dt:.3g} | {100 * row[0]:.3f} % | {100 * row[1]:.3f} % "
               f"| {100 * row[2]:.3f} % | {100 * row[3]:.3f} % |")
     slope = np.polyfit(np.log([0.2, 0.1, 0.05]), np.log(re1), 1)[0]
-    print(f"\nfitted order of Re1 at t = 0.2 over the three resolutions: {slope:.2f}")
+    print(f"\nsphere: fitted order of Re1 at t = 0.2 over the three resolutions: {slope:.2f}")
+
+    # Finite cylinder r <= 1, |y| <= 1 (a 128-gon prism), Bi = 1 on all faces, against the product
+    # of the infinite cylinder's and the slab's series (tests/python/test_surface.py derives it).
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "python"))
+    from test_surface import run_cylinder
+
+    print()
+    print("| dx | N | Re1 t=0.01 | Re2 t=0.01 | Re1 t=0.2 | Re2 t=0.2 |")
+    print("|---|---|---|---|---|---|")
+    re1 = []
+    for dx in (0.2, 0.1, 0.05):
+        s, out = run_cylinder(tmp, dx)
+        re1.append(out[0.2][0])
+        print(f"| {dx} | {s.n_particles} | {100 * out[0.01][0]:.3f} % | {100 * out[0.01][1]:.3f} % "
+              f"| {100 * out[0.2][0]:.3f} % | {100 * out[0.2][1]:.3f} % |")
+    slope = np.polyfit(np.log([0.2, 0.1, 0.05]), np.log(re1), 1)[0]
+    print(f"\nfinite cylinder: fitted order of Re1 at t = 0.2: {slope:.2f}")
 
 
 if __name__ == "__main__":
