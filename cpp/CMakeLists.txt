@@ -7,6 +7,12 @@ add_library(sphheat STATIC
   src/geometry/shape.cpp
   src/geometry/csg.cpp
   src/geometry/cloud.cpp
+  src/geometry/surface_mesh.cpp
+  src/geometry/mesh_features.cpp
+  src/geometry/surface_sampling.cpp
+  src/geometry/surface_fill.cpp
+  src/geometry/surface_cloud.cpp
+  src/geometry/cloud_report.cpp
   src/physics/material.cpp
   src/parallel.cpp
   src/bandwidth.cpp

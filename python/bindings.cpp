@@ -1,6 +1,8 @@
 // pybind11 binding of the sphheat library: the module sphheat_core._core. Thin by design: every
 // branch, loop and formula lives in C++; lambdas here only convert arrays and return values.
 
+#include <memory>
+
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -14,6 +16,7 @@
 #include "sphheat/geometry/csg.hpp"
 #include "sphheat/geometry/shape.hpp"
 #include "sphheat/io/vtk.hpp"
+#include "sphheat/geometry/surface_cloud.hpp"
 #include "sphheat/verification/error_measures.hpp"
 #include "sphheat/verification/exact.hpp"
 #include "sphheat/discretisation/kernel.hpp"
@@ -46,30 +49,53 @@ std::vector<std::string> one(const std::string& s) { return {s}; }
 using ShapeHolder = std::shared_ptr<Shape>;
 ShapeHolder hold(ShapePtr p) { return std::const_pointer_cast<Shape>(p); }
 
-py::dict report_dict(const CloudReport& r, const std::vector<std::string>& names) {
-    py::dict d;
-    d["dx"] = r.dx;
-    d["interior"] = r.interior;
-    d["faces"] = r.faces;
-    d["edges"] = r.edges;
-    d["corners"] = r.corners;
-    py::dict per;
-    for (size_t p = 0; p < names.size(); ++p) per[py::str(names[p])] = r.per_patch[p];
-    d["per_patch"] = per;
-    d["volume"] = r.volume;
-    d["volume_exact"] = r.volume_exact;
-    d["volume_sum"] = r.volume_sum;
-    d["relative_volume_error"] = r.relative_volume_error;
-    d["smallest_spacing"] = r.smallest_spacing;
-    d["closest"] = py::make_tuple(r.closest[0], r.closest[1]);
-    d["text"] = r.text(names);
-    return d;
-}
-
 ParticleClass class_from(const std::string& name) {
     if (name == "type_i") return ParticleClass::type_i;
     if (name == "type_ii") return ParticleClass::type_ii;
     throw std::invalid_argument("unknown particle class '" + name + "'; choose 'type_i' or 'type_ii'");
+}
+
+// The cloud report of every generator (geometry/cloud_report.hpp) as a dict.
+py::dict report_dict(const CloudReport& r) {
+    py::dict d;
+    d["dx"] = r.dx;
+    py::dict per_patch;
+    for (size_t p = 0; p < r.patch_names.size(); ++p) per_patch[py::str(r.patch_names[p])] = r.n_per_patch[p];
+    d["n_per_patch"] = per_patch;
+    d["n_interior"] = r.n_interior;
+    d["n_face"] = r.n_face;
+    d["n_edge"] = r.n_edge;
+    d["n_corner"] = r.n_corner;
+    d["volume"] = r.volume;
+    d["exact_volume"] = r.exact_volume;
+    d["volume_exact"] = r.volume_exact;
+    d["volume_error"] = r.volume_error;
+    d["min_spacing_over_dx"] = r.min_spacing_over_dx;
+    d["closest"] = py::make_tuple(r.closest[0], r.closest[1]);
+    d["boundary_volume_scale"] = r.boundary_volume_scale;
+    d["n_triangles"] = r.n_triangles;
+    d["n_feature_edges"] = r.n_feature_edges;
+    d["warnings"] = r.warnings;
+    py::dict stages;
+    for (const auto& [name, sec] : r.stage_seconds) stages[py::str(name)] = sec;
+    d["stage_seconds"] = stages;
+    d["text"] = r.to_string();
+    return d;
+}
+
+// Passes the generator's warnings to Python's warnings module (an error under -W error).
+void emit_warnings(const CloudReport& r) {
+    for (const auto& w : r.warnings)
+        if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1) != 0) throw py::error_already_set();
+}
+
+SurfaceCloudOptions surface_options(double feature_angle, double scale, double clearance, int threads) {
+    SurfaceCloudOptions o;
+    o.feature_angle = feature_angle;
+    o.scale = scale;
+    o.clearance = clearance;
+    o.threads = threads;
+    return o;
 }
 
 }  // namespace
@@ -99,6 +125,27 @@ PYBIND11_MODULE(_core, m) {
               const ErrorMeasures e = error_measures(computed, exact);
               return py::make_tuple(e.re1, e.re2, e.re2_at);
           }, py::arg("computed"), py::arg("exact"), doc::error_measures);
+
+    m.def("surface_cloud", [](const std::string& path, double dx, double feature_angle, double scale, double clearance, int threads) {
+              CloudReport report;
+              std::unique_ptr<ParticleSet> set;
+              {
+                  py::gil_scoped_release release;
+                  set = std::make_unique<ParticleSet>(read_surface_cloud(path, dx, surface_options(feature_angle, scale, clearance, threads), &report));
+              }
+              emit_warnings(report);
+              py::dict d;
+              d["positions"] = set->positions();
+              d["volumes"] = set->volumes();
+              d["patch_names"] = set->patch_names();
+              d["boundary_particle"] = set->member_particle();
+              d["boundary_patch"] = set->member_patch();
+              d["boundary_normal"] = set->member_normal();
+              d["report"] = report_dict(report);
+              return d;
+          },
+          py::arg("path"), py::arg("dx"), py::arg("feature_angle") = 30.0, py::arg("scale") = 1.0, py::arg("clearance") = 0.5,
+          py::arg("threads") = 0, doc::surface_cloud);
 
     py::module_ ex = m.def_submodule("exact", doc::exact_module);
     ex.def("convection_roots", &exact::convection_roots, py::arg("biot"), py::arg("count"), doc::convection_roots);
@@ -164,7 +211,7 @@ PYBIND11_MODULE(_core, m) {
                  d["boundary_normal"] = p.member_normal();
                  d["patch_names"] = p.patch_names();
                  d["feature"] = py::array_t<std::uint8_t>(static_cast<py::ssize_t>(c->feature.size()), c->feature.data());
-                 d["report"] = report_dict(c->report, p.patch_names());
+                 d["report"] = report_dict(c->report);
                  return d;
              }, py::arg("dx"), py::arg("interior_depth") = 0.5, py::arg("min_spacing") = 0.4, py::arg("threads") = 0,
              "The particle cloud of the solid at spacing dx.\n\nParameters\n----------\ndx : float\n    particle spacing (length).\n"
@@ -172,7 +219,7 @@ PYBIND11_MODULE(_core, m) {
              "min_spacing : float\n    two particles closer than this times dx are an error (a sliver).\nthreads : int\n\n"
              "Returns\n-------\ndict with positions (N, 3), volumes (N,), boundary_particle, boundary_patch (M,), "
              "boundary_normal (M, 3), patch_names, feature (N,: 0 face, 1 edge, 2 corner, 255 interior) and report (dict: counts, "
-             "per_patch, volume, volume_sum, relative_volume_error, smallest_spacing over dx, closest pair, text).\n\n"
+             "n_per_patch, n_interior, n_face, n_edge, n_corner, volume (particles), exact_volume, volume_exact, volume_error, min_spacing_over_dx, closest pair, text).\n\n"
              "Raises\n------\nValueError\n    when dx exceeds the part, no lattice node is inside, or the part is a sliver.");
     sm.def("Box", [](const Eigen::Vector3d& lower, const Eigen::Vector3d& upper) { return hold(make_box_shape(lower, upper)); },
            py::arg("lower"), py::arg("upper"),
@@ -268,10 +315,33 @@ PYBIND11_MODULE(_core, m) {
              "reads back whole with geometry.type = 'particles'.\n\nParameters\n----------\npath : str\n\n"
              "Raises\n------\nValueError\n    when the file cannot be written.")
         .def("cloud_report", [](const Solver& s, double dx, double volume) {
-                 return report_dict(report_cloud(s.particles(), dx, volume), s.particles().patch_names());
+                 return report_dict(report_cloud(s.particles(), dx, volume));
              }, py::arg("dx") = 0.0, py::arg("volume") = 0.0,
              "Counts per feature kind and patch, the volume check against `volume` (if > 0) and the smallest spacing (over dx if "
              "dx > 0).\n\nParameters\n----------\ndx : float (length)\nvolume : float (length^3)\n\nReturns\n-------\ndict (see Shape.cloud)")
+        .def_static("from_surface", [](const std::string& path, double dx, double feature_angle, double h_over_dx, double scale,
+                                       double clearance, const std::string& kernel, const std::string& type_ii, int threads,
+                                       const std::string& scheme, double damping) {
+                        SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping};
+                        CloudReport report;
+                        std::unique_ptr<Solver> s;
+                        {
+                            py::gil_scoped_release release;
+                            s = std::make_unique<Solver>(Solver::from_surface(path, dx, h_over_dx, o,
+                                                                              surface_options(feature_angle, scale, clearance, threads), &report));
+                        }
+                        emit_warnings(report);
+                        return std::move(*s);
+                    },
+                    py::arg("path"), py::arg("dx"), py::arg("feature_angle") = 30.0, py::arg("h_over_dx") = 1.5,
+                    py::arg("scale") = 1.0, py::arg("clearance") = 0.5, py::arg("kernel") = "cubic_spline",
+                    py::arg("type_ii") = "known", py::arg("threads") = 0, py::arg("scheme") = "positive",
+                    py::arg("damping") = 0.005,
+                    "Solver on the particle cloud of a closed STL/OBJ surface (see ``surface_cloud`` for the cloud,\n"
+                    "its patches and report, and for the errors and warnings); h = h_over_dx dx.\n\n"
+                    "Parameters\n----------\npath, dx, feature_angle, scale, clearance\n    As in ``surface_cloud``.\n"
+                    "h_over_dx : float\n    Smoothing length over dx.\nkernel, type_ii, threads, scheme, damping\n    As in ``Solver``.\n\n"
+                    "Returns\n-------\nSolver\n\nRaises\n------\nValueError\n    As ``surface_cloud``, or the solver's own checks.")
         .def("set_material", [](Solver& s, const ArrayIn& rho, const ArrayIn& c, const ArrayIn& conductivity) {
                  const int n = s.n_particles();
                  s.set_material(Material{broadcast_scalar(view(rho), n, "rho", true), broadcast_scalar(view(c), n, "c", true),

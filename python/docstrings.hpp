@@ -705,4 +705,43 @@ ValueError
 RuntimeError
     The solve did not reach `tol`.)doc";
 
+constexpr const char* surface_cloud = R"doc(Particle cloud of the solid bounded by a closed triangle surface.
+
+Parameters
+----------
+path : str
+    ``.stl`` (binary or ASCII; each ``solid NAME`` block is a group) or ``.obj`` (``g``/``o`` groups).
+dx : float
+    Particle spacing, in the file's length unit times ``scale``.
+feature_angle : float
+    Degrees; an edge whose two triangles' normals differ by more is sharp and splits patches.
+scale : float
+    Multiplies the file's coordinates (e.g. 1e-3 for a file in mm, to get metres).
+clearance : float
+    Interior lattice points keep ``clearance * dx`` from the surface.
+threads : int
+    Threads of the interior fill (0: default); the cloud does not depend on it.
+
+Returns
+-------
+dict
+    ``positions`` (N, 3), ``volumes`` (N,) summing to the enclosed volume, ``patch_names`` (P,),
+    ``boundary_particle`` (M,), ``boundary_patch`` (M,), ``boundary_normal`` (M, 3) outward unit
+    normals (the general ``Solver`` constructor's arguments), and ``report``: a dict with
+    ``n_per_patch``, ``n_interior``, ``n_face``, ``n_edge``, ``n_corner``, ``volume``,
+    ``exact_volume``, ``volume_error``, ``min_spacing_over_dx``, ``boundary_volume_scale``,
+    ``n_triangles``, ``n_feature_edges``, ``warnings``, ``stage_seconds`` and ``text``.
+
+Raises
+------
+ValueError
+    Unreadable or malformed file (file and line named), an open, non-manifold or inconsistently
+    wound surface (count of bad edges and one position), zero volume, dx larger than the part, or
+    a part too thin for dx (the two particles named).
+
+Warns
+-----
+UserWarning
+    A surface wound inward is flipped to face outward.)doc";
+
 }  // namespace sphheat::doc

@@ -18,5 +18,6 @@ from ._core import (  # noqa: F401
     kernel_derivative,
     kernel_value,
     shapes,
+    surface_cloud,
 )
 from .paper import PROBES, paper_solver  # noqa: F401

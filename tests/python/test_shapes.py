@@ -80,7 +80,7 @@ def test_volume_sum_matches_exact_volume(case):
     # the plate and 3.6e-5 for the pipe; the primitives' is exact. Margin 1.5x (or round-off).
     assert err < 0.01
     assert err <= max(1.5 * MEASURED[name][0], 1e-12), err
-    assert c["report"]["relative_volume_error"] == pytest.approx(0.0, abs=1e-12)
+    assert c["report"]["volume_error"] == pytest.approx(0.0, abs=1e-12)
     assert np.all(c["volumes"] > 0)
 
 
@@ -107,7 +107,7 @@ def test_normals_match_exact_normals(case):
 
 def test_smallest_spacing(case):
     name, shape, dx, volume, normals, c = case
-    s = c["report"]["smallest_spacing"]
+    s = c["report"]["min_spacing_over_dx"]
     # Interior particles keep >= dx/2 from the surface, so 0.5 is the floor by construction;
     # near what was measured (margin 2 % of dx).
     assert s >= 0.5 - 1e-9
@@ -254,9 +254,9 @@ def test_cloud_vtu_round_trip(tmp_path):
     out = subprocess.run([exe, "check", str(case)], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     rep = s.cloud_report(0.1, 1.5)
-    for name, count in rep["per_patch"].items():
+    for name, count in rep["n_per_patch"].items():
         assert f"{name} {count}" in out.stdout
-    assert f"type_ii {rep['edges'] + rep['corners']}" in out.stdout
+    assert f"type_ii {rep['n_edge'] + rep['n_corner']}" in out.stdout
 
 
 def test_cloud_independent_of_thread_count():
@@ -309,9 +309,9 @@ def test_case_file_shape_check_and_run(tmp_path):
     out = run_cli(tmp_path, PLATE_CASE)
     assert out.returncode == 0, out.stderr
     c = CASES["plate_with_hole"][0]().cloud(0.1)
-    for name, count in c["report"]["per_patch"].items():
+    for name, count in c["report"]["n_per_patch"].items():
         assert f"{name} {count}" in out.stdout
-    assert "(integrated), relative error" in out.stdout and "smallest spacing:" in out.stdout
+    assert "(integrated): relative error" in out.stdout and "smallest spacing " in out.stdout
     assert run_cli(tmp_path, PLATE_CASE, "run").returncode == 0
 
 

@@ -89,26 +89,4 @@ void PointGrid::within(const Eigen::Vector3d& p, double radius, std::vector<int>
             }
 }
 
-double PointGrid::smallest_spacing(int* first, int* second) const {
-    double best = std::numeric_limits<double>::infinity();
-    int bi = -1, bj = -1;
-    std::vector<int> near;
-    for (int i = 0; i < static_cast<int>(points_.rows()); ++i) {
-        near.clear();
-        within(points_.row(i).transpose(), std::min(best, cell_), near);
-        for (int j : near) {
-            if (j <= i) continue;
-            const double d = (points_.row(j) - points_.row(i)).norm();
-            if (d < best) {
-                best = d;
-                bi = i;
-                bj = j;
-            }
-        }
-    }
-    if (first) *first = bi;
-    if (second) *second = bj;
-    return best;
-}
-
 }  // namespace sphheat

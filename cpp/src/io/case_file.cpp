@@ -358,9 +358,15 @@ CaseFile parse_case_file(const std::string& path) {
             const std::string expr = g.string("csg", "", true);
             const toml::node* at = g.get("csg");
             cf.shape = CsgParser(expr, named, [&](const std::string& msg) { g.fail(at, "csg", msg); }).parse();
+        } else if (cf.geometry == "surface") {
+            cf.surface_file = g.string("file", "", true);
+            cf.dx = g.positive("dx", 0.0, true);
+            cf.feature_angle = g.positive("feature_angle", 30.0);
+            if (cf.feature_angle >= 180.0) g.fail(g.get("feature_angle"), "feature_angle", "must be below 180 degrees");
+            cf.surface_scale = g.positive("scale", 1.0);
         } else {
             g.fail(g.get("type"), "type",
-                   "expected \"box\", \"particles\", \"sphere\", \"cylinder\" or \"shape\", found \"" + cf.geometry + "\"");
+                   "expected \"box\", \"particles\", \"surface\", \"sphere\", \"cylinder\" or \"shape\", found \"" + cf.geometry + "\"");
         }
         g.finish();
     }

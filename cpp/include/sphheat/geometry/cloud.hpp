@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sphheat/geometry/cloud_report.hpp"
 #include "sphheat/geometry/particles.hpp"
 #include "sphheat/geometry/shape.hpp"
 
@@ -20,22 +21,6 @@ struct CloudOptions {
     /// spacing: an error (dimensionless, >= 0).
     double min_spacing = 0.4;
     int threads = 0;  ///< 0: OMP_NUM_THREADS, else 2
-};
-
-/// Figures of merit of a cloud.
-struct CloudReport {
-    double dx = 0.0;
-    int interior = 0, faces = 0, edges = 0, corners = 0;  ///< particles by feature kind
-    std::vector<int> per_patch;  ///< particles on each patch (P entries, edge particles counted on each)
-    double volume = 0.0;         ///< the solid's volume (exact, or integrated: see volume_exact)
-    bool volume_exact = true;
-    double volume_sum = 0.0;     ///< sum of the particle volumes
-    double relative_volume_error = 0.0;  ///< (volume_sum - volume) / volume
-    double smallest_spacing = 0.0;       ///< over dx
-    int closest[2] = {-1, -1};           ///< the closest pair
-    /// \returns a few lines for `sphheat check` and users: counts per class and patch, volume
-    /// check, smallest spacing.
-    std::string text(const std::vector<std::string>& patch_names) const;
 };
 
 /// A cloud and its report; feature[i] is the FeatureKind of boundary particle i, 255 inside.
@@ -57,9 +42,5 @@ ShapeCloud make_cloud(const Shape& shape, double dx, const CloudOptions& options
 
 /// \returns the cell size of the CSG volume integral: max(dx / 32, largest extent / 2048).
 double volume_resolution(const Shape& shape, double dx);
-
-/// \returns the report of any cloud against a reference volume (<= 0: unknown, no volume
-/// check); features are counted from the membership counts (1 face, 2 edge, >= 3 corner).
-CloudReport report_cloud(const ParticleSet& particles, double dx, double volume, bool volume_exact = true);
 
 }  // namespace sphheat

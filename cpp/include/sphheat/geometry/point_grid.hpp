@@ -22,9 +22,6 @@ public:
     int nearest(const Eigen::Vector3d& p) const;
     /// Appends to `out` the indices of the points closer than `radius` to `p`.
     void within(const Eigen::Vector3d& p, double radius, std::vector<int>& out) const;
-    /// \returns the smallest distance between two distinct points and the pair (i < j), or
-    /// +infinity and (-1, -1) for fewer than two points. Searches neighbours up to `cell`.
-    double smallest_spacing(int* first = nullptr, int* second = nullptr) const;
     /// \returns the points.
     const Points& points() const { return points_; }
 
