@@ -19,7 +19,8 @@ namespace sphheat {
 const std::vector<CaseKey>& case_file_keys() {
     // Keep in step with parse_case_file below: TableReader::get refuses any key not listed here.
     static const std::vector<CaseKey> keys = {
-        {"geometry.type", "\"box\" or \"particles\"", "-", "\"box\"", "box lattice, or a cloud read from files"},
+        {"geometry.type", "\"box\", \"particles\", \"surface\", \"sphere\", \"cylinder\" or \"shape\"", "-", "\"box\"",
+         "box lattice, a cloud read from files, a closed STL/OBJ surface, an analytic shape or a CSG combination of them"},
         {"geometry.lower", "[x, y, z]", "m", "[-1, -1, -1]", "lower corner of the box (box)"},
         {"geometry.upper", "[x, y, z]", "m", "[1, 1, 1]", "upper corner of the box (box)"},
         {"geometry.dx", "number", "m", "required (box)", "lattice spacing; every edge a whole multiple of it"},
@@ -29,6 +30,28 @@ const std::vector<CaseKey>& case_file_keys() {
          "CSV with header `x,y,z,volume` (m, m^3), or a `.vtu` with point data `volume`; relative to the case file"},
         {"geometry.boundary", "path", "-", "none",
          "CSV with header `particle,patch,nx,ny,nz`: one row per (particle, patch) membership, outward normal"},
+        {"geometry.file", "path", "-", "required (surface)", "`.stl` (binary or ASCII) or `.obj`, relative to the case file"},
+        {"geometry.feature_angle", "number", "degrees", "30",
+         "surface: an edge whose two triangles' normals differ by more is sharp; in (0, 180)"},
+        {"geometry.scale", "number", "-", "1", "surface: multiplies the file's coordinates (1e-3 for a file in mm, to get m)"},
+        {"geometry.center", "[x, y, z]", "m", "[0, 0, 0]", "centre (sphere; cylinder: midpoint of the axis)"},
+        {"geometry.radius", "number", "m", "required (sphere, cylinder)", "radius"},
+        {"geometry.length", "number", "m", "required (cylinder)", "length along the axis"},
+        {"geometry.axis", "[x, y, z]", "-", "[0, 0, 1]", "cylinder axis (normalised)"},
+        {"geometry.interior_depth", "number", "dx", "0.5",
+         "interior particles keep this times dx from the surface (sphere, cylinder, shape)"},
+        {"geometry.csg", "string", "-", "required (shape)",
+         "expression over part names: `|` or `+` union, `-` difference, `&` intersection (binds tighter), parentheses"},
+        {"geometry.parts.NAME.kind", "\"box\", \"cylinder\" or \"sphere\"", "-", "required (shape)",
+         "one primitive of the CSG expression, with that primitive's keys below"},
+        {"geometry.parts.NAME.lower", "[x, y, z]", "m", "[-1, -1, -1]", "lower corner (box part)"},
+        {"geometry.parts.NAME.upper", "[x, y, z]", "m", "[1, 1, 1]", "upper corner (box part)"},
+        {"geometry.parts.NAME.center", "[x, y, z]", "m", "[0, 0, 0]", "centre (sphere and cylinder parts)"},
+        {"geometry.parts.NAME.radius", "number", "m", "required (sphere, cylinder part)", "radius"},
+        {"geometry.parts.NAME.length", "number", "m", "required (cylinder part)", "length along the axis"},
+        {"geometry.parts.NAME.axis", "[x, y, z]", "-", "[0, 0, 1]", "cylinder part axis (normalised)"},
+        {"geometry.parts.NAME.prefix", "string", "-", "\"NAME.\"", "put in front of the part's patch names"},
+        {"geometry.parts.NAME.names", "table of strings", "-", "none", "new names of some of the part's patches, `old = \"new\"`"},
         {"method.h", "number", "m", "h_over_dx * dx (box); required (particles)", "smoothing length"},
         {"method.h_over_dx", "number", "-", "1.5", "h in units of dx (box)"},
         {"method.type_ii", "\"known\" or \"all\"", "-", "\"known\"", "neighbours of type II (edge and corner) particles"},
@@ -49,7 +72,19 @@ const std::vector<CaseKey>& case_file_keys() {
          "heat transfer coefficient, `lambda dT/dn = alpha (ambient - T)`"},
         {"boundary.ambient", "number", "K", "required (convection)", "ambient temperature"},
         {"time.t_end", "number", "s", "required", "end time"},
-        {"time.dt", "number", "s", "required", "forward Euler step, checked against the stability limit"},
+        {"time.dt", "number", "s", "required", "time step; checked against the stability limit for euler and rk2"},
+        {"time.integrator", "\"euler\", \"rk2\", \"rkl2\" or \"theta\"", "-", "\"euler\"", "the time integrator"},
+        {"time.theta", "number", "-", "1", "theta of the `theta` integrator, in [0.5, 1] (1 backward Euler, 0.5 Crank-Nicolson)"},
+        {"time.linear_solver", "\"bicgstab\", \"bicgstab_ilut\" or \"direct\"", "-", "\"bicgstab\"",
+         "sparse solver of the `theta` integrator (Jacobi- or ILUT-preconditioned BiCGSTAB, or sparse LU)"},
+        {"time.tol", "number", "-", "1e-10", "relative residual every linear solve must reach, in (0, 1)"},
+        {"time.max_iterations", "whole number", "-", "1000", "BiCGSTAB iterations per solve"},
+        {"time.steady", "true or false", "-", "false", "solve the steady state instead of stepping (same as a `[steady]` table)"},
+        {"steady.tol", "number", "-", "1e-10", "relative residual of the steady solve"},
+        {"steady.linear_solver", "\"bicgstab\", \"bicgstab_ilut\" or \"direct\"", "-", "\"bicgstab\"", "as `time.linear_solver`"},
+        {"steady.max_iterations", "whole number", "-", "5000", "BiCGSTAB iterations of the steady solve"},
+        {"steady.reference", "number", "K", "none",
+         "heat-weighted mean temperature for an all-flux problem with zero net input (its level is otherwise free)"},
         {"output.every", "whole number", "steps", "0",
          "write fields (and errors) every this many steps; step 0 and the last step always"},
         {"output.times", "[numbers]", "s", "[]", "also write at the first step at or after each of these times"},
@@ -63,11 +98,19 @@ const std::vector<CaseKey>& case_file_keys() {
 
 namespace {
 
-// True when the parser's key list holds `key` (a "table.key"), or, for a table name, some key of it.
-bool listed(const std::string& key, bool table) {
+// True when the parser's key list holds `key` (a "table.key"), or, for a (sub-)table name, some key of it.
+bool listed(const std::string& raw, bool table) {
+    // The parts of a CSG shape are named by the user: geometry.parts.NAME.KEY.
+    std::string key = raw;
+    const std::string parts = "geometry.parts.";
+    if (key.compare(0, parts.size(), parts) == 0 && key.size() > parts.size()) {
+        const size_t dot = key.find('.', parts.size());
+        key = parts + "NAME" + (dot == std::string::npos ? std::string() : key.substr(dot));
+    }
     for (const CaseKey& k : case_file_keys()) {
         const std::string name = k.key;
-        if (table ? name.compare(0, key.size() + 1, key + ".") == 0 : name == key) return true;
+        // A sub-table (e.g. geometry.parts) is listed through its keys.
+        if (name.compare(0, key.size() + 1, key + ".") == 0 || (!table && name == key)) return true;
     }
     return false;
 }

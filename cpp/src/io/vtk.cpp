@@ -279,19 +279,20 @@ std::string cloud_vtu_document(const ParticleSet& particles) {
     const int n = particles.size();
     int most = 0;
     for (int i = 0; i < n; ++i) most = std::max(most, particles.patch_count(i));
-    std::ostringstream s;
-    s << "<?xml version=\"1.0\"?>\n"
+    std::ostringstream head;
+    head << "<?xml version=\"1.0\"?>\n"
          "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
          "  <UnstructuredGrid>\n    <FieldData>\n"
          "      <DataArray type=\"String\" Name=\"patch_names\" NumberOfTuples=\""
       << particles.patch_names().size() << "\" format=\"ascii\">";
     for (const auto& name : particles.patch_names()) {
-        for (char ch : name) s << static_cast<int>(static_cast<unsigned char>(ch)) << " ";
-        s << "0 ";
+        for (char ch : name) head << static_cast<int>(static_cast<unsigned char>(ch)) << " ";
+        head << "0 ";
     }
-    s << "</DataArray>\n    </FieldData>\n"
+    head << "</DataArray>\n    </FieldData>\n"
       << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n      <PointData>\n";
-    array(s, "Float64", "volume", 1, std::vector<double>(particles.volumes().data(), particles.volumes().data() + n));
+    std::string s = head.str();
+    array(s, "Float64", "volume", 1, particles.volumes().data(), static_cast<size_t>(n));
     for (int k = 0; k < most; ++k) {
         std::vector<std::int32_t> patch(static_cast<size_t>(n), -1);
         Points normal = Points::Zero(n, 3);
@@ -301,22 +302,23 @@ std::string cloud_vtu_document(const ParticleSet& particles) {
             patch[static_cast<size_t>(i)] = particles.member_patch()[static_cast<size_t>(m)];
             normal.row(i) = particles.member_normal().row(m);
         }
-        array(s, "Int32", "patch_" + std::to_string(k), 1, patch);
-        array(s, "Float64", "normal_" + std::to_string(k), 3, flat(normal));
+        array(s, "Int32", "patch_" + std::to_string(k), 1, patch.data(), patch.size());
+        array(s, "Float64", "normal_" + std::to_string(k), 3, normal.data(), static_cast<size_t>(3 * n));
     }
-    s << "      </PointData>\n      <Points>\n";
-    array(s, "Float64", "Points", 3, flat(particles.positions()));
-    s << "      </Points>\n      <Cells>\n";
+    s += "      </PointData>\n      <Points>\n";
+    array(s, "Float64", "Points", 3, particles.positions().data(), static_cast<size_t>(3 * n));
+    s += "      </Points>\n      <Cells>\n";
     std::vector<std::int64_t> conn(static_cast<size_t>(n)), offs(static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) {
         conn[static_cast<size_t>(i)] = i;
         offs[static_cast<size_t>(i)] = i + 1;
     }
-    array(s, "Int64", "connectivity", 1, conn);
-    array(s, "Int64", "offsets", 1, offs);
-    array(s, "UInt8", "types", 1, std::vector<std::uint8_t>(static_cast<size_t>(n), 1));
-    s << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
-    return s.str();
+    const std::vector<std::uint8_t> types(static_cast<size_t>(n), 1);
+    array(s, "Int64", "connectivity", 1, conn.data(), conn.size());
+    array(s, "Int64", "offsets", 1, offs.data(), offs.size());
+    array(s, "UInt8", "types", 1, types.data(), types.size());
+    s += "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+    return s;
 }
 
 void write_cloud_vtu(const std::string& path, const ParticleSet& particles) {
