@@ -23,7 +23,8 @@ class PngScraper:
         folder = block_vars["example_globals"].get("FIGURE_DIR")
         if folder is None:
             return ""
-        new = sorted(p for p in Path(folder).rglob("*.png") if p.resolve() not in self.seen)
+        new = sorted((p for p in Path(folder).rglob("*.png") if p.resolve() not in self.seen),
+                     key=lambda p: (p.stat().st_mtime_ns, p.name))  # in the order they were drawn
         images = []
         for png, target in zip(new, block_vars["image_path_iterator"]):
             self.seen.add(png.resolve())

@@ -32,7 +32,25 @@ def paper_solver(case: str, dx: float = 0.05, h_over_dx: float = 1.5, type_ii: s
         ``"uniform"`` (``dx^3`` each, the paper's) or ``"trapezoid"``.
     scheme, damping
         ``"positive"`` (the default: non-negative quadratic-exact stencils, no growing modes),
-        ``"paper"`` (faithful) or ``"damped"`` (with the hyperviscosity ``damping``); see README.
+        ``"paper"`` (faithful) or ``"damped"`` (with the hyperviscosity ``damping``); see the
+        manual's method pages.
+
+    Returns
+    -------
+    Solver
+        The cube with its conditions set and ``T = 1`` at time 0, ready to ``advance``.
+
+    Raises
+    ------
+    ValueError
+        For a case other than ``"R"`` or ``"N"``, or a bad option (from ``Solver.box``).
+
+    Examples
+    --------
+    >>> from sphheat_core import paper_solver
+    >>> s = paper_solver("R", dx=0.2)
+    >>> s.n_particles, s.scheme
+    (1331, 'positive')
     """
     s = Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=dx, h_over_dx=h_over_dx,
                    type_ii=type_ii, threads=threads, volumes=volumes,
@@ -48,6 +66,19 @@ def paper_solver(case: str, dx: float = 0.05, h_over_dx: float = 1.5, type_ii: s
     return s
 
 
-def nearest_particle(positions: np.ndarray, point) -> int:
-    """Index of the particle nearest to ``point``."""
+def nearest_particle(positions: np.ndarray, point: tuple[float, float, float]) -> int:
+    """Index of the particle nearest to ``point``.
+
+    Parameters
+    ----------
+    positions
+        Particle positions, shape (N, 3), m.
+    point
+        The point, m.
+
+    Returns
+    -------
+    int
+        The index of the nearest particle (the first of equals).
+    """
     return int(np.argmin(np.sum((positions - np.asarray(point, float)) ** 2, axis=1)))

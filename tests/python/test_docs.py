@@ -49,7 +49,7 @@ def test_readme_python_example_runs_and_prints_what_it_says(capsys):
 def test_docstring_examples_run():
     """Every >>> example in the binding's docstrings (help(sh.Solver.advance) and friends)."""
     finder, runner = doctest.DocTestFinder(), doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
-    tests = [t for obj in (core, core.Solver, core.exact) for t in finder.find(obj, globs={})]
+    tests = [t for obj in (core, core.Solver, core.exact, sh.paper) for t in finder.find(obj, globs={})]
     assert sum(len(t.examples) for t in tests) >= 10
     for t in tests:
         runner.run(t)
