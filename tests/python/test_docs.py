@@ -64,7 +64,7 @@ def test_every_public_name_has_a_docstring():
     """Sphinx -W does not fail on a missing docstring; this does. pybind11 puts the signature on
     the first line, so a documented name has more than that."""
     missing = []
-    for owner in (core, core.exact, core.Solver):
+    for owner in (core, core.exact, core.shapes, core.shapes.Shape, core.Solver):
         for name, obj in _public(owner):
             if isinstance(obj, type(core.exact)) or isinstance(obj, core.ParticleClass):
                 continue  # the submodule is checked itself; enum values share the enum's doc
@@ -236,13 +236,111 @@ dt = 0.001
 """
 
 
+SHAPE_CASE = """\
+[geometry]
+type = "shape"
+dx = 0.25
+interior_depth = 0.5
+csg = "plate - hole"
+
+[geometry.parts.plate]
+kind = "box"
+lower = [-1.0, -1.0, -0.5]
+upper = [1.0, 1.0, 0.5]
+
+[geometry.parts.hole]
+kind = "cylinder"
+center = [0.0, 0.0, 0.0]
+radius = 0.4
+length = 2.0
+axis = [0.0, 0.0, 1.0]
+prefix = ""
+names = { side = "bore" }
+
+[time]
+t_end = 0.01
+dt = 0.001
+integrator = "theta"
+theta = 0.5
+linear_solver = "direct"
+tol = 1e-9
+max_iterations = 500
+"""
+
+SPHERE_CASE = """\
+[geometry]
+type = "sphere"
+dx = 0.25
+center = [0.0, 0.0, 0.0]
+radius = 1.0
+
+[[boundary]]
+patches = "surface"
+kind = "convection"
+alpha = 1.0
+ambient = 0.0
+
+[time]
+t_end = 0.01
+dt = 0.001
+steady = true
+
+[steady]
+tol = 1e-9
+linear_solver = "bicgstab"
+max_iterations = 2000
+"""
+
+SURFACE_CASE = """\
+[geometry]
+type = "surface"
+file = "cube.stl"
+dx = 0.5
+feature_angle = 30.0
+scale = 1.0
+
+[[boundary]]
+patches = "all"
+kind = "flux"
+q = 0.0
+
+[time]
+t_end = 0.01
+dt = 0.001
+
+[steady]
+reference = 1.0
+"""
+
+
 def keys_of(text: str) -> set[str]:
-    """The table.key names a case file sets ([[boundary]] entries as boundary.KEY)."""
+    """The table.key names a case file sets ([[boundary]] entries as boundary.KEY, the parts of a
+    shape as geometry.parts.NAME.KEY)."""
     out = set()
     for table, body in tomllib.loads(text).items():
         for entry in body if isinstance(body, list) else [body]:
-            out.update(f"{table}.{k}" for k in entry)
+            for k, v in entry.items():
+                if table == "geometry" and k == "parts":
+                    out.update(f"geometry.parts.NAME.{pk}" for part in v.values() for pk in part)
+                else:
+                    out.add(f"{table}.{k}")
     return out
+
+
+def cube_stl(path: Path) -> None:
+    """The cube [-1, 1]^3 as a 12-triangle ASCII STL, outward."""
+    v = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    lines = ["solid cube"]
+    for a, b, c, d in quads:
+        for tri in ((a, b, c), (a, c, d)):
+            p = v[list(tri)]
+            n = np.cross(p[1] - p[0], p[2] - p[0])
+            lines.append(f"facet normal {n[0]} {n[1]} {n[2]}\nouter loop")
+            lines += [f"vertex {q[0]} {q[1]} {q[2]}" for q in p]
+            lines.append("endloop\nendfacet")
+    lines.append("endsolid cube")
+    path.write_text("\n".join(lines) + "\n")
 
 
 def check(case: Path) -> subprocess.CompletedProcess:
@@ -251,10 +349,17 @@ def check(case: Path) -> subprocess.CompletedProcess:
 
 @needs_cli
 def test_parser_accepts_every_listed_key_and_no_other(tmp_path):
-    """Two case files that together set every listed key pass `sphheat check`; a key that is not
+    """Case files that together set every listed key pass `sphheat check`; a key that is not
     listed is refused. (The parser also refuses to read a key the list lacks: std::logic_error.)"""
     listed = {row[0] for row in parser_keys()}
-    assert keys_of(BOX_CASE) | keys_of(CLOUD_CASE) == listed
+    cases = {"box": BOX_CASE, "cloud": CLOUD_CASE, "shape": SHAPE_CASE, "sphere": SPHERE_CASE, "surface": SURFACE_CASE}
+    assert set().union(*(keys_of(c) for c in cases.values())) == listed
+    cube_stl(tmp_path / "cube.stl")
+    for name in ("shape", "sphere", "surface"):
+        case = tmp_path / f"{name}.toml"
+        case.write_text(cases[name])
+        r = check(case)
+        assert r.returncode == 0, (name, r.stderr)
     box = tmp_path / "box.toml"
     box.write_text(BOX_CASE)
     r = check(box)

@@ -11,7 +11,8 @@ import numpy.typing
 import scipy.sparse
 import typing
 from . import exact
-__all__: list[str] = ['ParticleClass', 'Solver', 'default_thread_count', 'error_measures', 'exact', 'find_neighbours', 'find_neighbours_brute_force', 'have_openmp', 'kernel_derivative', 'kernel_value']
+from . import shapes
+__all__: list[str] = ['ParticleClass', 'Solver', 'default_thread_count', 'error_measures', 'exact', 'find_neighbours', 'find_neighbours_brute_force', 'have_openmp', 'kernel_derivative', 'kernel_value', 'shapes', 'surface_cloud']
 class ParticleClass:
     """
     How a particle's gradient is formed.
@@ -111,6 +112,9 @@ class Solver:
         hyperviscosity).
     damping : float, optional
         ``beta`` of the damped scheme (default 0.005, dimensionless, >= 0).
+    support : {"fixed", "compact"}, optional
+        The positive scheme's stencil support: ``"fixed"`` (every stencil over the kernel support
+        ``2h``, the default) or ``"compact"`` (each particle's smallest feasible support, at most ``2h``).
     
     Raises
     ------
@@ -129,7 +133,7 @@ class Solver:
     125
     """
     @staticmethod
-    def box(lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, volumes: str = 'uniform', scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> Solver:
+    def box(lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, volumes: str = 'uniform', scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'fixed') -> Solver:
         """
         A solver on a box lattice.
         
@@ -168,30 +172,145 @@ class Solver:
         >>> s.n_particles, s.h
         (1331, 0.30000000000000004)
         """
-    def __init__(self, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], volumes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], h: typing.SupportsFloat | typing.SupportsIndex, boundary_particle: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_patch: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], patch_names: collections.abc.Sequence[str], kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> None:
+    @staticmethod
+    def cylinder(center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex, length: typing.SupportsFloat | typing.SupportsIndex, dx: typing.SupportsFloat | typing.SupportsIndex, axis: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> Solver:
         """
-        A solver on a particle cloud; the parameters are listed under ``Solver``.
-        """
-    def advance(self, t_end: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        """
-        Forward Euler steps of length ``dt`` from the current time to ``t_end``.
-        
-        The last step is shortened to land on ``t_end`` exactly. Releases the GIL while it runs.
+        Solver on a cylinder (patches 'side', 'bottom', 'top'; rims are type II).
         
         Parameters
         ----------
-        t_end : float
-            End time, s (>= the current ``time``).
-        dt : float
-            Time step, s: finite, > 0 and at most ``stable_dt()``.
+        center : (3,) array
+            midpoint of the axis (length).
+        radius, length, dx : float (length)
+        axis : (3,) array
+        h_over_dx : float
+        
+        Returns
+        -------
+        Solver
         
         Raises
         ------
         ValueError
-            When ``dt <= 0``, ``dt > stable_dt()`` (the message gives the limit), or ``t_end`` is before
-            the current time.
+            for bad dimensions, dx larger than the part, or a bad option.
+        """
+    @staticmethod
+    def from_shape(shape: shapes.Shape, dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, interior_depth: typing.SupportsFloat | typing.SupportsIndex = 0.5) -> Solver:
+        """
+        Solver on the particle cloud of a shape (see Shape.cloud).
+        
+        Parameters
+        ----------
+        shape : sphheat_core.shapes.Shape
+        dx : float
+            particle spacing (length).
+        h_over_dx : float
+            smoothing length over dx.
+        interior_depth : float
+            interior particles keep at least this times dx from the surface.
+        
+        Returns
+        -------
+        Solver
+        
+        Raises
+        ------
+        ValueError
+            as Shape.cloud, or for a bad option.
+        """
+    @staticmethod
+    def from_surface(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> Solver:
+        """
+        Solver on the particle cloud of a closed STL/OBJ surface (see ``surface_cloud`` for the cloud,
+        its patches and report, and for the errors and warnings); h = h_over_dx dx.
+        
+        Parameters
+        ----------
+        path, dx, feature_angle, scale, clearance
+            As in ``surface_cloud``.
+        h_over_dx : float
+            Smoothing length over dx.
+        kernel, type_ii, threads, scheme, damping
+            As in ``Solver``.
+        
+        Returns
+        -------
+        Solver
+        
+        Raises
+        ------
+        ValueError
+            As ``surface_cloud``, or the solver's own checks.
+        """
+    @staticmethod
+    def sphere(center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex, dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> Solver:
+        """
+        Solver on a sphere (patch 'surface').
+        
+        Parameters
+        ----------
+        center : (3,) array (length)
+        radius, dx : float (length)
+        h_over_dx : float
+        
+        Returns
+        -------
+        Solver
+        
+        Raises
+        ------
+        ValueError
+            for a non-positive radius, dx larger than the sphere, or a bad option.
+        """
+    def __init__(self, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], volumes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], h: typing.SupportsFloat | typing.SupportsIndex, boundary_particle: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_patch: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], patch_names: collections.abc.Sequence[str], kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'fixed') -> None:
+        """
+        A solver on a particle cloud; the parameters are listed under ``Solver``.
+        """
+    def advance(self, t_end: typing.SupportsFloat | typing.SupportsIndex, dt: typing.Any, integrator: str = 'euler', theta: typing.SupportsFloat | typing.SupportsIndex = 1.0, linear_solver: str = 'bicgstab', tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 1000, rtol: typing.SupportsFloat | typing.SupportsIndex = 0.001, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, dt_initial: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Any:
+        """
+        Advance the temperatures from `time` to `t_end` in steps of `dt`.
+        
+        Parameters
+        ----------
+        t_end : float
+            End time (s), not before `time`. The last step is shortened to land on it.
+        dt : float or "auto"
+            Step length (s), > 0. For 'euler' and 'rk2' at most `stable_dt()`. "auto": steps chosen by
+            step doubling so that the local error estimate stays within atol + rtol |T| at every particle
+            (explicit integrators capped at `stable_dt()`).
+        integrator : str
+            'euler' (forward Euler, the default), 'rk2' (Heun, second order), 'rkl2' (Runge-Kutta-Legendre
+            super-time-stepping, second order, any dt: s stages with dt rho <= (s^2 + s - 2) / 2, rho the
+            Gershgorin bound of A) or 'theta' (implicit, any dt).
+        theta : float
+            For 'theta': 1 backward Euler (first order, keeps the maximum principle for the positive
+            scheme), 0.5 Crank-Nicolson (second order); in [0.5, 1].
+        linear_solver : str
+            For 'theta': 'bicgstab' (BiCGSTAB, diagonal preconditioner), 'bicgstab_ilut' (BiCGSTAB with
+            incomplete LU) or 'direct' (sparse LU), set up once per operator and dt and reused.
+        tol : float
+            Relative residual every linear solve must reach, in (0, 1).
+        max_iterations : int
+            BiCGSTAB iterations allowed per solve.
+        rtol, atol : float
+            For dt="auto": relative and absolute (K) local error tolerances.
+        dt_initial : float
+            For dt="auto": first trial step (s); 0 takes (t_end - time) / 100.
+        
+        Returns
+        -------
+        None, or for dt="auto" a dict: accepted and rejected step counts, last_dt (the last accepted
+        step) and next_dt (the next trial step).
+        
+        Raises
+        ------
+        ValueError
+            dt <= 0; an explicit dt above `stable_dt()` (the message names the limit and the integrators
+            that take that dt); unknown integrator or linear solver; theta outside [0.5, 1]; t_end before
+            `time`.
         RuntimeError
-            When a temperature becomes non-finite, naming the particle, the step and the time.
+            A temperature became non-finite, a linear solve did not reach `tol` (iterations and residual
+            named), or an adaptive step fell below 1e-12 of the span. See `integrator_stats`.
         
         Examples
         --------
@@ -202,6 +321,23 @@ class Solver:
         >>> s.advance(t_end=0.1, dt=0.01)
         >>> s.time, s.steps_taken
         (0.1, 10)
+        """
+    def clear_class_overrides(self) -> None:
+        """
+        Removes every class override.
+        """
+    def cloud_report(self, dx: typing.SupportsFloat | typing.SupportsIndex = 0.0, volume: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> dict:
+        """
+        Counts per feature kind and patch, the volume check against `volume` (if > 0) and the smallest spacing (over dx if dx > 0).
+        
+        Parameters
+        ----------
+        dx : float (length)
+        volume : float (length^3)
+        
+        Returns
+        -------
+        dict (see Shape.cloud)
         """
     def constraint_normal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
         """
@@ -224,6 +360,25 @@ class Solver:
         -------
         numpy.ndarray, shape (N, 3)
             W/m^2.
+        """
+    def gershgorin_dt(self) -> float:
+        """
+        The positive scheme's provable forward Euler limit ``1 / max_i |A_ii|`` over free particles.
+        
+        Any ``dt`` at or below it keeps the maximum principle: ``I + dt A`` is entry-wise non-negative
+        with row sums <= 1 (``A`` is a Metzler matrix with row sums <= 0), so no perturbation grows in the
+        max norm. Found when the operator is assembled: free, no power iteration. Steps up to it are
+        accepted without estimating ``stable_dt()``.
+        
+        Returns
+        -------
+        float
+            The limit, s; infinite when ``A = 0``.
+        
+        Raises
+        ------
+        ValueError
+            For the ``"paper"`` and ``"damped"`` schemes (their operators are not Metzler matrices).
         """
     def gradient_operator(self) -> tuple[typing.Annotated[scipy.sparse.csr_matrix, numpy.float64], typing.Annotated[scipy.sparse.csr_matrix, numpy.float64]]:
         """
@@ -267,6 +422,20 @@ class Solver:
         indices : numpy.ndarray of int
             As ``find_neighbours``: the neighbours of ``i`` are ``indices[offsets[i]:offsets[i + 1]]``.
         """
+    def override_class(self, particles: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], cls: str) -> None:
+        """
+        Forces the class of boundary particles (paper and damped schemes).
+        
+        Parameters
+        ----------
+        particles : list of int
+        cls : {'type_i', 'type_ii'}
+        
+        Raises
+        ------
+        ValueError
+            for another class, a bad index or an interior particle.
+        """
     def plain_gradient_operator(self) -> typing.Annotated[scipy.sparse.csr_matrix, numpy.float64]:
         """
         The plain least-squares gradient (paper eqs. 3-4), without boundary data.
@@ -288,7 +457,8 @@ class Solver:
             numpy.ndarray (M,), the ghost weight of each boundary membership, W/(m^2 K);
             ``residual``: numpy.ndarray (N,), the max-norm residual of each particle's scaled moment
             conditions; ``iterations``:
-            numpy.ndarray (N,), its Newton steps. The arrays are empty for the other schemes.
+            numpy.ndarray (N,), its Newton steps; ``support``: numpy.ndarray (N,), the smoothing length
+            of each stencil, m (its radius is twice that). The arrays are empty for the other schemes.
         
         Raises
         ------
@@ -419,13 +589,47 @@ class Solver:
         """
         The same, with ``patches`` one patch name (a str) or ``"all"``.
         """
+    def solve_steady(self, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10, reference: typing.SupportsFloat | typing.SupportsIndex | None = None, linear_solver: str = 'bicgstab', max_iterations: typing.SupportsInt | typing.SupportsIndex = 5000) -> dict:
+        """
+        Set `temperature` to the steady state, A T = -b (`time` is unchanged).
+        
+        Parameters
+        ----------
+        tol : float
+            Relative residual the sparse solve must reach, in (0, 1).
+        reference : float, optional
+            Only when every boundary is a prescribed flux with zero net input (the level is then free):
+            the heat-weighted mean temperature sum(V rho c T) / sum(V rho c) of the answer, in K.
+        linear_solver : str
+            'bicgstab' (BiCGSTAB, diagonal preconditioner, starting from the current temperatures),
+            'bicgstab_ilut' (BiCGSTAB with incomplete LU) or 'direct' (sparse LU).
+        max_iterations : int
+            BiCGSTAB iterations allowed.
+        
+        Returns
+        -------
+        dict
+            iterations, residual (relative, of the linear solve), rate_residual (max |A T + b| in K/s at
+            the answer, over all particles) and level_fixed (True when `reference` set the level).
+        
+        Raises
+        ------
+        ValueError
+            No steady state exists (all boundaries flux, net heat input; the message names it in W), the
+            level is undetermined (all flux, zero net input, no `reference`), or `reference` is given
+            where the boundaries fix the level.
+        RuntimeError
+            The solve did not reach `tol`.
+        """
     def stable_dt(self) -> float:
         """
         The largest forward Euler step that ``advance`` accepts.
         
         ``2 / rho(A)``, with the spectral radius of the semi-discrete operator ``A`` estimated by 60
         power iterations and the limit taken 5 % inside (the estimate approaches ``rho`` from below).
-        Builds the operators if needed; cached until the material or the conditions change.
+        Builds the operators if needed; cached until the material or the conditions change. For the
+        positive scheme the power iteration runs only when this is called, or when a step above
+        ``gershgorin_dt()`` is asked for.
         
         Returns
         -------
@@ -457,6 +661,19 @@ class Solver:
         scipy.sparse.csr_matrix, shape (N, N)
             Rows of type II particles; the other rows are empty.
         """
+    def write_cloud(self, path: str) -> None:
+        """
+        Writes the cloud (positions, volumes, every membership with its patch and normal) to one .vtu file, which a case file reads back whole with geometry.type = 'particles'.
+        
+        Parameters
+        ----------
+        path : str
+        
+        Raises
+        ------
+        ValueError
+            when the file cannot be written.
+        """
     @property
     def boundary_membership(self) -> tuple[list[int], list[int], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]]:
         """
@@ -486,6 +703,13 @@ class Solver:
     def h(self) -> float:
         """
         Smoothing length, m (float); the kernel support is ``2h``.
+        """
+    @property
+    def integrator_stats(self) -> dict:
+        """
+        Counters of the integrator of the last `advance` (dict): steps, rate_evaluations (products A T), stages
+        (of the last step), linear_solves, linear_iterations (summed), max_linear_iterations, max_linear_residual,
+        factorisations. Kept while the same integrator options are used; zeros before any advance.
         """
     @property
     def n_particles(self) -> int:
@@ -534,6 +758,11 @@ class Solver:
     def steps_taken(self) -> int:
         """
         Number of time steps taken so far (int).
+        """
+    @property
+    def support(self) -> str:
+        """
+        The positive scheme's stencil support, ``"fixed"`` (2h) or ``"compact"`` (each particle's smallest feasible support) (str).
         """
     @property
     def temperature(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -700,5 +929,46 @@ def kernel_value(name: str, d: typing.SupportsFloat | typing.SupportsIndex, h: t
     ------
     ValueError
         For an unknown kernel name.
+    """
+def surface_cloud(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.5, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
+    """
+    Particle cloud of the solid bounded by a closed triangle surface.
+    
+    Parameters
+    ----------
+    path : str
+        ``.stl`` (binary or ASCII; each ``solid NAME`` block is a group) or ``.obj`` (``g``/``o`` groups).
+    dx : float
+        Particle spacing, in the file's length unit times ``scale``.
+    feature_angle : float
+        Degrees; an edge whose two triangles' normals differ by more is sharp and splits patches.
+    scale : float
+        Multiplies the file's coordinates (e.g. 1e-3 for a file in mm, to get metres).
+    clearance : float
+        Interior lattice points keep ``clearance * dx`` from the surface.
+    threads : int
+        Threads of the interior fill (0: default); the cloud does not depend on it.
+    
+    Returns
+    -------
+    dict
+        ``positions`` (N, 3), ``volumes`` (N,) summing to the enclosed volume, ``patch_names`` (P,),
+        ``boundary_particle`` (M,), ``boundary_patch`` (M,), ``boundary_normal`` (M, 3) outward unit
+        normals (the general ``Solver`` constructor's arguments), and ``report``: a dict with
+        ``n_per_patch``, ``n_interior``, ``n_face``, ``n_edge``, ``n_corner``, ``volume``,
+        ``exact_volume``, ``volume_error``, ``min_spacing_over_dx``, ``boundary_volume_scale``,
+        ``n_triangles``, ``n_feature_edges``, ``warnings``, ``stage_seconds`` and ``text``.
+    
+    Raises
+    ------
+    ValueError
+        Unreadable or malformed file (file and line named), an open, non-manifold or inconsistently
+        wound surface (count of bad edges and one position), zero volume, dx larger than the part, or
+        a part too thin for dx (the two particles named).
+    
+    Warns
+    -----
+    UserWarning
+        A surface wound inward is flipped to face outward.
     """
 __version__: str = '0.1.0'
