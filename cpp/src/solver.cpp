@@ -69,7 +69,11 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
     }
     // The paper's schemes step with the plain gradient (and meet a degenerate stencil here); the
     // positive scheme does not, and builds it only when asked for.
-    if (options_.scheme != Scheme::positive) plain_gradient();
+    if (options_.scheme != Scheme::positive) {
+        plain_gradient();
+    } else {
+        check_plain_stencils(StencilContext{particles_, neighbours_, *kernel_, h_}, options_.threads);
+    }
     material_ = Material::unit(n);
     source_ = Eigen::VectorXd::Zero(n);
     bcs_.assign(particles_.patch_names().size(), BoundaryCondition::flux(0.0));

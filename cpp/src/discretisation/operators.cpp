@@ -297,6 +297,32 @@ VectorOperator plain_gradient(const StencilContext& ctx, int threads) {
     return to_operator(rows, n);
 }
 
+void check_plain_stencils(const StencilContext& ctx, int threads) {
+    threads = resolve_thread_count(threads);
+    const int n = ctx.particles.size();
+    const Points& x = ctx.particles.positions();
+    const Eigen::VectorXd& vol = ctx.particles.volumes();
+    const auto& nb = ctx.neighbours;
+    FirstError err;
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
+    for (int i = 0; i < n; ++i) {
+        Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+        for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p) {
+            const int j = nb.indices[static_cast<size_t>(p)];
+            const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
+            m.noalias() += ctx.kernel.value(r.norm(), ctx.h) * vol[j] * r * r.transpose();
+        }
+        // The Cholesky diagonal settles the well-conditioned majority cheaply (its squared ratio
+        // estimates the reciprocal condition); the eigenvalues decide the rest.
+        const Eigen::LLT<Eigen::Matrix3d> llt(m);
+        const Eigen::Vector3d d = llt.matrixLLT().diagonal();
+        if (llt.info() == Eigen::Success && std::pow(d.minCoeff() / d.maxCoeff(), 2) >= 1e3 * min_rcond) continue;
+        const double rc = rcond_of<3>(m);
+        if (!(rc >= min_rcond)) err.record(i, degenerate(ctx, i, "gradient moment matrix M", rc, nb.count(i)));
+    }
+    err.raise();
+}
+
 Points plain_axis_derivatives(const StencilContext& ctx, const Points& f, int threads) {
     threads = resolve_thread_count(threads);
     const int n = ctx.particles.size();

@@ -51,6 +51,11 @@ struct StencilContext {
 /// singular or ill-conditioned (too few or coplanar neighbours).
 VectorOperator plain_gradient(const StencilContext& ctx, int threads = 0);
 
+/// Checks, without building any operator, that every particle's plain-gradient moment matrix M_i
+/// (eqs. 3-4) is well conditioned: the geometric test plain_gradient applies.
+/// \throws std::invalid_argument as plain_gradient does, naming the first degenerate particle.
+void check_plain_stencils(const StencilContext& ctx, int threads = 0);
+
 /// \returns row i = (d f_0/dx, d f_1/dy, d f_2/dz) at particle i for an N x 3 field f, by the plain
 /// gradient of eqs. 3-4 evaluated matrix-free (no operator is stored); zero, without a stencil,
 /// for a uniform f. Used for div Lambda of the positive scheme. Parallel over rows;
