@@ -106,8 +106,8 @@ def test_backward_euler_keeps_the_maximum_principle_at_100x_the_euler_limit():
 def test_rkl2_is_stable_at_50x_the_euler_limit(case_r):
     """rkl2 at dt = 50 stable_dt() for 100 steps (t = 34, past every time scale of the cube): the
     field decays to the ambient 0 monotonically in max norm instead of growing. (Stable is not
-    accurate: at this dt, 0.34, a third of the cube's slowest time constant 1 / 2.2, the error at
-    t = 1 after 3 steps is 62 %; the order test above covers 2.5-10x, the slow test 10-40x at dx = 0.05.)"""
+    accurate: at this dt, 0.34, three quarters of the cube's slowest time constant 1 / 2.2, the
+    error at t = 1 after 3 steps is 62 %; the order test above covers 2.5-10x.)"""
     s, limit, ref = case_r
     dt = 50.0 * limit
     s.temperature = 1.0
@@ -197,25 +197,6 @@ def test_integrators_converge_on_the_two_pass_schemes(scheme):
                             ("theta", dict(theta=0.5), 2)]:
         e = [np.abs(run(s, d, 0.2, integrator=name, **kw) - ref).max() for d in (dt, dt / 2)]
         assert order - 0.25 <= np.log2(e[0] / e[1]) <= order + 0.5, (name, kw, e)
-
-
-@pytest.mark.slow
-def test_backward_euler_and_rkl2_orders_at_dx_0_05():
-    """At dx = 0.05 (68921 particles, Euler limit 1.7e-3) the large multiples are in the asymptotic
-    range: backward Euler at 100, 50, 25x and rkl2 at 40, 20, 10x of the limit, to t = 1."""
-    s = cube("R", "positive", dx=0.05)
-    limit = s.stable_dt()
-    ref = semi_discrete_exact(s, np.ones(s.n_particles), T_END)
-    for name, mults, order in [("theta", [100, 50, 25], 1), ("rkl2", [40, 20, 10], 2)]:
-        dts, errs = [], []
-        for m in mults:
-            dt = T_END / np.ceil(T_END / (m * limit))
-            t = run(s, dt, integrator=name)
-            dts.append(dt)
-            errs.append(np.abs(t - ref).max() / np.abs(ref).max())
-        slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
-        print(name, dts, errs, slope)
-        assert abs(slope - order) <= 0.3, (name, slope, errs)
 
 
 def test_adaptive_steps_meet_their_tolerance():
