@@ -112,6 +112,8 @@ PYBIND11_MODULE(_core, m) {
 
     m.def("default_thread_count", &default_thread_count, doc::default_thread_count);
     m.def("have_openmp", &have_openmp, doc::have_openmp);
+    m.def("triad_bandwidth", &triad_bandwidth, py::arg("n") = 1L << 24, py::arg("repeats") = 10, py::arg("threads") = 0,
+          py::call_guard<py::gil_scoped_release>(), doc::triad_bandwidth);
     m.def("kernel_value", [](const std::string& name, double d, double h) { return make_kernel(name)->value(d, h); },
           py::arg("name"), py::arg("d"), py::arg("h"), doc::kernel_value);
     m.def("kernel_derivative", [](const std::string& name, double d, double h) { return make_kernel(name)->derivative(d, h); },

@@ -744,4 +744,26 @@ Warns
 UserWarning
     A surface wound inward is flipped to face outward.)doc";
 
+constexpr const char* triad_bandwidth = R"doc(Memory bandwidth of the STREAM triad ``a = b + s c`` (median of ``repeats`` passes).
+
+Parameters
+----------
+n : int
+    Doubles per array (three arrays; the default 2^24 is 384 MB in all).
+repeats : int
+    Timed passes.
+threads : int
+    OpenMP threads; 0 takes the default count.
+
+Returns
+-------
+float
+    GB/s (1e9 bytes/s), counting 24 bytes an element.
+
+Raises
+------
+ValueError
+    For n < 1 or repeats < 1.
+)doc";
+
 }  // namespace sphheat::doc

@@ -291,6 +291,19 @@ linear_solver = "bicgstab"
 max_iterations = 2000
 """
 
+CYLINDER_CASE = """\
+[geometry]
+type = "cylinder"
+dx = 0.25
+radius = 0.5
+length = 1.0
+axis = [1.0, 0.0, 0.0]
+
+[time]
+t_end = 0.01
+dt = 0.001
+"""
+
 SURFACE_CASE = """\
 [geometry]
 type = "surface"
@@ -352,10 +365,11 @@ def test_parser_accepts_every_listed_key_and_no_other(tmp_path):
     """Case files that together set every listed key pass `sphheat check`; a key that is not
     listed is refused. (The parser also refuses to read a key the list lacks: std::logic_error.)"""
     listed = {row[0] for row in parser_keys()}
-    cases = {"box": BOX_CASE, "cloud": CLOUD_CASE, "shape": SHAPE_CASE, "sphere": SPHERE_CASE, "surface": SURFACE_CASE}
+    cases = {"box": BOX_CASE, "cloud": CLOUD_CASE, "shape": SHAPE_CASE, "sphere": SPHERE_CASE, "cylinder": CYLINDER_CASE,
+             "surface": SURFACE_CASE}
     assert set().union(*(keys_of(c) for c in cases.values())) == listed
     cube_stl(tmp_path / "cube.stl")
-    for name in ("shape", "sphere", "surface"):
+    for name in ("shape", "sphere", "cylinder", "surface"):
         case = tmp_path / f"{name}.toml"
         case.write_text(cases[name])
         r = check(case)

@@ -311,7 +311,7 @@ def test_case_file_shape_check_and_run(tmp_path):
     c = CASES["plate_with_hole"][0]().cloud(0.1)
     for name, count in c["report"]["n_per_patch"].items():
         assert f"{name} {count}" in out.stdout
-    assert "(integrated): relative error" in out.stdout and "smallest spacing " in out.stdout
+    assert "(integrated), relative error" in out.stdout and "smallest spacing " in out.stdout
     assert run_cli(tmp_path, PLATE_CASE, "run").returncode == 0
 
 

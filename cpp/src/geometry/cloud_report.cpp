@@ -106,8 +106,8 @@ std::string CloudReport::to_string() const {
     if (n_triangles > 0) s << " from " << n_triangles << " triangles, " << n_feature_edges << " feature edges";
     s << "\n";
     if (exact_volume > 0.0) {
-        std::snprintf(buf, sizeof buf, "volume %.10g against %.10g %s: relative error %.3g; boundary volume scale %.4g\n", volume,
-                      exact_volume, volume_exact ? "exact" : "(integrated)", volume_error, boundary_volume_scale);
+        std::snprintf(buf, sizeof buf, "volume %.10g against %.10g (%s), relative error %.3g; boundary volume scale %.4g\n", volume,
+                      exact_volume, volume_exact ? "exact" : "integrated", volume_error, boundary_volume_scale);
     } else {
         std::snprintf(buf, sizeof buf, "volume %.10g (no reference volume)\n", volume);
     }
