@@ -12,7 +12,7 @@ import scipy.sparse
 import typing
 from . import exact
 from . import shapes
-__all__: list[str] = ['ParticleClass', 'Solver', 'default_thread_count', 'error_measures', 'exact', 'find_neighbours', 'find_neighbours_brute_force', 'have_openmp', 'kernel_derivative', 'kernel_value', 'shapes', 'surface_cloud']
+__all__: list[str] = ['ParticleClass', 'Solver', 'default_thread_count', 'error_measures', 'exact', 'find_neighbours', 'find_neighbours_brute_force', 'have_openmp', 'kernel_derivative', 'kernel_value', 'shapes', 'surface_cloud', 'triad_bandwidth']
 class ParticleClass:
     """
     How a particle's gradient is formed.
@@ -970,5 +970,28 @@ def surface_cloud(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, fe
     -----
     UserWarning
         A surface wound inward is flipped to face outward.
+    """
+def triad_bandwidth(n: typing.SupportsInt | typing.SupportsIndex = 16777216, repeats: typing.SupportsInt | typing.SupportsIndex = 10, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> float:
+    """
+    Memory bandwidth of the STREAM triad ``a = b + s c`` (median of ``repeats`` passes).
+    
+    Parameters
+    ----------
+    n : int
+        Doubles per array (three arrays; the default 2^24 is 384 MB in all).
+    repeats : int
+        Timed passes.
+    threads : int
+        OpenMP threads; 0 takes the default count.
+    
+    Returns
+    -------
+    float
+        GB/s (1e9 bytes/s), counting 24 bytes an element.
+    
+    Raises
+    ------
+    ValueError
+        For n < 1 or repeats < 1.
     """
 __version__: str = '0.1.0'
