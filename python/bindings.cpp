@@ -310,7 +310,8 @@ PYBIND11_MODULE(_core, m) {
                  s.override_class(particles, class_from(cls));
              }, py::arg("particles"), py::arg("cls"),
              "Forces the class of boundary particles (paper and damped schemes).\n\nParameters\n----------\nparticles : list of int\n"
-             "cls : {'type_i', 'type_ii'}\n\nRaises\n------\nValueError\n    for another class, a bad index or an interior particle.")
+             "cls : {'type_i', 'type_ii'}\n\nRaises\n------\nValueError\n    for another class, a bad index, an interior particle, or the "
+             "positive scheme (which has no type I / type II choice).")
         .def("clear_class_overrides", &Solver::clear_class_overrides, "Removes every class override.")
         .def("write_cloud", [](const Solver& s, const std::string& path) { write_cloud_vtu(path, s.particles()); }, py::arg("path"),
              "Writes the cloud (positions, volumes, every membership with its patch and normal) to one .vtu file, which a case file "

@@ -137,6 +137,10 @@ Solver Solver::cylinder(const Eigen::Vector3d& centre, double radius, double len
 }
 
 void Solver::override_class(const std::vector<int>& particles, ParticleClass cls) {
+    if (options_.scheme == Scheme::positive)
+        throw std::invalid_argument("override_class: the positive scheme gives every boundary membership its own ghost "
+                                    "condition, so it has no type I / type II choice to override; the override applies "
+                                    "to scheme 'paper' and 'damped'");
     if (cls != ParticleClass::type_i && cls != ParticleClass::type_ii)
         throw std::invalid_argument("override_class: only type_i or type_ii can be forced, not " + to_string(cls));
     for (int i : particles) {
@@ -389,6 +393,9 @@ double Solver::stable_dt() {
         // eigenvalues at dx = 0.25 and 0.1), so the limit is taken 5 % inside 2 / estimate.
         const double rho = 1.05 * spectral_radius_estimate(problem_);
         stable_dt_ = rho > 0.0 ? 2.0 / rho : std::numeric_limits<double>::infinity();
+        // The 5 % margin can put the estimate below the provable limit (seen with compact
+        // supports, where the estimate nears the Gershgorin bound): never report less than it.
+        if (options_.scheme == Scheme::positive) stable_dt_ = std::max(stable_dt_, gershgorin_dt_);
     }
     return stable_dt_;
 }

@@ -94,7 +94,7 @@ def test_stubs_are_what_stubgen_writes_for_the_module(tmp_path):
     made = tmp_path / "sphheat_core" / "_core"
     committed = ROOT / "python" / "sphheat_core" / "_core"
     names = sorted(p.name for p in made.glob("*.pyi"))
-    assert names == ["__init__.pyi", "exact.pyi"]
+    assert names == ["__init__.pyi", "exact.pyi", "shapes.pyi"]
     assert names == sorted(p.name for p in committed.glob("*.pyi"))
     for name in names:
         assert (committed / name).read_text() == (made / name).read_text(), (

@@ -221,8 +221,11 @@ def test_inward_normals_caught_on_shape_clouds():
 
 def test_class_override():
     """override_class forces type II on a face particle and type I on an edge particle; temperature
-    patches still win; interior particles are refused."""
-    s = sh.Solver.box((0, 0, 0), (1, 1, 1), 0.25)
+    patches still win; interior particles are refused; under the positive scheme, which has no
+    type I / type II choice, it is an error rather than a silent no-op."""
+    with pytest.raises(ValueError, match="positive scheme"):
+        sh.Solver.box((0, 0, 0), (1, 1, 1), 0.25).override_class([0], "type_ii")
+    s = sh.Solver.box((0, 0, 0), (1, 1, 1), 0.25, scheme="paper")
     s.set_convection("all", 1.0, 0.0)
     p, _, _ = s.boundary_membership
     counts = np.bincount(p, minlength=s.n_particles)

@@ -182,12 +182,14 @@ public:
     /// \returns the largest stable forward Euler step, 2 / rho(A), with rho(A) estimated by power
     /// iteration and the limit taken 5 % inside (the estimate approaches rho from below); cached
     /// until the operators change. Infinite when A = 0. For the positive scheme the power
-    /// iteration runs only when this is called, or when a step above gershgorin_dt() is asked for.
+    /// iteration runs only when this is called, or when a step above gershgorin_dt() is asked for,
+    /// and the result is never below gershgorin_dt().
     double stable_dt();
     /// \returns the positive scheme's provable limit 1 / max_i |A_ii| over free particles: any
     /// step dt <= it keeps the maximum principle (I + dt A >= 0 entry-wise with row sums <= 1, see
-    /// time/stability.hpp); free to compute (found when the operator is assembled). It lies below
-    /// stable_dt() (measured 0.55-0.65 of it on the lattice cube). Infinite when A = 0.
+    /// time/stability.hpp); free to compute (found when the operator is assembled). It is at most
+    /// stable_dt() (measured 0.55-0.65 of it on the lattice cube with the fixed support, up to
+    /// 0.99 with compact supports). Infinite when A = 0.
     /// \throws std::invalid_argument for the paper and damped schemes, whose operators are not
     /// Metzler matrices.
     double gershgorin_dt();

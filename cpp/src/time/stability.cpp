@@ -20,7 +20,8 @@ double gershgorin_dt(const SparseRowMatrix& a, const std::vector<char>& fixed) {
     for (Eigen::Index i = 0; i < n; ++i) {
         if (!fixed.empty() && fixed[static_cast<size_t>(i)]) continue;
         double diag = 0.0, sum = 0.0, abs_sum = 0.0;
-        for (SparseRowMatrix::InnerIterator it(a, i); it; ++it) {
+        int terms = 0;
+        for (SparseRowMatrix::InnerIterator it(a, i); it; ++it, ++terms) {
             const double v = it.value();
             if (it.col() == i) {
                 diag += v;
@@ -33,9 +34,11 @@ double gershgorin_dt(const SparseRowMatrix& a, const std::vector<char>& fixed) {
             sum += v;
             abs_sum += std::abs(v);
         }
-        // The row sums are zero in exact arithmetic in the interior; summing k terms leaves
-        // round-off of a few eps of the absolute sum.
-        if (sum > 4.0 * std::numeric_limits<double>::epsilon() * abs_sum) {
+        // The row sums are zero in exact arithmetic in the interior. The diagonal is minus the sum
+        // of the weights taken in another order, so the computed sum carries the round-off of
+        // summing k terms twice: at most about 2 k eps of the absolute sum (a bound, not the
+        // typical sqrt(k) eps, so that no valid row of a wide stencil is refused).
+        if (sum > 2.0 * (terms + 1) * std::numeric_limits<double>::epsilon() * abs_sum) {
             std::ostringstream s;
             s << "gershgorin_dt: row " << i << " sums to " << sum << " > 0; the bound needs row sums <= 0";
             throw std::invalid_argument(s.str());

@@ -87,6 +87,20 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
     for (int i = 0; i < n; ++i)
         if (p.fixed[static_cast<size_t>(i)]) rate[i] = 0.0;
     rep.rate_residual = rate.cwiseAbs().maxCoeff();
+    // The existence test above weighs the input by the heat capacities, which is the left null
+    // vector of A only for a conservative discretisation. The positive scheme is not exactly
+    // conservative, so a zero net input can still leave the discrete problem without a steady
+    // state; the solve then puts the whole drift into particle 0's dropped equation.
+    if (singular) {
+        const double allowed = 1e3 * o.tol * (b.cwiseAbs().maxCoeff() + rho * t.cwiseAbs().maxCoeff());
+        if (std::abs(rate[0]) > allowed) {
+            throw std::invalid_argument(
+                "no steady state of the discrete problem: every boundary is a prescribed flux, and although the net heat "
+                "input is zero, the scheme's discrete balance is not (a drift of " + fmt(rate[0]) +
+                " K/s remains at particle 0; the positive scheme is not exactly conservative on irregular clouds); "
+                "step in time instead, or add a temperature or convection boundary");
+        }
+    }
     return rep;
 }
 
