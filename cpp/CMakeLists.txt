@@ -36,6 +36,7 @@ add_library(sphheat STATIC
   src/verification/error_measures.cpp
   src/io/probes.cpp
   src/io/vtk.cpp
+  src/io/restart.cpp
   src/io/atomic.cpp
 )
 add_library(sphheat::sphheat ALIAS sphheat)

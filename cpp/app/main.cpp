@@ -1,6 +1,6 @@
 // sphheat: runs case files and the paper's benchmark cases from the command line.
 //
-//   sphheat run CASE.toml [--out DIR] [--threads N] [--quiet]
+//   sphheat run CASE.toml [--out DIR | --resume DIR] [--threads N] [--quiet]
 //   sphheat check CASE.toml [--threads N]
 //   sphheat keys [--markdown]
 //   sphheat paper R|N [--dx 0.05] [--dt 0.001] [--t-end 0.2] [--h-over-dx 1.5]
@@ -33,7 +33,7 @@ extern "C" void on_signal(int sig) { stop_signal.store(sig); }
 
 void usage(std::FILE* out) {
     std::fputs(
-        "usage: sphheat run CASE.toml [--out DIR] [--threads N] [--quiet]\n"
+        "usage: sphheat run CASE.toml [--out DIR | --resume DIR] [--threads N] [--quiet]\n"
         "       sphheat check CASE.toml [--threads N]\n"
         "       sphheat paper R|N [--dx DX] [--dt DT] [--t-end T] [--h-over-dx H]\n"
         "                         [--type-ii known|all] [--volumes uniform|trapezoid] [--threads N]\n"
@@ -42,6 +42,8 @@ void usage(std::FILE* out) {
         "       sphheat --help | --version\n\n"
         "run: solves the case, writing fields (.vtu, series.pvd), probes.csv, errors.csv and\n"
         "run.json into DIR (default: out); SIGINT/SIGTERM stop it cleanly after the current step.\n"
+        "--resume DIR continues the run in DIR from its last complete field output, with the same\n"
+        "case file (checked by its hash), ending as the uninterrupted run would, bit for bit.\n"
         "check: parses and validates the case, prints particle counts per class, neighbour\n"
         "statistics and the explicit stability limit, and runs nothing.\n"
         "paper: runs the paper's cube [-1,1]^3 (rho = c = lambda = 1, T0 = 1): case R, convection\n"
@@ -135,6 +137,7 @@ int print_keys(int argc, char** argv) {
 int run_command(int argc, char** argv, bool check) {
     if (argc < 3) throw std::invalid_argument(std::string(argv[1]) + ": name the case file");
     sphheat::RunOptions opt;
+    bool out_given = false;
     for (int a = 3; a < argc; ++a) {
         const std::string flag = argv[a];
         if (flag == "--quiet" && !check) {
@@ -143,10 +146,15 @@ int run_command(int argc, char** argv, bool check) {
         }
         if (a + 1 >= argc) throw std::invalid_argument(flag + ": missing value");
         const char* value = argv[++a];
-        if (flag == "--out" && !check) opt.out_dir = value;
+        if (flag == "--out" && !check) {
+            opt.out_dir = value;
+            out_given = true;
+        } else if (flag == "--resume" && !check) opt.resume_dir = value;
         else if (flag == "--threads") opt.threads = static_cast<int>(parse_number("--threads", value));
         else throw std::invalid_argument("unknown option '" + flag + "'");
     }
+    if (out_given && !opt.resume_dir.empty() && opt.out_dir != opt.resume_dir)
+        throw std::invalid_argument("--resume " + opt.resume_dir + " writes into that folder; leave out --out " + opt.out_dir);
     const sphheat::CaseFile cf = sphheat::parse_case_file(argv[2]);
     if (check) {
         sphheat::CloudReport cloud;

@@ -462,6 +462,18 @@ bool Solver::advance(double t_end, double dt, const std::function<bool(long, dou
 
 bool Solver::advance(double t_end, double dt, const IntegratorOptions& options,
                      const std::function<bool(long, double)>& after_step) {
+    return advance_from(time_, 0, t_end, dt, options, after_step);
+}
+
+void Solver::set_steps_taken(long steps) {
+    if (steps < 0) throw std::invalid_argument("steps_taken = " + std::to_string(steps) + " must not be negative");
+    steps_ = steps;
+}
+
+bool Solver::advance_from(double origin, long done, double t_end, double dt, const IntegratorOptions& options,
+                          const std::function<bool(long, double)>& after_step) {
+    if (done < 0) throw std::invalid_argument("advance_from: done = " + std::to_string(done) + " must not be negative");
+    if (!std::isfinite(origin)) throw std::invalid_argument("advance_from: origin must be finite");
     if (!std::isfinite(t_end) || t_end < time_) {
         throw std::invalid_argument("t_end = " + fmt(t_end) + " must be finite and not before the current time " + fmt(time_));
     }
@@ -469,11 +481,12 @@ bool Solver::advance(double t_end, double dt, const IntegratorOptions& options,
     check_dt(dt, integrator);
     prepare();
     impose_dirichlet();
-    const double t0 = time_;
+    const double t0 = origin;
     // The 1e-9 keeps round-off in (t_end - t0)/dt from adding a sliver of a step.
     const long n = static_cast<long>(std::ceil((t_end - t0) / dt - 1e-9));
-    double t_prev = t0;
-    for (long k = 1; k <= n; ++k) {
+    double t_prev = time_;
+    if (done < n) integrator.begin(problem_, (n == 1 ? t_end : t0 + dt) - t0);
+    for (long k = done + 1; k <= n; ++k) {
         const double tk = k == n ? t_end : t0 + static_cast<double>(k) * dt;
         const int bad = integrator.step(problem_, t_prev, temperature_, tk - t_prev);
         ++steps_;

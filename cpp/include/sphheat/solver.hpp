@@ -163,6 +163,15 @@ public:
                  const std::function<bool(long, double)>& after_step);
     /// As above with forward Euler.
     bool advance(double t_end, double dt, const std::function<bool(long, double)>& after_step);
+    /// As advance(t_end, dt, integrator, after_step), continuing a sequence of steps of dt that
+    /// began at time `origin`, of which `done` are taken (time() = origin + done dt, as that
+    /// sequence computed it): step k ends at origin + k dt (t_end for the last), and the integrator
+    /// is prepared for the sequence's first step. A run resumed this way takes the very steps,
+    /// bit for bit, of the uninterrupted advance(t_end, dt, ...) from `origin`; done = 0 and
+    /// origin = time() is that advance.
+    /// \throws as advance, and std::invalid_argument for done < 0.
+    bool advance_from(double origin, long done, double t_end, double dt, const IntegratorOptions& integrator,
+                      const std::function<bool(long, double)>& after_step);
     /// Steps from time() to t_end of lengths chosen by step doubling (adaptive.hpp) to keep the
     /// local error within atol + rtol |T|; for "euler" and "rk2" no step exceeds stable_dt().
     /// `after_step(steps_taken(), time())` as in advance. steps_taken() counts accepted steps; the
@@ -193,6 +202,9 @@ public:
     double gershgorin_dt();
     /// \returns the number of steps taken so far.
     long steps_taken() const { return steps_; }
+    /// Sets the step counter (>= 0), as a restart from a saved state needs.
+    /// \throws std::invalid_argument for a negative count.
+    void set_steps_taken(long steps);
 
     // --- inspection -----------------------------------------------------------------------------
     /// \returns the particles.

@@ -17,6 +17,7 @@
 #include "sphheat/io/vtk.hpp"
 #include "sphheat/parallel.hpp"
 #include "sphheat/io/probes.hpp"
+#include "sphheat/io/restart.hpp"
 
 namespace sphheat {
 
@@ -264,7 +265,9 @@ std::string integrator_json(const CaseFile& cf, const IntegratorStats& st) {
 // Progress: a rewritten line on a terminal, a plain line every 10 % otherwise.
 class Progress {
 public:
-    Progress(bool quiet, long total) : quiet_(quiet), tty_(::isatty(::fileno(stdout)) != 0), total_(total), start_(clock::now()) {}
+    // Steps are counted from `first` (the restart step of a resumed run) for the rate.
+    Progress(bool quiet, long total, long first = 0)
+        : quiet_(quiet), tty_(::isatty(::fileno(stdout)) != 0), total_(total), first_(first), start_(clock::now()) {}
     void update(long step, double t, double dt) {
         if (quiet_ || total_ <= 0) return;
         const double elapsed = std::chrono::duration<double>(clock::now() - start_).count();
@@ -277,7 +280,7 @@ public:
             last_decile_ = decile;
         }
         shown_ = elapsed;
-        const double rate = step / std::max(elapsed, 1e-9);
+        const double rate = static_cast<double>(step - first_) / std::max(elapsed, 1e-9);
         const double left = (total_ - step) / std::max(rate, 1e-9);
         std::printf("%sstep %ld/%ld  t = %.6g  dt = %.3g  %.1f steps/s  %.1f s left%s", tty_ ? "\r" : "", step, total_, t, dt, rate, left,
                     tty_ ? "   " : "\n");
@@ -288,7 +291,7 @@ public:
 private:
     using clock = std::chrono::steady_clock;
     bool quiet_, tty_;
-    long total_;
+    long total_, first_;
     clock::time_point start_;
     double shown_ = -1.0;
     long last_decile_ = -1;
@@ -419,9 +422,27 @@ std::string check_report(const CaseFile& cf, Solver& s, const CloudReport* cloud
     return r.str();
 }
 
+namespace {
+
+std::string read_text(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::invalid_argument(path + ": cannot be read, and the restart needs it");
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+}  // namespace
+
 int run_case(const CaseFile& cf, const RunOptions& opt) {
     using clock = std::chrono::steady_clock;
-    prepare_output_dir(opt.out_dir);
+    const bool resuming = !opt.resume_dir.empty();
+    const std::string out_dir = resuming ? opt.resume_dir : opt.out_dir;
+    if (resuming) {
+        if (cf.steady) throw std::invalid_argument(cf.path + ": --resume: a steady case takes no time steps, so there is nothing to resume");
+        field_files_latest_first(out_dir);  // a missing folder or one without fields: said before any set-up
+    }
+    prepare_output_dir(out_dir);
     const auto t_setup = clock::now();
     Solver s = build_solver(cf, opt.threads);
     const std::vector<Probe> probes = build_probes(cf, s);
@@ -429,7 +450,9 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     const double setup_s = std::chrono::duration<double>(clock::now() - t_setup).count();
     check_case_dt(cf, s);
     const Points& x = s.particles().positions();
-    const std::filesystem::path out(opt.out_dir);
+    const std::filesystem::path out(out_dir);
+    const std::uint64_t hash = case_hash(cf.text);
+    const double origin = s.time();  // the step sequence starts here, resumed or not
     std::vector<std::uint8_t> cls;
     for (auto c : s.classification().cls) cls.push_back(static_cast<std::uint8_t>(c));
 
@@ -486,18 +509,25 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         }
         f.vectors.emplace_back("q", &q);
         f.labels.emplace_back("class", cls);
+        // What a restart needs (restart.hpp); the case's dt and integrator give the rest.
+        f.field_values.emplace_back(kRestartStep, "Int64", std::to_string(step));
+        f.field_values.emplace_back(kRestartTime, "Float64", fmt(t));
+        f.field_values.emplace_back(kRestartCaseHash, "UInt64", std::to_string(hash));
         char name[64];
         std::snprintf(name, sizeof name, "fields_%06ld.vtu", step);
         write_file_atomically((out / name).string(), vtu_document(geometry, static_cast<long>(x.rows()), f, t));
         series.emplace_back(t, name);
         write_file_atomically((out / "series.pvd").string(), pvd_document(series));
     };
+    std::string resumed_from;  // the field file a resumed run started from
     auto write_run_json = [&](const std::string& status, double stepping_s) {
         int count[4] = {0, 0, 0, 0};
         for (auto c : s.classification().cls) ++count[static_cast<int>(c)];
         std::ostringstream j;
         j << "{\n  \"sphheat_version\": " << json_string(SPHHEAT_VERSION) << ",\n  \"status\": " << json_string(status)
-          << ",\n  \"case_file\": " << json_string(cf.path) << ",\n  \"case\": " << json_string(cf.text)
+          << ",\n  \"case_file\": " << json_string(cf.path) << ",\n  \"case_hash\": " << json_string(case_hash_hex(hash))
+          << (resumed_from.empty() ? std::string() : ",\n  \"resumed_from\": " + json_string(resumed_from))
+          << ",\n  \"case\": " << json_string(cf.text)
           << ",\n  \"particles\": {\"total\": " << s.n_particles() << ", \"interior\": " << count[0] << ", \"dirichlet\": "
           << count[1] << ", \"type_i\": " << count[2] << ", \"type_ii\": " << count[3] << "},\n  \"h\": " << fmt(s.h())
           << ",\n  \"scheme\": " << json_string(to_string(s.options().scheme))
@@ -523,24 +553,76 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         if (!opt.quiet) {
             std::printf("steady state: %d iterations, relative residual %.3g, max |A T + b| = %.3g K/s; set-up %.2f s, "
                         "solve %.2f s; outputs in %s\n",
-                        rep.iterations, rep.residual, rep.rate_residual, setup_s, solve_s, opt.out_dir.c_str());
+                        rep.iterations, rep.residual, rep.rate_residual, setup_s, solve_s, out_dir.c_str());
         }
         return 0;
     }
     std::vector<double> times = cf.times;
     std::sort(times.begin(), times.end());
     size_t next_time = 0;
-    while (next_time < times.size() && times[next_time] <= s.time() + 1e-12 * std::max(1.0, cf.t_end)) ++next_time;
-    record_fields(0, s.time());
-    record_probes(s.time());
-    write_file_atomically((out / "probes.csv").string(), probes_csv);
+    if (resuming) {
+        // The latest field file whose state is readable and whose step probes.csv reaches (a run
+        // killed hard between the two writes falls back to the field output before).
+        const std::string probes_path = (out / "probes.csv").string();
+        std::string passed;
+        bool found = false;
+        for (const auto& [file, step] : field_files_latest_first(out_dir)) {
+            RestartPoint rp;
+            try {
+                rp = read_restart_point(file, s.n_particles());
+            } catch (const std::invalid_argument& e) {
+                passed += std::string("\n  ") + e.what();
+                continue;
+            }
+            if (rp.case_hash != hash) {
+                throw std::invalid_argument(cf.path + ": --resume " + out_dir + ": the case file changed: " + file +
+                                            " was written by a case file with hash " + case_hash_hex(rp.case_hash) + ", " + cf.path +
+                                            " has hash " + case_hash_hex(hash) +
+                                            " (FNV-1a 64 of its bytes); restore that case file, or start a fresh run without --resume");
+            }
+            try {
+                probes_csv = keep_csv_rows(read_text(probes_path), static_cast<size_t>(rp.step) + 1, probes_path);
+            } catch (const std::invalid_argument& e) {
+                passed += "\n  " + file + ": " + e.what();
+                continue;
+            }
+            const std::string last = probes_csv.substr(probes_csv.rfind('\n', probes_csv.size() - 2) + 1);
+            if (last.substr(0, last.find(',')) != fmt(rp.time))
+                throw std::invalid_argument(probes_path + ": the row of step " + std::to_string(rp.step) + " has t = " +
+                                            last.substr(0, last.find(',')) + ", the field file " + file + " t = " + fmt(rp.time));
+            if (has_exact(cf)) errors_csv = keep_csv_rows_until(read_text((out / "errors.csv").string()), rp.time);
+            series = read_pvd_until(read_text((out / "series.pvd").string()), rp.time);
+            s.set_temperature_field(rp.temperature);
+            s.set_time(rp.time);
+            s.set_steps_taken(rp.step);
+            resumed_from = file;
+            found = true;
+            break;
+        }
+        if (!found)
+            throw std::invalid_argument("--resume " + out_dir + ": no complete field output to continue from:" + passed);
+        // Field files of later steps (a run killed hard) would be written again, or linger.
+        for (const auto& [file, step] : field_files_latest_first(out_dir))
+            if (step > s.steps_taken()) std::filesystem::remove(file);
+        write_file_atomically((out / "probes.csv").string(), probes_csv);
+        if (has_exact(cf)) write_file_atomically((out / "errors.csv").string(), errors_csv);
+        if (cf.fields) write_file_atomically((out / "series.pvd").string(), pvd_document(series));
+        // As the step loop below consumes output times, to the step resumed from.
+        while (next_time < times.size() && times[next_time] <= s.time() + 1e-9 * cf.dt) ++next_time;
+        if (!opt.quiet) std::printf("resuming from %s: step %ld, t = %.17g\n", resumed_from.c_str(), s.steps_taken(), s.time());
+    } else {
+        while (next_time < times.size() && times[next_time] <= s.time() + 1e-12 * std::max(1.0, cf.t_end)) ++next_time;
+        record_fields(0, s.time());
+        record_probes(s.time());
+        write_file_atomically((out / "probes.csv").string(), probes_csv);
+    }
 
-    const long total = static_cast<long>(std::ceil((cf.t_end - s.time()) / cf.dt - 1e-9));
-    Progress progress(opt.quiet, total);
+    const long total = static_cast<long>(std::ceil((cf.t_end - origin) / cf.dt - 1e-9));
+    Progress progress(opt.quiet, total, s.steps_taken());
     const auto t_step = clock::now();
     int stopped_by = 0;
     double t_last = s.time();
-    const bool done = s.advance(cf.t_end, cf.dt, cf.integrator, [&](long step, double t) {
+    const bool done = s.advance_from(origin, s.steps_taken(), cf.t_end, cf.dt, cf.integrator, [&](long step, double t) {
         bool due = (cf.every > 0 && step % cf.every == 0) || step == total;
         while (next_time < times.size() && times[next_time] <= t + 1e-9 * cf.dt) {
             due = true;
@@ -568,7 +650,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     }
     if (!opt.quiet) {
         std::printf("done: %ld steps to t = %g; set-up %.2f s, stepping %.2f s; outputs in %s\n", s.steps_taken(), s.time(),
-                    setup_s, stepping_s, opt.out_dir.c_str());
+                    setup_s, stepping_s, out_dir.c_str());
     }
     return 0;
 }

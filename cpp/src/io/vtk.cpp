@@ -156,6 +156,12 @@ const Eigen::VectorXd* VtuPoints::scalar(const std::string& name) const {
     return nullptr;
 }
 
+const std::vector<std::string>* VtuPoints::field_value(const std::string& name) const {
+    for (const auto& [n, v] : field_values)
+        if (n == name) return &v;
+    return nullptr;
+}
+
 VtuPoints read_vtu_points(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::invalid_argument(path + ": cannot read the particle file");
@@ -192,7 +198,15 @@ VtuPoints read_vtu_points(const std::string& path) {
         const size_t fd_end = fd == std::string::npos ? fd : doc.find("</FieldData>", fd);
         if (fd != std::string::npos && fd_end != std::string::npos && fd < piece) {
             for (const auto& [tag, body] : data_arrays(doc.substr(fd, fd_end - fd))) {
-                if (attribute(tag, "type") != "String") continue;
+                if (attribute(tag, "type") != "String") {
+                    if (attribute(tag, "format") != "ascii") continue;
+                    std::vector<std::string> tokens;
+                    std::istringstream in(body);
+                    std::string token;
+                    while (in >> token) tokens.push_back(token);
+                    out.field_values.emplace_back(attribute(tag, "Name"), tokens);
+                    continue;
+                }
                 std::vector<std::string> names(1);
                 std::istringstream in(body);
                 int ch;
@@ -256,7 +270,11 @@ std::string vtu_document(const std::string& geometry, long n_points, const VtuFi
             "  <UnstructuredGrid>\n"
             "    <FieldData>\n"
             "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">"
-         << time << "</DataArray>\n    </FieldData>\n"
+         << time << "</DataArray>\n";
+    for (const auto& [name, type, value] : fields.field_values)
+        head << "      <DataArray type=\"" << type << "\" Name=\"" << name << "\" NumberOfTuples=\"1\" format=\"ascii\">" << value
+             << "</DataArray>\n";
+    head << "    </FieldData>\n"
          << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n      <PointData>\n";
     const size_t bytes = fields.scalars.size() * (8 * n + 200) + fields.vectors.size() * (24 * n + 200) +
                          fields.labels.size() * (n + 200);

@@ -31,7 +31,9 @@ void ThetaIntegrator::reset() {
     factor_dt_ = -1.0;
 }
 
-int ThetaIntegrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
+void ThetaIntegrator::begin(const SemiDiscrete& p, double first_dt) { factorise_for(p, first_dt); }
+
+void ThetaIntegrator::factorise_for(const SemiDiscrete& p, double dt) {
     const int n = p.size();
     const double theta = options_.theta;
     if (!have_a_) {
@@ -51,6 +53,12 @@ int ThetaIntegrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, dou
         factor_dt_ = dt;
         stats_.factorisations += 1;
     }
+}
+
+int ThetaIntegrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
+    const int n = p.size();
+    const double theta = options_.theta;
+    factorise_for(p, dt);
     if (work_.next.size() != n) work_ = StepWorkspace(n);
     for (Eigen::VectorXd* v : {&rate_, &at_, &rhs_}) if (v->size() != n) v->resize(n);
     // rate = A T + b, at = A T, so b = rate - at; the data b is constant in time here.

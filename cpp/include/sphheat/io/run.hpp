@@ -17,6 +17,12 @@ struct RunOptions {
     int threads = 0;                          ///< 0: OMP_NUM_THREADS, else 2
     bool quiet = false;                       ///< no progress output
     const std::atomic<int>* stop = nullptr;   ///< set to a signal number to stop after the current step
+    /// Non-empty: continue the run whose outputs are in this folder (which then is out_dir) from
+    /// its last complete field output, with the same case file (checked by its hash, restart.hpp).
+    /// probes.csv and errors.csv are cut after the restart step and series.pvd after its time;
+    /// field files of later steps are removed. A run killed at any step and resumed ends equal,
+    /// bit for bit, to the uninterrupted run.
+    std::string resume_dir;
 };
 
 /// \returns the solver the case describes (geometry, material, conditions, initial state).
@@ -34,6 +40,9 @@ Solver build_solver(const CaseFile& cf, int threads = 0, CloudReport* cloud = nu
 std::string check_report(const CaseFile& cf, Solver& solver, const CloudReport* cloud = nullptr);
 
 /// Runs the case. \returns 0 when t_end was reached, 128 + the signal number when stopped.
+/// \throws std::invalid_argument, with resume_dir set, for a missing folder, one without a field
+/// output, a steady case, or a case file whose hash differs from the one that wrote the fields
+/// (naming both hashes).
 int run_case(const CaseFile& cf, const RunOptions& options);
 
 }  // namespace sphheat

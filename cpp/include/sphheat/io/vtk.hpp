@@ -3,6 +3,7 @@
 /// ParaView output: VTK XML unstructured points (.vtu, inline base64 binary) and a .pvd series.
 
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -18,6 +19,9 @@ struct VtuFields {
     std::vector<std::pair<std::string, const Eigen::VectorXd*>> scalars;  ///< N values each
     std::vector<std::pair<std::string, const Points*>> vectors;           ///< N x 3 each
     std::vector<std::pair<std::string, std::vector<std::uint8_t>>> labels; ///< N codes each (UInt8)
+    /// Field data besides "TimeValue", one ascii tuple each: (name, VTK type such as "Int64",
+    /// "UInt64" or "Float64", the value as text, e.g. written with 17 digits so it reads back exact).
+    std::vector<std::tuple<std::string, std::string, std::string>> field_values;
 };
 
 /// \returns the .vtu document of N points (one VTK_VERTEX cell each, so ParaView draws them)
@@ -41,6 +45,11 @@ struct VtuPoints {
     std::vector<std::pair<std::string, Eigen::VectorXd>> scalars;  ///< one-component point data
     std::vector<std::pair<std::string, Points>> vectors;           ///< three-component point data
     std::vector<std::pair<std::string, std::vector<std::string>>> strings;  ///< String field data
+    /// Numeric ascii field data (such as "TimeValue"), each as its whitespace-separated tokens,
+    /// so that the caller parses them exactly.
+    std::vector<std::pair<std::string, std::vector<std::string>>> field_values;
+    /// \returns the tokens of the numeric ascii field data called `name`, or nullptr.
+    const std::vector<std::string>* field_value(const std::string& name) const;
     /// \returns the scalar point data called `name`, or nullptr.
     const Eigen::VectorXd* scalar(const std::string& name) const;
     /// \returns the 3-component point data called `name`, or nullptr.

@@ -58,6 +58,10 @@ public:
     virtual bool is_explicit_limited() const = 0;
     /// Drops everything derived from the operator (call after the problem changed).
     virtual void reset() {}
+    /// Called before a sequence of steps whose first step has length `first_dt`: prepares what
+    /// that step would (the theta factorisation), so that a sequence resumed midway, whose first
+    /// step differs from it by round-off, still uses the very same factorisation.
+    virtual void begin(const SemiDiscrete& p, double first_dt) { (void)p; (void)first_dt; }
 
     const IntegratorOptions& options() const { return options_; }
     const IntegratorStats& stats() const { return stats_; }

@@ -21,8 +21,13 @@ public:
     int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
     bool is_explicit_limited() const override { return false; }
     void reset() override;
+    void begin(const SemiDiscrete& p, double first_dt) override;
 
 private:
+    // Assembles A and factorises I - theta dt A unless the factorisation in place has this dt
+    // (to 1e-10 relative).
+    void factorise_for(const SemiDiscrete& p, double dt);
+
     bool have_a_ = false;
     SparseRowMatrix a_;
     double factor_dt_ = -1.0;  // dt of the current factorisation (< 0: none)
