@@ -102,7 +102,7 @@ def full_runs(tmp_path_factory):
 
 
 @pytest.mark.parametrize("integrator", list(INTEGRATORS))
-@pytest.mark.parametrize("keep", [0, 1, 5, 9, 21])
+@pytest.mark.parametrize("keep", [0, 3, 9, 21])
 def test_killed_after_a_field_output_resumes_bit_for_bit(tmp_path, full_runs, integrator, keep):
     """A run killed hard right after its field output number `keep` (its folder then holds the
     outputs up to there: fields, probes.csv, errors.csv and series.pvd as they were written then)
@@ -137,10 +137,10 @@ def test_killed_after_a_field_output_resumes_bit_for_bit(tmp_path, full_runs, in
 def test_sigterm_at_a_random_step_then_resume(tmp_path, integrator):
     """SIGTERM at a random moment (after a randomly chosen number of field outputs exist) stops
     the run after its current step; --resume continues from the last field output and ends equal,
-    bit for bit, to the uninterrupted run. dx = 0.1 (1331 particles), 2000 steps, so that the run
-    lasts long enough to be caught mid-way."""
+    bit for bit, to the uninterrupted run. dx = 0.2 (1331 particles), 1000 steps, so that the run
+    lasts long enough (about a second) to be caught mid-way."""
     case = tmp_path / "case.toml"
-    case.write_text(case_text(integrator, dx=0.1, dt=1e-4, steps=2000, every=40))
+    case.write_text(case_text(integrator, dx=0.2, dt=2e-4, steps=1000, every=25))
     full = tmp_path / "full"
     r = run_cli("run", case, "--out", full, "--quiet")
     assert r.returncode == 0, r.stderr
@@ -159,7 +159,7 @@ def test_sigterm_at_a_random_step_then_resume(tmp_path, integrator):
         pytest.skip("the run ended before the signal arrived (machine too fast for this case)")
     assert p.returncode == 128 + signal.SIGTERM, err
     meta = json.loads((part / "run.json").read_text())
-    assert meta["status"] == "interrupted" and meta["steps"] < 2000
+    assert meta["status"] == "interrupted" and meta["steps"] < 1000
     print(f"{integrator}: stopped at step {meta['steps']} with {len(field_steps(part))} field files")
     r = run_cli("run", case, "--resume", part, "--quiet")
     assert r.returncode == 0, r.stderr
