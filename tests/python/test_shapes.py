@@ -340,3 +340,14 @@ def test_case_file_shape_errors(tmp_path, change, message):
     out = run_cli(tmp_path, PLATE_CASE.replace(*change))
     assert out.returncode == 1
     assert re.search(message, out.stderr), out.stderr
+
+
+def test_open_crossing_curve_ending_on_an_edge_has_no_near_duplicates():
+    """A cylinder cut by a box whose edge the crossing curves end on: before the fix the bisection
+    left an edge sample 4.6e-4 dx from the corner, and the part was refused as a sliver. Every
+    pair of particles must now keep the generator's spacing floor of dx/2 (interior depth)."""
+    S = sh.shapes
+    for dx in (0.05, 0.04):
+        part = S.Cylinder((0, 0, 0), 0.3, 2, (1, 0, 0)) & S.Box((-.5, -.5, -.5), (.5, .5, .1)).renamed("k.")
+        c = part.cloud(dx)
+        assert c["report"]["min_spacing_over_dx"] >= 0.5 - 1e-9, (dx, c["report"]["min_spacing_over_dx"])

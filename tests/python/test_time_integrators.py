@@ -211,7 +211,7 @@ def test_adaptive_steps_meet_their_tolerance():
         s.temperature = 1.0
         s.time = 0.0
         r = s.advance(T_END, "auto", integrator="rkl2", rtol=rtol, atol=1e-8)
-        assert s.time == T_END and r["accepted"] >= 5 and r["rejected"] >= 0 and r["last_dt"] > 0
+        assert s.time == T_END and r["accepted"] >= 5 and r["last_dt"] > 0
         errs.append(np.abs(s.temperature - ref).max() / np.abs(ref).max())
         assert errs[-1] <= 1.5 * bound, (rtol, errs)
     assert errs[0] > errs[1] > errs[2]

@@ -53,7 +53,8 @@ ShapeCloud make_cloud(const Shape& shape, double dx, const CloudOptions& options
     for (Eigen::Index k = 0; k < nb; ++k) x.row(k) = samples[static_cast<size_t>(k)].x.transpose();
     x.bottomRows(ni) = interior;
     const double volume = shape.volume(volume_resolution(shape, dx));
-    const Eigen::VectorXd vb = boundary_volumes(sdf, lattice, interior, x.topRows(nb), volume, 4, options.threads);
+    double scale = 1.0;
+    const Eigen::VectorXd vb = boundary_volumes(sdf, lattice, interior, x.topRows(nb), volume, 4, options.threads, &scale);
     Eigen::VectorXd v(nb + ni);
     v.head(nb) = vb;
     v.tail(ni).setConstant(lattice.cell_volume());
@@ -84,6 +85,7 @@ ShapeCloud make_cloud(const Shape& shape, double dx, const CloudOptions& options
     for (size_t k = 0; k < nrm.size(); ++k) normals.row(static_cast<Eigen::Index>(k)) = nrm[k].transpose();
     ShapeCloud c{ParticleSet(std::move(x), std::move(v), names, mp, mpatch, normals), CloudReport{}, std::move(feature)};
     c.report = report_cloud(c.particles, dx, volume, shape.volume_is_exact());
+    c.report.boundary_volume_scale = scale;
     if (c.report.min_spacing_over_dx < options.min_spacing) {
         const int i = c.report.closest[0], j = c.report.closest[1];
         throw std::invalid_argument("the " + shape.describe() + " is too thin for dx = " + num(dx) + " somewhere: " +

@@ -1,6 +1,8 @@
 #include "sphheat/geometry/csg.hpp"
 
 #include <algorithm>
+#include <array>
+#include <map>
 #include <cmath>
 #include <memory>
 #include <set>
@@ -295,18 +297,38 @@ std::vector<SurfaceSample> CsgShape::sample_surface(double dx) const {
             }
         }
     }
-    // Corners shared by two curves are one particle.
+    // Corners shared by two curves are one particle, and so are samples that a bisection left
+    // just short of a corner (an open curve ending on an operand's edge): keep corners first,
+    // then edges, and drop any sample within dx/4 of one already kept (a spatial hash of cell
+    // dx/4; the order is the curve order, so the result does not depend on the thread count).
+    std::stable_sort(curve.begin(), curve.end(),
+                     [](const SurfaceSample& a, const SurfaceSample& b) { return static_cast<int>(a.kind) > static_cast<int>(b.kind); });
     std::vector<SurfaceSample> merged;
-    for (auto& s : curve) {
-        bool dup = false;
-        for (auto& m : merged) {
-            if (s.kind != FeatureKind::corner) break;
-            if (m.kind == FeatureKind::corner && s.kind == FeatureKind::corner && (m.x - s.x).norm() < 1e-4 * dx) {
-                dup = true;
-                break;
-            }
+    {
+        const double cell = 0.25 * dx;
+        std::map<std::array<long, 3>, std::vector<size_t>> hash;
+        auto key = [&](const Eigen::Vector3d& x) {
+            return std::array<long, 3>{static_cast<long>(std::floor(x[0] / cell)), static_cast<long>(std::floor(x[1] / cell)),
+                                       static_cast<long>(std::floor(x[2] / cell))};
+        };
+        for (auto& s : curve) {
+            const std::array<long, 3> k = key(s.x);
+            bool dup = false;
+            for (long i = -1; i <= 1 && !dup; ++i)
+                for (long j = -1; j <= 1 && !dup; ++j)
+                    for (long l = -1; l <= 1 && !dup; ++l) {
+                        const auto it = hash.find({k[0] + i, k[1] + j, k[2] + l});
+                        if (it == hash.end()) continue;
+                        for (size_t m : it->second)
+                            if ((merged[m].x - s.x).norm() < cell) {
+                                dup = true;
+                                break;
+                            }
+                    }
+            if (dup) continue;
+            hash[k].push_back(merged.size());
+            merged.push_back(std::move(s));
         }
-        if (!dup) merged.push_back(std::move(s));
     }
     Points cp(static_cast<Eigen::Index>(merged.size()), 3);
     for (size_t k = 0; k < merged.size(); ++k) cp.row(static_cast<Eigen::Index>(k)) = merged[k].x.transpose();

@@ -60,7 +60,7 @@ Points fill_interior(const SignedDistance& sdf, const Lattice& lattice, double m
 }
 
 Eigen::VectorXd boundary_volumes(const SignedDistance& sdf, const Lattice& lattice, const Points& interior,
-                                 const Points& boundary, double total_volume, int sub, int threads) {
+                                 const Points& boundary, double total_volume, int sub, int threads, double* scale) {
     threads = resolve_thread_count(threads);
     const Eigen::Index nb = boundary.rows();
     if (nb == 0) throw std::invalid_argument("boundary_volumes: there are no boundary particles");
@@ -110,6 +110,7 @@ Eigen::VectorXd boundary_volumes(const SignedDistance& sdf, const Lattice& latti
     const double mean = v.sum() / static_cast<double>(nb);
     for (Eigen::Index b = 0; b < nb; ++b)
         if (v[b] < 0.1 * mean) v[b] = 0.1 * mean;
+    if (scale) *scale = rest / v.sum();
     return v * (rest / v.sum());
 }
 

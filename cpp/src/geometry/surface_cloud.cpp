@@ -57,6 +57,16 @@ ParticleSet make_surface_cloud(SurfaceMesh mesh, double dx, const SurfaceCloudOp
         throw std::invalid_argument(s.str());
     }
     const double scale = rest / weight;
+    // The enclosed (signed) volume and the ray-parity inside test agree for one closed shell;
+    // shells that overlap, or a cavity wound outward, pass the per-edge checks but make them
+    // disagree, which shows here as boundary volumes far from their geometric estimate.
+    if (scale < 0.5 || scale > 2.0) {
+        std::ostringstream s;
+        s << mesh.source << ": the boundary particles' volumes had to be scaled by " << scale
+          << " to make up the enclosed volume " << volume << " (expected near 1): the surface may hold overlapping "
+          << "shells or a cavity wound outward, or dx is too coarse for the part";
+        r.warnings.push_back(s.str());
+    }
     Points x(nb + ni, 3);
     Eigen::VectorXd v(nb + ni);
     std::vector<int> mp, mpatch;

@@ -47,11 +47,12 @@ Points fill_interior(const SignedDistance& sdf, const Lattice& lattice, double m
 /// `total_volume - n_interior * cell_volume`, so that the whole cloud has volume `total_volume`.
 /// A boundary particle that no sub-cell reaches gets a tenth of the mean share (before scaling),
 /// so that no volume is zero.
-/// \returns B volumes (length^3, > 0).
+/// \returns B volumes (length^3, > 0); `scale`, when given, receives the factor applied to the
+/// measured shares (near 1 when the boundary sampling density is right; CloudReport::boundary_volume_scale).
 /// \throws std::invalid_argument when the interior cells alone reach total_volume (the solid is
 /// too thin for the lattice, naming both volumes) or when there are no boundary particles.
 Eigen::VectorXd boundary_volumes(const SignedDistance& sdf, const Lattice& lattice, const Points& interior,
-                                 const Points& boundary, double total_volume, int sub = 4, int threads = 0);
+                                 const Points& boundary, double total_volume, int sub = 4, int threads = 0, double* scale = nullptr);
 
 /// \returns the volume {sdf < 0} inside [lower, upper] by adaptive subdivision: a cube whose
 /// centre is farther from the surface than its half diagonal is wholly in or out; the others are

@@ -1,8 +1,9 @@
 #pragma once
 /// \file theta_method.hpp
-/// The implicit theta method: (I - theta dt A) T' = T + dt ((1 - theta) A T + (1 - theta) b(t) +
-/// theta b(t + dt)); theta = 1 is backward Euler (first order, L-stable), theta = 0.5
-/// Crank-Nicolson (second order, A-stable). Rows of fixed particles are identity rows with their
+/// The implicit theta method: (I - theta dt A) T' = T + dt ((1 - theta) A T + b); theta = 1 is
+/// backward Euler (first order, L-stable), theta = 0.5
+/// Crank-Nicolson (second order, A-stable). b is the problem's constant boundary/source term:
+/// data that vary in time would need (1 - theta) b(t) + theta b(t + dt) here. Rows of fixed particles are identity rows with their
 /// imposed temperature on the right.
 
 #include "sphheat/time/integrator.hpp"
