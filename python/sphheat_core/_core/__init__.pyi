@@ -434,7 +434,7 @@ class Solver:
         Raises
         ------
         ValueError
-            for another class, a bad index or an interior particle.
+            for another class, a bad index, an interior particle, or the positive scheme (which has no type I / type II choice).
         """
     def plain_gradient_operator(self) -> typing.Annotated[scipy.sparse.csr_matrix, numpy.float64]:
         """
