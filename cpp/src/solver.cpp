@@ -14,12 +14,7 @@ namespace sphheat {
 
 namespace {
 
-std::string fmt(double v) {
-    std::ostringstream s;
-    s.precision(6);
-    s << v;
-    return s.str();
-}
+std::string fmt(double v) { return format_number(v, 6); }
 
 // Two particles closer than this fraction of h are the same particle given twice: the kernel
 // cannot tell them apart and they would double that point's weight.

@@ -1,4 +1,5 @@
 #include "sphheat/discretisation/operators.hpp"
+#include "sphheat/geometry/particles.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -79,12 +80,7 @@ VectorOperator to_operator(std::vector<Row>& rows, int n_cols) {
     return op;
 }
 
-std::string fmt(double v) {
-    std::ostringstream s;
-    s.precision(3);
-    s << v;
-    return s.str();
-}
+std::string fmt(double v) { return format_number(v, 3); }
 
 // Records the failure with the lowest particle index, so the message does not depend on the
 // thread schedule.

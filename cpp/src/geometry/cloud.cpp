@@ -11,12 +11,7 @@ namespace sphheat {
 
 namespace {
 
-std::string num(double v, int precision = 6) {
-    std::ostringstream s;
-    s.precision(precision);
-    s << v;
-    return s.str();
-}
+std::string num(double v, int precision = 6) { return format_number(v, precision); }
 
 }  // namespace
 

@@ -9,6 +9,13 @@
 
 namespace sphheat {
 
+std::string format_number(double v, int precision) {
+    std::ostringstream s;
+    s.precision(precision);
+    s << v;
+    return s.str();
+}
+
 std::string format_point(const Eigen::Vector3d& p) {
     std::ostringstream s;
     s.precision(10);

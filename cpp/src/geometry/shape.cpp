@@ -1,4 +1,5 @@
 #include "sphheat/geometry/shape.hpp"
+#include "sphheat/geometry/particles.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -25,12 +26,7 @@ void check_dx(double dx) {
 // Number of equal segments of about dx that divide a length.
 int segments(double length, double dx) { return std::max(1, static_cast<int>(std::lround(length / dx))); }
 
-std::string num(double v) {
-    std::ostringstream s;
-    s.precision(10);
-    s << v;
-    return s.str();
-}
+std::string num(double v) { return format_number(v, 10); }
 
 SurfaceSample sample(const Eigen::Vector3d& x, std::vector<Membership> m) {
     SurfaceSample s;

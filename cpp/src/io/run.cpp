@@ -23,12 +23,7 @@ namespace sphheat {
 
 namespace {
 
-std::string fmt(double v, int precision = 17) {
-    std::ostringstream s;
-    s.precision(precision);
-    s << v;
-    return s.str();
-}
+std::string fmt(double v, int precision = 17) { return format_number(v, precision); }
 
 std::string resolve(const CaseFile& cf, const std::string& file) {
     const std::filesystem::path p(file);

@@ -1,4 +1,5 @@
 #include "sphheat/time/linear_solve.hpp"
+#include "sphheat/geometry/particles.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -11,12 +12,7 @@ namespace sphheat {
 
 namespace {
 
-std::string fmt(double v) {
-    std::ostringstream s;
-    s.precision(3);
-    s << v;
-    return s.str();
-}
+std::string fmt(double v) { return format_number(v, 3); }
 
 // ILUT drop tolerance and fill factor of "bicgstab_ilut". The systems here (implicit steps,
 // steady state) are diagonally dominant M-matrices for the positive scheme. Measured on case R,

@@ -1,4 +1,5 @@
 #include "sphheat/time/steady_state.hpp"
+#include "sphheat/geometry/particles.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -11,12 +12,7 @@ namespace sphheat {
 
 namespace {
 
-std::string fmt(double v) {
-    std::ostringstream s;
-    s.precision(6);
-    s << v;
-    return s.str();
-}
+std::string fmt(double v) { return format_number(v, 6); }
 
 // A 1 = 0 to this fraction of the Gershgorin bound means no row loses heat to a fixed or
 // convective boundary: rows then sum to zero up to round-off (measured ~1e-15 relative).

@@ -63,6 +63,9 @@ private:
     Points member_normal_;           // M x 3, unit length
 };
 
+/// \returns v with `precision` significant digits (the form every error message uses for a number).
+std::string format_number(double v, int precision = 6);
+
 /// \returns "(x, y, z)" with 10 significant digits.
 std::string format_point(const Eigen::Vector3d& p);
 
