@@ -276,7 +276,7 @@ class Solver:
             End time (s), not before `time`. The last step is shortened to land on it.
         dt : float or "auto"
             Step length (s), > 0. For 'euler' and 'rk2' at most `stable_dt()`. "auto": steps chosen by
-            step doubling so that the local error estimate stays within atol + rtol |T| at every particle
+            step doubling so that the local error estimate stays within ``atol + rtol abs(T)`` at every particle
             (explicit integrators capped at `stable_dt()`).
         integrator : str
             'euler' (forward Euler, the default), 'rk2' (Heun, second order), 'rkl2' (Runge-Kutta-Legendre
@@ -609,7 +609,7 @@ class Solver:
         Returns
         -------
         dict
-            iterations, residual (relative, of the linear solve), rate_residual (max |A T + b| in K/s at
+            iterations, residual (relative, of the linear solve), rate_residual (``max abs(A T + b)`` in K/s at
             the answer, over all particles) and level_fixed (True when `reference` set the level).
         
         Raises
