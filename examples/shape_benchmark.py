@@ -1,6 +1,6 @@
 """Cloud generation time of the analytic shapes: median of 3 runs per part, 1 and 2 threads.
 
-Run: python benchmarks/bench_shapes.py [--quick]
+Run: python examples/shape_benchmark.py [--quick]
 Prints one row per (part, dx): particles, median seconds at 1 and 2 threads, their ratio.
 """
 
