@@ -312,7 +312,6 @@ void Solver::prepare() {
     }
     p.threads = options_.threads;
     prepare_positive();
-    work_ = StepWorkspace(n);
     stable_dt_ = -1.0;
     gershgorin_dt_ = options_.scheme == Scheme::positive ? sphheat::gershgorin_dt(p.direct, p.fixed) : -1.0;
     ready_ = true;

@@ -291,7 +291,6 @@ private:
     Points ghost_normal_;                   // M x 3: positive scheme ghosts (zero rows: none)
     Eigen::VectorXd ghost_c0_, ghost_c1_;   // M values: kappa = c0 + c1 T of each ghost
     SemiDiscrete problem_;
-    StepWorkspace work_;
     double stable_dt_ = -1.0;  // < 0: not estimated yet
     double gershgorin_dt_ = -1.0;  // positive scheme: found on assembly
     std::unique_ptr<Integrator> integrator_;  // of the last advance; reset when the operators change
