@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "sphheat/parallel.hpp"
+#include "sphheat/time/stability.hpp"
 
 namespace sphheat {
 

@@ -25,15 +25,4 @@ std::unique_ptr<Integrator> make_integrator(const IntegratorOptions& o) {
                                 "'; choose 'euler' (the default), 'rk2', 'rkl2' (super-time-stepping) or 'theta' (implicit)");
 }
 
-double gershgorin_radius(const SemiDiscrete& p) {
-    const SparseRowMatrix a = assemble_matrix(p);
-    double rho = 0.0;
-    for (int i = 0; i < a.outerSize(); ++i) {
-        double s = 0.0;
-        for (SparseRowMatrix::InnerIterator it(a, i); it; ++it) s += std::abs(it.value());
-        rho = std::max(rho, s);
-    }
-    return rho;
-}
-
 }  // namespace sphheat

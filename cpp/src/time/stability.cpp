@@ -48,6 +48,21 @@ double gershgorin_dt(const SparseRowMatrix& a, const std::vector<char>& fixed) {
     return top > 0.0 ? 1.0 / top : std::numeric_limits<double>::infinity();
 }
 
+double gershgorin_radius(const SparseRowMatrix& a) {
+    double rho = 0.0;
+    for (Eigen::Index i = 0; i < a.outerSize(); ++i) {
+        double s = 0.0;
+        for (SparseRowMatrix::InnerIterator it(a, i); it; ++it) s += std::abs(it.value());
+        rho = std::max(rho, s);
+    }
+    return rho;
+}
+
+double gershgorin_radius(const SemiDiscrete& p) {
+    // The positive scheme's `direct` is A itself (its fixed rows are empty, as in assemble_matrix).
+    return p.direct.rows() > 0 ? gershgorin_radius(p.direct) : gershgorin_radius(assemble_matrix(p));
+}
+
 double spectral_radius_estimate(const SemiDiscrete& p, int iterations) {
     const int n = p.size();
     Eigen::VectorXd v(n), av(n);

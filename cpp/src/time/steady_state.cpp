@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "sphheat/time/integrator.hpp"
+#include "sphheat/time/stability.hpp"
 #include "sphheat/time/linear_solve.hpp"
 
 namespace sphheat {
@@ -33,7 +34,7 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
     const Eigen::VectorXd b = assemble_vector(p);
     bool any_fixed = false;
     for (int i = 0; i < n; ++i) any_fixed = any_fixed || p.fixed[static_cast<size_t>(i)];
-    const double rho = gershgorin_radius(p);
+    const double rho = gershgorin_radius(a);
     const bool singular = !any_fixed && (a * Eigen::VectorXd::Ones(n)).cwiseAbs().maxCoeff() <= singular_rows * rho;
     SteadyReport rep;
     if (singular) {

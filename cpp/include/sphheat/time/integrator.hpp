@@ -76,8 +76,4 @@ protected:
 /// solver, tol not in (0, 1) or max_iterations < 1.
 std::unique_ptr<Integrator> make_integrator(const IntegratorOptions& options);
 
-/// \returns a provable bound on the spectral radius of A: the largest absolute row sum
-/// max_i sum_j |A_ij| (Gershgorin). For the positive scheme it equals 2 max |A_ii|.
-double gershgorin_radius(const SemiDiscrete& p);
-
 }  // namespace sphheat

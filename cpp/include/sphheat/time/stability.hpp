@@ -35,4 +35,12 @@ double gershgorin_dt(const SparseRowMatrix& a, const std::vector<char>& fixed);
 /// below.
 double spectral_radius_estimate(const SemiDiscrete& p, int iterations = 60);
 
+/// \returns a provable bound on the spectral radius of `a`: the largest absolute row sum
+/// max_i sum_j |a_ij| (Gershgorin). For the positive scheme's A it equals 2 max |A_ii|.
+double gershgorin_radius(const SparseRowMatrix& a);
+
+/// \returns gershgorin_radius of the problem's A: its assembled matrix when it has one (the
+/// positive scheme, no copy), else assemble_matrix(p).
+double gershgorin_radius(const SemiDiscrete& p);
+
 }  // namespace sphheat
