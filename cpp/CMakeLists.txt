@@ -21,6 +21,8 @@ add_library(sphheat STATIC
   src/discretisation/classify.cpp
   src/discretisation/operators.cpp
   src/discretisation/positive_laplacian.cpp
+  src/discretisation/positive_rows.cpp
+  src/discretisation/row_halo.cpp
   src/discretisation/stencil_gradient.cpp
   src/time/semi_discrete.cpp
   src/time/stepping.cpp

@@ -498,6 +498,19 @@ PYBIND11_MODULE(_core, m) {
             return d;
         },
            doc::positive_stencils)
+        .def("operator_rows", [](Solver& s, const std::vector<int>& rows) {
+            PositiveRows r;
+            {
+                py::gil_scoped_release release;
+                r = s.operator_rows(rows);
+            }
+            py::dict d;
+            d["a"] = r.a;
+            d["b"] = r.b;
+            d["weights"] = r.weights;
+            d["halo"] = r.halo;
+            return d;
+        }, py::arg("rows"), doc::operator_rows)
         .def("flux", &Solver::flux, doc::flux)
         .def("heat_content", &Solver::heat_content, doc::heat_content);
 }

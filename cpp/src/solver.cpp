@@ -348,26 +348,22 @@ void Solver::prepare_positive() {
     po.compact = options_.support == Support::compact;
     positive_ = positive_laplacian(ctx, material_.conductivity, div_lambda, p.fixed, ghost, options_.threads, po);
     // The diagonal is -sum_j w_ij (taken in the assembly) plus these boundary terms.
-    Eigen::VectorXd diag = Eigen::VectorXd::Zero(n);
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
-    for (int i = 0; i < n; ++i) {
-        if (p.fixed[static_cast<size_t>(i)]) continue;
-        for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k) {
-            diag[i] += positive_.beta[k] * c1[k];
-            rhs[i] += positive_.beta[k] * c0[k];
-        }
+    const PositiveBoundaryTerms terms = positive_boundary_terms(particles_, positive_, p.fixed, c0, c1);
+    p.direct = assemble_positive_operator(positive_.weights, terms.diagonal, p.inv_rho_c, p.fixed, options_.threads);
+    p.direct_b = p.inv_rho_c.cwiseProduct(terms.rhs);
+}
+
+PositiveRows Solver::operator_rows(const std::vector<int>& rows) {
+    if (options_.scheme != Scheme::positive) {
+        throw std::invalid_argument("operator_rows: the " + to_string(options_.scheme) +
+                                    " scheme has no row-wise assembly; it needs scheme 'positive'");
     }
-    // Edge and corner rows: the mixed derivative n'_a^T H n'_b their stencil cannot reproduce is
-    // given by the two face conditions, differentiated along the faces:
-    // n'_b . grad(n'_a . grad T) = c1_a kappa_b (and symmetrically); the average is used.
-    // With c1 <= 0 and gamma >= 0 the diagonal only grows more negative.
-    for (const MixedMoment& mm : positive_.mixed) {
-        const int i = mm.particle;
-        diag[i] -= mm.gamma * c1[mm.a] * c1[mm.b];
-        rhs[i] -= 0.5 * mm.gamma * (c1[mm.a] * c0[mm.b] + c1[mm.b] * c0[mm.a]);
-    }
-    p.direct = assemble_positive_operator(positive_.weights, diag, p.inv_rho_c, p.fixed, options_.threads);
-    p.direct_b = p.inv_rho_c.cwiseProduct(rhs);
+    prepare();
+    const PositiveRowInputs in{particles_, *kernel_, h_, material_.conductivity, problem_.inv_rho_c, problem_.fixed,
+                               ghost_normal_, ghost_c0_, ghost_c1_};
+    PositiveLaplacianOptions po;
+    po.compact = options_.support == Support::compact;
+    return assemble_positive_rows(in, rows, options_.threads, po);
 }
 
 const PositiveLaplacian& Solver::positive_stencils() {

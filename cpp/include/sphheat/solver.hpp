@@ -21,6 +21,7 @@
 #include "sphheat/discretisation/operators.hpp"
 #include "sphheat/geometry/particles.hpp"
 #include "sphheat/discretisation/positive_laplacian.hpp"
+#include "sphheat/discretisation/positive_rows.hpp"
 #include "sphheat/time/adaptive.hpp"
 #include "sphheat/time/integrator.hpp"
 #include "sphheat/time/semi_discrete.hpp"
@@ -238,6 +239,12 @@ public:
     const PositiveLaplacian& positive_stencils();
     /// \returns the semi-discrete problem (operators with the boundary data folded in).
     const SemiDiscrete& semi_discrete();
+    /// \returns the rows `rows` (distinct particle ids, any order) of the positive scheme's stencil
+    /// weights, operator A and boundary vector b under the current conditions, assembled from those
+    /// particles and their halo only (discretisation/positive_rows.hpp): the same rows, bit for bit,
+    /// as semi_discrete().direct and direct_b. For tests of the assembly a distributed run would use.
+    /// \throws std::invalid_argument for the paper and damped schemes, or bad rows (naming them).
+    PositiveRows operator_rows(const std::vector<int>& rows);
     /// \returns lambda grad T at the current temperatures (N x 3). Paper and damped schemes: from
     /// the paper's boundary gradient (eqs. 3-4 and 10-16). Positive scheme: the constrained
     /// least-squares fit over each particle's own stencil (discretisation/stencil_gradient.hpp),

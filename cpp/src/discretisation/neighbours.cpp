@@ -22,7 +22,10 @@ void check_radius(double radius) {
 
 }  // namespace
 
-NeighbourList find_neighbours(const Points& x, double radius, int threads) {
+namespace {
+
+// The cell-list search of find_neighbours; with `query` only the flagged particles get lists.
+NeighbourList search(const Points& x, double radius, int threads, const std::vector<char>* query) {
     check_radius(radius);
     threads = resolve_thread_count(threads);
     const int n = static_cast<int>(x.rows());
@@ -84,6 +87,7 @@ NeighbourList find_neighbours(const Points& x, double radius, int threads) {
     // Pass 1 counts, pass 2 fills each particle's own slice: no shared writes.
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (int i = 0; i < n; ++i) {
+        if (query && !(*query)[static_cast<size_t>(i)]) continue;
         int cnt = 0;
         visit(i, [&](int) { ++cnt; });
         out.offsets[static_cast<size_t>(i) + 1] = cnt;
@@ -92,12 +96,25 @@ NeighbourList find_neighbours(const Points& x, double radius, int threads) {
     out.indices.resize(static_cast<size_t>(out.offsets.back()));
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (int i = 0; i < n; ++i) {
+        if (query && !(*query)[static_cast<size_t>(i)]) continue;
         int* dst = out.indices.data() + out.offsets[static_cast<size_t>(i)];
         int k = 0;
         visit(i, [&](int j) { dst[k++] = j; });
         std::sort(dst, dst + k);
     }
     return out;
+}
+
+}  // namespace
+
+NeighbourList find_neighbours(const Points& x, double radius, int threads) { return search(x, radius, threads, nullptr); }
+
+NeighbourList find_neighbours_of(const Points& x, const std::vector<char>& query, double radius, int threads) {
+    if (query.size() != static_cast<size_t>(x.rows())) {
+        throw std::invalid_argument("find_neighbours_of: " + std::to_string(query.size()) + " query flags for " +
+                                    std::to_string(x.rows()) + " points");
+    }
+    return search(x, radius, threads, &query);
 }
 
 NeighbourList find_neighbours_brute_force(const Points& x, double radius) {

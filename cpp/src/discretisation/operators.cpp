@@ -319,10 +319,15 @@ void check_plain_stencils(const StencilContext& ctx, int threads) {
     err.raise();
 }
 
-Points plain_axis_derivatives(const StencilContext& ctx, const Points& f, int threads) {
+namespace {
+
+// plain_axis_derivatives at every particle, or (with `only`) at the flagged ones.
+Points axis_derivatives(const StencilContext& ctx, const Points& f, int threads, const std::vector<char>* only) {
     threads = resolve_thread_count(threads);
     const int n = ctx.particles.size();
     if (f.rows() != n) throw std::invalid_argument("plain_axis_derivatives: the field needs one row per particle");
+    if (only && only->size() != static_cast<size_t>(n))
+        throw std::invalid_argument("plain_axis_derivatives: the row flags need one entry per particle");
     Points out = Points::Zero(n, 3);
     // A uniform field has zero derivatives, exactly: no stencil is needed.
     bool uniform = true;
@@ -334,6 +339,7 @@ Points plain_axis_derivatives(const StencilContext& ctx, const Points& f, int th
     FirstError err;
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
     for (int i = 0; i < n; ++i) {
+        if (only && !(*only)[static_cast<size_t>(i)]) continue;
         Eigen::Matrix3d minv;
         if (!plain_moment_inverse(ctx, i, minv, err)) continue;
         Eigen::Vector3d g = Eigen::Vector3d::Zero();
@@ -347,6 +353,16 @@ Points plain_axis_derivatives(const StencilContext& ctx, const Points& f, int th
     }
     err.raise();
     return out;
+}
+
+}  // namespace
+
+Points plain_axis_derivatives(const StencilContext& ctx, const Points& f, int threads) {
+    return axis_derivatives(ctx, f, threads, nullptr);
+}
+
+Points plain_axis_derivatives(const StencilContext& ctx, const Points& f, const std::vector<char>& rows, int threads) {
+    return axis_derivatives(ctx, f, threads, &rows);
 }
 
 SparseRowMatrix pairwise_laplacian(const StencilContext& ctx, const Points& conductivity, int threads) {

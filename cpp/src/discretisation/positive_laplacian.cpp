@@ -362,6 +362,30 @@ Support support_from_string(const std::string& name) {
                                 "particle) or 'fixed' (the full 2h)");
 }
 
+PositiveBoundaryTerms positive_boundary_terms(const ParticleSet& particles, const PositiveLaplacian& stencils,
+                                              const std::vector<char>& skip, const Eigen::VectorXd& c0,
+                                              const Eigen::VectorXd& c1) {
+    const int n = particles.size();
+    PositiveBoundaryTerms t{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)};
+    for (int i = 0; i < n; ++i) {
+        if (skip[static_cast<size_t>(i)]) continue;
+        for (int k = particles.patch_begin(i); k < particles.patch_begin(i + 1); ++k) {
+            t.diagonal[i] += stencils.beta[k] * c1[k];
+            t.rhs[i] += stencils.beta[k] * c0[k];
+        }
+    }
+    // Edge and corner rows: the mixed derivative n'_a^T H n'_b their stencil cannot reproduce is
+    // given by the two face conditions, differentiated along the faces:
+    // n'_b . grad(n'_a . grad T) = c1_a kappa_b (and symmetrically); the average is used.
+    // With c1 <= 0 and gamma >= 0 the diagonal only grows more negative.
+    for (const MixedMoment& mm : stencils.mixed) {
+        const int i = mm.particle;
+        t.diagonal[i] -= mm.gamma * c1[mm.a] * c1[mm.b];
+        t.rhs[i] -= 0.5 * mm.gamma * (c1[mm.a] * c0[mm.b] + c1[mm.b] * c0[mm.a]);
+    }
+    return t;
+}
+
 SparseRowMatrix assemble_positive_operator(const SparseRowMatrix& weights, const Eigen::VectorXd& extra_diagonal,
                                            const Eigen::VectorXd& row_scale, const std::vector<char>& skip, int threads) {
     const int n = static_cast<int>(weights.rows());

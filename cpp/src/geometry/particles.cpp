@@ -125,8 +125,48 @@ std::vector<int> ParticleSet::member_particle() const {
     return out;
 }
 
+ParticleSet ParticleSet::subset(const std::vector<int>& ids) const {
+    const int n = size();
+    if (ids.empty()) throw std::invalid_argument("subset: the list of particles is empty");
+    std::vector<char> seen(static_cast<size_t>(n), 0);
+    size_t m = 0;
+    for (size_t q = 0; q < ids.size(); ++q) {
+        const int i = ids[q];
+        if (i < 0 || i >= n) {
+            throw std::invalid_argument("subset: entry " + std::to_string(q) + " names particle " + std::to_string(i) +
+                                        ", outside [0, " + std::to_string(n) + ")");
+        }
+        if (seen[static_cast<size_t>(i)]) throw std::invalid_argument("subset: particle " + std::to_string(i) + " is listed twice");
+        seen[static_cast<size_t>(i)] = 1;
+        m += static_cast<size_t>(patch_count(i));
+    }
+    ParticleSet out;
+    const Eigen::Index k = static_cast<Eigen::Index>(ids.size());
+    out.positions_.resize(k, 3);
+    out.volumes_.resize(k);
+    out.patch_names_ = patch_names_;
+    out.offsets_.assign(ids.size() + 1, 0);
+    out.member_patch_.resize(m);
+    out.member_normal_.resize(static_cast<Eigen::Index>(m), 3);
+    out.source_.resize(ids.size());
+    int at = 0;
+    for (size_t q = 0; q < ids.size(); ++q) {
+        const int i = ids[q];
+        out.positions_.row(static_cast<Eigen::Index>(q)) = positions_.row(i);
+        out.volumes_[static_cast<Eigen::Index>(q)] = volumes_[i];
+        out.source_[q] = source_index(i);
+        for (int p = patch_begin(i); p < patch_begin(i + 1); ++p, ++at) {
+            out.member_patch_[static_cast<size_t>(at)] = member_patch_[static_cast<size_t>(p)];
+            out.member_normal_.row(at) = member_normal_.row(p);
+        }
+        out.offsets_[q + 1] = at;
+    }
+    return out;
+}
+
 std::string describe_particle(const ParticleSet& particles, int i) {
-    return "particle " + std::to_string(i) + " at " + format_point(particles.positions().row(i).transpose());
+    return "particle " + std::to_string(particles.source_index(i)) + " at " +
+           format_point(particles.positions().row(i).transpose());
 }
 
 }  // namespace sphheat

@@ -26,6 +26,12 @@ struct NeighbourList {
 /// \throws std::invalid_argument when radius is not finite and positive.
 NeighbourList find_neighbours(const Points& positions, double radius, int threads = 0);
 
+/// \returns the lists of find_neighbours for the particles flagged in `query` (N flags), empty lists
+/// for the others: the same neighbours, in the same order, from the same cell-list search.
+/// \throws std::invalid_argument for a bad radius or a flag count other than N.
+NeighbourList find_neighbours_of(const Points& positions, const std::vector<char>& query, double radius,
+                                 int threads = 0);
+
 /// \returns the same list as find_neighbours by testing all N^2 pairs (the test oracle).
 NeighbourList find_neighbours_brute_force(const Points& positions, double radius);
 

@@ -62,6 +62,9 @@ void check_plain_stencils(const StencilContext& ctx, int threads = 0);
 /// bit-identical for any thread count.
 /// \throws std::invalid_argument as plain_gradient does, for a degenerate stencil.
 Points plain_axis_derivatives(const StencilContext& ctx, const Points& f, int threads = 0);
+/// As above at the particles flagged in `rows` only (N flags); the other rows are zero and their
+/// stencils are not checked (a halo particle's neighbourhood may be incomplete).
+Points plain_axis_derivatives(const StencilContext& ctx, const Points& f, const std::vector<char>& rows, int threads = 0);
 
 /// \returns the N x N interpolation weights of eqs. 14-16: row i of a type II particle holds
 /// What_ij V_j for the neighbours j it interpolates from (not type II ones for `known`; all

@@ -97,6 +97,21 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
                                      const Points& ghost_normal, int threads = 0,
                                      PositiveLaplacianOptions options = {});
 
+/// The boundary terms of the positive operator's free rows (the ghosts' conditions
+/// n'_m . grad T = c0_m + c1_m T folded in): diagonal_i = sum_m beta_m c1_m - sum gamma c1_a c1_b and
+/// rhs_i = sum_m beta_m c0_m - sum gamma (c1_a c0_b + c1_b c0_a) / 2, over the memberships m and the
+/// mixed moments (a, b, gamma) of particle i; zero at skipped particles. N values each.
+struct PositiveBoundaryTerms {
+    Eigen::VectorXd diagonal;
+    Eigen::VectorXd rhs;
+};
+
+/// \returns the boundary terms of `stencils` (built on `particles` with the same `skip` flags);
+/// c0, c1: M values, one per membership.
+PositiveBoundaryTerms positive_boundary_terms(const ParticleSet& particles, const PositiveLaplacian& stencils,
+                                              const std::vector<char>& skip, const Eigen::VectorXd& c0,
+                                              const Eigen::VectorXd& c1);
+
 /// \returns the N x N operator whose free row i is row_scale_i (w_ij on the stencil's neighbours,
 /// -sum_j w_ij + extra_diagonal_i on the diagonal), assembled straight into CSR (counts, then one
 /// parallel pass over whole rows; bit-identical for any thread count). Rows flagged in `skip` are

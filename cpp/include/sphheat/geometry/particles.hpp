@@ -54,13 +54,24 @@ public:
     /// \returns the particle index of each membership, grouped by particle.
     std::vector<int> member_particle() const;
 
+    /// \returns the particles `ids` of this set (distinct, in [0, N)) as a set of their own, in
+    /// that order, with their memberships and normals copied bit for bit and the same patch names.
+    /// Its particles keep their index here for error messages (source_index, describe_particle).
+    /// \throws std::invalid_argument for an empty list, an id out of range or a repeated id.
+    ParticleSet subset(const std::vector<int>& ids) const;
+    /// \returns the index of particle i in the set it was taken from by subset (i itself for a set
+    /// not taken from another).
+    int source_index(int i) const { return source_.empty() ? i : source_[static_cast<size_t>(i)]; }
+
 private:
+    ParticleSet() = default;
     Points positions_;
     Eigen::VectorXd volumes_;
     std::vector<std::string> patch_names_;
     std::vector<int> offsets_;       // N + 1
     std::vector<int> member_patch_;  // M, sorted by particle then patch
     Points member_normal_;           // M x 3, unit length
+    std::vector<int> source_;        // N indices in the parent set (subset), or empty
 };
 
 /// \returns v with `precision` significant digits (the form every error message uses for a number).
@@ -69,7 +80,7 @@ std::string format_number(double v, int precision = 6);
 /// \returns "(x, y, z)" with 10 significant digits.
 std::string format_point(const Eigen::Vector3d& p);
 
-/// \returns "particle i at (x, y, z)", the form every error message uses to name a particle.
+/// \returns "particle i at (x, y, z)" (i = source_index), the form every error message uses to name a particle.
 std::string describe_particle(const ParticleSet& particles, int i);
 
 }  // namespace sphheat

@@ -1,0 +1,119 @@
+"""Does ordering the particles along a space-filling curve speed up the step? A measurement.
+
+Problem: the jittered cube [-1, 1]^3 (spacing dx, every coordinate not on a face moved by up to
+0.2 dx, seed 7), rho = c = lambda = 1, convection alpha = 1, Ta = 0 on every face, T(0) = 1,
+forward Euler at the provable step gershgorin_dt(). The same cloud is handed to the solver in
+three particle orders:
+- ``lattice``: the box generator's order (x fastest, then y, then z): already local in slabs;
+- ``shuffled``: a random permutation (seed 11), as a cloud read from an unordered file arrives;
+- ``morton``: the shuffled cloud re-ordered along a Morton (Z-order) curve over the cells of side
+  2h of the neighbour search (ties in a cell by the shuffled index).
+
+Per order: set-up (construction and the operator), the step (median over repeats of a fixed
+number of steps), the mean column distance abs(i - j) of the operator's entries over N (how far a
+row reaches in memory), and the largest difference of the final field from the lattice order's,
+mapped back to the lattice order (round-off: the orders sum the stencils in different orders).
+
+Run:  python examples/locality_benchmark.py [--dx 0.04] [--threads 2] [--support fixed]
+      [--steps 20] [--repeats 7]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+import sphheat_core as sh
+
+
+def jittered_cube(dx: float, jitter: float = 0.2, seed: int = 7):
+    """Positions, volumes, memberships (particle, patch, normal) and patch names of the jittered cube."""
+    b = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=dx, h_over_dx=1.0)
+    p, patch, normal = b.boundary_membership
+    x = b.positions.copy()
+    step = np.random.default_rng(seed).uniform(-jitter * dx, jitter * dx, x.shape)
+    step[np.abs(np.abs(x) - 1.0) < 1e-12] = 0.0
+    return x + step, b.volumes.copy(), np.asarray(p), np.asarray(patch), np.asarray(normal), list(b.patch_names)
+
+
+def morton_order(x: np.ndarray, cell: float) -> np.ndarray:
+    """The permutation that orders x along a Morton curve over cubic cells of side `cell`
+    (21 bits an axis; ties by index)."""
+    c = np.floor((x - x.min(axis=0)) / cell).astype(np.uint64)
+    code = np.zeros(len(x), dtype=np.uint64)
+    for bit in range(21):
+        for a in range(3):
+            code |= ((c[:, a] >> np.uint64(bit)) & np.uint64(1)) << np.uint64(3 * bit + a)
+    return np.lexsort((np.arange(len(x)), code))
+
+
+def permuted(cloud, perm: np.ndarray):
+    """The cloud with particle k of the result being particle perm[k] of the input."""
+    x, vol, p, patch, normal, names = cloud
+    inverse = np.empty_like(perm)
+    inverse[perm] = np.arange(len(perm))
+    return x[perm], vol[perm], inverse[p], patch, normal, names
+
+
+def run(cloud, h: float, threads: int, support: str, steps: int, repeats: int):
+    x, vol, p, patch, normal, names = cloud
+    t0 = time.perf_counter()
+    s = sh.Solver(x, vol, h, p, patch, normal, names, threads=threads, support=support)
+    s.set_convection("all", alpha=1.0, ambient=0.0)
+    s.temperature = np.ones(s.n_particles)
+    dt = s.gershgorin_dt()  # assembles the operator
+    setup = time.perf_counter() - t0
+    a, _ = s.semi_discrete_operator()
+    coo = a.tocoo()
+    reach = float(np.mean(np.abs(coo.row - coo.col))) / s.n_particles
+    times = []
+    for _ in range(repeats):
+        t1 = time.perf_counter()
+        s.advance(s.time + steps * dt, dt)
+        times.append((time.perf_counter() - t1) / steps)
+    return dict(setup=setup, step=float(np.median(times)), reach=reach, nnz=a.nnz / s.n_particles,
+                field=s.temperature.copy())
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dx", type=float, default=0.04)
+    ap.add_argument("--h-over-dx", type=float, default=1.5)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--support", default="fixed", choices=["fixed", "compact"])
+    ap.add_argument("--steps", type=int, default=20)
+    ap.add_argument("--repeats", type=int, default=7)
+    args = ap.parse_args(argv)
+    h = args.h_over_dx * args.dx
+    base = jittered_cube(args.dx)
+    n = len(base[0])
+    shuffle = np.random.default_rng(11).permutation(n)
+    t0 = time.perf_counter()
+    shuffled_x = base[0][shuffle]
+    morton = shuffle[morton_order(shuffled_x, 2.0 * h)]
+    order_seconds = time.perf_counter() - t0
+    orders = {"lattice": np.arange(n), "shuffled": shuffle, "morton": morton}
+    rows = {}
+    for name, perm in orders.items():
+        r = run(permuted(base, perm), h, args.threads, args.support, args.steps, args.repeats)
+        back = np.empty(n)
+        back[perm] = r.pop("field")
+        r["back"] = back
+        rows[name] = r
+    print(f"# jittered cube, N = {n}, dx = {args.dx}, h/dx = {args.h_over_dx}, support {args.support}, "
+          f"{args.threads} threads; step: median of {args.repeats} x {args.steps} steps; "
+          f"Morton order computed in {order_seconds:.3f} s (NumPy)")
+    print("| order | set-up (s) | step (ms) | step / lattice | mean abs(i - j) / N | non-zeros a row | max field difference |")
+    print("|---|---|---|---|---|---|---|")
+    ref = rows["lattice"]
+    for name, r in rows.items():
+        diff = float(np.max(np.abs(r["back"] - ref["back"])))
+        print(f"| {name} | {r['setup']:.2f} | {1e3 * r['step']:.2f} | {r['step'] / ref['step']:.2f} | "
+              f"{r['reach']:.4f} | {r['nnz']:.1f} | {diff:.1e} |")
+    return rows
+
+
+if __name__ == "__main__":
+    main()
