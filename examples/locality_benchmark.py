@@ -7,12 +7,17 @@ three particle orders:
 - ``lattice``: the box generator's order (x fastest, then y, then z): already local in slabs;
 - ``shuffled``: a random permutation (seed 11), as a cloud read from an unordered file arrives;
 - ``morton``: the shuffled cloud re-ordered along a Morton (Z-order) curve over the cells of side
-  2h of the neighbour search (ties in a cell by the shuffled index).
+  2h of the neighbour search (ties in a cell by the shuffled index);
+- ``cells``: the shuffled cloud re-ordered by those cells taken x fastest, then y, then z (the
+  order of the neighbour search's counting sort; ties by the shuffled index).
 
 Per order: set-up (construction and the operator), the step (median over repeats of a fixed
-number of steps), the mean column distance abs(i - j) of the operator's entries over N (how far a
+number of steps; wall time, and the process's CPU time over its threads, which holds up better on
+a shared machine and still counts the stalls of cache misses), the mean column distance abs(i - j) of the operator's entries over N (how far a
 row reaches in memory), and the largest difference of the final field from the lattice order's,
 mapped back to the lattice order (round-off: the orders sum the stencils in different orders).
+
+Prints a Markdown table. OMP_WAIT_POLICY=passive unless set.
 
 Run:  python examples/locality_benchmark.py [--dx 0.04] [--threads 2] [--support fixed]
       [--steps 20] [--repeats 7]
@@ -21,11 +26,16 @@ Run:  python examples/locality_benchmark.py [--dx 0.04] [--threads 2] [--support
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
-import numpy as np
+# Before the OpenMP runtime starts: on a shared machine, spinning threads turn a 1 ms step into
+# 20 ms (docs/performance.md, the benchmark).
+os.environ.setdefault("OMP_WAIT_POLICY", "passive")
 
-import sphheat_core as sh
+import numpy as np  # noqa: E402
+
+import sphheat_core as sh  # noqa: E402
 
 
 def jittered_cube(dx: float, jitter: float = 0.2, seed: int = 7):
@@ -49,6 +59,12 @@ def morton_order(x: np.ndarray, cell: float) -> np.ndarray:
     return np.lexsort((np.arange(len(x)), code))
 
 
+def cell_order(x: np.ndarray, cell: float) -> np.ndarray:
+    """The permutation that orders x by cubic cells of side `cell`, x fastest (ties by index)."""
+    c = np.floor((x - x.min(axis=0)) / cell).astype(np.int64)
+    return np.lexsort((np.arange(len(x)), c[:, 0], c[:, 1], c[:, 2]))
+
+
 def permuted(cloud, perm: np.ndarray):
     """The cloud with particle k of the result being particle perm[k] of the input."""
     x, vol, p, patch, normal, names = cloud
@@ -68,12 +84,13 @@ def run(cloud, h: float, threads: int, support: str, steps: int, repeats: int):
     a, _ = s.semi_discrete_operator()
     coo = a.tocoo()
     reach = float(np.mean(np.abs(coo.row - coo.col))) / s.n_particles
-    times = []
+    times, cpu = [], []
     for _ in range(repeats):
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         s.advance(s.time + steps * dt, dt)
         times.append((time.perf_counter() - t1) / steps)
-    return dict(setup=setup, step=float(np.median(times)), reach=reach, nnz=a.nnz / s.n_particles,
+        cpu.append((time.process_time() - c1) / steps)
+    return dict(setup=setup, step=float(np.median(times)), step_cpu=float(np.median(cpu)), reach=reach, nnz=a.nnz / s.n_particles,
                 field=s.temperature.copy())
 
 
@@ -94,7 +111,8 @@ def main(argv=None):
     shuffled_x = base[0][shuffle]
     morton = shuffle[morton_order(shuffled_x, 2.0 * h)]
     order_seconds = time.perf_counter() - t0
-    orders = {"lattice": np.arange(n), "shuffled": shuffle, "morton": morton}
+    cells = shuffle[cell_order(shuffled_x, 2.0 * h)]
+    orders = {"lattice": np.arange(n), "shuffled": shuffle, "morton": morton, "cells": cells}
     rows = {}
     for name, perm in orders.items():
         r = run(permuted(base, perm), h, args.threads, args.support, args.steps, args.repeats)
@@ -105,12 +123,14 @@ def main(argv=None):
     print(f"# jittered cube, N = {n}, dx = {args.dx}, h/dx = {args.h_over_dx}, support {args.support}, "
           f"{args.threads} threads; step: median of {args.repeats} x {args.steps} steps; "
           f"Morton order computed in {order_seconds:.3f} s (NumPy)")
-    print("| order | set-up (s) | step (ms) | step / lattice | mean abs(i - j) / N | non-zeros a row | max field difference |")
-    print("|---|---|---|---|---|---|---|")
+    print("| order | set-up (s) | step (ms) | step / lattice | step cpu (ms) | cpu / lattice | mean abs(i - j) / N | "
+          "non-zeros a row | max field difference |")
+    print("|---|---|---|---|---|---|---|---|---|")
     ref = rows["lattice"]
     for name, r in rows.items():
         diff = float(np.max(np.abs(r["back"] - ref["back"])))
         print(f"| {name} | {r['setup']:.2f} | {1e3 * r['step']:.2f} | {r['step'] / ref['step']:.2f} | "
+              f"{1e3 * r['step_cpu']:.2f} | {r['step_cpu'] / ref['step_cpu']:.2f} | "
               f"{r['reach']:.4f} | {r['nnz']:.1f} | {diff:.1e} |")
     return rows
 

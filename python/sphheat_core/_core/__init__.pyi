@@ -422,6 +422,43 @@ class Solver:
         indices : numpy.ndarray of int
             As ``find_neighbours``: the neighbours of ``i`` are ``indices[offsets[i]:offsets[i + 1]]``.
         """
+    def operator_rows(self, rows: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> dict:
+        """
+        Rows of the positive scheme's operator, assembled from those particles and their halo only.
+        
+        The rows are built as one process of a distributed run would build the rows it owns: from the
+        particles ``rows``, the particles within the support ``2h`` of one of them (the halo, found by a
+        neighbour search over the rows' bounding box widened by ``2h``), and their per-particle data; no
+        neighbour list or operator of the whole cloud is used. They equal the same rows of
+        :meth:`semi_discrete_operator` and :meth:`positive_stencils` bit for bit.
+        
+        Parameters
+        ----------
+        rows : list of int
+            Distinct particle indices in ``[0, N)``, in any order.
+        
+        Returns
+        -------
+        dict
+            ``a``: scipy.sparse.csr_matrix, shape (R, N), row ``k`` is row ``rows[k]`` of ``A`` (1/s),
+            global column indices; ``b``: numpy.ndarray (R,), those rows of the boundary-data vector
+            ``b`` without the source term (K/s); ``weights``: scipy.sparse.csr_matrix (R, N), the stencil
+            weights ``w_ij`` of those rows (W/(m^3 K)); ``halo``: int, the number of halo particles read.
+        
+        Raises
+        ------
+        ValueError
+            For the paper and damped schemes, an empty list, an index out of range or repeated.
+        
+        Examples
+        --------
+        >>> import sphheat_core as sh
+        >>> s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25)
+        >>> r = s.operator_rows([0, 1, 2])
+        >>> a, _ = s.semi_discrete_operator()
+        >>> bool((r["a"] != a[[0, 1, 2]]).nnz == 0)
+        True
+        """
     def override_class(self, particles: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], cls: str) -> None:
         """
         Forces the class of boundary particles (paper and damped schemes).
