@@ -3,7 +3,7 @@
 Problem: the jittered cube [-1, 1]^3 (spacing dx, every coordinate not on a face moved by up to
 0.2 dx, seed 7), rho = c = lambda = 1, convection alpha = 1, Ta = 0 on every face, T(0) = 1,
 forward Euler at the provable step gershgorin_dt(). The same cloud is handed to the solver in
-three particle orders:
+four particle orders:
 - ``lattice``: the box generator's order (x fastest, then y, then z): already local in slabs;
 - ``shuffled``: a random permutation (seed 11), as a cloud read from an unordered file arrives;
 - ``morton``: the shuffled cloud re-ordered along a Morton (Z-order) curve over the cells of side
@@ -11,11 +11,15 @@ three particle orders:
 - ``cells``: the shuffled cloud re-ordered by those cells taken x fastest, then y, then z (the
   order of the neighbour search's counting sort; ties by the shuffled index).
 
-Per order: set-up (construction and the operator), the step (median over repeats of a fixed
-number of steps; wall time, and the process's CPU time over its threads, which holds up better on
-a shared machine and still counts the stalls of cache misses), the mean column distance abs(i - j) of the operator's entries over N (how far a
-row reaches in memory), and the largest difference of the final field from the lattice order's,
-mapped back to the lattice order (round-off: the orders sum the stencils in different orders).
+All four solvers are built first; then each round times a fixed number of steps of each order
+in turn (at one common dt), so that the load of other jobs falls on every order alike.
+Per order: set-up (construction and the operator; wall and CPU seconds), the step (median over
+the rounds; wall time, and the process's CPU time over its threads, which holds up better on a
+shared machine and still counts the stalls of cache misses), the mean column distance
+abs(i - j) of the operator's entries over N (how far a row reaches in memory), and the largest
+difference of the final field from the lattice order's, mapped back to the lattice order. With
+fixed supports that difference is round-off (the orders sum each stencil in another order); with
+compact supports it can be larger, as round-off can tip a particle's choice of support.
 
 Prints a Markdown table. OMP_WAIT_POLICY=passive unless set.
 
@@ -73,25 +77,27 @@ def permuted(cloud, perm: np.ndarray):
     return x[perm], vol[perm], inverse[p], patch, normal, names
 
 
-def run(cloud, h: float, threads: int, support: str, steps: int, repeats: int):
+def build(cloud, h: float, threads: int, support: str):
+    """A solver on the cloud with case R's conditions, its operator assembled; the set-up's wall
+    and CPU seconds (construction and operator)."""
     x, vol, p, patch, normal, names = cloud
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     s = sh.Solver(x, vol, h, p, patch, normal, names, threads=threads, support=support)
     s.set_convection("all", alpha=1.0, ambient=0.0)
     s.temperature = np.ones(s.n_particles)
-    dt = s.gershgorin_dt()  # assembles the operator
-    setup = time.perf_counter() - t0
+    s.gershgorin_dt()  # assembles the operator
+    setup, setup_cpu = time.perf_counter() - t0, time.process_time() - c0
     a, _ = s.semi_discrete_operator()
     coo = a.tocoo()
     reach = float(np.mean(np.abs(coo.row - coo.col))) / s.n_particles
-    times, cpu = [], []
-    for _ in range(repeats):
-        t1, c1 = time.perf_counter(), time.process_time()
-        s.advance(s.time + steps * dt, dt)
-        times.append((time.perf_counter() - t1) / steps)
-        cpu.append((time.process_time() - c1) / steps)
-    return dict(setup=setup, step=float(np.median(times)), step_cpu=float(np.median(cpu)), reach=reach, nnz=a.nnz / s.n_particles,
-                field=s.temperature.copy())
+    return s, dict(setup=setup, setup_cpu=setup_cpu, reach=reach, nnz=a.nnz / s.n_particles, step=[], step_cpu=[])
+
+
+def time_steps(s: sh.Solver, dt: float, steps: int):
+    """Wall and CPU seconds a step over `steps` steps of dt."""
+    t1, c1 = time.perf_counter(), time.process_time()
+    s.advance(s.time + steps * dt, dt)
+    return (time.perf_counter() - t1) / steps, (time.process_time() - c1) / steps
 
 
 def main(argv=None):
@@ -109,27 +115,37 @@ def main(argv=None):
     shuffle = np.random.default_rng(11).permutation(n)
     t0 = time.perf_counter()
     shuffled_x = base[0][shuffle]
-    morton = shuffle[morton_order(shuffled_x, 2.0 * h)]
+    morton = shuffle[np.asarray(sh.morton_order(shuffled_x, 2.0 * h))]
     order_seconds = time.perf_counter() - t0
+    assert np.array_equal(morton, shuffle[morton_order(shuffled_x, 2.0 * h)])  # C++ and NumPy agree
     cells = shuffle[cell_order(shuffled_x, 2.0 * h)]
     orders = {"lattice": np.arange(n), "shuffled": shuffle, "morton": morton, "cells": cells}
-    rows = {}
+    rows, solvers = {}, {}
     for name, perm in orders.items():
-        r = run(permuted(base, perm), h, args.threads, args.support, args.steps, args.repeats)
-        back = np.empty(n)
-        back[perm] = r.pop("field")
-        r["back"] = back
-        rows[name] = r
+        solvers[name], rows[name] = build(permuted(base, perm), h, args.threads, args.support)
+    # One dt for all (the smallest provable one), and the orders timed in turn in every round, so
+    # that the load of other jobs falls on all of them alike.
+    dt = min(s.gershgorin_dt() for s in solvers.values())
+    for _ in range(args.repeats):
+        for name, s in solvers.items():
+            wall, cpu = time_steps(s, dt, args.steps)
+            rows[name]["step"].append(wall)
+            rows[name]["step_cpu"].append(cpu)
+    for name, perm in orders.items():
+        r = rows[name]
+        r["step"], r["step_cpu"] = float(np.median(r["step"])), float(np.median(r["step_cpu"]))
+        r["back"] = np.empty(n)
+        r["back"][perm] = solvers[name].temperature
     print(f"# jittered cube, N = {n}, dx = {args.dx}, h/dx = {args.h_over_dx}, support {args.support}, "
-          f"{args.threads} threads; step: median of {args.repeats} x {args.steps} steps; "
-          f"Morton order computed in {order_seconds:.3f} s (NumPy)")
-    print("| order | set-up (s) | step (ms) | step / lattice | step cpu (ms) | cpu / lattice | mean abs(i - j) / N | "
+          f"{args.threads} threads; step: median of {args.repeats} rounds of {args.steps} steps, the orders in turn; "
+          f"Morton order computed in {order_seconds:.3f} s (sphheat_core.morton_order)")
+    print("| order | set-up (s) | set-up cpu (s) | step (ms) | step / lattice | step cpu (ms) | cpu / lattice | mean abs(i - j) / N | "
           "non-zeros a row | max field difference |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     ref = rows["lattice"]
     for name, r in rows.items():
         diff = float(np.max(np.abs(r["back"] - ref["back"])))
-        print(f"| {name} | {r['setup']:.2f} | {1e3 * r['step']:.2f} | {r['step'] / ref['step']:.2f} | "
+        print(f"| {name} | {r['setup']:.2f} | {r['setup_cpu']:.2f} | {1e3 * r['step']:.2f} | {r['step'] / ref['step']:.2f} | "
               f"{1e3 * r['step_cpu']:.2f} | {r['step_cpu'] / ref['step_cpu']:.2f} | "
               f"{r['reach']:.4f} | {r['nnz']:.1f} | {diff:.1e} |")
     return rows

@@ -22,6 +22,7 @@
 #include "sphheat/discretisation/kernel.hpp"
 #include "sphheat/discretisation/neighbours.hpp"
 #include "sphheat/parallel.hpp"
+#include "sphheat/partition/curve_order.hpp"
 #include "sphheat/solver.hpp"
 
 #include "docstrings.hpp"
@@ -121,6 +122,7 @@ PYBIND11_MODULE(_core, m) {
     m.def("find_neighbours", [](const Points& x, double radius, int threads) { return neighbour_tuple(find_neighbours(x, radius, threads)); },
           py::arg("positions"), py::arg("radius"), py::arg("threads") = 0,
           doc::find_neighbours);
+    m.def("morton_order", &morton_order, py::arg("positions"), py::arg("cell"), doc::morton_order);
     m.def("find_neighbours_brute_force", [](const Points& x, double radius) { return neighbour_tuple(find_neighbours_brute_force(x, radius)); },
           py::arg("positions"), py::arg("radius"), doc::find_neighbours_brute_force);
     m.def("error_measures", [](const Eigen::VectorXd& computed, const Eigen::VectorXd& exact) {

@@ -107,6 +107,37 @@ Examples
 ([0, 1, 2, 2], [1, 0])
 )doc";
 
+constexpr const char* morton_order = R"doc(The particles in the order of a Morton (Z-order) curve over cubic cells.
+
+Reordering a cloud by it before building a :class:`Solver` keeps each particle's neighbours close
+in memory: on a shuffled jittered cube the step ran up to 1.8 times faster after reordering
+(docs/performance.md, "Locality"). The solver itself keeps the order it is given.
+
+Parameters
+----------
+positions : numpy.ndarray, shape (N, 3)
+    Particle positions, m.
+cell : float
+    Side of the cells, m; ``2 h`` (the neighbour search's cells) is a good choice.
+
+Returns
+-------
+list of int
+    The permutation ``p``: particle ``k`` of the reordered cloud is particle ``p[k]``
+    (``positions[p]``); particles of one cell keep increasing index.
+
+Raises
+------
+ValueError
+    When ``cell`` is not finite and positive, or the cloud spans more than 2^21 cells on an axis.
+
+Examples
+--------
+>>> import numpy as np, sphheat_core as sh
+>>> sh.morton_order(np.array([[1.0, 1, 0], [0, 0, 0], [1, 0, 0], [0, 1, 0]]), 1.0)
+[1, 2, 3, 0]
+)doc";
+
 constexpr const char* find_neighbours_brute_force = R"doc(All-pairs neighbour search, O(N^2): the reference for ``find_neighbours``.
 
 Parameters

@@ -17,6 +17,7 @@ from ._core import (  # noqa: F401
     have_openmp,
     kernel_derivative,
     kernel_value,
+    morton_order,
     shapes,
     surface_cloud,
 )

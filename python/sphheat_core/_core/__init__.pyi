@@ -12,7 +12,7 @@ import scipy.sparse
 import typing
 from . import exact
 from . import shapes
-__all__: list[str] = ['ParticleClass', 'Solver', 'default_thread_count', 'error_measures', 'exact', 'find_neighbours', 'find_neighbours_brute_force', 'have_openmp', 'kernel_derivative', 'kernel_value', 'shapes', 'surface_cloud', 'triad_bandwidth']
+__all__: list[str] = ['ParticleClass', 'Solver', 'default_thread_count', 'error_measures', 'exact', 'find_neighbours', 'find_neighbours_brute_force', 'have_openmp', 'kernel_derivative', 'kernel_value', 'morton_order', 'shapes', 'surface_cloud', 'triad_bandwidth']
 class ParticleClass:
     """
     How a particle's gradient is formed.
@@ -966,6 +966,38 @@ def kernel_value(name: str, d: typing.SupportsFloat | typing.SupportsIndex, h: t
     ------
     ValueError
         For an unknown kernel name.
+    """
+def morton_order(positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], cell: typing.SupportsFloat | typing.SupportsIndex) -> list[int]:
+    """
+    The particles in the order of a Morton (Z-order) curve over cubic cells.
+    
+    Reordering a cloud by it before building a :class:`Solver` keeps each particle's neighbours close
+    in memory: on a shuffled jittered cube the step ran up to 1.8 times faster after reordering
+    (docs/performance.md, "Locality"). The solver itself keeps the order it is given.
+    
+    Parameters
+    ----------
+    positions : numpy.ndarray, shape (N, 3)
+        Particle positions, m.
+    cell : float
+        Side of the cells, m; ``2 h`` (the neighbour search's cells) is a good choice.
+    
+    Returns
+    -------
+    list of int
+        The permutation ``p``: particle ``k`` of the reordered cloud is particle ``p[k]``
+        (``positions[p]``); particles of one cell keep increasing index.
+    
+    Raises
+    ------
+    ValueError
+        When ``cell`` is not finite and positive, or the cloud spans more than 2^21 cells on an axis.
+    
+    Examples
+    --------
+    >>> import numpy as np, sphheat_core as sh
+    >>> sh.morton_order(np.array([[1.0, 1, 0], [0, 0, 0], [1, 0, 0], [0, 1, 0]]), 1.0)
+    [1, 2, 3, 0]
     """
 def surface_cloud(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.5, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
