@@ -972,8 +972,9 @@ def morton_order(positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float
     The particles in the order of a Morton (Z-order) curve over cubic cells.
     
     Reordering a cloud by it before building a :class:`Solver` keeps each particle's neighbours close
-    in memory: on a shuffled jittered cube the step ran up to 1.8 times faster after reordering
-    (docs/performance.md, "Locality"). The solver itself keeps the order it is given.
+    in memory: on shuffled jittered cubes of 132,651 and 531,441 particles the step ran 1.5-3.0 times
+    faster after reordering, and set-up took 1.6-2.9 times less CPU time (docs/performance.md,
+    "Locality"). The solver itself keeps the order it is given.
     
     Parameters
     ----------
