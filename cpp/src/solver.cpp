@@ -322,6 +322,7 @@ void Solver::prepare_positive() {
     p.direct = SparseRowMatrix();
     p.direct_b = Eigen::VectorXd();
     positive_ = PositiveLaplacian();
+    flux_fit_.reset();
     if (options_.scheme != Scheme::positive) return;
     const int n = n_particles();
     const Eigen::Index m = static_cast<Eigen::Index>(particles_.member_patch().size());
@@ -545,8 +546,11 @@ Points Solver::flux() {
     Eigen::VectorXd kap(ghost_c0_.size());
     const auto& owner = particles_.member_particle();
     for (Eigen::Index k = 0; k < kap.size(); ++k) kap[k] = ghost_c0_[k] + ghost_c1_[k] * temperature_[owner[static_cast<size_t>(k)]];
-    q = stencil_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, positive_.weights, ghost_normal_, kap,
-                         temperature_, options_.threads);
+    // Factored once (what does not depend on T), then one pass over the stencils an output.
+    const StencilContext ctx{particles_, neighbours_, *kernel_, h_};
+    if (!flux_fit_)
+        flux_fit_ = std::make_shared<const StencilGradientFit>(factor_stencil_gradient(ctx, positive_.weights, ghost_normal_, options_.threads));
+    q = apply_stencil_gradient(*flux_fit_, ctx, positive_.weights, kap, temperature_, options_.threads);
     for (int d = 0; d < 3; ++d) q.col(d) = q.col(d).cwiseProduct(material_.conductivity.col(d));
     return q;
 }

@@ -21,6 +21,7 @@
 #include "sphheat/discretisation/operators.hpp"
 #include "sphheat/geometry/particles.hpp"
 #include "sphheat/discretisation/positive_laplacian.hpp"
+#include "sphheat/discretisation/stencil_gradient.hpp"
 #include "sphheat/time/adaptive.hpp"
 #include "sphheat/time/integrator.hpp"
 #include "sphheat/time/semi_discrete.hpp"
@@ -290,6 +291,8 @@ private:
     PositiveLaplacian positive_;
     Points ghost_normal_;                   // M x 3: positive scheme ghosts (zero rows: none)
     Eigen::VectorXd ghost_c0_, ghost_c1_;   // M values: kappa = c0 + c1 T of each ghost
+    // The flux fit's factors (positive scheme), made on the first flux() after the stencils.
+    std::shared_ptr<const StencilGradientFit> flux_fit_;
     SemiDiscrete problem_;
     double stable_dt_ = -1.0;  // < 0: not estimated yet
     double gershgorin_dt_ = -1.0;  // positive scheme: found on assembly

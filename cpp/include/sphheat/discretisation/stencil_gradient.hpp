@@ -14,6 +14,8 @@
 /// Exact for linear fields that meet the conditions; the conditions hold to round-off. Particles
 /// without a stencil (Dirichlet) take the paper's plain gradient (eqs. 3-4), as in the paper.
 
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -34,5 +36,35 @@ namespace sphheat {
 /// with reciprocal condition below 1e-8), or when the sizes do not match.
 Points stencil_gradient(const StencilContext& ctx, const SparseRowMatrix& weights, const Points& ghost_normal,
                         const Eigen::VectorXd& kappa, const Eigen::VectorXd& t, int threads = 0);
+
+/// The same fit with everything that does not depend on T factored once, for repeated outputs.
+/// Written out, the fit is linear in the right-hand sides:
+///
+///     g = P rhs + C kappa_sel,   rhs = sum_j w_ij (T_j - T_i) x_ji,
+///     P = M^{-1} - Z N^T M^{-1},  C = Z = M^{-1} N (N^T M^{-1} N)^{-1},
+///
+/// so a particle keeps P (3 x 3), C (3 x 3, unused columns zero) and the memberships whose kappa
+/// C multiplies; each output then costs one pass over the stencil (3 multiply-adds a neighbour)
+/// and two 3 x 3 products a particle, instead of a moment matrix, its factorisation, a condition
+/// check and the constraint solve. About 156 B a particle. Equal to stencil_gradient to round-off
+/// (tests/cpp/test_operators.cpp checks it).
+struct StencilGradientFit {
+    std::vector<Eigen::Matrix3d> p;           ///< N: the projected inverse of the moment matrix
+    std::vector<Eigen::Matrix3d> c;           ///< N: columns for the kept face conditions (zero when unused)
+    std::vector<std::array<int, 3>> member;   ///< N: membership index of each column of c, -1 when unused
+    std::vector<std::uint8_t> plain;          ///< N: 1 where the row has no stencil (kernel weights over the neighbours)
+};
+
+/// \returns the factors of stencil_gradient's fit for these stencils and ghost normals (the
+/// parameters as there). Parallel over particles: bit-identical for any thread count.
+/// \throws std::invalid_argument as stencil_gradient does (a degenerate fit names its particle).
+StencilGradientFit factor_stencil_gradient(const StencilContext& ctx, const SparseRowMatrix& weights, const Points& ghost_normal,
+                                           int threads = 0);
+
+/// \returns grad T (N x 3) from the factors: stencil_gradient(ctx, weights, ghost_normal, kappa, t)
+/// to round-off. `weights` must be the matrix the factors were made from. Bit-identical for any
+/// thread count. \throws std::invalid_argument when the sizes do not match.
+Points apply_stencil_gradient(const StencilGradientFit& fit, const StencilContext& ctx, const SparseRowMatrix& weights,
+                              const Eigen::VectorXd& kappa, const Eigen::VectorXd& t, int threads = 0);
 
 }  // namespace sphheat
