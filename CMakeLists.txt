@@ -16,6 +16,7 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP COMPONENTS CXX)
+find_package(Threads REQUIRED)
 
 add_subdirectory(cpp)
 if(SPHHEAT_BUILD_PYTHON)

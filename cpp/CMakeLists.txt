@@ -38,12 +38,13 @@ add_library(sphheat STATIC
   src/io/vtk.cpp
   src/io/restart.cpp
   src/io/atomic.cpp
+  src/io/file_queue.cpp
 )
 add_library(sphheat::sphheat ALIAS sphheat)
 target_include_directories(sphheat PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(sphheat PUBLIC cxx_std_17)
 set_target_properties(sphheat PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_EXTENSIONS OFF)
-target_link_libraries(sphheat PUBLIC Eigen3::Eigen)
+target_link_libraries(sphheat PUBLIC Eigen3::Eigen Threads::Threads)
 if(OpenMP_CXX_FOUND)
   target_link_libraries(sphheat PUBLIC OpenMP::OpenMP_CXX)
 endif()

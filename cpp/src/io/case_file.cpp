@@ -92,6 +92,8 @@ const std::vector<CaseKey>& case_file_keys() {
         {"output.exact", "\"none\", \"paper_r\" or \"paper_n\"", "-", "\"none\"",
          "exact solution to compare with (the paper's cube cases)"},
         {"output.fields", "true or false", "-", "true", "write `.vtu` and `.pvd` files"},
+        {"output.precision", "\"float64\" or \"float32\"", "-", "\"float64\"",
+         "floating-point arrays of the `.vtu` files; float32 halves them, T stays float64 (a restart reads it)"},
     };
     return keys;
 }
@@ -544,6 +546,9 @@ CaseFile parse_case_file(const std::string& path) {
         if (cf.exact != "none" && cf.exact != "paper_r" && cf.exact != "paper_n")
             o.fail(o.get("exact"), "exact", "expected \"none\", \"paper_r\" or \"paper_n\", found \"" + cf.exact + "\"");
         cf.fields = o.boolean("fields", true);
+        cf.precision = o.string("precision", "float64");
+        if (cf.precision != "float64" && cf.precision != "float32")
+            o.fail(o.get("precision"), "precision", "expected \"float64\" or \"float32\", found \"" + cf.precision + "\"");
         o.finish();
     }
     root.finish();

@@ -14,6 +14,7 @@
 #include "sphheat/verification/error_measures.hpp"
 #include "sphheat/verification/exact.hpp"
 #include "sphheat/io/atomic.hpp"
+#include "sphheat/io/file_queue.hpp"
 #include "sphheat/io/vtk.hpp"
 #include "sphheat/parallel.hpp"
 #include "sphheat/io/probes.hpp"
@@ -472,7 +473,12 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     }
     const Points pts = probe_points(cf);
     const SeparableExact exact_field(cf, x);
-    const std::string geometry = cf.fields ? vtu_geometry(x) : std::string();  // the particles do not move
+    // The particles do not move: their points and cells are encoded once.
+    const VtuGeometry geometry =
+        cf.fields ? vtu_geometry(x, cf.precision == "float32" ? VtuPrecision::float32 : VtuPrecision::float64) : VtuGeometry();
+    // Every output file goes through one writer thread, in order (file_queue.hpp): the steps go
+    // on while a field file is encoded, written and fsync-ed. Declared after what its jobs read.
+    FileQueue files;
     auto record_probes = [&](double t) {
         std::ostringstream r;
         r.precision(17);
@@ -492,27 +498,35 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
             err = s.temperature() - ex;
             const ErrorMeasures e = error_measures(s.temperature(), ex);
             errors_csv += fmt(t) + "," + fmt(e.re1) + "," + fmt(e.re2) + "," + std::to_string(e.re2_at) + "\n";
-            write_file_atomically((out / "errors.csv").string(), errors_csv);
+            files.write((out / "errors.csv").string(), errors_csv);
         }
         if (!cf.fields) return;
-        const Points q = s.flux();
-        VtuFields f;
-        f.scalars.emplace_back("T", &s.temperature());
-        if (has_exact(cf)) {
-            f.scalars.emplace_back("T_exact", &ex);
-            f.scalars.emplace_back("error", &err);
-        }
-        f.vectors.emplace_back("q", &q);
-        f.labels.emplace_back("class", cls);
-        // What a restart needs (restart.hpp); the case's dt and integrator give the rest.
-        f.field_values.emplace_back(kRestartStep, "Int64", std::to_string(step));
-        f.field_values.emplace_back(kRestartTime, "Float64", fmt(t));
-        f.field_values.emplace_back(kRestartCaseHash, "UInt64", std::to_string(hash));
+        // The job owns copies of the fields; the writer thread encodes the document.
+        struct Fields {
+            Eigen::VectorXd temperature, exact, error;
+            Points q;
+        };
+        auto data = std::make_shared<Fields>(Fields{s.temperature(), std::move(ex), std::move(err), s.flux()});
         char name[64];
         std::snprintf(name, sizeof name, "fields_%06ld.vtu", step);
-        write_file_atomically((out / name).string(), vtu_document(geometry, static_cast<long>(x.rows()), f, t));
+        files.write((out / name).string(), std::function<std::string()>([&, data, step, t] {
+                        VtuFields f;
+                        f.scalars.emplace_back("T", &data->temperature);
+                        f.keep_double.push_back("T");  // a restart reads it back exactly
+                        if (has_exact(cf)) {
+                            f.scalars.emplace_back("T_exact", &data->exact);
+                            f.scalars.emplace_back("error", &data->error);
+                        }
+                        f.vectors.emplace_back("q", &data->q);
+                        f.labels.emplace_back("class", cls);
+                        // What a restart needs (restart.hpp); the case's dt and integrator give the rest.
+                        f.field_values.emplace_back(kRestartStep, "Int64", std::to_string(step));
+                        f.field_values.emplace_back(kRestartTime, "Float64", fmt(t));
+                        f.field_values.emplace_back(kRestartCaseHash, "UInt64", std::to_string(hash));
+                        return vtu_document(geometry, f, t);
+                    }));
         series.emplace_back(t, name);
-        write_file_atomically((out / "series.pvd").string(), pvd_document(series));
+        files.write((out / "series.pvd").string(), pvd_document(series));
     };
     std::string resumed_from;  // the field file a resumed run started from
     auto write_run_json = [&](const std::string& status, double stepping_s) {
@@ -543,7 +557,8 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         const double solve_s = std::chrono::duration<double>(clock::now() - t0).count();
         record_fields(0, s.time());
         record_probes(s.time());
-        write_file_atomically((out / "probes.csv").string(), probes_csv);
+        files.write((out / "probes.csv").string(), probes_csv);
+        files.drain();
         write_run_json("steady", solve_s);
         if (!opt.quiet) {
             std::printf("steady state: %d iterations, relative residual %.3g, max |A T + b| = %.3g K/s; set-up %.2f s, "
@@ -609,7 +624,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         while (next_time < times.size() && times[next_time] <= s.time() + 1e-12 * std::max(1.0, cf.t_end)) ++next_time;
         record_fields(0, s.time());
         record_probes(s.time());
-        write_file_atomically((out / "probes.csv").string(), probes_csv);
+        files.write((out / "probes.csv").string(), probes_csv);
     }
 
     const long total = static_cast<long>(std::ceil((cf.t_end - origin) / cf.dt - 1e-9));
@@ -627,7 +642,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         const bool stop = opt.stop && opt.stop->load() != 0;
         if (due) record_fields(step, t);
         // Rewritten whole at each record and on a stop, not every step: it grows with the run.
-        if (due || stop) write_file_atomically((out / "probes.csv").string(), probes_csv);
+        if (due || stop) files.write((out / "probes.csv").string(), probes_csv);
         progress.update(step, t, t - t_last);
         t_last = t;
         if (stop) {
@@ -636,6 +651,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         }
         return true;
     });
+    files.drain();  // the stepping time includes the last outputs reaching the disk
     const double stepping_s = std::chrono::duration<double>(clock::now() - t_step).count();
     write_run_json(done ? "completed" : "interrupted", stepping_s);
     if (!done) {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -98,8 +99,14 @@ std::vector<std::pair<std::string, std::string>> data_arrays(const std::string& 
     std::vector<std::pair<std::string, std::string>> out;
     for (size_t at = xml.find("<DataArray"); at != std::string::npos; at = xml.find("<DataArray", at + 1)) {
         const size_t close = xml.find('>', at);
+        if (close == std::string::npos) break;
+        if (xml[close - 1] == '/') {  // <DataArray .../>: appended, no body
+            out.emplace_back(xml.substr(at, close - 1 - at), std::string());
+            at = close;
+            continue;
+        }
         const size_t end = xml.find("</DataArray>", close);
-        if (close == std::string::npos || end == std::string::npos) break;
+        if (end == std::string::npos) break;
         out.emplace_back(xml.substr(at, close - at), xml.substr(close + 1, end - close - 1));
         at = end;
     }
@@ -115,8 +122,15 @@ void append_values(const unsigned char* p, size_t count, std::vector<double>& ou
     }
 }
 
+// The raw <AppendedData> block of a document: where its data start (after the '_'), or npos.
+struct Appended {
+    const std::string* doc = nullptr;
+    size_t base = std::string::npos;
+};
+
 // Values of one <DataArray ...>body</DataArray>, as doubles.
-std::vector<double> decode_array(const std::string& path, const std::string& tag, const std::string& body, bool header64) {
+std::vector<double> decode_array(const std::string& path, const std::string& tag, const std::string& body, bool header64,
+                                 const Appended& appended = Appended()) {
     const std::string type = attribute(tag, "type"), format = attribute(tag, "format");
     std::vector<double> out;
     if (format == "ascii") {
@@ -125,14 +139,39 @@ std::vector<double> decode_array(const std::string& path, const std::string& tag
         while (in >> v) out.push_back(v);
         return out;
     }
-    if (format != "binary") throw std::invalid_argument(path + ": DataArray format '" + format + "' is not supported (use ascii or binary)");
-    const std::vector<unsigned char> raw = unbase64(body);
     const size_t head = header64 ? 8 : 4;
-    if (raw.size() < head) throw std::invalid_argument(path + ": truncated binary DataArray");
+    std::vector<unsigned char> raw;
+    const unsigned char* start = nullptr;
+    size_t available = 0;
+    if (format == "appended") {
+        if (appended.base == std::string::npos)
+            throw std::invalid_argument(path + ": DataArray '" + attribute(tag, "Name") +
+                                        "' is appended, but the file has no <AppendedData encoding=\"raw\"> block");
+        const std::string off = attribute(tag, "offset");
+        size_t used = 0;
+        unsigned long long offset = 0;
+        try {
+            offset = std::stoull(off, &used);
+        } catch (...) {
+            used = 0;
+        }
+        if (off.empty() || used != off.size() || appended.base + offset > appended.doc->size())
+            throw std::invalid_argument(path + ": DataArray '" + attribute(tag, "Name") + "' has offset '" + off +
+                                        "', not within the appended data");
+        start = reinterpret_cast<const unsigned char*>(appended.doc->data()) + appended.base + offset;
+        available = appended.doc->size() - appended.base - offset;
+    } else if (format == "binary") {
+        raw = unbase64(body);
+        start = raw.data();
+        available = raw.size();
+    } else {
+        throw std::invalid_argument(path + ": DataArray format '" + format + "' is not supported (use ascii, binary or appended)");
+    }
+    if (available < head) throw std::invalid_argument(path + ": truncated " + format + " DataArray");
     std::uint64_t bytes = 0;
-    std::memcpy(&bytes, raw.data(), head);
-    if (raw.size() < head + bytes) throw std::invalid_argument(path + ": truncated binary DataArray");
-    const unsigned char* p = raw.data() + head;
+    std::memcpy(&bytes, start, head);
+    if (available - head < bytes) throw std::invalid_argument(path + ": truncated " + format + " DataArray");
+    const unsigned char* p = start + head;
     if (type == "Float64") append_values<double>(p, bytes / 8, out);
     else if (type == "Float32") append_values<float>(p, bytes / 4, out);
     else if (type == "Int64") append_values<std::int64_t>(p, bytes / 8, out);
@@ -173,6 +212,17 @@ VtuPoints read_vtu_points(const std::string& path) {
     const std::string vtkfile = doc.substr(file_tag, doc.find('>', file_tag) - file_tag);
     if (!attribute(vtkfile, "compressor").empty()) throw std::invalid_argument(path + ": compressed .vtu files are not supported");
     const bool header64 = attribute(vtkfile, "header_type") == "UInt64";
+    Appended appended;
+    appended.doc = &doc;
+    if (const size_t ad = doc.find("<AppendedData"); ad != std::string::npos) {
+        const size_t close = doc.find('>', ad);
+        const std::string encoding = attribute(doc.substr(ad, close - ad), "encoding");
+        if (encoding != "raw")
+            throw std::invalid_argument(path + ": <AppendedData encoding=\"" + encoding + "\"> is not supported (use raw)");
+        const size_t underscore = close == std::string::npos ? close : doc.find('_', close);
+        if (underscore == std::string::npos) throw std::invalid_argument(path + ": <AppendedData> without its leading '_'");
+        appended.base = underscore + 1;
+    }
     const size_t piece = doc.find("<Piece");
     if (piece == std::string::npos) throw std::invalid_argument(path + ": no <Piece>");
     const long n = std::stol("0" + attribute(doc.substr(piece, doc.find('>', piece) - piece), "NumberOfPoints"));
@@ -186,7 +236,7 @@ VtuPoints read_vtu_points(const std::string& path) {
     };
     const auto points = data_arrays(section("Points"));
     if (points.empty()) throw std::invalid_argument(path + ": no Points array");
-    const std::vector<double> xyz = decode_array(path, points[0].first, points[0].second, header64);
+    const std::vector<double> xyz = decode_array(path, points[0].first, points[0].second, header64, appended);
     if (static_cast<long>(xyz.size()) != 3 * n) {
         throw std::invalid_argument(path + ": Points has " + std::to_string(xyz.size()) + " values for " + std::to_string(n) + " points");
     }
@@ -222,7 +272,7 @@ VtuPoints read_vtu_points(const std::string& path) {
     for (const auto& [tag, body] : data_arrays(section("PointData"))) {
         const std::string comps = attribute(tag, "NumberOfComponents");
         if (comps == "3") {
-            const std::vector<double> v = decode_array(path, tag, body, header64);
+            const std::vector<double> v = decode_array(path, tag, body, header64, appended);
             if (static_cast<long>(v.size()) != 3 * n) {
                 throw std::invalid_argument(path + ": point data '" + attribute(tag, "Name") + "' has " + std::to_string(v.size()) +
                                             " values for " + std::to_string(n) + " points of 3 components");
@@ -231,7 +281,7 @@ VtuPoints read_vtu_points(const std::string& path) {
             continue;
         }
         if (!comps.empty() && comps != "1") continue;
-        const std::vector<double> v = decode_array(path, tag, body, header64);
+        const std::vector<double> v = decode_array(path, tag, body, header64, appended);
         if (static_cast<long>(v.size()) != n) {
             throw std::invalid_argument(path + ": point data '" + attribute(tag, "Name") + "' has " + std::to_string(v.size()) +
                                         " values for " + std::to_string(n) + " points");
@@ -241,32 +291,85 @@ VtuPoints read_vtu_points(const std::string& path) {
     return out;
 }
 
-std::string vtu_geometry(const Points& positions) {
-    const auto n = static_cast<size_t>(positions.rows());
-    std::string s;
-    s.reserve(4 * (24 * n + 17 * n) / 3 + 1024);
-    s += "      <Points>\n";
-    array(s, "Float64", "Points", 3, positions.data(), 3 * n);
-    s += "      </Points>\n      <Cells>\n";
-    std::vector<std::int64_t> conn(n), offs(n);
-    for (size_t i = 0; i < n; ++i) {
-        conn[i] = static_cast<std::int64_t>(i);
-        offs[i] = static_cast<std::int64_t>(i + 1);
+namespace {
+
+// One raw appended block: the UInt64 byte count, then the bytes.
+void raw_block(std::string& raw, const void* data, size_t bytes) {
+    const std::uint64_t count = bytes;
+    const size_t at = raw.size();
+    raw.resize(at + sizeof(count) + bytes);
+    std::memcpy(&raw[at], &count, sizeof(count));
+    if (bytes) std::memcpy(&raw[at + sizeof(count)], data, bytes);
+}
+
+// `count` doubles as a raw block of Float64, or of Float32 rounded to nearest.
+const char* float_block(std::string& raw, const double* v, size_t count, bool single) {
+    if (!single) {
+        raw_block(raw, v, count * sizeof(double));
+        return "Float64";
     }
-    array(s, "Int64", "connectivity", 1, conn.data(), n);
-    array(s, "Int64", "offsets", 1, offs.data(), n);
-    const std::vector<std::uint8_t> types(n, 1);  // VTK_VERTEX
-    array(s, "UInt8", "types", 1, types.data(), n);
-    s += "      </Cells>\n";
+    std::vector<float> f(count);
+    for (size_t k = 0; k < count; ++k) f[k] = static_cast<float>(v[k]);
+    raw_block(raw, f.data(), count * sizeof(float));
+    return "Float32";
+}
+
+std::string appended_tag(const char* type, const std::string& name, int comps, size_t offset) {
+    std::string s = "        <DataArray type=\"";
+    s += type;
+    s += "\" Name=\"" + name + "\"";
+    if (comps > 1) s += " NumberOfComponents=\"" + std::to_string(comps) + "\"";
+    s += " format=\"appended\" offset=\"" + std::to_string(offset) + "\"/>\n";
     return s;
 }
 
-std::string vtu_document(const std::string& geometry, long n_points, const VtuFields& fields, double time) {
-    const size_t n = static_cast<size_t>(n_points);
+}  // namespace
+
+VtuGeometry vtu_geometry(const Points& positions, VtuPrecision precision) {
+    const auto n = static_cast<size_t>(positions.rows());
+    VtuGeometry g;
+    g.n_points = static_cast<long>(n);
+    g.precision = precision;
+    const bool single = precision == VtuPrecision::float32;
+    const bool wide = n > static_cast<size_t>(std::numeric_limits<std::int32_t>::max());
+    g.raw.reserve(3 * n * (single ? 4 : 8) + n * (wide ? 16 : 8) + n + 64);
+    // Points is row-major: x0 y0 z0 x1 ..., the order VTK wants.
+    std::string xml = "      <Points>\n";
+    xml += appended_tag(float_block(g.raw, positions.data(), 3 * n, single), "Points", 3, 0);
+    xml += "      </Points>\n      <Cells>\n";
+    auto ints = [&](const char* name, size_t first) {
+        const size_t at = g.raw.size();
+        if (wide) {
+            std::vector<std::int64_t> v(n);
+            for (size_t i = 0; i < n; ++i) v[i] = static_cast<std::int64_t>(i + first);
+            raw_block(g.raw, v.data(), n * sizeof(std::int64_t));
+        } else {
+            std::vector<std::int32_t> v(n);
+            for (size_t i = 0; i < n; ++i) v[i] = static_cast<std::int32_t>(i + first);
+            raw_block(g.raw, v.data(), n * sizeof(std::int32_t));
+        }
+        xml += appended_tag(wide ? "Int64" : "Int32", name, 1, at);
+    };
+    ints("connectivity", 0);
+    ints("offsets", 1);
+    {
+        const size_t at = g.raw.size();
+        const std::vector<std::uint8_t> types(n, 1);  // VTK_VERTEX
+        raw_block(g.raw, types.data(), n);
+        xml += appended_tag("UInt8", "types", 1, at);
+    }
+    xml += "      </Cells>\n";
+    g.xml = std::move(xml);
+    return g;
+}
+
+std::string vtu_document(const VtuGeometry& geometry, const VtuFields& fields, double time) {
+    const size_t n = static_cast<size_t>(geometry.n_points);
+    const bool single = geometry.precision == VtuPrecision::float32;
     std::ostringstream head;
     head.precision(17);
     head << "<?xml version=\"1.0\"?>\n"
-            "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+            "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
             "  <UnstructuredGrid>\n"
             "    <FieldData>\n"
             "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">"
@@ -276,21 +379,42 @@ std::string vtu_document(const std::string& geometry, long n_points, const VtuFi
              << "</DataArray>\n";
     head << "    </FieldData>\n"
          << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n      <PointData>\n";
-    const size_t bytes = fields.scalars.size() * (8 * n + 200) + fields.vectors.size() * (24 * n + 200) +
-                         fields.labels.size() * (n + 200);
-    std::string s = head.str();
-    s.reserve(s.size() + 4 * bytes / 3 + geometry.size() + 256);
-    for (const auto& [name, v] : fields.scalars) array(s, "Float64", name, 1, v->data(), static_cast<size_t>(v->size()));
-    for (const auto& [name, v] : fields.vectors) array(s, "Float64", name, 3, v->data(), static_cast<size_t>(v->size()));
-    for (const auto& [name, v] : fields.labels) array(s, "UInt8", name, 1, v.data(), v.size());
-    s += "      </PointData>\n";
-    s += geometry;
-    s += "    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
-    return s;
+    // The point data follow the geometry's blocks in the appended section.
+    std::string raw;
+    raw.reserve(fields.scalars.size() * (8 * n + 8) + fields.vectors.size() * (24 * n + 8) + fields.labels.size() * (n + 8));
+    std::string xml = head.str();
+    const size_t base = geometry.raw.size();
+    for (const auto& [name, v] : fields.scalars) {
+        if (static_cast<size_t>(v->size()) != n) throw std::invalid_argument("vtu_document: point data '" + name + "' has " + std::to_string(v->size()) + " values for " + std::to_string(n) + " points");
+        const bool keep = std::find(fields.keep_double.begin(), fields.keep_double.end(), name) != fields.keep_double.end();
+        const size_t at = base + raw.size();
+        xml += appended_tag(float_block(raw, v->data(), n, single && !keep), name, 1, at);
+    }
+    for (const auto& [name, v] : fields.vectors) {
+        if (static_cast<size_t>(v->rows()) != n) throw std::invalid_argument("vtu_document: point data '" + name + "' has " + std::to_string(v->rows()) + " rows for " + std::to_string(n) + " points");
+        const size_t at = base + raw.size();
+        xml += appended_tag(float_block(raw, v->data(), 3 * n, single), name, 3, at);
+    }
+    for (const auto& [name, v] : fields.labels) {
+        const size_t at = base + raw.size();
+        raw_block(raw, v.data(), v.size());
+        xml += appended_tag("UInt8", name, 1, at);
+    }
+    xml += "      </PointData>\n";
+    xml += geometry.xml;
+    xml += "    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _";
+    static const std::string tail = "\n  </AppendedData>\n</VTKFile>\n";
+    std::string doc;
+    doc.reserve(xml.size() + geometry.raw.size() + raw.size() + tail.size());
+    doc += xml;
+    doc += geometry.raw;
+    doc += raw;
+    doc += tail;
+    return doc;
 }
 
 std::string vtu_document(const Points& positions, const VtuFields& fields, double time) {
-    return vtu_document(vtu_geometry(positions), static_cast<long>(positions.rows()), fields, time);
+    return vtu_document(vtu_geometry(positions), fields, time);
 }
 
 std::string cloud_vtu_document(const ParticleSet& particles) {

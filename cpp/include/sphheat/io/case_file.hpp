@@ -64,6 +64,7 @@ struct CaseFile {
     std::vector<Eigen::Vector3d> probes; ///< probe points
     std::string exact = "none";          ///< "none", "paper_r" or "paper_n"
     bool fields = true;                  ///< write .vtu/.pvd
+    std::string precision = "float64";  ///< .vtu floating-point arrays: "float64" or "float32" (T stays float64)
     int probes_line = 0;                 ///< line of output.probes, for messages
     int exact_line = 0;
 };

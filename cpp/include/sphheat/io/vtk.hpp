@@ -1,7 +1,9 @@
 #pragma once
 /// \file io_vtk.hpp
-/// ParaView output: VTK XML unstructured points (.vtu, inline base64 binary) and a .pvd series.
+/// ParaView output: VTK XML unstructured points (.vtu: field files with raw appended data, clouds
+/// with inline base64) and a .pvd series.
 
+#include <cstdint>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -22,19 +24,36 @@ struct VtuFields {
     /// Field data besides "TimeValue", one ascii tuple each: (name, VTK type such as "Int64",
     /// "UInt64" or "Float64", the value as text, e.g. written with 17 digits so it reads back exact).
     std::vector<std::tuple<std::string, std::string, std::string>> field_values;
+    /// Names of scalars written as Float64 even when the document is float32 (e.g. "T", which a
+    /// restart must read back exactly).
+    std::vector<std::string> keep_double;
 };
 
-/// \returns the .vtu document of N points (one VTK_VERTEX cell each, so ParaView draws them)
-/// carrying `fields`, with the simulated time as field data "TimeValue".
+/// Precision of the floating-point arrays of a field document.
+enum class VtuPrecision { float64, float32 };
+
+/// The <Points> and <Cells> of N fixed particles (one VTK_VERTEX cell each, so ParaView draws
+/// them), made once a run: their raw appended blocks and the XML that points at them.
+struct VtuGeometry {
+    long n_points = 0;
+    VtuPrecision precision = VtuPrecision::float64;
+    std::string raw;  ///< appended blocks (UInt64 byte count, then the bytes): points, connectivity, offsets, types
+    std::string xml;  ///< the <Points> and <Cells> sections, offsets into `raw`
+};
+
+/// \returns the geometry of these N x 3 positions; Points in Float64 or Float32 as `precision`
+/// says, connectivity and offsets as Int32 (Int64 past 2^31 - 1 points), types UInt8.
+VtuGeometry vtu_geometry(const Points& positions, VtuPrecision precision = VtuPrecision::float64);
+
+/// \returns the .vtu document of the geometry's N points carrying `fields`, with the simulated
+/// time as field data "TimeValue": VTK XML version 1.0, header_type UInt64, every array in one
+/// <AppendedData encoding="raw"> block (no base64, no per-value formatting), as ParaView, VTK and
+/// meshio read it. The floating-point point data are Float64, or Float32 when the geometry is
+/// VtuPrecision::float32 (rounded to nearest), except the scalars in fields.keep_double.
+std::string vtu_document(const VtuGeometry& geometry, const VtuFields& fields, double time);
+
+/// \returns vtu_document(vtu_geometry(positions), fields, time): Float64 throughout.
 std::string vtu_document(const Points& positions, const VtuFields& fields, double time);
-
-/// \returns the <Points> and <Cells> sections of a .vtu for these N x 3 positions, encoded once so
-/// that a series of outputs on fixed particles need not encode them again.
-std::string vtu_geometry(const Points& positions);
-
-/// \returns the .vtu document as vtu_document(positions, ...) does, with the geometry sections
-/// given pre-encoded (vtu_geometry of the same `n_points` positions).
-std::string vtu_document(const std::string& geometry, long n_points, const VtuFields& fields, double time);
 
 /// \returns the .pvd collection listing (time, file name) pairs.
 std::string pvd_document(const std::vector<std::pair<double, std::string>>& steps);
@@ -74,9 +93,10 @@ ParticleSet read_cloud_vtu(const std::string& path);
 bool vtu_has_memberships(const VtuPoints& vtu);
 
 /// \returns the points and one-component point data of a VTK XML UnstructuredGrid file whose
-/// arrays are "ascii" or inline "binary" (base64, UInt32 or UInt64 header, uncompressed), as
-/// ParaView and meshio write them. \throws std::invalid_argument naming the file and the problem
-/// (appended or compressed data, a missing Points array, a bad array size).
+/// arrays are "ascii", inline "binary" (base64) or "appended" to an <AppendedData
+/// encoding="raw"> block (UInt32 or UInt64 headers, uncompressed), as ParaView, meshio and
+/// vtu_document write them. \throws std::invalid_argument naming the file and the problem
+/// (base64-appended or compressed data, a missing Points array, a bad array size or offset).
 VtuPoints read_vtu_points(const std::string& path);
 
 }  // namespace sphheat
