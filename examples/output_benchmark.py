@@ -14,7 +14,8 @@ run.json (set-up is `wall_time_s.setup`); the overhead is
     (stepping with outputs - stepping bare) / (set-up + stepping with outputs)
 
 i.e. the share of the whole run that the outputs take, medians over ``--repeats`` pairs. The
-machine may be shared: the load average is printed before and after.
+CPU seconds of each child process (user + system, all its threads) are printed too: on a shared
+machine they vary less than wall times. The load average is printed before and after.
 
 Run:  python examples/output_benchmark.py [--repeats 5] [--threads 2] [--sphheat PATH] [--case FILE]
 """
@@ -25,6 +26,7 @@ import argparse
 import json
 import os
 import re
+import resource
 import shutil
 import statistics
 import subprocess
@@ -45,11 +47,14 @@ def run(sphheat: str, case: Path, out: Path, threads: int) -> dict:
     if out.exists():
         shutil.rmtree(out)
     env = dict(os.environ, OMP_WAIT_POLICY="passive")
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     subprocess.run([sphheat, "run", str(case), "--out", str(out), "--threads", str(threads), "--quiet"],
                    check=True, env=env)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     j = json.loads((out / "run.json").read_text())
     size = sum(p.stat().st_size for p in out.iterdir())
-    return {"setup": j["wall_time_s"]["setup"], "stepping": j["wall_time_s"]["stepping"], "bytes": size,
+    return {"setup": j["wall_time_s"]["setup"], "stepping": j["wall_time_s"]["stepping"], "bytes": size, "cpu": cpu,
             "fields": len(list(out.glob("fields_*.vtu")))}
 
 
@@ -77,20 +82,23 @@ def main() -> None:
             rows["bare"].append(run(args.sphheat, bare, tmpd / "out_bare", args.threads))
         load1 = os.getloadavg()[0]
 
-    med = {k: {m: statistics.median(r[m] for r in v) for m in ("setup", "stepping", "bytes")} for k, v in rows.items()}
+    med = {k: {m: statistics.median(r[m] for r in v) for m in ("setup", "stepping", "bytes", "cpu")} for k, v in rows.items()}
     o, b = med["outputs"], med["bare"]
     share = (o["stepping"] - b["stepping"]) / (o["setup"] + o["stepping"])
     print(f"case {args.case.name}, {args.threads} threads, medians of {args.repeats} alternating pairs; "
           f"load average {load0:.1f} before, {load1:.1f} after")
-    print("| run | set-up s | stepping s | files MB | field files |")
-    print("|---|---|---|---|---|")
+    print("| run | set-up s | stepping s | run s | cpu s | files MB | field files |")
+    print("|---|---|---|---|---|---|---|")
     for k in ("outputs", "bare"):
-        print(f"| {k} | {med[k]['setup']:.3f} | {med[k]['stepping']:.3f} | {med[k]['bytes'] / 1e6:.1f} | "
-              f"{rows[k][0]['fields']} |")
+        m = med[k]
+        print(f"| {k} | {m['setup']:.3f} | {m['stepping']:.3f} | {m['setup'] + m['stepping']:.3f} | {m['cpu']:.2f} | "
+              f"{m['bytes'] / 1e6:.1f} | {rows[k][0]['fields']} |")
     print("stepping times, outputs: " + " ".join(f"{r['stepping']:.3f}" for r in rows["outputs"]))
     print("stepping times, bare:    " + " ".join(f"{r['stepping']:.3f}" for r in rows["bare"]))
     print(f"outputs take {o['stepping'] - b['stepping']:.3f} s of a {o['setup'] + o['stepping']:.3f} s run: "
           f"{100 * share:.1f} % (target <= 20 %)")
+    print(f"CPU time (both threads and the writer, set-up included): {o['cpu']:.2f} s against {b['cpu']:.2f} s bare: "
+          f"outputs {100 * (o['cpu'] - b['cpu']) / o['cpu']:.1f} % of it")
     sys.stdout.flush()
 
 

@@ -241,8 +241,9 @@ public:
     const SemiDiscrete& semi_discrete();
     /// \returns lambda grad T at the current temperatures (N x 3). Paper and damped schemes: from
     /// the paper's boundary gradient (eqs. 3-4 and 10-16). Positive scheme: the constrained
-    /// least-squares fit over each particle's own stencil (discretisation/stencil_gradient.hpp),
-    /// evaluated on the call, nothing built. Both are exact for linear fields and meet
+    /// least-squares fit over each particle's own stencil (discretisation/stencil_gradient.hpp):
+    /// its T-independent factors are made on the first call after the stencils and kept, so a
+    /// later call is one pass over the stencils (about 156 B a particle kept). Both are exact for linear fields and meet
     /// n' . grad T = kappa to round-off at type I particles (the positive fit at edges and corners
     /// too, for each face).
     Points flux();

@@ -181,26 +181,25 @@ void check_case_dt(const CaseFile& cf, Solver& s) {
 
 bool has_exact(const CaseFile& cf) { return cf.exact != "none"; }
 
-Eigen::VectorXd exact_at(const CaseFile& cf, const Points& x, double t) {
-    return cf.exact == "paper_r" ? exact::case_r(x, t) : exact::case_n(x, t);
-}
 
 // Both exact solutions are separable, T = f(x) f(y) f(z) (paper_r) or 1 + f(x) + f(y) + f(z)
 // (paper_n), with the 1-D slab f of exact.hpp, the very function case_r and case_n evaluate. On a
 // lattice the particles share few coordinate values (41 at dx = 0.05 against 68,921 particles), so
-// the field is f at the distinct values, indexed: the same bits as exact_at, at a fraction of its
+// the field is f at the distinct values, indexed: the same bits as case_r / case_n, at a fraction of its
 // cost (each output evaluated the series 3N times).
 struct SeparableExact {
     std::vector<double> values;  // distinct coordinates, sorted
     std::vector<int> index;      // 3N: position of each particle coordinate in `values`
     bool used = false;
 
+    mutable exact::CaseR case_r;  // the roots, kept between outputs
+
     SeparableExact(const CaseFile& cf, const Points& x) {
         if (!has_exact(cf)) return;
         values.assign(x.data(), x.data() + x.size());
         std::sort(values.begin(), values.end());
         values.erase(std::unique(values.begin(), values.end()), values.end());
-        // Worth it only when coordinates repeat (a lattice); a jittered cloud takes exact_at.
+        // Worth it only when coordinates repeat (a lattice); a jittered cloud takes case_r / case_n.
         used = values.size() * 8 <= static_cast<size_t>(x.size());
         if (!used) return;
         index.resize(static_cast<size_t>(x.size()));
@@ -210,11 +209,13 @@ struct SeparableExact {
     }
 
     Eigen::VectorXd operator()(const CaseFile& cf, const Points& x, double t) const {
-        if (!used) return exact_at(cf, x, t);
+        if (!used) return cf.exact == "paper_r" ? case_r(x, t) : exact::case_n(x, t);
         const bool r = cf.exact == "paper_r";
-        std::vector<double> f(values.size());
         if (r && t == 0.0) return Eigen::VectorXd::Ones(x.rows());
-        for (size_t k = 0; k < values.size(); ++k) f[k] = r ? exact::convection_slab(values[k], t) : exact::flux_slab(values[k], t);
+        std::vector<double> f(values.size());
+        if (r) f = case_r.slab(values, t);
+        else
+            for (size_t k = 0; k < values.size(); ++k) f[k] = exact::flux_slab(values[k], t);
         Eigen::VectorXd out(x.rows());
         for (Eigen::Index i = 0; i < x.rows(); ++i) {
             const double a = f[static_cast<size_t>(index[static_cast<size_t>(3 * i)])];
@@ -473,6 +474,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     }
     const Points pts = probe_points(cf);
     const SeparableExact exact_field(cf, x);
+    exact::CaseR probe_exact;  // the roots, kept between steps
     // The particles do not move: their points and cells are encoded once.
     const VtuGeometry geometry =
         cf.fields ? vtu_geometry(x, cf.precision == "float32" ? VtuPrecision::float32 : VtuPrecision::float64) : VtuGeometry();
@@ -484,7 +486,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         r.precision(17);
         r << t;
         Eigen::VectorXd ex;
-        if (has_exact(cf) && !probes.empty()) ex = exact_at(cf, pts, t);
+        if (has_exact(cf) && !probes.empty()) ex = cf.exact == "paper_r" ? probe_exact(pts, t) : exact::case_n(pts, t);
         for (size_t k = 0; k < probes.size(); ++k) {
             r << "," << s.temperature()[probes[k].nearest] << "," << probes[k].interpolate(s.temperature());
             if (has_exact(cf)) r << "," << ex[static_cast<Eigen::Index>(k)];

@@ -1,6 +1,8 @@
 #include "sphheat/verification/exact.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <sstream>
 #include <stdexcept>
 
@@ -48,13 +50,16 @@ std::vector<double> convection_roots(double biot, int count) {
 
 namespace {
 
+// Enough roots that exp(-mu^2 t) < tail: mu > sqrt(-ln(tail)/t), and mu_n > n pi.
+int convection_terms(double t) { return static_cast<int>(std::ceil(std::sqrt(-std::log(tail) / t) / pi)) + 2; }
+
 // The terms of theta(., t) that matter at time t > 0: roots and coefficients times exp(-mu^2 t).
 struct ConvectionSeries {
     std::vector<double> mu, weight;
-    ConvectionSeries(double t, double biot) {
-        // Enough roots that exp(-mu^2 t) < tail: mu > sqrt(-ln(tail)/t), and mu_n > n pi.
-        const int count = static_cast<int>(std::ceil(std::sqrt(-std::log(tail) / t) / pi)) + 2;
-        mu = convection_roots(biot, count);
+    ConvectionSeries(double t, double biot) : ConvectionSeries(t, convection_roots(biot, convection_terms(t))) {}
+    // From the first convection_terms(t) roots or more (the surplus is not used).
+    ConvectionSeries(double t, const std::vector<double>& roots)
+        : mu(roots.begin(), roots.begin() + std::min<std::ptrdiff_t>(convection_terms(t), static_cast<std::ptrdiff_t>(roots.size()))) {
         for (double m : mu) weight.push_back(4.0 * std::sin(m) / (2.0 * m + std::sin(2.0 * m)) * std::exp(-m * m * t));
     }
     double operator()(double x) const {
@@ -76,7 +81,7 @@ double convection_slab(double x, double t, double biot) {
 double flux_slab(double x, double t) {
     check_time(t);
     if (t == 0.0) return 0.0;
-    const int count = static_cast<int>(std::ceil(std::sqrt(-std::log(tail) / t) / pi)) + 2;
+    const int count = convection_terms(t);
     double sum = 0.0;
     for (int n = count; n >= 1; --n) {  // smallest terms first
         const double sign = (n % 2 == 0) ? 1.0 : -1.0;
@@ -92,6 +97,32 @@ Eigen::VectorXd case_r(const Points& x, double t, double biot) {
     if (t == 0.0) return out.setOnes();
     const ConvectionSeries theta(t, biot);
     for (Eigen::Index i = 0; i < x.rows(); ++i) out[i] = theta(x(i, 0)) * theta(x(i, 1)) * theta(x(i, 2));
+    return out;
+}
+
+CaseR::CaseR(double biot) : biot_(biot) { check_biot(biot); }
+
+const std::vector<double>& CaseR::roots(double t) {
+    const int count = convection_terms(t);
+    if (static_cast<int>(roots_.size()) < count) roots_ = convection_roots(biot_, count);  // each root is found alone
+    return roots_;
+}
+
+Eigen::VectorXd CaseR::operator()(const Points& x, double t) {
+    check_time(t);
+    Eigen::VectorXd out(x.rows());
+    if (t == 0.0) return out.setOnes();
+    const ConvectionSeries theta(t, roots(t));
+    for (Eigen::Index i = 0; i < x.rows(); ++i) out[i] = theta(x(i, 0)) * theta(x(i, 1)) * theta(x(i, 2));
+    return out;
+}
+
+std::vector<double> CaseR::slab(const std::vector<double>& x, double t) {
+    check_time(t);
+    if (t == 0.0) return std::vector<double>(x.size(), 1.0);
+    const ConvectionSeries theta(t, roots(t));
+    std::vector<double> out(x.size());
+    for (size_t k = 0; k < x.size(); ++k) out[k] = theta(x[k]);
     return out;
 }
 

@@ -26,6 +26,25 @@ double flux_slab(double x, double t);
 /// \returns case R at each row of `x` (N x 3): theta(x) theta(y) theta(z), biot = alpha * 1 / lambda.
 Eigen::VectorXd case_r(const Points& x, double t, double biot = 1.0);
 
+/// Case R with its roots kept between calls: a run evaluates the exact solution at many times
+/// (every step at the probes), and the roots mu_n, found by bisection, do not depend on t. Only
+/// the temporal factors C_n exp(-mu_n^2 t) are made again for each t. The series is truncated as
+/// in case_r (terms below 1e-17), and the result is the same bits as case_r / convection_slab
+/// (tests/cpp/test_exact.cpp).
+class CaseR {
+public:
+    explicit CaseR(double biot = 1.0);  ///< \throws std::invalid_argument unless biot > 0 and finite
+    /// \returns case_r(x, t, biot).
+    Eigen::VectorXd operator()(const Points& x, double t);
+    /// \returns convection_slab(x_k, t, biot) for each value x_k.
+    std::vector<double> slab(const std::vector<double>& x, double t);
+
+private:
+    const std::vector<double>& roots(double t);  // at least as many roots as time t needs
+    double biot_;
+    std::vector<double> roots_;
+};
+
 /// \returns case N at each row of `x`: 1 + u(x) + u(y) + u(z), for q = 1 on every face.
 Eigen::VectorXd case_n(const Points& x, double t);
 
