@@ -219,6 +219,7 @@ times = [0.005]
 probes = [[0.0, 0.0, 0.0]]
 exact = "none"
 fields = false
+precision = "float32"
 """
 
 CLOUD_CASE = """\
