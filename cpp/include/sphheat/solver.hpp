@@ -243,8 +243,8 @@ public:
     /// the paper's boundary gradient (eqs. 3-4 and 10-16). Positive scheme: the constrained
     /// least-squares fit over each particle's own stencil (discretisation/stencil_gradient.hpp):
     /// its T-independent factors are made on the first call after the stencils and kept, so a
-    /// later call is one pass over the stencils (about 156 B a particle kept). Both are exact for linear fields and meet
-    /// n' . grad T = kappa to round-off at type I particles (the positive fit at edges and corners
+    /// later call is one pass over the stencils (about 157 B a particle kept). Both are exact for
+    /// linear fields and meet n' . grad T = kappa to round-off at type I particles (the positive fit at edges and corners
     /// too, for each face).
     Points flux();
     /// \returns the total heat sum_i V_i rho_i c_i T_i.

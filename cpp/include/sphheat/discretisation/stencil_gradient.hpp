@@ -46,8 +46,8 @@ Points stencil_gradient(const StencilContext& ctx, const SparseRowMatrix& weight
 /// so a particle keeps P (3 x 3), C (3 x 3, unused columns zero) and the memberships whose kappa
 /// C multiplies; each output then costs one pass over the stencil (3 multiply-adds a neighbour)
 /// and two 3 x 3 products a particle, instead of a moment matrix, its factorisation, a condition
-/// check and the constraint solve. About 156 B a particle. Equal to stencil_gradient to round-off
-/// (tests/cpp/test_operators.cpp checks it).
+/// check and the constraint solve. About 157 B a particle. Equal to stencil_gradient to round-off
+/// (tests/cpp/test_output.cpp checks it).
 struct StencilGradientFit {
     std::vector<Eigen::Matrix3d> p;           ///< N: the projected inverse of the moment matrix
     std::vector<Eigen::Matrix3d> c;           ///< N: columns for the kept face conditions (zero when unused)
