@@ -22,6 +22,7 @@
 #include "sphheat/geometry/particles.hpp"
 #include "sphheat/discretisation/positive_laplacian.hpp"
 #include "sphheat/discretisation/positive_rows.hpp"
+#include "sphheat/discretisation/stencil_gradient.hpp"
 #include "sphheat/time/adaptive.hpp"
 #include "sphheat/time/integrator.hpp"
 #include "sphheat/time/semi_discrete.hpp"
@@ -247,9 +248,10 @@ public:
     PositiveRows operator_rows(const std::vector<int>& rows);
     /// \returns lambda grad T at the current temperatures (N x 3). Paper and damped schemes: from
     /// the paper's boundary gradient (eqs. 3-4 and 10-16). Positive scheme: the constrained
-    /// least-squares fit over each particle's own stencil (discretisation/stencil_gradient.hpp),
-    /// evaluated on the call, nothing built. Both are exact for linear fields and meet
-    /// n' . grad T = kappa to round-off at type I particles (the positive fit at edges and corners
+    /// least-squares fit over each particle's own stencil (discretisation/stencil_gradient.hpp):
+    /// its T-independent factors are made on the first call after the stencils and kept, so a
+    /// later call is one pass over the stencils (about 157 B a particle kept). Both are exact for
+    /// linear fields and meet n' . grad T = kappa to round-off at type I particles (the positive fit at edges and corners
     /// too, for each face).
     Points flux();
     /// \returns the total heat sum_i V_i rho_i c_i T_i.
@@ -297,6 +299,8 @@ private:
     PositiveLaplacian positive_;
     Points ghost_normal_;                   // M x 3: positive scheme ghosts (zero rows: none)
     Eigen::VectorXd ghost_c0_, ghost_c1_;   // M values: kappa = c0 + c1 T of each ghost
+    // The flux fit's factors (positive scheme), made on the first flux() after the stencils.
+    std::shared_ptr<const StencilGradientFit> flux_fit_;
     SemiDiscrete problem_;
     double stable_dt_ = -1.0;  // < 0: not estimated yet
     double gershgorin_dt_ = -1.0;  // positive scheme: found on assembly

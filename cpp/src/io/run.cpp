@@ -14,6 +14,7 @@
 #include "sphheat/verification/error_measures.hpp"
 #include "sphheat/verification/exact.hpp"
 #include "sphheat/io/atomic.hpp"
+#include "sphheat/io/file_queue.hpp"
 #include "sphheat/io/vtk.hpp"
 #include "sphheat/parallel.hpp"
 #include "sphheat/io/probes.hpp"
@@ -180,26 +181,25 @@ void check_case_dt(const CaseFile& cf, Solver& s) {
 
 bool has_exact(const CaseFile& cf) { return cf.exact != "none"; }
 
-Eigen::VectorXd exact_at(const CaseFile& cf, const Points& x, double t) {
-    return cf.exact == "paper_r" ? exact::case_r(x, t) : exact::case_n(x, t);
-}
 
 // Both exact solutions are separable, T = f(x) f(y) f(z) (paper_r) or 1 + f(x) + f(y) + f(z)
 // (paper_n), with the 1-D slab f of exact.hpp, the very function case_r and case_n evaluate. On a
 // lattice the particles share few coordinate values (41 at dx = 0.05 against 68,921 particles), so
-// the field is f at the distinct values, indexed: the same bits as exact_at, at a fraction of its
+// the field is f at the distinct values, indexed: the same bits as case_r / case_n, at a fraction of its
 // cost (each output evaluated the series 3N times).
 struct SeparableExact {
     std::vector<double> values;  // distinct coordinates, sorted
     std::vector<int> index;      // 3N: position of each particle coordinate in `values`
     bool used = false;
 
+    mutable exact::CaseR case_r;  // the roots, kept between outputs
+
     SeparableExact(const CaseFile& cf, const Points& x) {
         if (!has_exact(cf)) return;
         values.assign(x.data(), x.data() + x.size());
         std::sort(values.begin(), values.end());
         values.erase(std::unique(values.begin(), values.end()), values.end());
-        // Worth it only when coordinates repeat (a lattice); a jittered cloud takes exact_at.
+        // Worth it only when coordinates repeat (a lattice); a jittered cloud takes case_r / case_n.
         used = values.size() * 8 <= static_cast<size_t>(x.size());
         if (!used) return;
         index.resize(static_cast<size_t>(x.size()));
@@ -209,11 +209,13 @@ struct SeparableExact {
     }
 
     Eigen::VectorXd operator()(const CaseFile& cf, const Points& x, double t) const {
-        if (!used) return exact_at(cf, x, t);
+        if (!used) return cf.exact == "paper_r" ? case_r(x, t) : exact::case_n(x, t);
         const bool r = cf.exact == "paper_r";
-        std::vector<double> f(values.size());
         if (r && t == 0.0) return Eigen::VectorXd::Ones(x.rows());
-        for (size_t k = 0; k < values.size(); ++k) f[k] = r ? exact::convection_slab(values[k], t) : exact::flux_slab(values[k], t);
+        std::vector<double> f(values.size());
+        if (r) f = case_r.slab(values, t);
+        else
+            for (size_t k = 0; k < values.size(); ++k) f[k] = exact::flux_slab(values[k], t);
         Eigen::VectorXd out(x.rows());
         for (Eigen::Index i = 0; i < x.rows(); ++i) {
             const double a = f[static_cast<size_t>(index[static_cast<size_t>(3 * i)])];
@@ -472,13 +474,19 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     }
     const Points pts = probe_points(cf);
     const SeparableExact exact_field(cf, x);
-    const std::string geometry = cf.fields ? vtu_geometry(x) : std::string();  // the particles do not move
+    exact::CaseR probe_exact;  // the roots, kept between steps
+    // The particles do not move: their points and cells are encoded once.
+    const VtuGeometry geometry =
+        cf.fields ? vtu_geometry(x, cf.precision == "float32" ? VtuPrecision::float32 : VtuPrecision::float64) : VtuGeometry();
+    // Every output file goes through one writer thread, in order (file_queue.hpp): the steps go
+    // on while a field file is encoded, written and fsync-ed. Declared after what its jobs read.
+    FileQueue files;
     auto record_probes = [&](double t) {
         std::ostringstream r;
         r.precision(17);
         r << t;
         Eigen::VectorXd ex;
-        if (has_exact(cf) && !probes.empty()) ex = exact_at(cf, pts, t);
+        if (has_exact(cf) && !probes.empty()) ex = cf.exact == "paper_r" ? probe_exact(pts, t) : exact::case_n(pts, t);
         for (size_t k = 0; k < probes.size(); ++k) {
             r << "," << s.temperature()[probes[k].nearest] << "," << probes[k].interpolate(s.temperature());
             if (has_exact(cf)) r << "," << ex[static_cast<Eigen::Index>(k)];
@@ -492,27 +500,35 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
             err = s.temperature() - ex;
             const ErrorMeasures e = error_measures(s.temperature(), ex);
             errors_csv += fmt(t) + "," + fmt(e.re1) + "," + fmt(e.re2) + "," + std::to_string(e.re2_at) + "\n";
-            write_file_atomically((out / "errors.csv").string(), errors_csv);
+            files.write((out / "errors.csv").string(), errors_csv);
         }
         if (!cf.fields) return;
-        const Points q = s.flux();
-        VtuFields f;
-        f.scalars.emplace_back("T", &s.temperature());
-        if (has_exact(cf)) {
-            f.scalars.emplace_back("T_exact", &ex);
-            f.scalars.emplace_back("error", &err);
-        }
-        f.vectors.emplace_back("q", &q);
-        f.labels.emplace_back("class", cls);
-        // What a restart needs (restart.hpp); the case's dt and integrator give the rest.
-        f.field_values.emplace_back(kRestartStep, "Int64", std::to_string(step));
-        f.field_values.emplace_back(kRestartTime, "Float64", fmt(t));
-        f.field_values.emplace_back(kRestartCaseHash, "UInt64", std::to_string(hash));
+        // The job owns copies of the fields; the writer thread encodes the document.
+        struct Fields {
+            Eigen::VectorXd temperature, exact, error;
+            Points q;
+        };
+        auto data = std::make_shared<Fields>(Fields{s.temperature(), std::move(ex), std::move(err), s.flux()});
         char name[64];
         std::snprintf(name, sizeof name, "fields_%06ld.vtu", step);
-        write_file_atomically((out / name).string(), vtu_document(geometry, static_cast<long>(x.rows()), f, t));
+        files.write((out / name).string(), std::function<std::string()>([&, data, step, t] {
+                        VtuFields f;
+                        f.scalars.emplace_back("T", &data->temperature);
+                        f.keep_double.push_back("T");  // a restart reads it back exactly
+                        if (has_exact(cf)) {
+                            f.scalars.emplace_back("T_exact", &data->exact);
+                            f.scalars.emplace_back("error", &data->error);
+                        }
+                        f.vectors.emplace_back("q", &data->q);
+                        f.labels.emplace_back("class", cls);
+                        // What a restart needs (restart.hpp); the case's dt and integrator give the rest.
+                        f.field_values.emplace_back(kRestartStep, "Int64", std::to_string(step));
+                        f.field_values.emplace_back(kRestartTime, "Float64", fmt(t));
+                        f.field_values.emplace_back(kRestartCaseHash, "UInt64", std::to_string(hash));
+                        return vtu_document(geometry, f, t);
+                    }));
         series.emplace_back(t, name);
-        write_file_atomically((out / "series.pvd").string(), pvd_document(series));
+        files.write((out / "series.pvd").string(), pvd_document(series));
     };
     std::string resumed_from;  // the field file a resumed run started from
     auto write_run_json = [&](const std::string& status, double stepping_s) {
@@ -543,7 +559,8 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         const double solve_s = std::chrono::duration<double>(clock::now() - t0).count();
         record_fields(0, s.time());
         record_probes(s.time());
-        write_file_atomically((out / "probes.csv").string(), probes_csv);
+        files.write((out / "probes.csv").string(), probes_csv);
+        files.drain();
         write_run_json("steady", solve_s);
         if (!opt.quiet) {
             std::printf("steady state: %d iterations, relative residual %.3g, max |A T + b| = %.3g K/s; set-up %.2f s, "
@@ -609,7 +626,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         while (next_time < times.size() && times[next_time] <= s.time() + 1e-12 * std::max(1.0, cf.t_end)) ++next_time;
         record_fields(0, s.time());
         record_probes(s.time());
-        write_file_atomically((out / "probes.csv").string(), probes_csv);
+        files.write((out / "probes.csv").string(), probes_csv);
     }
 
     const long total = static_cast<long>(std::ceil((cf.t_end - origin) / cf.dt - 1e-9));
@@ -627,7 +644,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         const bool stop = opt.stop && opt.stop->load() != 0;
         if (due) record_fields(step, t);
         // Rewritten whole at each record and on a stop, not every step: it grows with the run.
-        if (due || stop) write_file_atomically((out / "probes.csv").string(), probes_csv);
+        if (due || stop) files.write((out / "probes.csv").string(), probes_csv);
         progress.update(step, t, t - t_last);
         t_last = t;
         if (stop) {
@@ -636,6 +653,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         }
         return true;
     });
+    files.drain();  // the stepping time includes the last outputs reaching the disk
     const double stepping_s = std::chrono::duration<double>(clock::now() - t_step).count();
     write_run_json(done ? "completed" : "interrupted", stepping_s);
     if (!done) {
