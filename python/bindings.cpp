@@ -366,14 +366,14 @@ PYBIND11_MODULE(_core, m) {
         .def_property("time", &Solver::time, &Solver::set_time, doc::time)
         .def("advance", [](Solver& s, double t_end, const py::object& dt, const std::string& integrator, double theta,
                            const std::string& linear_solver, double tol, int max_iterations, double rtol, double atol,
-                           double dt_initial) -> py::object {
+                           double dt_initial, double dt_max) -> py::object {
                  const IntegratorOptions o{integrator, theta, linear_solver, tol, max_iterations};
                  if (py::isinstance<py::str>(dt)) {
                      if (dt.cast<std::string>() != "auto") throw py::value_error("dt must be a number or 'auto'");
                      AdaptiveReport r;
                      {
                          py::gil_scoped_release release;
-                         r = s.advance_adaptive(t_end, o, AdaptiveOptions{rtol, atol, dt_initial, 0.0});
+                         r = s.advance_adaptive(t_end, o, AdaptiveOptions{rtol, atol, dt_initial, dt_max});
                      }
                      py::dict d;
                      d["accepted"] = r.accepted;
@@ -390,7 +390,7 @@ PYBIND11_MODULE(_core, m) {
              py::arg("t_end"), py::arg("dt"), py::arg("integrator") = "euler", py::arg("theta") = 1.0,
              py::arg("linear_solver") = "bicgstab", py::arg("tol") = 1e-10, py::arg("max_iterations") = 1000,
              py::arg("rtol") = 1e-3, py::arg("atol") = 1e-6, py::arg("dt_initial") = 0.0,
-             doc::advance)
+             py::arg("dt_max") = 0.0, doc::advance)
         .def("solve_steady", [](Solver& s, double tol, std::optional<double> reference, const std::string& linear_solver,
                                 int max_iterations) {
                  SteadyOptions o;

@@ -444,7 +444,9 @@ dt : float or "auto"
 integrator : str
     'euler' (forward Euler, the default), 'rk2' (Heun, second order), 'rkl2' (Runge-Kutta-Legendre
     super-time-stepping, second order, any dt: s stages with dt rho <= (s^2 + s - 2) / 2, rho the
-    Gershgorin bound of A) or 'theta' (implicit, any dt).
+    power-iteration estimate of the spectral radius of A with `stable_dt()`'s 5 % margin, never
+    above the Gershgorin bound) or 'theta' (implicit, any dt; with dt="auto" its steps are rungs
+    2^(k/4) of a geometric ladder, so that few factorisations serve the run).
 theta : float
     For 'theta': 1 backward Euler (first order, keeps the maximum principle for the positive
     scheme), 0.5 Crank-Nicolson (second order); in [0.5, 1].
@@ -459,6 +461,8 @@ rtol, atol : float
     For dt="auto": relative and absolute (K) local error tolerances.
 dt_initial : float
     For dt="auto": first trial step (s); 0 takes (t_end - time) / 100.
+dt_max : float
+    For dt="auto": largest step (s); 0 sets none (besides `stable_dt()` for 'euler' and 'rk2').
 
 Returns
 -------

@@ -432,10 +432,14 @@ AdaptiveReport Solver::advance_adaptive(double t_end, const IntegratorOptions& o
     impose_dirichlet();
     AdaptiveOptions o = adaptive;
     if (integrator.is_explicit_limited()) o.dt_max = o.dt_max > 0.0 ? std::min(o.dt_max, stable_dt()) : stable_dt();
-    return sphheat::advance_adaptive(integrator, problem_, time_, temperature_, t_end, o, [&](double) {
+    o.ladder = o.ladder || integrator.reuses_factorisations();
+    adaptive_ = AdaptiveReport{};
+    adaptive_ = sphheat::advance_adaptive(integrator, problem_, time_, temperature_, t_end, o, [&](double, const AdaptiveReport& r) {
         ++steps_;
+        adaptive_ = r;
         return after_step ? after_step(steps_, time_) : true;
     });
+    return adaptive_;
 }
 
 SteadyReport Solver::solve_steady(const SteadyOptions& options) {

@@ -301,7 +301,11 @@ axis = [1.0, 0.0, 0.0]
 
 [time]
 t_end = 0.01
-dt = 0.001
+dt = "auto"
+rtol = 1e-3
+atol = 1e-6
+dt_initial = 0.001
+dt_max = 0.005
 """
 
 SURFACE_CASE = """\

@@ -210,3 +210,100 @@ def test_truncated_latest_field_file_falls_back(tmp_path, full_runs):
     assert r.returncode == 0, r.stderr
     assert f"resuming from {part}/fields_{field_steps(full)[2]:06d}.vtu" in r.stdout
     assert_same_run(full, part)
+
+
+# Adaptive steps (time.dt = "auto"): the field files carry the controller's state (the dt it tries
+# next, the rejections so far), so a resumed run takes the very steps of the uninterrupted one.
+ADAPTIVE = {
+    "euler": 'integrator = "euler"\nrtol = {rtol}\natol = 1e-9',
+    "theta": 'integrator = "theta"\nlinear_solver = "bicgstab"\nrtol = {rtol}\natol = 1e-9',
+    "crank_nicolson": 'integrator = "theta"\ntheta = 0.5\nlinear_solver = "bicgstab"\nrtol = {rtol}\natol = 1e-9',
+    "rkl2": 'integrator = "rkl2"\nrtol = {rtol}\natol = 1e-9',
+}
+
+
+def adaptive_case_text(integrator, dx, t_end, every, rtol):
+    return CASE.format(dx=dx, dt='"auto"', t_end=t_end, every=every, t_mid=0.3456 * t_end,
+                       integrator=ADAPTIVE[integrator].format(rtol=rtol))
+
+
+def copy_as_written_at(full, part, stop):
+    """`part` as the run had written it right after the field output of step `stop`."""
+    steps = field_steps(full)
+    shutil.copytree(full, part)
+    for s in steps:
+        if s > stop:
+            (part / f"fields_{s:06d}.vtu").unlink()
+    stop_t = float(meshio.read(full / f"fields_{stop:06d}.vtu").field_data["sphheat_time"][0])
+    lines = (full / "probes.csv").read_text().splitlines(keepends=True)
+    head = [line for line in lines if line.startswith("#")] + [next(line for line in lines if not line.startswith("#"))]
+    (part / "probes.csv").write_text("".join(head + lines[len(head):][:stop + 1]))
+    errors = (full / "errors.csv").read_text().splitlines(keepends=True)
+    (part / "errors.csv").write_text("".join(e for e in errors if e[0] in "#t" or float(e.split(",")[0]) <= stop_t))
+    pvd = (full / "series.pvd").read_text()
+    (part / "series.pvd").write_text(re.sub(r'    <DataSet timestep="([^"]+)"[^\n]*\n',
+                                            lambda m: m.group(0) if float(m.group(1)) <= stop_t else "", pvd))
+    (part / "run.json").unlink()
+
+
+@pytest.mark.parametrize("integrator", list(ADAPTIVE))
+def test_adaptive_run_killed_after_a_field_output_resumes_bit_for_bit(tmp_path, integrator):
+    """dt = "auto" on the small case (dx = 0.25): killed hard after field outputs 0, 2 and 5 and
+    resumed, the run ends as the uninterrupted one byte for byte, rejections included; the
+    summary and run.json count accepted and rejected steps."""
+    case = tmp_path / "case.toml"
+    case.write_text(adaptive_case_text(integrator, dx=0.25, t_end=0.5, every=3, rtol=1e-4))
+    full = tmp_path / "full"
+    r = run_cli("run", case, "--out", full)
+    assert r.returncode == 0, r.stderr
+    meta = json.loads((full / "run.json").read_text())
+    a = meta["adaptive"]
+    assert meta["dt"] == "auto" and a["accepted"] == meta["steps"] >= 10 and a["last_dt"] > 0
+    assert re.search(rf"done: {meta['steps']} steps accepted \({a['rejected']} rejected, last dt ", r.stdout), r.stdout
+    assert re.search(r"step \d+  t = \S+ \(\d+ %\)  dt = \S+  rejected \d+", r.stdout), r.stdout
+    last = meshio.read(full / f"fields_{max(field_steps(full)):06d}.vtu").field_data
+    assert float(last["sphheat_time"][0]) == 0.5 and int(last["sphheat_rejected"][0]) == a["rejected"]
+    if integrator != "euler":  # theta and rkl2 take steps far above the Euler limit here
+        assert a["last_dt"] > 0 and meta["steps"] < 0.5 / 0.012
+    for keep in (0, 2, 5):
+        part = tmp_path / f"part{keep}"
+        copy_as_written_at(full, part, field_steps(full)[keep])
+        r = run_cli("run", case, "--resume", part, "--quiet")
+        assert r.returncode == 0, r.stderr
+        assert_same_run(full, part)
+        assert json.loads((part / "run.json").read_text())["adaptive"] == a
+
+
+@pytest.mark.parametrize("integrator", ["euler", "theta"])
+def test_adaptive_sigterm_at_a_random_step_then_resume(tmp_path, integrator):
+    """As test_sigterm_at_a_random_step_then_resume with dt = "auto": SIGTERM after a random number
+    of field outputs, --resume, and the run ends equal bit for bit to the uninterrupted one. dx =
+    0.2, tolerances that take several hundred accepted steps."""
+    rtol = {"euler": 1e-6, "theta": 1e-7}[integrator]
+    case = tmp_path / "case.toml"
+    case.write_text(adaptive_case_text(integrator, dx=0.2, t_end=0.5, every=10, rtol=rtol))
+    full = tmp_path / "full"
+    r = run_cli("run", case, "--out", full, "--quiet")
+    assert r.returncode == 0, r.stderr
+    total = json.loads((full / "run.json").read_text())["steps"]
+    assert total >= 300, total
+    rng = random.Random(f"adaptive-restart-{integrator}")
+    wanted = rng.randint(3, total // 10 - 3)
+    part = tmp_path / "part"
+    p = subprocess.Popen([SPHHEAT, "run", str(case), "--out", str(part), "--quiet"], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    while len(list(part.glob("fields_*.vtu"))) < wanted and p.poll() is None:
+        assert time.time() < deadline, "the run did not get going"
+        time.sleep(0.002)
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=120)
+    if p.returncode == 0:
+        pytest.skip("the run ended before the signal arrived (machine too fast for this case)")
+    assert p.returncode == 128 + signal.SIGTERM, err
+    meta = json.loads((part / "run.json").read_text())
+    assert meta["status"] == "interrupted" and meta["steps"] < total
+    print(f"{integrator}: stopped at step {meta['steps']} of {total} with {len(field_steps(part))} field files")
+    r = run_cli("run", case, "--resume", part, "--quiet")
+    assert r.returncode == 0, r.stderr
+    assert_same_run(full, part)

@@ -173,12 +173,17 @@ public:
     bool advance_from(double origin, long done, double t_end, double dt, const IntegratorOptions& integrator,
                       const std::function<bool(long, double)>& after_step);
     /// Steps from time() to t_end of lengths chosen by step doubling (adaptive.hpp) to keep the
-    /// local error within atol + rtol |T|; for "euler" and "rk2" no step exceeds stable_dt().
+    /// local error within atol + rtol |T|; for "euler" and "rk2" no step exceeds stable_dt(); for
+    /// "theta" the steps are rungs of ladder_dt() (and the last one lands on t_end), so that the
+    /// integrator's few cached factorisations serve the whole run.
     /// `after_step(steps_taken(), time())` as in advance. steps_taken() counts accepted steps; the
     /// integrator's own counters include the two half steps of every trial.
     /// \throws as advance, and std::runtime_error when the step would fall below 1e-12 of the span.
     AdaptiveReport advance_adaptive(double t_end, const IntegratorOptions& integrator = {}, const AdaptiveOptions& options = {},
                                     const std::function<bool(long, double)>& after_step = nullptr);
+    /// \returns the controller's report of the adaptive advance in progress (updated before each
+    /// after_step call, so its next_dt is the step the run would try next) or of the last one.
+    const AdaptiveReport& adaptive_report() const { return adaptive_; }
     /// One forward Euler step of length dt (same checks as advance).
     void step(double dt);
     /// Sets the temperatures to the steady state A T = -b (time() unchanged), starting an
@@ -293,6 +298,7 @@ private:
     SemiDiscrete problem_;
     double stable_dt_ = -1.0;  // < 0: not estimated yet
     double gershgorin_dt_ = -1.0;  // positive scheme: found on assembly
+    AdaptiveReport adaptive_;  // of the adaptive advance in progress or the last one
     std::unique_ptr<Integrator> integrator_;  // of the last advance; reset when the operators change
 };
 

@@ -72,7 +72,12 @@ const std::vector<CaseKey>& case_file_keys() {
          "heat transfer coefficient, `lambda dT/dn = alpha (ambient - T)`"},
         {"boundary.ambient", "number", "K", "required (convection)", "ambient temperature"},
         {"time.t_end", "number", "s", "required", "end time"},
-        {"time.dt", "number", "s", "required", "time step; checked against the stability limit for euler and rk2"},
+        {"time.dt", "number or \"auto\"", "s", "required",
+         "time step, checked against the stability limit for euler and rk2; \"auto\": adaptive steps (step doubling, `time.rtol`, `time.atol`)"},
+        {"time.rtol", "number", "-", "1e-3", "dt = \"auto\": relative tolerance of the local error estimate at each particle"},
+        {"time.atol", "number", "K", "1e-6", "dt = \"auto\": absolute tolerance of the local error estimate"},
+        {"time.dt_initial", "number", "s", "t_end / 100", "dt = \"auto\": first trial step"},
+        {"time.dt_max", "number", "s", "none", "dt = \"auto\": largest step (euler and rk2 are also held to the stability limit)"},
         {"time.integrator", "\"euler\", \"rk2\", \"rkl2\" or \"theta\"", "-", "\"euler\"", "the time integrator"},
         {"time.theta", "number", "-", "1", "theta of the `theta` integrator, in [0.5, 1] (1 backward Euler, 0.5 Crank-Nicolson)"},
         {"time.linear_solver", "\"bicgstab\", \"bicgstab_ilut\" or \"direct\"", "-", "\"bicgstab\"",
@@ -500,7 +505,24 @@ CaseFile parse_case_file(const std::string& path) {
         TableReader t(path, tt, "time");
         cf.steady = t.boolean("steady", false) || cf.steady;
         cf.t_end = t.positive("t_end", 0.0, time_required);
-        cf.dt = t.positive("dt", 0.0, time_required);
+        if (const toml::node* n = t.has("dt") ? t.get("dt") : nullptr; n && n->is_string()) {
+            if (n->value<std::string>().value() != "auto")
+                t.fail(n, "dt", "expected a number or \"auto\", found \"" + n->value<std::string>().value() + "\"");
+            cf.adaptive = true;
+        } else {
+            cf.dt = t.positive("dt", 0.0, time_required);
+        }
+        AdaptiveOptions& ao = cf.adaptive_options;
+        for (const char* key : {"rtol", "atol", "dt_initial", "dt_max"}) {
+            if (t.has(key) && !cf.adaptive) t.fail(t.get(key), key, "applies only to adaptive steps: set time.dt = \"auto\" or remove it");
+        }
+        ao.rtol = t.number("rtol", ao.rtol);
+        if (!(ao.rtol >= 0.0)) t.fail(t.get("rtol"), "rtol", "must be >= 0");
+        ao.atol = t.number("atol", ao.atol);
+        if (!(ao.atol >= 0.0)) t.fail(t.get("atol"), "atol", "must be >= 0");
+        if (!(ao.rtol > 0.0 || ao.atol > 0.0)) t.fail(t.get("rtol"), "rtol", "rtol and atol must not both be 0");
+        ao.dt_initial = t.positive("dt_initial", 0.0);
+        ao.dt_max = t.positive("dt_max", 0.0);
         IntegratorOptions& io = cf.integrator;
         io.name = t.string("integrator", io.name);
         if (io.name != "euler" && io.name != "rk2" && io.name != "rkl2" && io.name != "theta")

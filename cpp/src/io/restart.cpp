@@ -66,6 +66,20 @@ RestartPoint read_restart_point(const std::string& path, long n_particles) {
     } catch (const std::exception&) {
         throw std::invalid_argument(path + ": unreadable restart state (" + (*step)[0] + ", " + (*time)[0] + ", " + (*hash)[0] + ")");
     }
+    const auto* next_dt = v.field_value(kRestartNextDt);
+    const auto* rejected = v.field_value(kRestartRejected);
+    if (next_dt && rejected && next_dt->size() == 1 && rejected->size() == 1) {
+        try {
+            size_t used = 0;
+            r.next_dt = std::stod((*next_dt)[0], &used);
+            if (used != (*next_dt)[0].size() || !(r.next_dt >= 0.0) || !std::isfinite(r.next_dt)) throw std::invalid_argument("dt");
+            r.rejected = std::stol((*rejected)[0], &used);
+            if (used != (*rejected)[0].size() || r.rejected < 0) throw std::invalid_argument("rejected");
+        } catch (const std::exception&) {
+            throw std::invalid_argument(path + ": unreadable adaptive-step state (" + (*next_dt)[0] + ", " + (*rejected)[0] + ")");
+        }
+        r.has_adaptive_state = true;
+    }
     const Eigen::VectorXd* t = v.scalar("T");
     if (!t || t->size() != n_particles)
         throw std::invalid_argument(path + ": " + (t ? "point data 'T' has " + std::to_string(t->size()) + " values" : std::string("no point data 'T'")) +

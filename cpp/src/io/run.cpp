@@ -165,11 +165,12 @@ bool explicit_limited(const CaseFile& cf) { return cf.integrator.name == "euler"
 // The positive scheme's provable limit accepts most case steps for free; only a step above it is
 // checked against the power-iteration estimate (which is then computed).
 bool within_gershgorin(const CaseFile& cf, Solver& s) {
+    if (cf.adaptive) return !explicit_limited(cf);  // euler and rk2 steps are capped at stable_dt()
     return s.options().scheme == Scheme::positive && cf.dt <= s.gershgorin_dt();
 }
 
 void check_case_dt(const CaseFile& cf, Solver& s) {
-    if (cf.steady || !explicit_limited(cf) || within_gershgorin(cf, s)) return;
+    if (cf.steady || cf.adaptive || !explicit_limited(cf) || within_gershgorin(cf, s)) return;
     if (cf.dt > s.stable_dt()) {
         throw std::invalid_argument(cf.path + ":" + std::to_string(cf.time_line) + ": time.dt = " + fmt(cf.dt, 6) +
                                     " exceeds the forward Euler stability limit " + fmt(s.stable_dt(), 6) +
@@ -283,8 +284,32 @@ public:
         std::fflush(stdout);
     }
 
+    // Adaptive steps: no step count is known ahead, so the share of [origin, t_end] done counts.
+    void update_adaptive(long step, double t, double dt, long rejected, double origin, double t_end) {
+        if (quiet_) return;
+        const double elapsed = std::chrono::duration<double>(clock::now() - start_).count();
+        const bool last = t >= t_end;
+        const double share = std::clamp((t - origin) / (t_end - origin), 0.0, 1.0);
+        if (tty_) {
+            if (!last && elapsed - shown_ < 0.2) return;
+        } else {
+            const long decile = static_cast<long>(10.0 * share);
+            if (!last && decile == last_decile_) return;
+            last_decile_ = decile;
+        }
+        shown_ = elapsed;
+        if (share0_ < 0.0) share0_ = share;
+        const double rate = static_cast<double>(step - first_) / std::max(elapsed, 1e-9);
+        const double left = share > share0_ ? elapsed * (1.0 - share) / (share - share0_) : 0.0;
+        std::printf("%sstep %ld  t = %.6g (%.0f %%)  dt = %.3g  rejected %ld  %.1f steps/s  %.1f s left%s", tty_ ? "\r" : "", step, t,
+                    100.0 * share, dt, rejected, rate, left, tty_ ? "   " : "\n");
+        if (tty_ && last) std::printf("\n");
+        std::fflush(stdout);
+    }
+
 private:
     using clock = std::chrono::steady_clock;
+    double share0_ = -1.0;
     bool quiet_, tty_;
     long total_, first_;
     clock::time_point start_;
@@ -403,6 +428,10 @@ std::string check_report(const CaseFile& cf, Solver& s, const CloudReport* cloud
       << "explicit stability limit dt <= " << fmt(stable, 4);
     if (cf.steady) {
         r << " (steady state: solves A T = -b, no time steps)\n";
+    } else if (cf.adaptive) {
+        r << " (case dt = auto: adaptive steps to t_end = " << fmt(cf.t_end, 6) << " with integrator " << cf.integrator.name
+          << ", rtol " << fmt(cf.adaptive_options.rtol, 3) << ", atol " << fmt(cf.adaptive_options.atol, 3)
+          << (explicit_limited(cf) ? ", each step at most the limit" : "") << ")\n";
     } else {
         r << " (case dt = " << fmt(cf.dt, 6) << ": "
           << (cf.dt <= stable ? "ok" : explicit_limited(cf) ? "TOO LARGE" : "above, taken by " + cf.integrator.name) << "); "
@@ -448,11 +477,16 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     const std::filesystem::path out(out_dir);
     const std::uint64_t hash = case_hash(cf.text);
     const double origin = s.time();  // the step sequence starts here, resumed or not
+    // An output time within this of a step's end is written at that step. Adaptive steps have no
+    // fixed dt, so the allowance is a share of the span (the same in a resumed run).
+    const double time_slack = cf.adaptive ? 1e-12 * std::max(1.0, cf.t_end - origin) : 1e-9 * cf.dt;
     std::vector<std::uint8_t> cls;
     for (auto c : s.classification().cls) cls.push_back(static_cast<std::uint8_t>(c));
 
     std::vector<std::pair<double, std::string>> series;
     std::string probes_csv, errors_csv;
+    long rejected_before = 0;    // adaptive steps rejected before the step resumed from
+    double resume_next_dt = 0.0; // and the dt the controller was to try next (0: its default)
     {
         std::ostringstream h;
         h << "# sphheat probes: T at each probe point; _nearest = value at the nearest particle,\n"
@@ -508,6 +542,11 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         f.field_values.emplace_back(kRestartStep, "Int64", std::to_string(step));
         f.field_values.emplace_back(kRestartTime, "Float64", fmt(t));
         f.field_values.emplace_back(kRestartCaseHash, "UInt64", std::to_string(hash));
+        if (cf.adaptive) {
+            // The controller's state after this step: the dt it tries next, and the rejections so far.
+            f.field_values.emplace_back(kRestartNextDt, "Float64", fmt(s.adaptive_report().next_dt));
+            f.field_values.emplace_back(kRestartRejected, "Int64", std::to_string(rejected_before + s.adaptive_report().rejected));
+        }
         char name[64];
         std::snprintf(name, sizeof name, "fields_%06ld.vtu", step);
         write_file_atomically((out / name).string(), vtu_document(geometry, static_cast<long>(x.rows()), f, t));
@@ -515,6 +554,14 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         write_file_atomically((out / "series.pvd").string(), pvd_document(series));
     };
     std::string resumed_from;  // the field file a resumed run started from
+    auto adaptive_json = [&]() {
+        const AdaptiveReport& a = s.adaptive_report();
+        std::ostringstream j;
+        j << "{\"rtol\": " << fmt(cf.adaptive_options.rtol) << ", \"atol\": " << fmt(cf.adaptive_options.atol)
+          << ", \"accepted\": " << s.steps_taken() << ", \"rejected\": " << rejected_before + a.rejected
+          << ", \"last_dt\": " << fmt(a.last_dt) << ", \"next_dt\": " << fmt(a.next_dt) << "}";
+        return j.str();
+    };
     auto write_run_json = [&](const std::string& status, double stepping_s) {
         int count[4] = {0, 0, 0, 0};
         for (auto c : s.classification().cls) ++count[static_cast<int>(c)];
@@ -527,7 +574,8 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
           << count[1] << ", \"type_i\": " << count[2] << ", \"type_ii\": " << count[3] << "},\n  \"h\": " << fmt(s.h())
           << ",\n  \"scheme\": " << json_string(to_string(s.options().scheme))
           << ",\n  \"stencil_residual_max\": " << fmt(stencil_residual(s))
-          << ",\n  \"threads\": " << s.options().threads << ",\n  \"dt\": " << fmt(cf.dt)
+          << ",\n  \"threads\": " << s.options().threads << ",\n  \"dt\": " << (cf.adaptive ? std::string("\"auto\"") : fmt(cf.dt))
+          << (cf.adaptive ? ",\n  \"adaptive\": " + adaptive_json() : std::string())
           << (s.options().scheme == Scheme::positive ? ",\n  \"gershgorin_dt\": " + fmt(s.gershgorin_dt()) : std::string())
           // The power-iteration estimate only where the run needed it (a step above gershgorin_dt).
           << (within_gershgorin(cf, s) ? std::string() : ",\n  \"stable_dt\": " + fmt(s.stable_dt())) << ",\n  \"t_end\": " << fmt(cf.t_end) << ",\n  \"time\": " << fmt(s.time())
@@ -587,6 +635,13 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
                                             last.substr(0, last.find(',')) + ", the field file " + file + " t = " + fmt(rp.time));
             if (has_exact(cf)) errors_csv = keep_csv_rows_until(read_text((out / "errors.csv").string()), rp.time);
             series = read_pvd_until(read_text((out / "series.pvd").string()), rp.time);
+            if (cf.adaptive) {
+                if (!rp.has_adaptive_state)
+                    throw std::invalid_argument(file + ": no adaptive-step state (field data " + std::string(kRestartNextDt) + ", " +
+                                                kRestartRejected + ") for the case's time.dt = \"auto\"");
+                rejected_before = rp.rejected;
+                resume_next_dt = rp.next_dt;
+            }
             s.set_temperature_field(rp.temperature);
             s.set_time(rp.time);
             s.set_steps_taken(rp.step);
@@ -603,7 +658,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         if (has_exact(cf)) write_file_atomically((out / "errors.csv").string(), errors_csv);
         if (cf.fields) write_file_atomically((out / "series.pvd").string(), pvd_document(series));
         // As the step loop below consumes output times, to the step resumed from.
-        while (next_time < times.size() && times[next_time] <= s.time() + 1e-9 * cf.dt) ++next_time;
+        while (next_time < times.size() && times[next_time] <= s.time() + time_slack) ++next_time;
         if (!opt.quiet) std::printf("resuming from %s: step %ld, t = %.17g\n", resumed_from.c_str(), s.steps_taken(), s.time());
     } else {
         while (next_time < times.size() && times[next_time] <= s.time() + 1e-12 * std::max(1.0, cf.t_end)) ++next_time;
@@ -612,14 +667,14 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         write_file_atomically((out / "probes.csv").string(), probes_csv);
     }
 
-    const long total = static_cast<long>(std::ceil((cf.t_end - origin) / cf.dt - 1e-9));
+    const long total = cf.adaptive ? 0 : static_cast<long>(std::ceil((cf.t_end - origin) / cf.dt - 1e-9));
     Progress progress(opt.quiet, total, s.steps_taken());
     const auto t_step = clock::now();
     int stopped_by = 0;
     double t_last = s.time();
-    const bool done = s.advance_from(origin, s.steps_taken(), cf.t_end, cf.dt, cf.integrator, [&](long step, double t) {
-        bool due = (cf.every > 0 && step % cf.every == 0) || step == total;
-        while (next_time < times.size() && times[next_time] <= t + 1e-9 * cf.dt) {
+    auto after_step = [&](long step, double t) {
+        bool due = (cf.every > 0 && step % cf.every == 0) || (cf.adaptive ? t >= cf.t_end : step == total);
+        while (next_time < times.size() && times[next_time] <= t + time_slack) {
             due = true;
             ++next_time;
         }
@@ -628,14 +683,27 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         if (due) record_fields(step, t);
         // Rewritten whole at each record and on a stop, not every step: it grows with the run.
         if (due || stop) write_file_atomically((out / "probes.csv").string(), probes_csv);
-        progress.update(step, t, t - t_last);
+        if (cf.adaptive)
+            progress.update_adaptive(step, t, t - t_last, rejected_before + s.adaptive_report().rejected, origin, cf.t_end);
+        else
+            progress.update(step, t, t - t_last);
         t_last = t;
         if (stop) {
             stopped_by = opt.stop->load();
             return false;
         }
         return true;
-    });
+    };
+    bool done = false;
+    if (cf.adaptive) {
+        AdaptiveOptions ao = cf.adaptive_options;
+        ao.origin = origin;
+        if (resume_next_dt > 0.0) ao.dt_initial = resume_next_dt;
+        s.advance_adaptive(cf.t_end, cf.integrator, ao, after_step);
+        done = s.time() >= cf.t_end;
+    } else {
+        done = s.advance_from(origin, s.steps_taken(), cf.t_end, cf.dt, cf.integrator, after_step);
+    }
     const double stepping_s = std::chrono::duration<double>(clock::now() - t_step).count();
     write_run_json(done ? "completed" : "interrupted", stepping_s);
     if (!done) {
@@ -644,8 +712,12 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         return 128 + stopped_by;
     }
     if (!opt.quiet) {
-        std::printf("done: %ld steps to t = %g; set-up %.2f s, stepping %.2f s; outputs in %s\n", s.steps_taken(), s.time(),
-                    setup_s, stepping_s, out_dir.c_str());
+        const std::string adaptive =
+            cf.adaptive ? " accepted (" + std::to_string(rejected_before + s.adaptive_report().rejected) + " rejected, last dt " +
+                              fmt(s.adaptive_report().last_dt, 3) + ")"
+                        : std::string();
+        std::printf("done: %ld steps%s to t = %g; set-up %.2f s, stepping %.2f s; outputs in %s\n", s.steps_taken(), adaptive.c_str(),
+                    s.time(), setup_s, stepping_s, out_dir.c_str());
     }
     return 0;
 }

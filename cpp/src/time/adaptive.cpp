@@ -14,16 +14,36 @@ int integrator_order(const IntegratorOptions& o) {
     return 1;
 }
 
+double ladder_dt(double dt) {
+    if (!(dt > 0.0) || !std::isfinite(dt)) return dt;
+    // dt = m 2^e with m in [0.5, 1): the rung is 2^(e-1) times the largest of 1, 2^(1/4), 2^(1/2),
+    // 2^(3/4) not above 2 m. Built from the mantissa, so a rung maps to itself and twice a rung is
+    // a rung, both exactly.
+    static const double c[4] = {1.0, std::pow(2.0, 0.25), std::sqrt(2.0), std::pow(2.0, 0.75)};
+    int e = 0;
+    const double m = 2.0 * std::frexp(dt, &e);  // in [1, 2)
+    int r = 3;
+    while (r > 0 && c[r] > m) --r;
+    return std::ldexp(c[r], e - 1);
+}
+
 AdaptiveReport advance_adaptive(Integrator& integrator, const SemiDiscrete& p, double& time, Eigen::VectorXd& t,
-                                double t_end, const AdaptiveOptions& o, const std::function<bool(double)>& after_step) {
+                                double t_end, const AdaptiveOptions& o,
+                                const std::function<bool(double, const AdaptiveReport&)>& after_step) {
     if (!(o.rtol >= 0.0) || !(o.atol >= 0.0) || !(o.rtol > 0.0 || o.atol > 0.0) || !std::isfinite(o.rtol) || !std::isfinite(o.atol))
         throw std::invalid_argument("adaptive steps need rtol >= 0 and atol >= 0, not both 0");
+    if (!(o.dt_initial >= 0.0) || !std::isfinite(o.dt_initial) || !(o.dt_max >= 0.0) || !std::isfinite(o.dt_max))
+        throw std::invalid_argument("adaptive steps need finite dt_initial >= 0 and dt_max >= 0 (0: the default)");
     AdaptiveReport rep;
-    const double span = t_end - time;
-    if (!(span > 0.0)) return rep;
+    const double origin = std::isnan(o.origin) ? time : o.origin;
+    if (!std::isfinite(origin) || origin > time)
+        throw std::invalid_argument("adaptive steps: origin must be finite and not after the current time");
+    if (!(t_end > time)) return rep;
+    const double span = t_end - origin;
     const int order = integrator_order(integrator.options());
     const double cap = o.dt_max > 0.0 ? o.dt_max : span;
-    double dt = std::min(o.dt_initial > 0.0 ? o.dt_initial : span / 100.0, cap);
+    auto rung = [&](double dt) { return o.ladder ? ladder_dt(dt) : dt; };
+    double dt = rung(std::min(o.dt_initial > 0.0 ? o.dt_initial : span / 100.0, cap));
     Eigen::VectorXd full, half;
     while (time < t_end) {
         // The 1e-12 keeps round-off from leaving a sliver of a step before t_end.
@@ -51,12 +71,15 @@ AdaptiveReport advance_adaptive(Integrator& integrator, const SemiDiscrete& p, d
             ++rep.accepted;
             rep.last_dt = h;
             dt = std::min(cap, h * factor);
-            if (!last) dt = std::max(dt, 0.0);
+            // On the ladder a step grows only by whole doublings: the half steps of the doubled
+            // step are the step just taken, whose factorisation is cached, so a run that keeps
+            // growing factorises once per doubling, not once per rung.
+            if (o.ladder && !last) dt = dt >= 2.0 * h ? rung(2.0 * h) : dt >= h ? h : rung(dt);
             rep.next_dt = dt;
-            if (after_step && !after_step(time)) return rep;
+            if (after_step && !after_step(time, rep)) return rep;
         } else {
             ++rep.rejected;
-            dt = h * factor;
+            dt = rung(h * factor);
             if (dt < 1e-12 * span) {
                 std::ostringstream s;
                 s << "adaptive step fell to " << dt << " at t = " << time

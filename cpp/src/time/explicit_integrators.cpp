@@ -68,7 +68,7 @@ int Rkl2Integrator::stages_for(double dt, double rho) {
 
 int Rkl2Integrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
     const int n = p.size();
-    if (rho_ < 0.0) rho_ = gershgorin_radius(p);
+    if (rho_ < 0.0) rho_ = spectral_radius_with_margin(p);
     ensure(work_, n);
     for (Eigen::VectorXd* v : {&y0_, &f0_, &y1_, &y2_, &f_}) ensure(*v, n);
     const int s = stages_for(dt, rho_);

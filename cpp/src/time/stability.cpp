@@ -86,4 +86,8 @@ double spectral_radius_estimate(const SemiDiscrete& p, int iterations) {
     return estimate;
 }
 
+double spectral_radius_with_margin(const SemiDiscrete& p) {
+    return std::min(1.05 * spectral_radius_estimate(p), gershgorin_radius(p));
+}
+
 }  // namespace sphheat

@@ -1,5 +1,6 @@
 #include "sphheat/time/theta_method.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -23,42 +24,59 @@ IntegratorOptions checked(IntegratorOptions o) {
 }  // namespace
 
 ThetaIntegrator::ThetaIntegrator(IntegratorOptions options)
-    : Integrator(checked(std::move(options))), solver_(options_.linear_solver, options_.tol, options_.max_iterations) {}
+    : Integrator(checked(std::move(options))) {
+    LinearSolver check(options_.linear_solver, options_.tol, options_.max_iterations);  // refuses a bad method now
+}
 
 void ThetaIntegrator::reset() {
     have_a_ = false;
     a_ = SparseRowMatrix();
-    factor_dt_ = -1.0;
+    cache_.clear();
 }
 
 void ThetaIntegrator::begin(const SemiDiscrete& p, double first_dt) { factorise_for(p, first_dt); }
 
-void ThetaIntegrator::factorise_for(const SemiDiscrete& p, double dt) {
+const LinearSolver& ThetaIntegrator::factorise_for(const SemiDiscrete& p, double dt) {
     const int n = p.size();
     const double theta = options_.theta;
     if (!have_a_) {
         a_ = assemble_matrix(p);  // rows of fixed particles are zero
         have_a_ = true;
-        factor_dt_ = -1.0;
+        cache_.clear();
     }
+    ++uses_;
     // Steps of one advance differ from dt by round-off (t0 + k dt - t_prev): those reuse the
-    // factorisation; the mismatch in K is then of the order of the round-off itself.
-    if (!(std::abs(dt - factor_dt_) <= 1e-10 * dt)) {
-        // K = I - theta dt A: fixed particles get identity rows (their A rows are zero).
-        SparseRowMatrix k = (-theta * dt) * a_;
-        SparseRowMatrix id(n, n);
-        id.setIdentity();
-        k += id;
-        solver_.factorise(k, "theta step");
-        factor_dt_ = dt;
-        stats_.factorisations += 1;
+    // factorisation; the mismatch in K is then of the order of the round-off itself. A lookup
+    // depends only on the dt asked for and the cache's dts, so a resumed run that meets the same
+    // dts uses factorisations of the same dts (each one a deterministic function of its dt).
+    for (Factorisation& f : cache_) {
+        if (std::abs(dt - f.dt) <= 1e-10 * dt) {
+            f.last_used = uses_;
+            return f.solver;
+        }
     }
+    // K = I - theta dt A: fixed particles get identity rows (their A rows are zero).
+    SparseRowMatrix k = (-theta * dt) * a_;
+    SparseRowMatrix id(n, n);
+    id.setIdentity();
+    k += id;
+    LinearSolver solver(options_.linear_solver, options_.tol, options_.max_iterations);
+    solver.factorise(k, "theta step");
+    stats_.factorisations += 1;
+    if (static_cast<int>(cache_.size()) < kCacheSize) {
+        cache_.push_back(Factorisation{dt, uses_, std::move(solver)});
+        return cache_.back().solver;
+    }
+    auto lru = std::min_element(cache_.begin(), cache_.end(),
+                                [](const Factorisation& a, const Factorisation& b) { return a.last_used < b.last_used; });
+    *lru = Factorisation{dt, uses_, std::move(solver)};
+    return lru->solver;
 }
 
 int ThetaIntegrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
     const int n = p.size();
     const double theta = options_.theta;
-    factorise_for(p, dt);
+    const LinearSolver& solver = factorise_for(p, dt);
     if (work_.next.size() != n) work_ = StepWorkspace(n);
     for (Eigen::VectorXd* v : {&rate_, &at_, &rhs_}) if (v->size() != n) v->resize(n);
     // rate = A T + b, at = A T, so b = rate - at; the data b is constant in time here.
@@ -73,7 +91,7 @@ int ThetaIntegrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, dou
     next_ = t;
     for (int i = 0; i < n; ++i)
         if (p.fixed[static_cast<size_t>(i)]) next_[i] = p.fixed_value[i];
-    const SolveReport r = solver_.solve(rhs_, next_, "theta step");
+    const SolveReport r = solver.solve(rhs_, next_, "theta step");
     stats_.steps += 1;
     stats_.rate_evaluations += 2;
     stats_.stages = 1;

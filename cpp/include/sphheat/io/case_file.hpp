@@ -11,6 +11,7 @@
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/geometry/shape.hpp"
 #include "sphheat/discretisation/operators.hpp"
+#include "sphheat/time/adaptive.hpp"
 #include "sphheat/time/integrator.hpp"
 #include "sphheat/time/steady_state.hpp"
 
@@ -52,7 +53,9 @@ struct CaseFile {
     double source = 0.0;
     std::vector<BoundarySpec> boundaries;
     // [time]
-    double t_end = 0.0, dt = 0.0;
+    double t_end = 0.0, dt = 0.0;  ///< dt is 0 for adaptive steps
+    bool adaptive = false;         ///< time.dt = "auto"
+    AdaptiveOptions adaptive_options;  ///< time.rtol, time.atol, time.dt_initial, time.dt_max
     IntegratorOptions integrator;  ///< time.integrator, time.theta, time.linear_solver, time.tol, time.max_iterations
     int time_line = 0;             ///< line of the [time] table, for messages
     // [steady] (or time.steady = true): solve A T = -b instead of stepping

@@ -21,6 +21,9 @@ std::string case_hash_hex(std::uint64_t hash);
 inline constexpr const char* kRestartStep = "sphheat_step";        ///< Int64: steps taken
 inline constexpr const char* kRestartTime = "sphheat_time";        ///< Float64, 17 digits: time
 inline constexpr const char* kRestartCaseHash = "sphheat_case_hash";  ///< UInt64: case_hash
+/// Adaptive runs (time.dt = "auto") only: the controller's state after the step.
+inline constexpr const char* kRestartNextDt = "sphheat_next_dt";    ///< Float64, 17 digits: the dt tried next (0: default)
+inline constexpr const char* kRestartRejected = "sphheat_rejected"; ///< Int64: steps rejected so far
 
 /// The state of a run at one field output.
 struct RestartPoint {
@@ -28,6 +31,9 @@ struct RestartPoint {
     long step = 0;                  ///< steps taken
     double time = 0.0;              ///< simulated time (exact: written with 17 digits)
     std::uint64_t case_hash = 0;    ///< hash of the case file that wrote it
+    bool has_adaptive_state = false; ///< next_dt and rejected were in the file
+    double next_dt = 0.0;           ///< adaptive runs: the dt the controller tries next (exact)
+    long rejected = 0;              ///< adaptive runs: steps rejected so far
     Eigen::VectorXd temperature;    ///< point data "T", N values (Float64 binary, exact)
 };
 

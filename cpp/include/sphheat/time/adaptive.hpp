@@ -4,6 +4,7 @@
 /// of the same integrator; their difference estimates the local error.
 
 #include <functional>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -15,8 +16,18 @@ namespace sphheat {
 struct AdaptiveOptions {
     double rtol = 1e-3;     ///< relative tolerance on each temperature
     double atol = 1e-6;     ///< absolute tolerance (K)
-    double dt_initial = 0;  ///< first trial step (0: (t_end - t) / 100)
+    double dt_initial = 0;  ///< first trial step (0: (t_end - origin) / 100)
     double dt_max = 0;      ///< largest step (0: none; the Solver passes stable_dt() for euler and rk2)
+    /// Steps on the geometric ladder ladder_dt() (the Solver sets it for integrators that reuse a
+    /// factorisation per dt, reuses_factorisations()), so that a run meets few distinct dts: a
+    /// step shrinks to the rung below the controller's proposal, and grows only to twice itself
+    /// (when the proposal reaches that), so the half steps of a grown step reuse the step before.
+    bool ladder = false;
+    /// Time the run began (NaN: the current time). The span t_end - origin sets the default first
+    /// step and the round-off allowances; a resumed run passes its original start, and the dt the
+    /// interrupted run would have tried next (AdaptiveReport::next_dt) as dt_initial, and then
+    /// takes the very steps of the uninterrupted run.
+    double origin = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// What the controller did.
@@ -30,13 +41,17 @@ struct AdaptiveReport {
 /// Advances `t` from `time` to `t_end` with steps chosen so that the step-doubling estimate
 /// |T(dt/2, dt/2) - T(dt)| / (2^p - 1), p the integrator's order, stays within
 /// atol + rtol |T| at every particle (max norm). The more accurate two-half-step result is kept
-/// (local extrapolation is not applied). `after_step(time)` runs after each accepted step; a false
-/// return stops there.
+/// (local extrapolation is not applied). `after_step(time, report)` runs after each accepted step,
+/// with the report so far (its next_dt is what a restart needs); a false return stops there.
 /// \throws std::invalid_argument for bad tolerances; std::runtime_error when dt falls below
 /// 1e-12 (t_end - time) or a temperature becomes non-finite (naming the particle index).
 AdaptiveReport advance_adaptive(Integrator& integrator, const SemiDiscrete& p, double& time, Eigen::VectorXd& t,
                                 double t_end, const AdaptiveOptions& options,
-                                const std::function<bool(double)>& after_step);
+                                const std::function<bool(double, const AdaptiveReport&)>& after_step);
+
+/// \returns the largest 2^(k/4) (k whole) not above dt > 0: the rungs of the geometric ladder of
+/// adaptive steps, four per factor of 2. Exact: ladder_dt(ladder_dt(x)) == ladder_dt(x), and twice a rung is a rung.
+double ladder_dt(double dt);
 
 /// \returns the order of the named integrator (euler 1, rk2 2, rkl2 2, theta 1 or 2 for 0.5).
 int integrator_order(const IntegratorOptions& options);

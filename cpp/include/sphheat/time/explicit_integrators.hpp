@@ -35,8 +35,10 @@ private:
 
 /// RKL2 super-time-stepping: s stages of a Legendre-polynomial recursion give a second-order,
 /// matrix-free step stable for dt <= (s^2 + s - 2) / (2 rho) with rho >= rho(A) real-axis
-/// spectral radius. s is chosen per step from dt and the Gershgorin bound rho = max_i sum_j |A_ij|
-/// (provable; computed here, not stable_dt()'s power-iteration estimate), s >= 2.
+/// spectral radius. s is chosen per step from dt and rho = spectral_radius_with_margin() (the
+/// power-iteration estimate with stable_dt()'s 5 % margin, capped by the Gershgorin bound
+/// max_i sum_j |A_ij|; computed once per operator), s >= 2. On the positive scheme's case R the
+/// Gershgorin bound is 1.86x the estimate, so this takes about sqrt(1.86) = 1.36x fewer stages.
 class Rkl2Integrator : public Integrator {
 public:
     using Integrator::Integrator;

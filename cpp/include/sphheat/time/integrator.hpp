@@ -56,6 +56,9 @@ public:
     virtual int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) = 0;
     /// \returns true when dt is bounded by the forward Euler limit (euler, rk2).
     virtual bool is_explicit_limited() const = 0;
+    /// \returns true when the integrator keeps work per step length (a factorisation), so that
+    /// adaptive steps should come from a small set of dts (AdaptiveOptions::ladder).
+    virtual bool reuses_factorisations() const { return false; }
     /// Drops everything derived from the operator (call after the problem changed).
     virtual void reset() {}
     /// Called before a sequence of steps whose first step has length `first_dt`: prepares what

@@ -39,6 +39,12 @@ double spectral_radius_estimate(const SemiDiscrete& p, int iterations = 60);
 /// max_i sum_j |a_ij| (Gershgorin). For the positive scheme's A it equals 2 max |A_ii|.
 double gershgorin_radius(const SparseRowMatrix& a);
 
+/// \returns the spectral radius an explicit step may assume: min(1.05 spectral_radius_estimate(p),
+/// gershgorin_radius(p)), the power-iteration estimate with the 5 % margin Solver::stable_dt()
+/// takes (the estimate approaches rho from below, measured 0.6-1.9 % low), never above the
+/// provable bound. For the positive scheme 2 / it is stable_dt(). Costs 60 products with A.
+double spectral_radius_with_margin(const SemiDiscrete& p);
+
 /// \returns gershgorin_radius of the problem's A: its assembled matrix when it has one (the
 /// positive scheme, no copy), else assemble_matrix(p).
 double gershgorin_radius(const SemiDiscrete& p);

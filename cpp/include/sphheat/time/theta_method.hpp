@@ -10,29 +10,44 @@
 #include "sphheat/time/linear_solve.hpp"
 #include "sphheat/time/stepping.hpp"
 
+#include <vector>
+
 namespace sphheat {
 
 /// For the positive scheme I - theta dt A is a non-singular M-matrix for every dt (off-diagonals
 /// of A >= 0, rows summing to <= 0), so backward Euler keeps the discrete maximum principle at
-/// any step. The matrix is assembled once per operator and factorised once per dt.
+/// any step. The matrix is assembled once per operator and factorised once per dt; the last
+/// kCacheSize factorisations are kept (least recently used dropped), so that an adaptive run,
+/// whose steps the controller puts on the geometric ladder quantise_dt(), and the step-doubling
+/// half steps, factorise each ladder rung once.
 class ThetaIntegrator : public Integrator {
 public:
     /// \throws std::invalid_argument for theta outside [0.5, 1] or an unknown linear solver.
     explicit ThetaIntegrator(IntegratorOptions options);
     int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
     bool is_explicit_limited() const override { return false; }
+    bool reuses_factorisations() const override { return true; }
     void reset() override;
     void begin(const SemiDiscrete& p, double first_dt) override;
 
+    /// Factorisations kept at once (an adaptive step of dt needs dt and dt / 2; the controller
+    /// moves between neighbouring rungs).
+    static constexpr int kCacheSize = 4;
+
 private:
-    // Assembles A and factorises I - theta dt A unless the factorisation in place has this dt
-    // (to 1e-10 relative).
-    void factorise_for(const SemiDiscrete& p, double dt);
+    struct Factorisation {
+        double dt;
+        long last_used;
+        LinearSolver solver;
+    };
+    // Assembles A and returns a factorisation of I - theta dt A: a cached one whose dt matches
+    // (to 1e-10 relative), else a new one replacing the least recently used.
+    const LinearSolver& factorise_for(const SemiDiscrete& p, double dt);
 
     bool have_a_ = false;
     SparseRowMatrix a_;
-    double factor_dt_ = -1.0;  // dt of the current factorisation (< 0: none)
-    LinearSolver solver_;
+    std::vector<Factorisation> cache_;  // at most kCacheSize
+    long uses_ = 0;
     StepWorkspace work_;
     Eigen::VectorXd rate_, at_, rhs_, next_;
 };
