@@ -9,6 +9,7 @@
 
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/solver.hpp"
+#include "sphheat/time/adaptive.hpp"
 
 using namespace sphheat;
 
@@ -162,4 +163,51 @@ TEST(Errors, BadParticlesAreNamed) {
                                0.375);
                     }),
                     "particle 0 at (50, 50, 50) has no neighbour"));
+}
+
+// The ladder of adaptive theta steps: rungs 2^(k/4), exact under repetition and doubling, and the
+// largest rung not above the input (against a brute-force search over k).
+TEST(AdaptiveLadder, RungsAreExactAndTheLargestNotAbove) {
+    for (double x : {1e-7, 3.3e-4, 0.001, 0.0625, 0.07, 0.99999999, 1.0, 1.5, 7.0, 1234.5}) {
+        const double r = ladder_dt(x);
+        double best = 0.0;
+        for (int k = -120; k <= 60; ++k) {
+            const double c = std::exp2(k / 4.0);
+            if (c <= x * (1 + 1e-15)) best = std::max(best, c);
+        }
+        EXPECT_LE(r, x) << x;
+        EXPECT_NEAR(r, best, 1e-14 * best) << x;
+        EXPECT_EQ(ladder_dt(r), r) << x;
+        EXPECT_EQ(ladder_dt(2.0 * r), 2.0 * r) << x;
+        EXPECT_NEAR(std::remainder(4.0 * std::log2(r), 1.0), 0.0, 1e-12) << x;
+    }
+}
+
+// The theta integrator keeps four factorisations: alternating between four dts factorises each
+// once; a fifth evicts the least recently used; results equal a fresh integrator's bit for bit.
+TEST(ThetaCache, FourFactorisationsKeptLeastRecentlyUsedDropped) {
+    Solver s = cube(0.25, 1);
+    s.set_convection({"all"}, 1.0, 0.0);
+    const SemiDiscrete& p = s.semi_discrete();
+    IntegratorOptions o;
+    o.name = "theta";
+    o.linear_solver = "direct";
+    auto cached = make_integrator(o);
+    Eigen::VectorXd t = Eigen::VectorXd::Ones(p.size());
+    const double dts[] = {0.1, 0.05, 0.2, 0.025};
+    for (int round = 0; round < 3; ++round)
+        for (double dt : dts) {
+            Eigen::VectorXd a = t, b = t;
+            cached->step(p, 0.0, a, dt);
+            auto fresh = make_integrator(o);
+            fresh->step(p, 0.0, b, dt);
+            ASSERT_TRUE(a == b) << "dt " << dt;
+        }
+    EXPECT_EQ(cached->stats().factorisations, 4);
+    Eigen::VectorXd a = t;
+    cached->step(p, 0.0, a, 0.3);   // evicts 0.1, the least recently used
+    cached->step(p, 0.0, a, 0.025); // still cached
+    EXPECT_EQ(cached->stats().factorisations, 5);
+    cached->step(p, 0.0, a, 0.1);
+    EXPECT_EQ(cached->stats().factorisations, 6);
 }

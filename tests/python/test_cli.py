@@ -141,6 +141,14 @@ BAD = [
     ("unknown face", lambda s: s.replace('patches = "all"', 'patches = ["x+", "top"]'), r"small\.toml:15: boundary: unknown patch 'top'"),
     ("probe outside", lambda s: s.replace("[1.0, 1.0, 1.0]]", "[1.0, 1.0, 1.5]]"), r"small\.toml:\d+: output\.probes: probe 2 at \(1, 1, 1\.5\) is outside"),
     ("dt too large", lambda s: s.replace("dt = 0.001", "dt = 0.5"), r"time\.dt = 0\.5 exceeds the forward Euler stability limit"),
+    ("dt neither number nor auto", lambda s: s.replace("dt = 0.001", 'dt = "fast"'),
+     r"small\.toml:\d+: time\.dt: expected a number or \"auto\", found \"fast\""),
+    ("rtol without auto", lambda s: s.replace("dt = 0.001", "dt = 0.001\nrtol = 1e-3"),
+     r"small\.toml:\d+: time\.rtol: applies only to adaptive steps: set time\.dt = \"auto\""),
+    ("negative rtol", lambda s: s.replace("dt = 0.001", 'dt = "auto"\nrtol = -1.0'), r"small\.toml:\d+: time\.rtol: must be >= 0"),
+    ("zero tolerances", lambda s: s.replace("dt = 0.001", 'dt = "auto"\nrtol = 0.0\natol = 0.0'),
+     r"time\.rtol: rtol and atol must not both be 0"),
+    ("negative dt_max", lambda s: s.replace("dt = 0.001", 'dt = "auto"\ndt_max = -1.0'), r"time\.dt_max: must be > 0, is -1"),
 ]
 
 
@@ -247,3 +255,26 @@ probes = [[0.5, 0.5, 0.5]]
     bad.write_text(bad.read_text().replace(f"\n3,", "\n3x,", 1))
     r = run_cli("check", case)
     assert r.returncode != 0 and re.search(r"faces\.csv:\d+: '3x' is not a finite number", r.stderr)
+
+
+def test_adaptive_case_equals_python_solver_bit_for_bit(tmp_path):
+    """time.dt = "auto" in a case file takes the steps of Solver.advance(t_end, "auto", ...) with
+    the same tolerances: the same accepted and rejected counts, the same temperatures bit for
+    bit (rkl2 and backward Euler with ILUT, whose steps lie on the ladder)."""
+    for integrator, extra, kw in [("rkl2", "", {}),
+                                  ("theta", 'linear_solver = "bicgstab_ilut"', dict(linear_solver="bicgstab_ilut"))]:
+        text = SMALL.replace("dt = 0.001", f'dt = "auto"\nrtol = 1e-4\natol = 1e-8\nintegrator = "{integrator}"\n{extra}')
+        text = text.replace("t_end = 0.05", "t_end = 0.5")
+        case = tmp_path / f"{integrator}.toml"
+        case.write_text(text)
+        out = tmp_path / integrator
+        r = run_cli("run", case, "--out", out, "--quiet", "--threads", "1")
+        assert r.returncode == 0, r.stderr
+        meta = json.loads((out / "run.json").read_text())
+        s = paper_solver("R", dx=0.2, threads=1)
+        s.temperature = 1.0
+        rep = s.advance(0.5, "auto", integrator=integrator, rtol=1e-4, atol=1e-8, **kw)
+        assert meta["adaptive"]["accepted"] == rep["accepted"] == s.steps_taken == meta["steps"]
+        assert meta["adaptive"]["rejected"] == rep["rejected"]
+        last = max(out.glob("fields_*.vtu"))
+        np.testing.assert_array_equal(meshio.read(last).point_data["T"], s.temperature)

@@ -59,7 +59,9 @@ def test_euler_integrator_is_the_default_bit_for_bit():
 ORDERS = [
     ("euler", {}, [1.0, 0.5, 0.25], 1, 1.00, 4.2e-3),
     ("rk2", {}, [1.0, 0.5, 0.25], 2, 2.01, 5.3e-6),
-    ("rkl2", {}, [10.0, 5.0, 2.5], 2, 2.04, 2.23e-4),
+    # rkl2 stages from the power-iteration estimate with stable_dt()'s margin (before: the
+    # Gershgorin bound, 1.86x larger; slope 2.04, finest error 2.23e-4 with 9, 6, 5 stages).
+    ("rkl2", {}, [10.0, 5.0, 2.5], 2, 1.99, 3.13e-4),
     ("theta", dict(theta=1.0), [25.0, 12.5, 6.25], 1, 0.97, 1.02e-1),
     ("theta", dict(theta=0.5), [6.25, 3.125, 1.5625], 2, 2.00, 1.02e-4),
 ]
@@ -202,12 +204,12 @@ def test_integrators_converge_on_the_two_pass_schemes(scheme):
 def test_adaptive_steps_meet_their_tolerance():
     """dt="auto" (step doubling): on case R at dx = 0.2 to t = 1, the error against the
     semi-discrete exact solution falls as rtol falls, the report counts accepted and rejected
-    steps. Measured (rkl2, atol 1e-8): rtol 1e-2 / 1e-3 / 1e-4 give errors 8.7e-3 / 2.3e-3 / 7.5e-4
-    in 12 / 21 / 43 steps; Crank-Nicolson at rtol 1e-3: 2.5e-3 in 18 steps. Bounds 1.5x."""
+    steps. Measured (rkl2, atol 1e-8): rtol 1e-2 / 1e-3 / 1e-4 give errors 8.1e-3 / 2.8e-3 / 7.0e-4
+    in 12 / 22 / 45 steps; Crank-Nicolson at rtol 1e-3: 2.5e-3 in 18 steps. Bounds 1.5x."""
     s = cube("R", "positive", dx=0.2)
     ref = semi_discrete_exact(s, np.ones(s.n_particles), T_END)
     errs = []
-    for rtol, bound in [(1e-2, 8.7e-3), (1e-3, 2.3e-3), (1e-4, 7.5e-4)]:
+    for rtol, bound in [(1e-2, 8.1e-3), (1e-3, 2.8e-3), (1e-4, 7.0e-4)]:
         s.temperature = 1.0
         s.time = 0.0
         r = s.advance(T_END, "auto", integrator="rkl2", rtol=rtol, atol=1e-8)
@@ -220,6 +222,26 @@ def test_adaptive_steps_meet_their_tolerance():
     r = s.advance(T_END, "auto", integrator="theta", theta=0.5, rtol=1e-3, atol=1e-8)
     assert np.abs(s.temperature - ref).max() / np.abs(ref).max() <= 1.5 * 2.5e-3
     assert r["accepted"] <= 30
+
+
+@pytest.mark.parametrize("theta, steps, factorisations, error", [(0.5, 23, 10, 1.80e-3), (1.0, 114, 11, 1.44e-2)],
+                         ids=["crank_nicolson", "backward_euler"])
+def test_adaptive_theta_steps_lie_on_the_ladder_and_reuse_factorisations(theta, steps, factorisations, error):
+    """dt="auto" with a factorising solver (sparse LU): the steps are rungs 2^(k/4) that grow by
+    doublings, so the cached factorisations serve many steps. Case R, dx = 0.2, to t = 1, rtol
+    1e-3, atol 1e-8, measured: Crank-Nicolson 23 steps, 10 factorisations (a free controller with
+    a factorisation per new dt: 18 steps, 36); backward Euler 114 steps, 11 factorisations (71,
+    146); errors against the semi-discrete exact solution 1.80e-3 and 1.44e-2. Bounds 1.5x."""
+    s = cube("R", "positive", dx=0.2)
+    ref = semi_discrete_exact(s, np.ones(s.n_particles), T_END)
+    s.temperature = 1.0
+    r = s.advance(T_END, "auto", integrator="theta", theta=theta, linear_solver="direct", rtol=1e-3, atol=1e-8)
+    st = s.integrator_stats
+    assert s.time == T_END and r["accepted"] <= 1.5 * steps
+    assert st["factorisations"] <= 1.5 * factorisations and st["linear_solves"] >= 3 * r["accepted"]
+    k = 4 * np.log2(r["next_dt"])
+    assert abs(k - round(k)) < 1e-9, r  # the next trial is a rung
+    assert np.abs(s.temperature - ref).max() / np.abs(ref).max() <= 1.5 * error
 
 
 def test_adaptive_explicit_steps_stay_under_the_limit():

@@ -26,7 +26,11 @@ public:
     explicit ThetaIntegrator(IntegratorOptions options);
     int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
     bool is_explicit_limited() const override { return false; }
-    bool reuses_factorisations() const override { return true; }
+    /// True for "direct" and "bicgstab_ilut", whose set-up costs many solves (measured: ILUT at
+    /// dx = 0.05 about 12 solves); the Jacobi preconditioner of "bicgstab" is only the diagonal,
+    /// so its adaptive steps are left free (measured: the ladder took 1.6x the backward Euler
+    /// steps of a free controller on case R, dx = 0.1, to t = 2).
+    bool reuses_factorisations() const override { return options_.linear_solver != "bicgstab"; }
     void reset() override;
     void begin(const SemiDiscrete& p, double first_dt) override;
 
