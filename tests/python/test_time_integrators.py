@@ -88,6 +88,32 @@ def test_temporal_order_on_case_r(case_r, name, kw, mults, order, measured, fine
     assert errs[-1] <= 1.5 * finest, errs
 
 
+@pytest.mark.slow
+def test_rkl2_order_at_10_to_40x_the_euler_limit_at_dx_005():
+    """Issue 11: rkl2 at 10-40 times the Euler limit at fixed dx = 0.05 (case R, 68,921
+    particles, stable_dt = 1.71e-3) is second order. Truth: rkl2 itself at dt = 0.2 / 128 (1.6x
+    the limit, its error about (1/14)^2 of the finest below), so the spatial error cancels; error
+    at t = 0.2 relative to the maximum. Measured: see MEASURED_RKL2_005; slope asserted within 0.25
+    of 2 and 0.15 of the measured one, the finest error bounded at 1.5x. About 40 s."""
+    from sphheat_core.paper import paper_solver
+    s = paper_solver("R", dx=0.05)
+    t_end = 0.2
+    ref = run(s, t_end / 128, t_end, integrator="rkl2")
+    limit = s.stable_dt()
+    dts, errs, stages = [], [], []
+    for m in (40.0, 20.0, 10.0):
+        dt = t_end / np.ceil(t_end / (m * limit))
+        t = run(s, dt, t_end, integrator="rkl2")
+        dts.append(dt)
+        errs.append(np.abs(t - ref).max() / np.abs(ref).max())
+        stages.append(s.integrator_stats["stages"])
+    slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
+    print(f"\nrkl2 dx 0.05: dt {['%.4g' % d for d in dts]} stages {stages} error {['%.3e' % e for e in errs]} slope {slope:.3f}")
+    measured_slope, measured_finest = MEASURED_RKL2_005
+    assert abs(slope - 2) <= 0.25 and abs(slope - measured_slope) <= 0.15, (slope, errs)
+    assert errs[-1] <= 1.5 * measured_finest, errs
+
+
 def test_backward_euler_keeps_the_maximum_principle_at_100x_the_euler_limit():
     """Backward Euler at dt = 100 stable_dt(): every temperature of every step stays within the range
     of the initial and boundary data (T0 = 1, ambient 0, a fixed face at 0.3), as the M-matrix
