@@ -91,14 +91,17 @@ def test_temporal_order_on_case_r(case_r, name, kw, mults, order, measured, fine
 @pytest.mark.slow
 def test_rkl2_order_at_10_to_40x_the_euler_limit_at_dx_005():
     """Issue 11: rkl2 at 10-40 times the Euler limit at fixed dx = 0.05 (case R, 68,921
-    particles, stable_dt = 1.71e-3) is second order. Truth: rkl2 itself at dt = 0.2 / 128 (1.6x
-    the limit, its error about (1/14)^2 of the finest below), so the spatial error cancels; error
-    at t = 0.2 relative to the maximum. Measured: see MEASURED_RKL2_005; slope asserted within 0.25
-    of 2 and 0.15 of the measured one, the finest error bounded at 1.5x. About 40 s."""
+    particles, stable_dt = 1.71e-3) is second order. Truth: rkl2 itself at dt = 1 / 256 (2.3x the
+    limit, 3 stages; its error about (1/4.3)^2 = 0.05 of the finest below), so the spatial error
+    cancels; error at t = 1 relative to the maximum. Measured: 40, 20, 10x (13, 9, 6 stages):
+    3.71e-3, 7.49e-4, 1.97e-4, fitted slope 2.14 (pairwise 2.31 and 1.97). At t = 0.2 the same
+    multiples are pre-asymptotic (slopes 2.8 and 3.4: the start-up layer dominates). Slope asserted
+    within 0.25 of 2 and 0.15 of the measured one, the finest error bounded at 1.5x. A few minutes
+    on a loaded machine."""
     from sphheat_core.paper import paper_solver
     s = paper_solver("R", dx=0.05)
-    t_end = 0.2
-    ref = run(s, t_end / 128, t_end, integrator="rkl2")
+    t_end = 1.0
+    ref = run(s, t_end / 256, t_end, integrator="rkl2")
     limit = s.stable_dt()
     dts, errs, stages = [], [], []
     for m in (40.0, 20.0, 10.0):
@@ -109,7 +112,7 @@ def test_rkl2_order_at_10_to_40x_the_euler_limit_at_dx_005():
         stages.append(s.integrator_stats["stages"])
     slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
     print(f"\nrkl2 dx 0.05: dt {['%.4g' % d for d in dts]} stages {stages} error {['%.3e' % e for e in errs]} slope {slope:.3f}")
-    measured_slope, measured_finest = MEASURED_RKL2_005
+    measured_slope, measured_finest = 2.14, 1.97e-4
     assert abs(slope - 2) <= 0.25 and abs(slope - measured_slope) <= 0.15, (slope, errs)
     assert errs[-1] <= 1.5 * measured_finest, errs
 
