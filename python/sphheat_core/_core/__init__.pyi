@@ -266,7 +266,7 @@ class Solver:
         """
         A solver on a particle cloud; the parameters are listed under ``Solver``.
         """
-    def advance(self, t_end: typing.SupportsFloat | typing.SupportsIndex, dt: typing.Any, integrator: str = 'euler', theta: typing.SupportsFloat | typing.SupportsIndex = 1.0, linear_solver: str = 'bicgstab', tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 1000, rtol: typing.SupportsFloat | typing.SupportsIndex = 0.001, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, dt_initial: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Any:
+    def advance(self, t_end: typing.SupportsFloat | typing.SupportsIndex, dt: typing.Any, integrator: str = 'euler', theta: typing.SupportsFloat | typing.SupportsIndex = 1.0, linear_solver: str = 'bicgstab', tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 1000, rtol: typing.SupportsFloat | typing.SupportsIndex = 0.001, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, dt_initial: typing.SupportsFloat | typing.SupportsIndex = 0.0, dt_max: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Any:
         """
         Advance the temperatures from `time` to `t_end` in steps of `dt`.
         
@@ -281,7 +281,9 @@ class Solver:
         integrator : str
             'euler' (forward Euler, the default), 'rk2' (Heun, second order), 'rkl2' (Runge-Kutta-Legendre
             super-time-stepping, second order, any dt: s stages with dt rho <= (s^2 + s - 2) / 2, rho the
-            Gershgorin bound of A) or 'theta' (implicit, any dt).
+            power-iteration estimate of the spectral radius of A with `stable_dt()`'s 5 % margin, never
+            above the Gershgorin bound) or 'theta' (implicit, any dt; with dt="auto" its steps are rungs
+            2^(k/4) of a geometric ladder, so that few factorisations serve the run).
         theta : float
             For 'theta': 1 backward Euler (first order, keeps the maximum principle for the positive
             scheme), 0.5 Crank-Nicolson (second order); in [0.5, 1].
@@ -296,6 +298,8 @@ class Solver:
             For dt="auto": relative and absolute (K) local error tolerances.
         dt_initial : float
             For dt="auto": first trial step (s); 0 takes (t_end - time) / 100.
+        dt_max : float
+            For dt="auto": largest step (s); 0 sets none (besides `stable_dt()` for 'euler' and 'rk2').
         
         Returns
         -------
