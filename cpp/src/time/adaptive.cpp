@@ -41,6 +41,7 @@ AdaptiveReport advance_adaptive(Integrator& integrator, const SemiDiscrete& p, d
     if (!(t_end > time)) return rep;
     const double span = t_end - origin;
     const int order = integrator_order(integrator.options());
+    integrator.begin_adaptive();
     const double cap = o.dt_max > 0.0 ? o.dt_max : span;
     auto rung = [&](double dt) { return o.ladder ? ladder_dt(dt) : dt; };
     double dt = rung(std::min(o.dt_initial > 0.0 ? o.dt_initial : span / 100.0, cap));

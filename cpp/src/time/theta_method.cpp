@@ -34,7 +34,13 @@ void ThetaIntegrator::reset() {
     cache_.clear();
 }
 
-void ThetaIntegrator::begin(const SemiDiscrete& p, double first_dt) { factorise_for(p, first_dt); }
+void ThetaIntegrator::begin(const SemiDiscrete& p, double first_dt) {
+    // A fixed-dt sequence reuses only the latest factorisation, as the integrator did before it
+    // had a cache: a second advance whose dt differs from an older cached one by round-off then
+    // factorises that dt anew, and its results stay bit for bit what they were.
+    any_cached_ = false;
+    factorise_for(p, first_dt);
+}
 
 const LinearSolver& ThetaIntegrator::factorise_for(const SemiDiscrete& p, double dt) {
     const int n = p.size();
@@ -50,6 +56,7 @@ const LinearSolver& ThetaIntegrator::factorise_for(const SemiDiscrete& p, double
     // depends only on the dt asked for and the cache's dts, so a resumed run that meets the same
     // dts uses factorisations of the same dts (each one a deterministic function of its dt).
     for (Factorisation& f : cache_) {
+        if (!any_cached_ && f.last_used != uses_ - 1) continue;  // only the latest
         if (std::abs(dt - f.dt) <= 1e-10 * dt) {
             f.last_used = uses_;
             return f.solver;

@@ -282,8 +282,9 @@ class Solver:
             'euler' (forward Euler, the default), 'rk2' (Heun, second order), 'rkl2' (Runge-Kutta-Legendre
             super-time-stepping, second order, any dt: s stages with dt rho <= (s^2 + s - 2) / 2, rho the
             power-iteration estimate of the spectral radius of A with `stable_dt()`'s 5 % margin, never
-            above the Gershgorin bound) or 'theta' (implicit, any dt; with dt="auto" its steps are rungs
-            2^(k/4) of a geometric ladder, so that few factorisations serve the run).
+            above the Gershgorin bound) or 'theta' (implicit, any dt; with dt="auto" and a factorising
+            linear_solver, 'direct' or 'bicgstab_ilut', its steps are rungs 2^(k/4) of a geometric ladder,
+            so that its four cached factorisations serve many steps).
         theta : float
             For 'theta': 1 backward Euler (first order, keeps the maximum principle for the positive
             scheme), 0.5 Crank-Nicolson (second order); in [0.5, 1].

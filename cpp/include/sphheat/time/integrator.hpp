@@ -65,6 +65,10 @@ public:
     /// that step would (the theta factorisation), so that a sequence resumed midway, whose first
     /// step differs from it by round-off, still uses the very same factorisation.
     virtual void begin(const SemiDiscrete& p, double first_dt) { (void)p; (void)first_dt; }
+    /// Called before a sequence of adaptive steps (advance_adaptive): the theta method then reuses
+    /// any cached factorisation whose dt matches, where after begin() it reuses only the latest
+    /// (so that fixed-dt runs take the factorisations they took before the cache, bit for bit).
+    virtual void begin_adaptive() {}
 
     const IntegratorOptions& options() const { return options_; }
     const IntegratorStats& stats() const { return stats_; }

@@ -33,6 +33,7 @@ public:
     bool reuses_factorisations() const override { return options_.linear_solver != "bicgstab"; }
     void reset() override;
     void begin(const SemiDiscrete& p, double first_dt) override;
+    void begin_adaptive() override { any_cached_ = true; }
 
     /// Factorisations kept at once (an adaptive step of dt needs dt and dt / 2; the controller
     /// moves between neighbouring rungs).
@@ -52,6 +53,7 @@ private:
     SparseRowMatrix a_;
     std::vector<Factorisation> cache_;  // at most kCacheSize
     long uses_ = 0;
+    bool any_cached_ = true;  // false after begin(): only the latest factorisation is reused
     StepWorkspace work_;
     Eigen::VectorXd rate_, at_, rhs_, next_;
 };
