@@ -476,7 +476,10 @@ dt : float or "auto"
 integrator : str
     'euler' (forward Euler, the default), 'rk2' (Heun, second order), 'rkl2' (Runge-Kutta-Legendre
     super-time-stepping, second order, any dt: s stages with dt rho <= (s^2 + s - 2) / 2, rho the
-    Gershgorin bound of A) or 'theta' (implicit, any dt).
+    power-iteration estimate of the spectral radius of A with `stable_dt()`'s 5 % margin, never
+    above the Gershgorin bound) or 'theta' (implicit, any dt; with dt="auto" and a factorising
+    linear_solver, 'direct' or 'bicgstab_ilut', its steps are rungs 2^(k/4) of a geometric ladder,
+    so that its four cached factorisations serve many steps).
 theta : float
     For 'theta': 1 backward Euler (first order, keeps the maximum principle for the positive
     scheme), 0.5 Crank-Nicolson (second order); in [0.5, 1].
@@ -491,6 +494,8 @@ rtol, atol : float
     For dt="auto": relative and absolute (K) local error tolerances.
 dt_initial : float
     For dt="auto": first trial step (s); 0 takes (t_end - time) / 100.
+dt_max : float
+    For dt="auto": largest step (s); 0 sets none (besides `stable_dt()` for 'euler' and 'rk2').
 
 Returns
 -------

@@ -59,7 +59,9 @@ def test_euler_integrator_is_the_default_bit_for_bit():
 ORDERS = [
     ("euler", {}, [1.0, 0.5, 0.25], 1, 1.00, 4.2e-3),
     ("rk2", {}, [1.0, 0.5, 0.25], 2, 2.01, 5.3e-6),
-    ("rkl2", {}, [10.0, 5.0, 2.5], 2, 2.04, 2.23e-4),
+    # rkl2 stages from the power-iteration estimate with stable_dt()'s margin (before: the
+    # Gershgorin bound, 1.86x larger; slope 2.04, finest error 2.23e-4 with 9, 6, 5 stages).
+    ("rkl2", {}, [10.0, 5.0, 2.5], 2, 1.99, 3.13e-4),
     ("theta", dict(theta=1.0), [25.0, 12.5, 6.25], 1, 0.97, 1.02e-1),
     ("theta", dict(theta=0.5), [6.25, 3.125, 1.5625], 2, 2.00, 1.02e-4),
 ]
@@ -84,6 +86,35 @@ def test_temporal_order_on_case_r(case_r, name, kw, mults, order, measured, fine
     assert abs(slope - order) <= 0.25, (slope, errs)
     assert abs(slope - measured) <= 0.15, (slope, errs)
     assert errs[-1] <= 1.5 * finest, errs
+
+
+@pytest.mark.slow
+def test_rkl2_order_at_10_to_40x_the_euler_limit_at_dx_005():
+    """Issue 11: rkl2 at 10-40 times the Euler limit at fixed dx = 0.05 (case R, 68,921
+    particles, stable_dt = 1.71e-3) is second order. Truth: rkl2 itself at dt = 1 / 256 (2.3x the
+    limit, 3 stages; its error about (1/4.3)^2 = 0.05 of the finest below), so the spatial error
+    cancels; error at t = 1 relative to the maximum. Measured: 40, 20, 10x (13, 9, 6 stages):
+    3.71e-3, 7.49e-4, 1.97e-4, fitted slope 2.14 (pairwise 2.31 and 1.97). At t = 0.2 the same
+    multiples are pre-asymptotic (slopes 2.8 and 3.4: the start-up layer dominates). Slope asserted
+    within 0.25 of 2 and 0.15 of the measured one, the finest error bounded at 1.5x. A few minutes
+    on a loaded machine."""
+    from sphheat_core.paper import paper_solver
+    s = paper_solver("R", dx=0.05)
+    t_end = 1.0
+    ref = run(s, t_end / 256, t_end, integrator="rkl2")
+    limit = s.stable_dt()
+    dts, errs, stages = [], [], []
+    for m in (40.0, 20.0, 10.0):
+        dt = t_end / np.ceil(t_end / (m * limit))
+        t = run(s, dt, t_end, integrator="rkl2")
+        dts.append(dt)
+        errs.append(np.abs(t - ref).max() / np.abs(ref).max())
+        stages.append(s.integrator_stats["stages"])
+    slope = np.polyfit(np.log(dts), np.log(errs), 1)[0]
+    print(f"\nrkl2 dx 0.05: dt {['%.4g' % d for d in dts]} stages {stages} error {['%.3e' % e for e in errs]} slope {slope:.3f}")
+    measured_slope, measured_finest = 2.14, 1.97e-4
+    assert abs(slope - 2) <= 0.25 and abs(slope - measured_slope) <= 0.15, (slope, errs)
+    assert errs[-1] <= 1.5 * measured_finest, errs
 
 
 def test_backward_euler_keeps_the_maximum_principle_at_100x_the_euler_limit():
@@ -202,12 +233,12 @@ def test_integrators_converge_on_the_two_pass_schemes(scheme):
 def test_adaptive_steps_meet_their_tolerance():
     """dt="auto" (step doubling): on case R at dx = 0.2 to t = 1, the error against the
     semi-discrete exact solution falls as rtol falls, the report counts accepted and rejected
-    steps. Measured (rkl2, atol 1e-8): rtol 1e-2 / 1e-3 / 1e-4 give errors 8.7e-3 / 2.3e-3 / 7.5e-4
-    in 12 / 21 / 43 steps; Crank-Nicolson at rtol 1e-3: 2.5e-3 in 18 steps. Bounds 1.5x."""
+    steps. Measured (rkl2, atol 1e-8): rtol 1e-2 / 1e-3 / 1e-4 give errors 8.1e-3 / 2.8e-3 / 7.0e-4
+    in 12 / 22 / 45 steps; Crank-Nicolson at rtol 1e-3: 2.5e-3 in 18 steps. Bounds 1.5x."""
     s = cube("R", "positive", dx=0.2)
     ref = semi_discrete_exact(s, np.ones(s.n_particles), T_END)
     errs = []
-    for rtol, bound in [(1e-2, 8.7e-3), (1e-3, 2.3e-3), (1e-4, 7.5e-4)]:
+    for rtol, bound in [(1e-2, 8.1e-3), (1e-3, 2.8e-3), (1e-4, 7.0e-4)]:
         s.temperature = 1.0
         s.time = 0.0
         r = s.advance(T_END, "auto", integrator="rkl2", rtol=rtol, atol=1e-8)
@@ -220,6 +251,26 @@ def test_adaptive_steps_meet_their_tolerance():
     r = s.advance(T_END, "auto", integrator="theta", theta=0.5, rtol=1e-3, atol=1e-8)
     assert np.abs(s.temperature - ref).max() / np.abs(ref).max() <= 1.5 * 2.5e-3
     assert r["accepted"] <= 30
+
+
+@pytest.mark.parametrize("theta, steps, factorisations, error", [(0.5, 23, 10, 1.80e-3), (1.0, 114, 11, 1.44e-2)],
+                         ids=["crank_nicolson", "backward_euler"])
+def test_adaptive_theta_steps_lie_on_the_ladder_and_reuse_factorisations(theta, steps, factorisations, error):
+    """dt="auto" with a factorising solver (sparse LU): the steps are rungs 2^(k/4) that grow by
+    doublings, so the cached factorisations serve many steps. Case R, dx = 0.2, to t = 1, rtol
+    1e-3, atol 1e-8, measured: Crank-Nicolson 23 steps, 10 factorisations (a free controller with
+    a factorisation per new dt: 18 steps, 36); backward Euler 114 steps, 11 factorisations (71,
+    146); errors against the semi-discrete exact solution 1.80e-3 and 1.44e-2. Bounds 1.5x."""
+    s = cube("R", "positive", dx=0.2)
+    ref = semi_discrete_exact(s, np.ones(s.n_particles), T_END)
+    s.temperature = 1.0
+    r = s.advance(T_END, "auto", integrator="theta", theta=theta, linear_solver="direct", rtol=1e-3, atol=1e-8)
+    st = s.integrator_stats
+    assert s.time == T_END and r["accepted"] <= 1.5 * steps
+    assert st["factorisations"] <= 1.5 * factorisations and st["linear_solves"] >= 3 * r["accepted"]
+    k = 4 * np.log2(r["next_dt"])
+    assert abs(k - round(k)) < 1e-9, r  # the next trial is a rung
+    assert np.abs(s.temperature - ref).max() / np.abs(ref).max() <= 1.5 * error
 
 
 def test_adaptive_explicit_steps_stay_under_the_limit():

@@ -56,12 +56,19 @@ public:
     virtual int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) = 0;
     /// \returns true when dt is bounded by the forward Euler limit (euler, rk2).
     virtual bool is_explicit_limited() const = 0;
+    /// \returns true when the integrator keeps work per step length (a factorisation), so that
+    /// adaptive steps should come from a small set of dts (AdaptiveOptions::ladder).
+    virtual bool reuses_factorisations() const { return false; }
     /// Drops everything derived from the operator (call after the problem changed).
     virtual void reset() {}
     /// Called before a sequence of steps whose first step has length `first_dt`: prepares what
     /// that step would (the theta factorisation), so that a sequence resumed midway, whose first
     /// step differs from it by round-off, still uses the very same factorisation.
     virtual void begin(const SemiDiscrete& p, double first_dt) { (void)p; (void)first_dt; }
+    /// Called before a sequence of adaptive steps (advance_adaptive): the theta method then reuses
+    /// any cached factorisation whose dt matches, where after begin() it reuses only the latest
+    /// (so that fixed-dt runs take the factorisations they took before the cache, bit for bit).
+    virtual void begin_adaptive() {}
 
     const IntegratorOptions& options() const { return options_; }
     const IntegratorStats& stats() const { return stats_; }
