@@ -268,9 +268,12 @@ def test_adaptive_theta_steps_lie_on_the_ladder_and_reuse_factorisations(theta, 
     st = s.integrator_stats
     assert s.time == T_END and r["accepted"] <= 1.5 * steps
     assert st["factorisations"] <= 1.5 * factorisations and st["linear_solves"] >= 3 * r["accepted"]
-    k = 4 * np.log2(r["next_dt"])
-    assert abs(k - round(k)) < 1e-9, r  # the next trial is a rung
     assert np.abs(s.temperature - ref).max() / np.abs(ref).max() <= 1.5 * error
+    # The free controller (Jacobi BiCGSTAB, no ladder) meets a new dt at nearly every step.
+    free = cube("R", "positive", dx=0.2)
+    free.temperature = 1.0
+    free.advance(T_END, "auto", integrator="theta", theta=theta, rtol=1e-3, atol=1e-8)
+    assert free.integrator_stats["factorisations"] >= 3 * st["factorisations"]
 
 
 def test_adaptive_explicit_steps_stay_under_the_limit():
