@@ -242,7 +242,8 @@ public:
     /// \returns the rows `rows` (distinct particle ids, any order) of the positive scheme's stencil
     /// weights, operator A and boundary vector b under the current conditions, assembled from those
     /// particles and their halo only (discretisation/positive_rows.hpp): the same rows, bit for bit,
-    /// as semi_discrete().direct and direct_b. For tests of the assembly a distributed run would use.
+    /// as semi_discrete().direct and direct_b. For tests of the assembly a distributed run would use;
+    /// the per-particle boundary data come from prepare(), which also builds the solver's own A.
     /// \throws std::invalid_argument for the paper and damped schemes, or bad rows (naming them).
     PositiveRows operator_rows(const std::vector<int>& rows);
     /// \returns lambda grad T at the current temperatures (N x 3). Paper and damped schemes: from

@@ -428,9 +428,10 @@ class Solver:
         
         The rows are built as one process of a distributed run would build the rows it owns: from the
         particles ``rows``, the particles within the support ``2h`` of one of them (the halo, found by a
-        neighbour search over the rows' bounding box widened by ``2h``), and their per-particle data; no
-        neighbour list or operator of the whole cloud is used. They equal the same rows of
-        :meth:`semi_discrete_operator` and :meth:`positive_stencils` bit for bit.
+        neighbour search over the rows' bounding box widened by ``2h``), and their per-particle data; the
+        assembly uses no neighbour list or operator of the whole cloud. (This method takes the
+        per-particle boundary data from the solver, which prepares its own operator first.) The rows
+        equal the same rows of :meth:`semi_discrete_operator` and :meth:`positive_stencils` bit for bit.
         
         Parameters
         ----------
