@@ -58,7 +58,7 @@ def run(sphheat: str, case: Path, out: Path, threads: int) -> dict:
             "fields": len(list(out.glob("fields_*.vtu")))}
 
 
-def main() -> None:
+def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--threads", type=int, default=2)
@@ -66,7 +66,7 @@ def main() -> None:
     ap.add_argument("--sphheat", default=shutil.which("sphheat") or "sphheat")
     ap.add_argument("--extra", default="", help="lines added to the [output] table of the run with outputs "
                     "(e.g. 'precision = \"float32\"')")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
 
     text = args.case.read_text()
     with tempfile.TemporaryDirectory(prefix="sphheat_output_bench_") as tmp:
@@ -100,6 +100,7 @@ def main() -> None:
     print(f"CPU time (both threads and the writer, set-up included): {o['cpu']:.2f} s against {b['cpu']:.2f} s bare: "
           f"outputs {100 * (o['cpu'] - b['cpu']) / o['cpu']:.1f} % of it")
     sys.stdout.flush()
+    return {"medians": med, "runs": rows, "share": share}
 
 
 if __name__ == "__main__":

@@ -181,12 +181,11 @@ void check_case_dt(const CaseFile& cf, Solver& s) {
 
 bool has_exact(const CaseFile& cf) { return cf.exact != "none"; }
 
-
 // Both exact solutions are separable, T = f(x) f(y) f(z) (paper_r) or 1 + f(x) + f(y) + f(z)
 // (paper_n), with the 1-D slab f of exact.hpp, the very function case_r and case_n evaluate. On a
 // lattice the particles share few coordinate values (41 at dx = 0.05 against 68,921 particles), so
-// the field is f at the distinct values, indexed: the same bits as case_r / case_n, at a fraction of its
-// cost (each output evaluated the series 3N times).
+// the field is f at the distinct values, indexed: the same bits as case_r / case_n, at a fraction
+// of their cost (each output evaluated the series 3N times).
 struct SeparableExact {
     std::vector<double> values;  // distinct coordinates, sorted
     std::vector<int> index;      // 3N: position of each particle coordinate in `values`
