@@ -549,7 +549,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         const long rejected = adaptive ? rejected_before + s.adaptive_report().rejected : 0;
         char name[64];
         std::snprintf(name, sizeof name, "fields_%06ld.vtu", step);
-        files.write((out / name).string(), std::function<std::string()>([&, data, step, t] {
+        files.write((out / name).string(), std::function<std::string()>([&, data, step, t, adaptive, next_dt, rejected] {
                         VtuFields f;
                         f.scalars.emplace_back("T", &data->temperature);
                         f.keep_double.push_back("T");  // a restart reads it back exactly
