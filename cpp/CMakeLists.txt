@@ -17,12 +17,15 @@ add_library(sphheat STATIC
   src/parallel.cpp
   src/bandwidth.cpp
   src/discretisation/neighbours.cpp
+  src/physics/datum.cpp
   src/physics/boundary_conditions.cpp
   src/discretisation/classify.cpp
   src/discretisation/operators.cpp
   src/discretisation/positive_laplacian.cpp
   src/discretisation/stencil_gradient.cpp
   src/time/semi_discrete.cpp
+  src/time/forcing.cpp
+  src/time/boundary_forcing.cpp
   src/time/stepping.cpp
   src/time/stability.cpp
   src/time/integrator.cpp

@@ -352,12 +352,12 @@ PYBIND11_MODULE(_core, m) {
              }, py::arg("rho"), py::arg("c"), py::arg("conductivity"), doc::set_material)
         .def("set_source", [](Solver& s, const ArrayIn& q) { s.set_source(broadcast_scalar(view(q), s.n_particles(), "source", false)); },
              py::arg("q"), doc::set_source)
-        .def("set_temperature", &Solver::set_temperature, py::arg("patches"), py::arg("value"), doc::set_temperature)
+        .def("set_temperature", [](Solver& s, const std::vector<std::string>& p, double v) { s.set_temperature(p, v); }, py::arg("patches"), py::arg("value"), doc::set_temperature)
         .def("set_temperature", [](Solver& s, const std::string& p, double v) { s.set_temperature(one(p), v); },
              py::arg("patches"), py::arg("value"), doc::one_patch)
-        .def("set_flux", &Solver::set_flux, py::arg("patches"), py::arg("q"), doc::set_flux)
+        .def("set_flux", [](Solver& s, const std::vector<std::string>& p, double q) { s.set_flux(p, q); }, py::arg("patches"), py::arg("q"), doc::set_flux)
         .def("set_flux", [](Solver& s, const std::string& p, double q) { s.set_flux(one(p), q); }, py::arg("patches"), py::arg("q"), doc::one_patch)
-        .def("set_convection", &Solver::set_convection, py::arg("patches"), py::arg("alpha"), py::arg("ambient"), doc::set_convection)
+        .def("set_convection", [](Solver& s, const std::vector<std::string>& p, double a, double t) { s.set_convection(p, a, t); }, py::arg("patches"), py::arg("alpha"), py::arg("ambient"), doc::set_convection)
         .def("set_convection", [](Solver& s, const std::string& p, double a, double t) { s.set_convection(one(p), a, t); },
              py::arg("patches"), py::arg("alpha"), py::arg("ambient"), doc::one_patch)
         .def_property("temperature", &Solver::temperature,

@@ -8,6 +8,8 @@
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/discretisation/stencil_gradient.hpp"
 #include "sphheat/parallel.hpp"
+#include "sphheat/time/boundary_forcing.hpp"
+#include "sphheat/time/forcing.hpp"
 #include "sphheat/time/stability.hpp"
 
 namespace sphheat {
@@ -98,6 +100,20 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
     source_ = Eigen::VectorXd::Zero(n);
     bcs_.assign(particles_.patch_names().size(), BoundaryCondition::flux(0.0));
     temperature_ = Eigen::VectorXd::Zero(n);
+    // Memberships are grouped by ascending particle, so counting per patch gives each particle's
+    // position in patch_particles().
+    std::vector<int> count(particles_.patch_names().size(), 0);
+    member_index_.resize(particles_.member_patch().size());
+    for (size_t k = 0; k < member_index_.size(); ++k) member_index_[k] = count[static_cast<size_t>(particles_.member_patch()[k])]++;
+}
+
+std::vector<int> Solver::patch_particles(const std::string& name) const {
+    const int id = particles_.patch_id(name);
+    std::vector<int> out;
+    for (int i = 0; i < n_particles(); ++i)
+        for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k)
+            if (particles_.member_patch()[static_cast<size_t>(k)] == id) out.push_back(i);
+    return out;
 }
 
 Solver Solver::box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx, double h_over_dx,
@@ -193,9 +209,31 @@ void Solver::set_source(Eigen::VectorXd q) {
     if (q.size() != n_particles()) throw std::invalid_argument("source needs one value per particle (" + std::to_string(n_particles()) + ")");
     for (int i = 0; i < q.size(); ++i)
         if (!std::isfinite(q[i])) throw std::invalid_argument("source of " + describe_particle(particles_, i) + " is not finite");
+    const bool was_table = source_data_.varies_in_time();
     source_ = std::move(q);
-    // The source enters only the constant part of the rate: no operator needs rebuilding.
-    if (ready_) problem_.source = source_;
+    source_data_ = Datum();
+    // The source enters only the constant part of the rate: no operator needs rebuilding (unless
+    // a table's forcing must go).
+    if (was_table) invalidate();
+    else if (ready_) problem_.source = source_;
+}
+
+void Solver::set_source(const Datum& q) {
+    check_datum(q, "source Q");
+    if (q.kind() == Datum::Kind::per_particle) {
+        if (q.size() != n_particles())
+            throw std::invalid_argument("source Q has " + std::to_string(q.size()) + " values for " + std::to_string(n_particles()) +
+                                        " particles");
+        set_source(q.values());
+        return;
+    }
+    if (q.kind() == Datum::Kind::constant) {
+        set_source(Eigen::VectorXd::Constant(n_particles(), q.constant()));
+        return;
+    }
+    source_ = Eigen::VectorXd::Constant(n_particles(), q.at(time_, 0));
+    source_data_ = q;
+    invalidate();
 }
 
 std::vector<int> Solver::select(const std::vector<std::string>& patches) const {
@@ -211,18 +249,44 @@ std::vector<int> Solver::select(const std::vector<std::string>& patches) const {
     return ids;
 }
 
+Datum Solver::resolve(const Datum& d, int patch, const std::string& what) const {
+    if (d.kind() != Datum::Kind::per_particle) return d;
+    const std::string& name = particles_.patch_names()[static_cast<size_t>(patch)];
+    const std::vector<int> members = patch_particles(name);
+    const Eigen::Index m = static_cast<Eigen::Index>(members.size());
+    if (d.size() == m) return d;
+    if (d.size() == n_particles()) {
+        Eigen::VectorXd v(m);
+        for (Eigen::Index r = 0; r < m; ++r) v[r] = d.values()[members[static_cast<size_t>(r)]];
+        return Datum::per_particle(std::move(v));
+    }
+    throw std::invalid_argument(what + " on patch '" + name + "' has " + std::to_string(d.size()) + " values; give " +
+                                std::to_string(m) + " (one per particle of the patch, in the order of patch_particles('" + name +
+                                "')) or " + std::to_string(n_particles()) + " (one per particle)");
+}
+
 void Solver::set_boundary(const std::vector<std::string>& patches, const BoundaryCondition& bc) {
     const std::vector<int> ids = select(patches);
-    for (int p : ids) validate(bc, "patch '" + particles_.patch_names()[static_cast<size_t>(p)] + "'");
-    for (int p : ids) bcs_[static_cast<size_t>(p)] = bc;
+    std::vector<BoundaryCondition> resolved;
+    for (int p : ids) {
+        BoundaryCondition b = bc;
+        const std::string where = "patch '" + particles_.patch_names()[static_cast<size_t>(p)] + "'";
+        validate(b, where);
+        const std::string kind = to_string(b.kind);
+        b.value = resolve(b.value, p, kind + (b.kind == BoundaryKind::flux ? " q" : " value"));
+        b.alpha = resolve(b.alpha, p, "convection alpha");
+        b.ambient = resolve(b.ambient, p, "convection ambient");
+        resolved.push_back(std::move(b));
+    }
+    for (size_t j = 0; j < ids.size(); ++j) bcs_[static_cast<size_t>(ids[j])] = std::move(resolved[j]);
     invalidate();
 }
 
-void Solver::set_temperature(const std::vector<std::string>& patches, double value) {
+void Solver::set_temperature(const std::vector<std::string>& patches, const Datum& value) {
     set_boundary(patches, BoundaryCondition::temperature(value));
 }
-void Solver::set_flux(const std::vector<std::string>& patches, double q) { set_boundary(patches, BoundaryCondition::flux(q)); }
-void Solver::set_convection(const std::vector<std::string>& patches, double alpha, double ambient) {
+void Solver::set_flux(const std::vector<std::string>& patches, const Datum& q) { set_boundary(patches, BoundaryCondition::flux(q)); }
+void Solver::set_convection(const std::vector<std::string>& patches, const Datum& alpha, const Datum& ambient) {
     set_boundary(patches, BoundaryCondition::convection(alpha, ambient));
 }
 
@@ -246,15 +310,9 @@ Solver::FaceCondition Solver::face_condition(int i, int k) const {
     // conductivity; dividing by |Lambda n| gives the unit-normal form n' . grad T = kappa.
     const Eigen::Vector3d a = material_.conductivity.row(i).transpose().cwiseProduct(particles_.member_normal().row(k).transpose());
     const double scale = 1.0 / a.norm();
-    FaceCondition f{a * scale, 0.0, 0.0};
     const BoundaryCondition& bc = bcs_[static_cast<size_t>(particles_.member_patch()[static_cast<size_t>(k)])];
-    if (bc.kind == BoundaryKind::flux) {
-        f.c0 = bc.value * scale;
-    } else if (bc.kind == BoundaryKind::convection) {
-        f.c0 = bc.alpha * bc.ambient * scale;
-        f.c1 = -bc.alpha * scale;
-    }
-    return f;
+    const FaceCoefficients c = face_coefficients(bc, time_, member_index_[static_cast<size_t>(k)], scale, temperature_[i]);
+    return FaceCondition{a * scale, c.c0, c.c1};
 }
 
 void Solver::prepare() {
@@ -300,7 +358,8 @@ void Solver::prepare() {
         if (classes_.cls[static_cast<size_t>(i)] != ParticleClass::dirichlet) continue;
         const int k = classes_.membership[static_cast<size_t>(i)];
         p.fixed[static_cast<size_t>(i)] = 1;
-        p.fixed_value[i] = bcs_[static_cast<size_t>(particles_.member_patch()[static_cast<size_t>(k)])].value;
+        p.fixed_value[i] = bcs_[static_cast<size_t>(particles_.member_patch()[static_cast<size_t>(k)])].value.at(
+            time_, member_index_[static_cast<size_t>(k)]);
     }
     p.damp_s = SparseRowMatrix();
     if (options_.scheme == Scheme::damped && options_.damping > 0.0) {
@@ -312,6 +371,7 @@ void Solver::prepare() {
     }
     p.threads = options_.threads;
     prepare_positive();
+    build_forcing();
     stable_dt_ = -1.0;
     gershgorin_dt_ = options_.scheme == Scheme::positive ? sphheat::gershgorin_dt(p.direct, p.fixed) : -1.0;
     ready_ = true;
@@ -347,27 +407,63 @@ void Solver::prepare_positive() {
     PositiveLaplacianOptions po;
     po.compact = options_.support == Support::compact;
     positive_ = positive_laplacian(ctx, material_.conductivity, div_lambda, p.fixed, ghost, options_.threads, po);
-    // The diagonal is -sum_j w_ij (taken in the assembly) plus these boundary terms.
+    // The diagonal is -sum_j w_ij (taken in the assembly) plus the boundary terms (one routine,
+    // shared with the forcing that re-evaluates them when the data vary).
     Eigen::VectorXd diag = Eigen::VectorXd::Zero(n);
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
-    for (int i = 0; i < n; ++i) {
-        if (p.fixed[static_cast<size_t>(i)]) continue;
-        for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k) {
-            diag[i] += positive_.beta[k] * c1[k];
-            rhs[i] += positive_.beta[k] * c0[k];
-        }
-    }
-    // Edge and corner rows: the mixed derivative n'_a^T H n'_b their stencil cannot reproduce is
-    // given by the two face conditions, differentiated along the faces:
-    // n'_b . grad(n'_a . grad T) = c1_a kappa_b (and symmetrically); the average is used.
-    // With c1 <= 0 and gamma >= 0 the diagonal only grows more negative.
-    for (const MixedMoment& mm : positive_.mixed) {
-        const int i = mm.particle;
-        diag[i] -= mm.gamma * c1[mm.a] * c1[mm.b];
-        rhs[i] -= 0.5 * mm.gamma * (c1[mm.a] * c0[mm.b] + c1[mm.b] * c0[mm.a]);
-    }
+    std::vector<int> rows, begin(static_cast<size_t>(n) + 1);
+    for (int i = 0; i <= n; ++i) begin[static_cast<size_t>(i)] = particles_.patch_begin(i);
+    for (int i = 0; i < n; ++i)
+        if (!p.fixed[static_cast<size_t>(i)] && particles_.patch_count(i) > 0) rows.push_back(i);
+    fold_face_conditions(rows, begin, positive_.beta, positive_.mixed, c0, c1, diag, rhs);
     p.direct = assemble_positive_operator(positive_.weights, diag, p.inv_rho_c, p.fixed, options_.threads);
     p.direct_b = p.inv_rho_c.cwiseProduct(rhs);
+}
+
+void Solver::build_forcing() {
+    SemiDiscrete& p = problem_;
+    p.forcing.reset();
+    p.operator_version = 0;
+    bool varies = source_data_.varies_in_time();
+    for (const BoundaryCondition& bc : bcs_) varies = varies || bc.varies();
+    if (!varies) return;  // the constant-data path: nothing is re-evaluated
+    const int n = n_particles();
+    BoundaryModel m;
+    m.conditions = bcs_;
+    m.begin.resize(static_cast<size_t>(n) + 1);
+    for (int i = 0; i <= n; ++i) m.begin[static_cast<size_t>(i)] = particles_.patch_begin(i);
+    m.patch = particles_.member_patch();
+    m.index = member_index_;
+    m.scale = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m.patch.size()));
+    for (int i = 0; i < n; ++i) {
+        for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k) {
+            const Eigen::Vector3d a =
+                material_.conductivity.row(i).transpose().cwiseProduct(particles_.member_normal().row(k).transpose());
+            m.scale[k] = 1.0 / a.norm();
+        }
+    }
+    auto f = std::make_shared<BoundaryForcing>(std::move(m));
+    if (options_.scheme == Scheme::positive) {
+        f->set_positive(positive_, p.direct, p.fixed);
+    } else {
+        std::vector<int> type_i(static_cast<size_t>(n), -1);
+        for (int i = 0; i < n; ++i)
+            if (classes_.cls[static_cast<size_t>(i)] == ParticleClass::type_i) type_i[static_cast<size_t>(i)] = classes_.membership[static_cast<size_t>(i)];
+        f->set_two_pass(gradient_.k, type_i, particles_.patch_names());
+    }
+    std::vector<int> fixed, membership;
+    for (int i = 0; i < n; ++i) {
+        if (!p.fixed[static_cast<size_t>(i)]) continue;
+        fixed.push_back(i);
+        membership.push_back(classes_.membership[static_cast<size_t>(i)]);
+    }
+    f->set_fixed(fixed, membership);
+    f->set_source(source_data_);
+    p.forcing = std::move(f);
+}
+
+void Solver::refresh_data() {
+    if (problem_.forcing) at_stage(problem_, time_, temperature_);
 }
 
 const PositiveLaplacian& Solver::positive_stencils() {
@@ -429,6 +525,7 @@ AdaptiveReport Solver::advance_adaptive(double t_end, const IntegratorOptions& o
     }
     Integrator& integrator = integrator_for(options);
     prepare();
+    refresh_data();
     impose_dirichlet();
     AdaptiveOptions o = adaptive;
     if (integrator.is_explicit_limited()) o.dt_max = o.dt_max > 0.0 ? std::min(o.dt_max, stable_dt()) : stable_dt();
@@ -440,6 +537,7 @@ AdaptiveReport Solver::advance_adaptive(double t_end, const IntegratorOptions& o
 
 SteadyReport Solver::solve_steady(const SteadyOptions& options) {
     prepare();
+    refresh_data();  // the data at time()
     impose_dirichlet();
     const Eigen::VectorXd capacity =
         particles_.volumes().cwiseProduct(material_.rho).cwiseProduct(material_.c);
@@ -481,6 +579,7 @@ bool Solver::advance_from(double origin, long done, double t_end, double dt, con
     Integrator& integrator = integrator_for(options);
     check_dt(dt, integrator);
     prepare();
+    refresh_data();
     impose_dirichlet();
     const double t0 = origin;
     // The 1e-9 keeps round-off in (t_end - t0)/dt from adding a sliver of a step.
@@ -531,7 +630,15 @@ SparseRowMatrix Solver::type_ii_interpolation() {
 
 Eigen::VectorXd Solver::kappa() {
     prepare();
-    return kappa_c0_ + kappa_c1_.cwiseProduct(temperature_);
+    if (!problem_.forcing) return kappa_c0_ + kappa_c1_.cwiseProduct(temperature_);
+    // Data that vary: the conditions at time().
+    Eigen::VectorXd kap = Eigen::VectorXd::Zero(n_particles());
+    for (int i = 0; i < n_particles(); ++i) {
+        if (classes_.cls[static_cast<size_t>(i)] != ParticleClass::type_i) continue;
+        const FaceCondition f = face_condition(i, classes_.membership[static_cast<size_t>(i)]);
+        kap[i] = f.c0 + f.c1 * temperature_[i];
+    }
+    return kap;
 }
 
 Points Solver::flux() {
@@ -541,10 +648,19 @@ Points Solver::flux() {
         apply_flux(problem_, temperature_, q, true);
         return q;
     }
-    // The ghosts' kappa at the current temperatures, then the fit over each stencil.
+    // The ghosts' kappa at the current temperatures (and at time() when the data vary), then the
+    // fit over each stencil.
     Eigen::VectorXd kap(ghost_c0_.size());
     const auto& owner = particles_.member_particle();
-    for (Eigen::Index k = 0; k < kap.size(); ++k) kap[k] = ghost_c0_[k] + ghost_c1_[k] * temperature_[owner[static_cast<size_t>(k)]];
+    for (Eigen::Index k = 0; k < kap.size(); ++k) {
+        const int i = owner[static_cast<size_t>(k)];
+        if (problem_.forcing && !problem_.fixed[static_cast<size_t>(i)]) {
+            const FaceCondition f = face_condition(i, static_cast<int>(k));
+            kap[k] = f.c0 + f.c1 * temperature_[i];
+        } else {
+            kap[k] = ghost_c0_[k] + ghost_c1_[k] * temperature_[i];
+        }
+    }
     q = stencil_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, positive_.weights, ghost_normal_, kap,
                          temperature_, options_.threads);
     for (int d = 0; d < 3; ++d) q.col(d) = q.col(d).cwiseProduct(material_.conductivity.col(d));

@@ -118,19 +118,29 @@ public:
     const Material& material() const { return material_; }
     /// Sets the volumetric heat source Q (N values, W/m^3, > 0 heats).
     void set_source(Eigen::VectorXd q);
-    /// \returns Q (N values).
+    /// Sets Q from a datum: a constant, N values (per particle) or a table Q(t), uniform in space,
+    /// evaluated at each stage time (held constant outside the table).
+    /// \throws std::invalid_argument for a wrong length or a non-finite entry, naming it.
+    void set_source(const Datum& q);
+    /// \returns Q (N values; for a table, its value at the time() of the set_source call).
     const Eigen::VectorXd& source() const { return source_; }
 
     // --- boundary conditions --------------------------------------------------------------------
     /// Sets the condition of the named patches ("all" selects every patch).
     /// \throws std::invalid_argument naming an unknown patch or a bad value.
     void set_boundary(const std::vector<std::string>& patches, const BoundaryCondition& bc);
+    /// Each datum of `bc` (Datum) is a constant, a table in time, or one value per particle: either
+    /// one per particle of the patch, in the order of patch_particles(name) (with a single patch
+    /// named), or one per particle of the cloud (N values, indexed by particle).
     /// 1st kind: T = value on the patches.
-    void set_temperature(const std::vector<std::string>& patches, double value);
+    void set_temperature(const std::vector<std::string>& patches, const Datum& value);
     /// 2nd kind: lambda dT/dn = q on the patches (n outward, q > 0 heats the body).
-    void set_flux(const std::vector<std::string>& patches, double q);
+    void set_flux(const std::vector<std::string>& patches, const Datum& q);
     /// 3rd kind: lambda dT/dn = alpha (ambient - T) on the patches.
-    void set_convection(const std::vector<std::string>& patches, double alpha, double ambient);
+    void set_convection(const std::vector<std::string>& patches, const Datum& alpha, const Datum& ambient);
+    /// \returns the particles on patch `name`, ascending: the order of per-patch data.
+    /// \throws std::invalid_argument for an unknown patch.
+    std::vector<int> patch_particles(const std::string& name) const;
     /// \returns the condition of each patch (P entries).
     const std::vector<BoundaryCondition>& boundary_conditions() const { return bcs_; }
 
@@ -181,8 +191,8 @@ public:
                                     const std::function<bool(long, double)>& after_step = nullptr);
     /// One forward Euler step of length dt (same checks as advance).
     void step(double dt);
-    /// Sets the temperatures to the steady state A T = -b (time() unchanged), starting an
-    /// iterative solve from the current temperatures. See steady_state.hpp for the all-flux cases.
+    /// Sets the temperatures to the steady state A T = -b (time() unchanged), with data that vary
+    /// in time taken at time(), starting an iterative solve from the current temperatures. See steady_state.hpp for the all-flux cases.
     /// \throws std::invalid_argument when no steady state exists or its level is undetermined
     /// (messages say why and what to change); std::runtime_error when the solve does not converge.
     SteadyReport solve_steady(const SteadyOptions& options = {});
@@ -255,6 +265,10 @@ private:
     Integrator& integrator_for(const IntegratorOptions& options);
     void impose_dirichlet();
     void prepare_positive();
+    // Data that vary in time: the forcing of problem_ (none when nothing varies) and its use.
+    void build_forcing();
+    void refresh_data();
+    Datum resolve(const Datum& d, int patch, const std::string& what) const;
     /// The condition of membership k of particle i as n' . grad T = kappa = c0 + c1 T
     /// (n' = Lambda n / |Lambda n|; c0 = c1 = 0 for a temperature patch).
     struct FaceCondition {
@@ -275,7 +289,9 @@ private:
     mutable bool plain_ready_ = false;
     Material material_;
     Eigen::VectorXd source_;
-    std::vector<BoundaryCondition> bcs_;
+    std::vector<BoundaryCondition> bcs_;  // per-particle data in patch order (resolve)
+    Datum source_data_;                   // source_ as given (a table varies in time)
+    std::vector<int> member_index_;       // M: position of each membership's particle in its patch
     Eigen::VectorXd temperature_;
     double time_ = 0.0;
     long steps_ = 0;

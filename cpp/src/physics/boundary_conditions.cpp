@@ -15,15 +15,34 @@ std::string to_string(BoundaryKind kind) {
     return "unknown";
 }
 
-void validate(const BoundaryCondition& bc, const std::string& where) {
-    std::ostringstream s;
-    if (!std::isfinite(bc.value) || !std::isfinite(bc.alpha) || !std::isfinite(bc.ambient)) {
-        s << to_string(bc.kind) << " condition on " << where << " has a non-finite value";
-        throw std::invalid_argument(s.str());
+bool BoundaryCondition::varies() const {
+    if (kind == BoundaryKind::convection) return alpha.varies_in_time() || ambient.varies_in_time();
+    return value.varies_in_time();
+}
+
+bool BoundaryCondition::operator_varies() const {
+    return kind == BoundaryKind::convection && alpha.varies_in_time();
+}
+
+FaceCoefficients face_coefficients(const BoundaryCondition& bc, double time, Eigen::Index index, double scale, double) {
+    FaceCoefficients f;
+    if (bc.kind == BoundaryKind::flux) {
+        f.c0 = bc.value.at(time, index) * scale;
+    } else if (bc.kind == BoundaryKind::convection) {
+        const double alpha = bc.alpha.at(time, index);
+        f.c0 = alpha * bc.ambient.at(time, index) * scale;
+        f.c1 = -alpha * scale;
     }
-    if (bc.kind == BoundaryKind::convection && bc.alpha < 0.0) {
-        s << "convection coefficient alpha = " << bc.alpha << " on " << where << " must be >= 0";
-        throw std::invalid_argument(s.str());
+    return f;
+}
+
+void validate(const BoundaryCondition& bc, const std::string& where) {
+    const std::string kind = to_string(bc.kind) + " condition on " + where;
+    if (bc.kind == BoundaryKind::convection) {
+        check_datum(bc.alpha, kind + ", convection coefficient alpha", true, 0.0);
+        check_datum(bc.ambient, kind + ", ambient");
+    } else {
+        check_datum(bc.value, kind + (bc.kind == BoundaryKind::flux ? ", flux q" : ", value"));
     }
 }
 

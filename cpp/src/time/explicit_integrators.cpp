@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "sphheat/parallel.hpp"
+#include "sphheat/time/forcing.hpp"
 #include "sphheat/time/stability.hpp"
 
 namespace sphheat {
@@ -29,24 +30,32 @@ int first_non_finite(const Eigen::VectorXd& t) {
 
 }  // namespace
 
-int EulerIntegrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
+int EulerIntegrator::step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) {
     ensure(work_, p.size());
     stats_.steps += 1;
     stats_.rate_evaluations += 1;
     stats_.stages = 1;
-    return euler_step(p, t, work_, dt);
+    at_stage(p, time, t);
+    const int bad = euler_step(p, t, work_, dt);
+    // The imposed temperatures of the new time (a no-op without forcing).
+    at_stage(p, time + dt, t);
+    return bad;
 }
 
-int Rk2Integrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
+int Rk2Integrator::step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) {
     const int n = p.size();
     ensure(work_, n);
     ensure(k1_, n);
     ensure(k2_, n);
     ensure(y_, n);
+    // Stage times t and t + dt; with imposed temperatures g(stage time) this is Heun's method on
+    // the free particles' ODE, whose b(t) carries g (see at_stage).
+    at_stage(p, time, t);
     apply_rate(p, t, work_.q, work_.tmp, k1_, true);
     const int threads = resolve_thread_count(p.threads);
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (int i = 0; i < n; ++i) y_[i] = t[i] + dt * k1_[i];
+    at_stage(p, time + dt, y_);
     apply_rate(p, y_, work_.q, work_.tmp, k2_, true);
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (int i = 0; i < n; ++i)
@@ -66,9 +75,19 @@ int Rkl2Integrator::stages_for(double dt, double rho) {
     return std::max(s, 2);
 }
 
-int Rkl2Integrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
+int Rkl2Integrator::step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) {
     const int n = p.size();
-    if (rho_ < 0.0) rho_ = gershgorin_radius(p);
+    if (p.forcing && p.forcing->changes_operator()) {
+        // A varies: bound its spectral radius at both ends of the step (A is affine in alpha per
+        // row but for the edge terms, so the ends bound it up to the breakpoints of a table).
+        at_stage(p, time + dt, t);
+        const double end = gershgorin_radius(p);
+        at_stage(p, time, t);
+        rho_ = std::max(end, gershgorin_radius(p));
+    } else {
+        at_stage(p, time, t);
+        if (rho_ < 0.0) rho_ = gershgorin_radius(p);
+    }
     ensure(work_, n);
     for (Eigen::VectorXd* v : {&y0_, &f0_, &y1_, &y2_, &f_}) ensure(*v, n);
     const int s = stages_for(dt, rho_);
@@ -90,6 +109,8 @@ int Rkl2Integrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, doub
     for (int i = 0; i < n; ++i) y1_[i] = y0_[i] + mu1 * dt * f0_[i];
     // y2_ holds Y_{j-2}, y1_ Y_{j-1}; the new stage is written into y2_ and the roles swapped.
     y2_ = y0_;
+    // Stage times c_j dt: the recursion applied to dy/dt = 1, c_0 = 0, c_1 = mu~_1.
+    double c_prev = 0.0, c_last = mu1;
     for (int j = 2; j <= s; ++j) {
         const double jd = j;
         const size_t k = static_cast<size_t>(j);
@@ -97,12 +118,18 @@ int Rkl2Integrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, doub
         const double nu = -(jd - 1.0) / jd * b[k] / b[k - 2];
         const double mut = mu * w1;
         const double gat = -(1.0 - b[k - 1]) * mut;
+        at_stage(p, time + c_last * dt, y1_);
         apply_rate(p, y1_, work_.q, work_.tmp, f_, true);
 #pragma omp parallel for schedule(static) num_threads(threads)
         for (int i = 0; i < n; ++i)
             y2_[i] = mu * y1_[i] + nu * y2_[i] + (1.0 - mu - nu) * y0_[i] + mut * dt * f_[i] + gat * dt * f0_[i];
         y1_.swap(y2_);
+        const double c = mu * c_last + nu * c_prev + mut + gat;
+        c_prev = c_last;
+        c_last = c;
     }
+    // The imposed temperatures of the new time (a no-op without forcing; c_s = 1 up to round-off).
+    at_stage(p, time + dt, y1_);
     // Rates vanish at fixed particles, so every stage keeps their values; set them exactly.
     for (int i = 0; i < n; ++i) t[i] = p.fixed[static_cast<size_t>(i)] ? p.fixed_value[i] : y1_[i];
     stats_.steps += 1;

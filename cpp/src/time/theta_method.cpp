@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "sphheat/parallel.hpp"
+#include "sphheat/time/forcing.hpp"
 
 namespace sphheat {
 
@@ -31,14 +32,16 @@ void ThetaIntegrator::reset() {
     factor_dt_ = -1.0;
 }
 
-void ThetaIntegrator::begin(const SemiDiscrete& p, double first_dt) { factorise_for(p, first_dt); }
+void ThetaIntegrator::begin(SemiDiscrete& p, double first_dt) { factorise_for(p, first_dt); }
 
 void ThetaIntegrator::factorise_for(const SemiDiscrete& p, double dt) {
     const int n = p.size();
     const double theta = options_.theta;
-    if (!have_a_) {
+    // A forcing that changed A (operator_version moved) makes the assembled A stale.
+    if (!have_a_ || a_version_ != p.operator_version) {
         a_ = assemble_matrix(p);  // rows of fixed particles are zero
         have_a_ = true;
+        a_version_ = p.operator_version;
         factor_dt_ = -1.0;
     }
     // Steps of one advance differ from dt by round-off (t0 + k dt - t_prev): those reuse the
@@ -55,20 +58,43 @@ void ThetaIntegrator::factorise_for(const SemiDiscrete& p, double dt) {
     }
 }
 
-int ThetaIntegrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
+int ThetaIntegrator::step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) {
     const int n = p.size();
     const double theta = options_.theta;
-    factorise_for(p, dt);
     if (work_.next.size() != n) work_ = StepWorkspace(n);
     for (Eigen::VectorXd* v : {&rate_, &at_, &rhs_}) if (v->size() != n) v->resize(n);
-    // rate = A T + b, at = A T, so b = rate - at; the data b is constant in time here.
-    apply_rate(p, t, work_.q, work_.tmp, rate_, true);
-    apply_rate(p, t, work_.q, work_.tmp, at_, false);
     const int threads = resolve_thread_count(p.threads);
+    if (!p.forcing) {
+        factorise_for(p, dt);
+        // rate = A T + b, at = A T, so b = rate - at; the data b is constant in time here.
+        apply_rate(p, t, work_.q, work_.tmp, rate_, true);
+        apply_rate(p, t, work_.q, work_.tmp, at_, false);
 #pragma omp parallel for schedule(static) num_threads(threads)
-    for (int i = 0; i < n; ++i) {
-        rhs_[i] = p.fixed[static_cast<size_t>(i)] ? p.fixed_value[i]
-                                                   : t[i] + dt * ((1.0 - theta) * at_[i] + (rate_[i] - at_[i]));
+        for (int i = 0; i < n; ++i) {
+            rhs_[i] = p.fixed[static_cast<size_t>(i)] ? p.fixed_value[i]
+                                                       : t[i] + dt * ((1.0 - theta) * at_[i] + (rate_[i] - at_[i]));
+        }
+    } else {
+        // rhs = T + dt ((1 - theta) A(t) T + b(t) + theta (b(t + dt) - b(t))), the data at t and
+        // t + dt (linearised about T), K = I - theta dt A(t + dt). b(t) is taken as rate - at, as
+        // above, and the correction b(t + dt) - b(t) from two evaluations of b alone, so that
+        // constant data (a difference of exactly 0) reproduce the path above bit for bit.
+        for (Eigen::VectorXd* v : {&zero_, &b0_, &b1_}) if (v->size() != n) v->setZero(n);
+        zero_.setZero();
+        at_stage(p, time, t);
+        apply_rate(p, t, work_.q, work_.tmp, rate_, true);
+        apply_rate(p, t, work_.q, work_.tmp, at_, false);
+        apply_rate(p, zero_, work_.q, work_.tmp, b0_, true);
+        p.forcing->apply(p, time + dt, t);
+        apply_rate(p, zero_, work_.q, work_.tmp, b1_, true);
+        factorise_for(p, dt);
+        stats_.rate_evaluations += 2;
+#pragma omp parallel for schedule(static) num_threads(threads)
+        for (int i = 0; i < n; ++i) {
+            rhs_[i] = p.fixed[static_cast<size_t>(i)]
+                          ? p.fixed_value[i]
+                          : t[i] + dt * ((1.0 - theta) * at_[i] + ((rate_[i] - at_[i]) + theta * (b1_[i] - b0_[i])));
+        }
     }
     next_ = t;
     for (int i = 0; i < n; ++i)

@@ -13,7 +13,7 @@ namespace sphheat {
 class EulerIntegrator : public Integrator {
 public:
     using Integrator::Integrator;
-    int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
+    int step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
     bool is_explicit_limited() const override { return true; }
 
 private:
@@ -25,7 +25,7 @@ private:
 class Rk2Integrator : public Integrator {
 public:
     using Integrator::Integrator;
-    int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
+    int step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
     bool is_explicit_limited() const override { return true; }
 
 private:
@@ -40,7 +40,7 @@ private:
 class Rkl2Integrator : public Integrator {
 public:
     using Integrator::Integrator;
-    int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
+    int step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
     bool is_explicit_limited() const override { return false; }
     void reset() override { rho_ = -1.0; }
     /// \returns the stage count for a step of dt under the spectral bound rho (>= 2).

@@ -53,7 +53,7 @@ public:
     /// Advances `t` (N temperatures at time `time`) by one step of length dt.
     /// \returns the first particle whose new temperature is not finite, or -1.
     /// \throws std::runtime_error when a linear solve does not converge.
-    virtual int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) = 0;
+    virtual int step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) = 0;
     /// \returns true when dt is bounded by the forward Euler limit (euler, rk2).
     virtual bool is_explicit_limited() const = 0;
     /// Drops everything derived from the operator (call after the problem changed).
@@ -61,7 +61,7 @@ public:
     /// Called before a sequence of steps whose first step has length `first_dt`: prepares what
     /// that step would (the theta factorisation), so that a sequence resumed midway, whose first
     /// step differs from it by round-off, still uses the very same factorisation.
-    virtual void begin(const SemiDiscrete& p, double first_dt) { (void)p; (void)first_dt; }
+    virtual void begin(SemiDiscrete& p, double first_dt) { (void)p; (void)first_dt; }
 
     const IntegratorOptions& options() const { return options_; }
     const IntegratorStats& stats() const { return stats_; }

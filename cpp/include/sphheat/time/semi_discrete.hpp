@@ -4,6 +4,7 @@
 /// positive scheme's single matrix,
 /// applied matrix-free over the precomputed operators, or assembled for analysis.
 
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -12,6 +13,8 @@
 #include "sphheat/types.hpp"
 
 namespace sphheat {
+
+class Forcing;  // time/forcing.hpp
 
 /// Everything a step needs, all of it precomputed:
 /// grad T = g T + g0 (boundary conditions folded in), q = Lambda grad T (per axis),
@@ -38,6 +41,11 @@ struct SemiDiscrete {
     std::vector<char> fixed;     ///< N flags: 1 at Dirichlet particles
     Eigen::VectorXd fixed_value; ///< N imposed temperatures (used where fixed)
     int threads = 0;
+    /// Data that vary in time or with the temperature (empty: none, b and A are constant).
+    /// Integrators call at_stage (forcing.hpp) before each rate evaluation when it is set.
+    std::shared_ptr<Forcing> forcing;
+    /// Counts the changes of A made by the forcing (theta refactorises when it moves).
+    unsigned long operator_version = 0;
 
     int size() const { return static_cast<int>(inv_rho_c.size()); }
 };

@@ -2,9 +2,9 @@
 /// \file theta_method.hpp
 /// The implicit theta method: (I - theta dt A) T' = T + dt ((1 - theta) A T + b); theta = 1 is
 /// backward Euler (first order, L-stable), theta = 0.5
-/// Crank-Nicolson (second order, A-stable). b is the problem's constant boundary/source term:
-/// data that vary in time would need (1 - theta) b(t) + theta b(t + dt) here. Rows of fixed particles are identity rows with their
-/// imposed temperature on the right.
+/// Crank-Nicolson (second order, A-stable). With data that vary in time (SemiDiscrete::forcing)
+/// the step is (I - theta dt A(t + dt)) T' = T + dt ((1 - theta) (A(t) T + b(t)) + theta b(t + dt)).
+/// Rows of fixed particles are identity rows with their imposed temperature at t + dt on the right.
 
 #include "sphheat/time/integrator.hpp"
 #include "sphheat/time/linear_solve.hpp"
@@ -14,15 +14,16 @@ namespace sphheat {
 
 /// For the positive scheme I - theta dt A is a non-singular M-matrix for every dt (off-diagonals
 /// of A >= 0, rows summing to <= 0), so backward Euler keeps the discrete maximum principle at
-/// any step. The matrix is assembled once per operator and factorised once per dt.
+/// any step. The matrix is assembled once per operator and factorised once per dt (and again
+/// whenever a forcing changed A, as a convection coefficient that varies in time does).
 class ThetaIntegrator : public Integrator {
 public:
     /// \throws std::invalid_argument for theta outside [0.5, 1] or an unknown linear solver.
     explicit ThetaIntegrator(IntegratorOptions options);
-    int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
+    int step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
     bool is_explicit_limited() const override { return false; }
     void reset() override;
-    void begin(const SemiDiscrete& p, double first_dt) override;
+    void begin(SemiDiscrete& p, double first_dt) override;
 
 private:
     // Assembles A and factorises I - theta dt A unless the factorisation in place has this dt
@@ -30,11 +31,12 @@ private:
     void factorise_for(const SemiDiscrete& p, double dt);
 
     bool have_a_ = false;
+    unsigned long a_version_ = 0;  // SemiDiscrete::operator_version of a_
     SparseRowMatrix a_;
     double factor_dt_ = -1.0;  // dt of the current factorisation (< 0: none)
     LinearSolver solver_;
     StepWorkspace work_;
-    Eigen::VectorXd rate_, at_, rhs_, next_;
+    Eigen::VectorXd rate_, at_, rhs_, next_, zero_, b0_, b1_;
 };
 
 }  // namespace sphheat
