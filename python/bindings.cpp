@@ -46,6 +46,19 @@ py::tuple neighbour_tuple(const NeighbourList& nb) {
 
 std::vector<std::string> one(const std::string& s) { return {s}; }
 
+std::string join(const std::vector<std::string>& names) {
+    std::string s;
+    for (const auto& n : names) s += (s.empty() ? "patch '" : ", '") + n + "'";
+    return s;
+}
+
+// A float, an (n,) array or a (k, 2) table (lists of pairs included) as a Datum.
+Datum to_datum(const py::object& o, const std::string& what) {
+    const ArrayIn a = ArrayIn::ensure(o);
+    if (!a) throw py::value_error(what + ": expected a number, an array or a list of (time, value) pairs");
+    return datum_from_array(view(a), what);
+}
+
 using ShapeHolder = std::shared_ptr<Shape>;
 ShapeHolder hold(ShapePtr p) { return std::const_pointer_cast<Shape>(p); }
 
@@ -350,16 +363,28 @@ PYBIND11_MODULE(_core, m) {
                  s.set_material(Material{broadcast_scalar(view(rho), n, "rho", true), broadcast_scalar(view(c), n, "c", true),
                                          broadcast_conductivity(view(conductivity), n)});
              }, py::arg("rho"), py::arg("c"), py::arg("conductivity"), doc::set_material)
-        .def("set_source", [](Solver& s, const ArrayIn& q) { s.set_source(broadcast_scalar(view(q), s.n_particles(), "source", false)); },
-             py::arg("q"), doc::set_source)
-        .def("set_temperature", [](Solver& s, const std::vector<std::string>& p, double v) { s.set_temperature(p, v); }, py::arg("patches"), py::arg("value"), doc::set_temperature)
-        .def("set_temperature", [](Solver& s, const std::string& p, double v) { s.set_temperature(one(p), v); },
-             py::arg("patches"), py::arg("value"), doc::one_patch)
-        .def("set_flux", [](Solver& s, const std::vector<std::string>& p, double q) { s.set_flux(p, q); }, py::arg("patches"), py::arg("q"), doc::set_flux)
-        .def("set_flux", [](Solver& s, const std::string& p, double q) { s.set_flux(one(p), q); }, py::arg("patches"), py::arg("q"), doc::one_patch)
-        .def("set_convection", [](Solver& s, const std::vector<std::string>& p, double a, double t) { s.set_convection(p, a, t); }, py::arg("patches"), py::arg("alpha"), py::arg("ambient"), doc::set_convection)
-        .def("set_convection", [](Solver& s, const std::string& p, double a, double t) { s.set_convection(one(p), a, t); },
-             py::arg("patches"), py::arg("alpha"), py::arg("ambient"), doc::one_patch)
+        .def("set_source", [](Solver& s, const py::object& q) { s.set_source(to_datum(q, "source Q")); }, py::arg("q"), doc::set_source)
+        .def("set_temperature", [](Solver& s, const std::vector<std::string>& p, const py::object& v) {
+                 s.set_temperature(p, to_datum(v, "temperature value on " + join(p)));
+             }, py::arg("patches"), py::arg("value"), doc::set_temperature)
+        .def("set_temperature", [](Solver& s, const std::string& p, const py::object& v) {
+                 s.set_temperature(one(p), to_datum(v, "temperature value on " + join(one(p))));
+             }, py::arg("patches"), py::arg("value"), doc::one_patch)
+        .def("set_flux", [](Solver& s, const std::vector<std::string>& p, const py::object& q) {
+                 s.set_flux(p, to_datum(q, "flux q on " + join(p)));
+             }, py::arg("patches"), py::arg("q"), doc::set_flux)
+        .def("set_flux", [](Solver& s, const std::string& p, const py::object& q) { s.set_flux(one(p), to_datum(q, "flux q on " + join(one(p)))); },
+             py::arg("patches"), py::arg("q"), doc::one_patch)
+        .def("set_convection", [](Solver& s, const std::vector<std::string>& p, const py::object& a, const py::object& t) {
+                 s.set_convection(p, to_datum(a, "convection alpha on " + join(p)), to_datum(t, "convection ambient on " + join(p)));
+             }, py::arg("patches"), py::arg("alpha"), py::arg("ambient"), doc::set_convection)
+        .def("set_convection", [](Solver& s, const std::string& p, const py::object& a, const py::object& t) {
+                 s.set_convection(one(p), to_datum(a, "convection alpha on " + join(one(p))), to_datum(t, "convection ambient on " + join(one(p))));
+             }, py::arg("patches"), py::arg("alpha"), py::arg("ambient"), doc::one_patch)
+        .def("patch_particles", [](const Solver& s, const std::string& name) {
+                 const std::vector<int> v = s.patch_particles(name);
+                 return Eigen::VectorXi(Eigen::Map<const Eigen::VectorXi>(v.data(), static_cast<Eigen::Index>(v.size())));
+             }, py::arg("name"), doc::patch_particles)
         .def_property("temperature", &Solver::temperature,
                       [](Solver& s, const ArrayIn& t) { s.set_temperature_field(broadcast_scalar(view(t), s.n_particles(), "temperature", false)); },
                       doc::temperature)

@@ -357,13 +357,22 @@ constexpr const char* set_source = R"doc(Sets the volumetric heat source ``Q``.
 
 Parameters
 ----------
-q : float or numpy.ndarray, shape (N,)
-    ``Q``, W/m^3 (> 0 heats).
+q : float, numpy.ndarray of shape (N,), or a table
+    ``Q``, W/m^3 (> 0 heats): a constant, one value per particle, or a piecewise-linear table in
+    time ``[(t0, Q0), (t1, Q1), ...]`` (uniform in space, held constant outside the table,
+    evaluated at each stage time).
 
 Raises
 ------
 ValueError
-    For a wrong shape or a non-finite value (naming the particle).
+    For a wrong shape, a non-finite value (naming the particle or table entry) or table times that
+    do not increase strictly.
+
+Examples
+--------
+>>> import sphheat_core as sh
+>>> s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25)
+>>> s.set_source([(0.0, 0.0), (1.0, 2.0)])                  # Q rises from 0 to 2 W/m^3 over 1 s
 )doc";
 
 constexpr const char* set_temperature = R"doc(Imposes a temperature (1st kind) on patches: ``T = value``.
@@ -375,18 +384,51 @@ Parameters
 ----------
 patches : str or list of str
     A patch name, a list of names, or ``"all"``.
-value : float
-    Temperature, K.
+value : float, numpy.ndarray or table
+    Temperature, K (see below).
 
 Raises
 ------
 ValueError
-    For an unknown patch name (listing the patches) or a non-finite value.
+    For an unknown patch name (listing the patches), a wrong array length, a non-finite entry or
+    table times that do not increase strictly (naming the patch and the entry).
+
+Each datum (``value``, ``q``, ``alpha``, ``ambient``) is one of: a float; an array of one value per
+particle of the patch, in the order of ``patch_particles(name)`` (only when one patch is named),
+or one per particle of the cloud (shape (N,), indexed by particle); or a piecewise-linear table in
+time, a list of pairs ``[(t0, v0), (t1, v1), ...]`` or an array of shape (k, 2), ``t`` strictly
+increasing, held at ``v0`` before ``t0`` and at the last value after the last time. Integrators
+evaluate tables at their stage times; ``solve_steady`` uses the data at ``time``.
 
 Examples
 --------
 >>> s.set_temperature("z-", value=0.0)                      # doctest: +SKIP
 >>> s.set_temperature(["x-", "x+"], value=300.0)            # doctest: +SKIP
+)doc";
+
+constexpr const char* patch_particles = R"doc(The particles on a patch, ascending: the order of per-patch data.
+
+Parameters
+----------
+name : str
+    A patch name.
+
+Returns
+-------
+numpy.ndarray of int, shape (n,)
+    Particle indices.
+
+Raises
+------
+ValueError
+    For an unknown patch name (listing the patches).
+
+Examples
+--------
+>>> import sphheat_core as sh
+>>> s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.5)
+>>> s.patch_particles("x-").tolist()
+[0, 3, 6, 9, 12, 15, 18, 21, 24]
 )doc";
 
 constexpr const char* one_patch = R"doc(The same, with ``patches`` one patch name (a str) or ``"all"``.)doc";
@@ -397,13 +439,29 @@ Parameters
 ----------
 patches : str or list of str
     A patch name, a list of names, or ``"all"``.
-q : float
-    Flux into the body, W/m^2: ``q > 0`` heats it, ``q = 0`` insulates.
+q : float, numpy.ndarray or table
+    Flux into the body, W/m^2: ``q > 0`` heats it, ``q = 0`` insulates (see below).
 
 Raises
 ------
 ValueError
-    For an unknown patch name or a non-finite value.
+    For an unknown patch name, a wrong array length, a non-finite entry or table times that do
+    not increase strictly (naming the patch and the entry).
+
+Each datum (``value``, ``q``, ``alpha``, ``ambient``) is one of: a float; an array of one value per
+particle of the patch, in the order of ``patch_particles(name)`` (only when one patch is named),
+or one per particle of the cloud (shape (N,), indexed by particle); or a piecewise-linear table in
+time, a list of pairs ``[(t0, v0), (t1, v1), ...]`` or an array of shape (k, 2), ``t`` strictly
+increasing, held at ``v0`` before ``t0`` and at the last value after the last time. Integrators
+evaluate tables at their stage times; ``solve_steady`` uses the data at ``time``.
+
+Examples
+--------
+>>> import numpy as np, sphheat_core as sh
+>>> s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25)
+>>> s.set_flux("x-", q=[(0.0, 0.0), (1.0, 5.0)])            # q rises from 0 to 5 W/m^2 over 1 s
+>>> y = s.positions[s.patch_particles("x-"), 1]
+>>> s.set_flux("x-", q=np.cos(np.pi * y))                   # q varies along the face
 )doc";
 
 constexpr const char* set_convection = R"doc(Imposes convection (3rd kind) on patches: ``lambda dT/dn = alpha (ambient - T)``.
@@ -412,15 +470,25 @@ Parameters
 ----------
 patches : str or list of str
     A patch name, a list of names, or ``"all"``.
-alpha : float
-    Heat transfer coefficient, W/(m^2 K) (>= 0).
-ambient : float
+alpha : float, numpy.ndarray or table
+    Heat transfer coefficient, W/(m^2 K) (>= 0 in every entry).
+ambient : float, numpy.ndarray or table
     Ambient temperature, K.
 
 Raises
 ------
 ValueError
-    For an unknown patch name, ``alpha < 0`` or a non-finite value.
+    For an unknown patch name, ``alpha < 0``, a wrong array length, a non-finite entry or table
+    times that do not increase strictly (naming the patch and the entry); for an ``alpha`` table
+    with ``scheme="paper"`` or ``"damped"`` (their operators fold ``alpha`` in: use
+    ``scheme="positive"``), at the next step.
+
+Each datum (``value``, ``q``, ``alpha``, ``ambient``) is one of: a float; an array of one value per
+particle of the patch, in the order of ``patch_particles(name)`` (only when one patch is named),
+or one per particle of the cloud (shape (N,), indexed by particle); or a piecewise-linear table in
+time, a list of pairs ``[(t0, v0), (t1, v1), ...]`` or an array of shape (k, 2), ``t`` strictly
+increasing, held at ``v0`` before ``t0`` and at the last value after the last time. Integrators
+evaluate tables at their stage times; ``solve_steady`` uses the data at ``time``.
 )doc";
 
 constexpr const char* temperature = R"doc(Temperatures, K: numpy.ndarray, shape (N,).

@@ -271,11 +271,13 @@ void Solver::set_boundary(const std::vector<std::string>& patches, const Boundar
     for (int p : ids) {
         BoundaryCondition b = bc;
         const std::string where = "patch '" + particles_.patch_names()[static_cast<size_t>(p)] + "'";
-        validate(b, where);
+        // Per-particle data are first cut to the patch (N values: the patch's own entries), then
+        // checked, so that entry numbers in messages follow patch_particles().
         const std::string kind = to_string(b.kind);
         b.value = resolve(b.value, p, kind + (b.kind == BoundaryKind::flux ? " q" : " value"));
         b.alpha = resolve(b.alpha, p, "convection alpha");
         b.ambient = resolve(b.ambient, p, "convection ambient");
+        validate(b, where);
         resolved.push_back(std::move(b));
     }
     for (size_t j = 0; j < ids.size(); ++j) bcs_[static_cast<size_t>(ids[j])] = std::move(resolved[j]);
@@ -416,8 +418,51 @@ void Solver::prepare_positive() {
     for (int i = 0; i < n; ++i)
         if (!p.fixed[static_cast<size_t>(i)] && particles_.patch_count(i) > 0) rows.push_back(i);
     fold_face_conditions(rows, begin, positive_.beta, positive_.mixed, c0, c1, diag, rhs);
+    edge_rhs_ = edge_data_slopes();
+    if (edge_rhs_.size() > 0) rhs += edge_rhs_;
     p.direct = assemble_positive_operator(positive_.weights, diag, p.inv_rho_c, p.fixed, options_.threads);
     p.direct_b = p.inv_rho_c.cwiseProduct(rhs);
+}
+
+Eigen::VectorXd Solver::edge_data_slopes() const {
+    // The mixed term of an edge row closes n'_b . grad(n'_a . grad T) with face a's condition
+    // differentiated along n'_b: d kappa_a / d n'_b = c1_a kappa_b + d c0_a / d n'_b. The last term
+    // vanishes for data constant along the face; for per-particle data it is estimated by a
+    // kernel-weighted least-squares slope of c0_a over the neighbours on patch a, along n'_b
+    // (one-sided, first order). Without it a face datum varying across an edge leaves an O(1)
+    // residual in that edge's rows (measured 0.74 at dx = 0.1 and 0.05 for T = x y).
+    const auto per_particle = [](const BoundaryCondition& bc) {
+        return bc.value.kind() == Datum::Kind::per_particle || bc.alpha.kind() == Datum::Kind::per_particle ||
+               bc.ambient.kind() == Datum::Kind::per_particle;
+    };
+    bool any = false;
+    for (const BoundaryCondition& bc : bcs_) any = any || (bc.kind != BoundaryKind::temperature && per_particle(bc));
+    if (!any) return Eigen::VectorXd();
+    const Points& x = particles_.positions();
+    const auto& patch = particles_.member_patch();
+    const auto slope = [&](int i, int a, int b) {
+        // d c0_a / d n'_b at particle i (a, b its memberships).
+        if (!per_particle(bcs_[static_cast<size_t>(patch[static_cast<size_t>(a)])])) return 0.0;
+        const Eigen::Vector3d nb = ghost_normal_.row(b).transpose();
+        double num = 0.0, den = 0.0;
+        for (int q = neighbours_.offsets[static_cast<size_t>(i)]; q < neighbours_.offsets[static_cast<size_t>(i) + 1]; ++q) {
+            const int j = neighbours_.indices[static_cast<size_t>(q)];
+            if (problem_.fixed[static_cast<size_t>(j)]) continue;
+            int kj = -1;
+            for (int k = particles_.patch_begin(j); k < particles_.patch_begin(j + 1); ++k)
+                if (patch[static_cast<size_t>(k)] == patch[static_cast<size_t>(a)]) kj = k;
+            if (kj < 0) continue;
+            const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
+            const double d = r.dot(nb), w = kernel_->value(r.norm(), h_);
+            num += w * d * (ghost_c0_[kj] - ghost_c0_[a]);
+            den += w * d * d;
+        }
+        return den > 0.0 ? num / den : 0.0;
+    };
+    Eigen::VectorXd out = Eigen::VectorXd::Zero(n_particles());
+    for (const MixedMoment& mm : positive_.mixed)
+        out[mm.particle] -= 0.5 * mm.gamma * (slope(mm.particle, mm.a, mm.b) + slope(mm.particle, mm.b, mm.a));
+    return out;
 }
 
 void Solver::build_forcing() {
@@ -444,7 +489,7 @@ void Solver::build_forcing() {
     }
     auto f = std::make_shared<BoundaryForcing>(std::move(m));
     if (options_.scheme == Scheme::positive) {
-        f->set_positive(positive_, p.direct, p.fixed);
+        f->set_positive(positive_, p.direct, p.fixed, edge_rhs_);
     } else {
         std::vector<int> type_i(static_cast<size_t>(n), -1);
         for (int i = 0; i < n; ++i)

@@ -201,7 +201,7 @@ value = 0.0
 [[boundary]]
 patches = "y-"
 kind = "flux"
-q = 1.0
+q = [[0.0, 0.0], [0.01, 1.0]]
 
 [[boundary]]
 patches = "z+"

@@ -267,6 +267,7 @@ private:
     void prepare_positive();
     // Data that vary in time: the forcing of problem_ (none when nothing varies) and its use.
     void build_forcing();
+    Eigen::VectorXd edge_data_slopes() const;
     void refresh_data();
     Datum resolve(const Datum& d, int patch, const std::string& what) const;
     /// The condition of membership k of particle i as n' . grad T = kappa = c0 + c1 T
@@ -306,6 +307,7 @@ private:
     PositiveLaplacian positive_;
     Points ghost_normal_;                   // M x 3: positive scheme ghosts (zero rows: none)
     Eigen::VectorXd ghost_c0_, ghost_c1_;   // M values: kappa = c0 + c1 T of each ghost
+    Eigen::VectorXd edge_rhs_;              // N: edge rows' term of per-particle face data (empty: none)
     SemiDiscrete problem_;
     double stable_dt_ = -1.0;  // < 0: not estimated yet
     double gershgorin_dt_ = -1.0;  // positive scheme: found on assembly

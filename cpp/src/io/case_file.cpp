@@ -61,16 +61,18 @@ const std::vector<CaseKey>& case_file_keys() {
         {"material.c", "number", "J/(kg K)", "1", "specific heat"},
         {"material.conductivity", "number or [kx, ky, kz]", "W/(m K)", "1", "conductivity, isotropic or per axis"},
         {"initial.temperature", "number", "K", "0", "initial temperature"},
-        {"source.Q", "number", "W/m^3", "0", "volumetric heat source"},
+        {"source.Q", "number or [[t, Q], ...]", "W/m^3", "0",
+         "volumetric heat source: a constant or a piecewise-linear table in time (held constant outside it)"},
         {"boundary.patches", "string or [strings]", "-", "required",
          "patch names, or \"all\" (box: x-, x+, y-, y+, z-, z+); later entries override earlier ones"},
         {"boundary.kind", "\"temperature\", \"flux\" or \"convection\"", "-", "required",
          "condition kind; patches without an entry are insulated"},
-        {"boundary.value", "number", "K", "required (temperature)", "imposed temperature"},
-        {"boundary.q", "number", "W/m^2", "required (flux)", "flux into the body, `lambda dT/dn = q`"},
-        {"boundary.alpha", "number", "W/(m^2 K)", "required (convection)",
+        {"boundary.value", "number, [[t, v], ...] or \"file.csv\"", "K", "required (temperature)",
+         "imposed temperature (a table in time, or a CSV file of x,y,z,value rows: see below)"},
+        {"boundary.q", "number, [[t, q], ...] or \"file.csv\"", "W/m^2", "required (flux)", "flux into the body, `lambda dT/dn = q`"},
+        {"boundary.alpha", "number, [[t, alpha], ...] or \"file.csv\"", "W/(m^2 K)", "required (convection)",
          "heat transfer coefficient, `lambda dT/dn = alpha (ambient - T)`"},
-        {"boundary.ambient", "number", "K", "required (convection)", "ambient temperature"},
+        {"boundary.ambient", "number, [[t, Ta], ...] or \"file.csv\"", "K", "required (convection)", "ambient temperature"},
         {"time.t_end", "number", "s", "required", "end time"},
         {"time.dt", "number", "s", "required", "time step; checked against the stability limit for euler and rk2"},
         {"time.integrator", "\"euler\", \"rk2\", \"rkl2\" or \"theta\"", "-", "\"euler\"", "the time integrator"},
@@ -154,6 +156,43 @@ public:
         const double v = n->value<double>().value();
         if (!std::isfinite(v)) fail(n, key, "must be finite");
         return v;
+    }
+    // A number, a table [[t0, v0], [t1, v1], ...] or a string naming a CSV file of x,y,z,value
+    // rows (returned in `file`, relative to the case file, matched to particles later).
+    Datum datum(const std::string& key, bool required, std::string& file, bool non_negative = false) {
+        const toml::node* n = get(key);
+        file.clear();
+        if (!n) {
+            if (required) fail(nullptr, key, "required key is missing");
+            return Datum(0.0);
+        }
+        if (n->is_number()) {
+            const double v = n->value<double>().value();
+            if (!std::isfinite(v)) fail(n, key, "must be finite");
+            if (non_negative && v < 0.0) fail(n, key, "must be >= 0");
+            return Datum(v);
+        }
+        if (n->is_string()) {
+            file = n->value<std::string>().value();
+            if (file.empty()) fail(n, key, "expected a CSV file name, found an empty string");
+            return Datum(0.0);
+        }
+        const toml::array* a = n->as_array();
+        if (!a || a->empty())
+            fail(n, key, std::string("expected a number, a table [[t0, v0], [t1, v1], ...] or a CSV file name, found ") + type_name(*n));
+        std::vector<std::pair<double, double>> pts;
+        for (const auto& e : *a) {
+            const toml::array* row = e.as_array();
+            if (!row || row->size() != 2 || !row->get(0)->is_number() || !row->get(1)->is_number())
+                fail(&e, key, "each table row must be [t, value] (two numbers)");
+            pts.emplace_back(row->get(0)->value<double>().value(), row->get(1)->value<double>().value());
+            if (non_negative && pts.back().second < 0.0) fail(&e, key, "table values must be >= 0");
+        }
+        try {
+            return Datum::table(pts, qualified(key));
+        } catch (const std::invalid_argument& err) {
+            fail(n, key, err.what());
+        }
     }
     double positive(const std::string& key, double fallback, bool required = false) {
         const double v = number(key, fallback, required);
@@ -449,7 +488,10 @@ CaseFile parse_case_file(const std::string& path) {
     }
     {
         TableReader m(path, subtable(root, path, "source", false), "source");
-        cf.source = m.number("Q", 0.0);
+        std::string file;
+        const toml::node* q = m.has("Q") ? m.get("Q") : nullptr;
+        cf.source = m.datum("Q", false, file);
+        if (!file.empty()) m.fail(q, "Q", "a CSV file is not supported for the source; give a number or a table [[t, Q], ...]");
         m.finish();
     }
     if (const toml::node* b = root.get("boundary")) {
@@ -462,14 +504,19 @@ CaseFile parse_case_file(const std::string& path) {
             spec.line = static_cast<int>(e.source().begin.line);
             spec.patches = r.strings("patches");
             const std::string kind = r.string("kind", "", true);
+            const auto with_dir = [](const std::string& f) { return f; };  // resolved by run.cpp
+            std::string f0, f1;
             if (kind == "temperature") {
-                spec.bc = BoundaryCondition::temperature(r.number("value", 0.0, true));
+                spec.bc = BoundaryCondition::temperature(r.datum("value", true, f0));
+                spec.value_file = with_dir(f0);
             } else if (kind == "flux") {
-                spec.bc = BoundaryCondition::flux(r.number("q", 0.0, true));
+                spec.bc = BoundaryCondition::flux(r.datum("q", true, f0));
+                spec.value_file = with_dir(f0);
             } else if (kind == "convection") {
-                const double alpha = r.number("alpha", 0.0, true);
-                if (alpha < 0.0) r.fail(r.get("alpha"), "alpha", "must be >= 0");
-                spec.bc = BoundaryCondition::convection(alpha, r.number("ambient", 0.0, true));
+                const Datum alpha = r.datum("alpha", true, f0, true);
+                spec.bc = BoundaryCondition::convection(alpha, r.datum("ambient", true, f1));
+                spec.alpha_file = with_dir(f0);
+                spec.ambient_file = with_dir(f1);
             } else {
                 r.fail(r.get("kind"), "kind", "expected \"temperature\", \"flux\" or \"convection\", found \"" + kind + "\"");
             }

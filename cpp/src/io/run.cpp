@@ -1,6 +1,9 @@
 #include "sphheat/io/run.hpp"
 
 #include <algorithm>
+#include <array>
+#include <limits>
+#include <map>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -85,6 +88,57 @@ double to_number(const std::string& cell, const std::string& path, int line) {
     } catch (...) {
     }
     throw std::invalid_argument(path + ":" + std::to_string(line) + ": '" + cell + "' is not a finite number");
+}
+
+// A CSV file of x,y,z,value rows as one value per particle of the named patches (N values, NaN
+// at the other particles), each particle matched to the row nearest its position within 1e-3 h
+// (rows printed with 6 significant digits are still found; particles are at least ~0.6 h apart, so
+// no row can match two of them).
+Eigen::VectorXd values_at_particles(const CaseFile& cf, const std::string& file, const Solver& s,
+                                    const std::vector<std::string>& patches, const std::string& key) {
+    const std::string path = resolve(cf, file);
+    const Csv csv = read_csv(path, {"x", "y", "z", "value"});
+    const double tol = 1e-3 * s.h(), cell = s.h();
+    std::map<std::array<long, 3>, std::vector<int>> grid;
+    std::vector<Eigen::Vector3d> at(csv.rows.size());
+    std::vector<double> value(csv.rows.size());
+    for (size_t r = 0; r < csv.rows.size(); ++r) {
+        for (int d = 0; d < 3; ++d) at[r][d] = to_number(csv.rows[r][static_cast<size_t>(d)], path, csv.lines[r]);
+        value[r] = to_number(csv.rows[r][3], path, csv.lines[r]);
+        grid[{static_cast<long>(std::floor(at[r][0] / cell)), static_cast<long>(std::floor(at[r][1] / cell)),
+              static_cast<long>(std::floor(at[r][2] / cell))}]
+            .push_back(static_cast<int>(r));
+    }
+    Eigen::VectorXd out = Eigen::VectorXd::Constant(s.n_particles(), std::numeric_limits<double>::quiet_NaN());
+    std::vector<std::string> names = patches;
+    if (std::find(names.begin(), names.end(), "all") != names.end()) names = s.particles().patch_names();
+    for (const std::string& name : names) {
+        for (int i : s.patch_particles(name)) {
+            const Eigen::Vector3d x = s.particles().positions().row(i).transpose();
+            int best = -1;
+            double dist = tol;
+            for (long a = -1; a <= 1; ++a)
+                for (long b = -1; b <= 1; ++b)
+                    for (long c = -1; c <= 1; ++c) {
+                        const auto it = grid.find({static_cast<long>(std::floor(x[0] / cell)) + a, static_cast<long>(std::floor(x[1] / cell)) + b,
+                                                   static_cast<long>(std::floor(x[2] / cell)) + c});
+                        if (it == grid.end()) continue;
+                        for (int r : it->second) {
+                            const double d = (at[static_cast<size_t>(r)] - x).norm();
+                            if (d <= dist) {
+                                dist = d;
+                                best = r;
+                            }
+                        }
+                    }
+            if (best < 0) {
+                throw std::invalid_argument(path + ": no row for " + describe_particle(s.particles(), i) + " on patch '" + name +
+                                            "' (boundary." + key + "; rows are matched by position within 1e-3 h = " + fmt(tol, 6) + ")");
+            }
+            out[i] = value[static_cast<size_t>(best)];
+        }
+    }
+    return out;
 }
 
 ParticleSet read_particles(const CaseFile& cf) {
@@ -360,12 +414,17 @@ Solver build_solver(const CaseFile& cf, int threads, CloudReport* cloud) {
         try {
             std::vector<std::string> names = b.patches;
             if (cf.geometry == "surface") names = expand_surface_groups(s->particles().patch_names(), names);
-            s->set_boundary(names, b.bc);
+            BoundaryCondition bc = b.bc;
+            if (!b.value_file.empty())
+                bc.value = Datum::per_particle(values_at_particles(cf, b.value_file, *s, names, bc.kind == BoundaryKind::flux ? "q" : "value"));
+            if (!b.alpha_file.empty()) bc.alpha = Datum::per_particle(values_at_particles(cf, b.alpha_file, *s, names, "alpha"));
+            if (!b.ambient_file.empty()) bc.ambient = Datum::per_particle(values_at_particles(cf, b.ambient_file, *s, names, "ambient"));
+            s->set_boundary(names, bc);
         } catch (const std::invalid_argument& e) {
             throw std::invalid_argument(located(b.line, std::string("boundary: ") + e.what()));
         }
     }
-    s->set_source(Eigen::VectorXd::Constant(s->n_particles(), cf.source));
+    s->set_source(cf.source);
     s->set_temperature_field(Eigen::VectorXd::Constant(s->n_particles(), cf.initial_temperature));
     return std::move(*s);
 }

@@ -37,12 +37,12 @@ FaceCoefficients face_coefficients(const BoundaryCondition& bc, double time, Eig
 }
 
 void validate(const BoundaryCondition& bc, const std::string& where) {
-    const std::string kind = to_string(bc.kind) + " condition on " + where;
+    const std::string kind = to_string(bc.kind) + " condition on " + where + ": ";
     if (bc.kind == BoundaryKind::convection) {
-        check_datum(bc.alpha, kind + ", convection coefficient alpha", true, 0.0);
-        check_datum(bc.ambient, kind + ", ambient");
+        check_datum(bc.alpha, kind + "convection coefficient alpha", true, 0.0);
+        check_datum(bc.ambient, kind + "ambient");
     } else {
-        check_datum(bc.value, kind + (bc.kind == BoundaryKind::flux ? ", flux q" : ", value"));
+        check_datum(bc.value, kind + (bc.kind == BoundaryKind::flux ? "q" : "value"));
     }
 }
 

@@ -4,6 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sphheat/physics/material.hpp"
+
 namespace sphheat {
 
 namespace {
@@ -76,14 +78,29 @@ std::string Datum::describe_entry(Eigen::Index k) const {
     if (kind_ == Kind::table)
         return "table entry " + std::to_string(k) + " (t = " + num(times_[static_cast<size_t>(k)]) + ", value = " +
                num(table_values_[static_cast<size_t>(k)]) + ")";
-    return "value " + num(value_);
+    return "= " + num(value_);
+}
+
+Datum datum_from_array(const ArrayView& a, const std::string& what) {
+    const auto& sh = a.shape;
+    if (sh.empty() || (sh.size() == 1 && sh[0] == 1)) return Datum(a.data[0]);
+    if (sh.size() == 1 && sh[0] > 1) return Datum::per_particle(Eigen::Map<const Eigen::VectorXd>(a.data, sh[0]));
+    if (sh.size() == 2 && sh[1] == 2 && sh[0] >= 1) {
+        std::vector<std::pair<double, double>> pts;
+        for (long k = 0; k < sh[0]; ++k) pts.emplace_back(a.data[2 * k], a.data[2 * k + 1]);
+        return Datum::table(pts, what);
+    }
+    std::string s = "(";
+    for (size_t d = 0; d < sh.size(); ++d) s += (d ? ", " : "") + std::to_string(sh[d]);
+    throw std::invalid_argument(what + ": expected a number, one value per particle (shape (n,)) or a table of (time, value) "
+                                "rows (shape (k, 2)), not an array of shape " + s + (sh.size() == 1 ? ",)" : ")"));
 }
 
 void check_datum(const Datum& d, const std::string& what, bool has_min, double min) {
     for (Eigen::Index k = 0; k < d.size(); ++k) {
         const double v = d.entry(k);
-        if (!std::isfinite(v)) throw std::invalid_argument(what + ": " + d.describe_entry(k) + " is not finite");
-        if (has_min && v < min) throw std::invalid_argument(what + ": " + d.describe_entry(k) + " must be >= " + num(min));
+        if (!std::isfinite(v)) throw std::invalid_argument(what + " " + d.describe_entry(k) + " is non-finite");
+        if (has_min && v < min) throw std::invalid_argument(what + " " + d.describe_entry(k) + " must be >= " + num(min));
     }
 }
 

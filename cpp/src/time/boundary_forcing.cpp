@@ -16,8 +16,9 @@ BoundaryForcing::BoundaryForcing(BoundaryModel model) : m_(std::move(model)) {
 }
 
 void BoundaryForcing::set_positive(const PositiveLaplacian& stencils, const SparseRowMatrix& direct,
-                                   const std::vector<char>& fixed) {
+                                   const std::vector<char>& fixed, const Eigen::VectorXd& edge_rhs) {
     positive_ = true;
+    edge_rhs_ = edge_rhs;
     const int n = static_cast<int>(m_.begin.size()) - 1;
     beta_ = stencils.beta;
     mixed_ = stencils.mixed;
@@ -99,6 +100,8 @@ void BoundaryForcing::apply(SemiDiscrete& p, double time, const Eigen::VectorXd&
             }
         }
         fold_face_conditions(rows_, m_.begin, beta_, mixed_, c0_, c1_, diag_, rhs_);
+        if (edge_rhs_.size() > 0)
+            for (int i : rows_) rhs_[i] += edge_rhs_[i];
         double* val = p.direct.valuePtr();
         bool changed = false;
         for (int i : rows_) {

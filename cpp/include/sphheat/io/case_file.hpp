@@ -20,6 +20,10 @@ namespace sphheat {
 struct BoundarySpec {
     std::vector<std::string> patches;
     BoundaryCondition bc;
+    /// CSV files of x,y,z,value rows (paths resolved against the case file; empty: none) whose
+    /// values replace bc.value (value or q), bc.alpha, bc.ambient, matched to the patch particles
+    /// by position (run.hpp).
+    std::string value_file, alpha_file, ambient_file;
     int line = 0;  ///< line of the entry in the case file, for messages
 };
 
@@ -49,7 +53,7 @@ struct CaseFile {
     double rho = 1.0, c = 1.0;
     Eigen::Vector3d conductivity = Eigen::Vector3d::Ones();
     double initial_temperature = 0.0;
-    double source = 0.0;
+    Datum source = 0.0;  ///< source.Q: a constant or a table in time
     std::vector<BoundarySpec> boundaries;
     // [time]
     double t_end = 0.0, dt = 0.0;

@@ -47,7 +47,8 @@ public:
     Eigen::Index size() const;
     /// \returns value k of the datum (k < size()).
     double entry(Eigen::Index k) const;
-    /// \returns a description of entry k for messages: "value", "value 3" or "table entry 3 (t = 1)".
+    /// \returns a description of entry k for messages: "= 2", "value 3 (2)" or
+    /// "table entry 3 (t = 1, value = 2)".
     std::string describe_entry(Eigen::Index k) const;
 
     bool operator==(const Datum& o) const {
@@ -64,8 +65,15 @@ private:
     std::vector<double> times_, table_values_;
 };
 
-/// Throws std::invalid_argument "WHAT: ENTRY is not finite" (or "< min" when `min` is given and
-/// an entry lies below it), naming `what` and the entry.
+struct ArrayView;  // material.hpp
+
+/// \returns the datum an array describes: shape () or (1,) a constant, (k,) per-particle values,
+/// (k, 2) a table of (time, value) rows (checked as Datum::table).
+/// \throws std::invalid_argument naming `what` for another shape.
+Datum datum_from_array(const ArrayView& a, const std::string& what);
+
+/// Throws std::invalid_argument "WHAT ENTRY is non-finite" (or "must be >= min" when `has_min` and
+/// an entry lies below min), naming `what` and the entry (describe_entry).
 void check_datum(const Datum& d, const std::string& what, bool has_min = false, double min = 0.0);
 
 }  // namespace sphheat
