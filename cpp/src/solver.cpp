@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/SVD>
+
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/discretisation/stencil_gradient.hpp"
 #include "sphheat/parallel.hpp"
@@ -427,9 +429,8 @@ void Solver::prepare_positive() {
 Eigen::VectorXd Solver::edge_data_slopes() const {
     // The mixed term of an edge row closes n'_b . grad(n'_a . grad T) with face a's condition
     // differentiated along n'_b: d kappa_a / d n'_b = c1_a kappa_b + d c0_a / d n'_b. The last term
-    // vanishes for data constant along the face; for per-particle data it is estimated by a
-    // kernel-weighted least-squares slope of c0_a over the neighbours on patch a, along n'_b
-    // (one-sided, first order). Without it a face datum varying across an edge leaves an O(1)
+    // vanishes for data constant along the face; for per-particle data it is estimated from
+    // c0_a over the neighbours on patch a (below). Without it a face datum varying across an edge leaves an O(1)
     // residual in that edge's rows (measured 0.74 at dx = 0.1 and 0.05 for T = x y).
     const auto per_particle = [](const BoundaryCondition& bc) {
         return bc.value.kind() == Datum::Kind::per_particle || bc.alpha.kind() == Datum::Kind::per_particle ||
@@ -441,10 +442,19 @@ Eigen::VectorXd Solver::edge_data_slopes() const {
     const Points& x = particles_.positions();
     const auto& patch = particles_.member_patch();
     const auto slope = [&](int i, int a, int b) {
-        // d c0_a / d n'_b at particle i (a, b its memberships).
+        // d c0_a / d n'_b at particle i (a, b its memberships): a weighted least-squares quadratic
+        // in the face coordinates d = r . n'_b and e = r . (n_a x n_b) / |n_a x n_b|, through c0_a
+        // at i, its d coefficient returned. A linear fit would be exact only for linear data, and
+        // one-sided its O(h) slope error spoils the edge rows (measured: the cosine flux of
+        // test_varying_data 2.7x worse than no slope at all); the quadratic's is O(h^2).
         if (!per_particle(bcs_[static_cast<size_t>(patch[static_cast<size_t>(a)])])) return 0.0;
         const Eigen::Vector3d nb = ghost_normal_.row(b).transpose();
-        double num = 0.0, den = 0.0;
+        Eigen::Vector3d te = particles_.member_normal().row(a).transpose().cross(particles_.member_normal().row(b).transpose());
+        if (te.norm() < 1e-8) return 0.0;
+        te.normalize();
+        Eigen::Matrix<double, 5, 5> m = Eigen::Matrix<double, 5, 5>::Zero();
+        Eigen::Matrix<double, 5, 1> rhs = Eigen::Matrix<double, 5, 1>::Zero();
+        int count = 0;
         for (int q = neighbours_.offsets[static_cast<size_t>(i)]; q < neighbours_.offsets[static_cast<size_t>(i) + 1]; ++q) {
             const int j = neighbours_.indices[static_cast<size_t>(q)];
             if (problem_.fixed[static_cast<size_t>(j)]) continue;
@@ -453,11 +463,18 @@ Eigen::VectorXd Solver::edge_data_slopes() const {
                 if (patch[static_cast<size_t>(k)] == patch[static_cast<size_t>(a)]) kj = k;
             if (kj < 0) continue;
             const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
-            const double d = r.dot(nb), w = kernel_->value(r.norm(), h_);
-            num += w * d * (ghost_c0_[kj] - ghost_c0_[a]);
-            den += w * d * d;
+            const double d = r.dot(nb) / h_, e = r.dot(te) / h_, w = kernel_->value(r.norm(), h_);
+            Eigen::Matrix<double, 5, 1> basis;
+            basis << d, e, d * d, d * e, e * e;
+            m.noalias() += w * basis * basis.transpose();
+            rhs.noalias() += w * basis * (ghost_c0_[kj] - ghost_c0_[a]);
+            ++count;
         }
-        return den > 0.0 ? num / den : 0.0;
+        if (count < 5) return 0.0;
+        const Eigen::JacobiSVD<Eigen::Matrix<double, 5, 5>> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+        // A degenerate spread of face neighbours (fewer than two rows along d) gives no slope.
+        if (!(svd.singularValues()(4) > 1e-8 * svd.singularValues()(0))) return 0.0;
+        return svd.solve(rhs)(0) / h_;
     };
     Eigen::VectorXd out = Eigen::VectorXd::Zero(n_particles());
     for (const MixedMoment& mm : positive_.mixed)

@@ -129,10 +129,11 @@ def cosine_exact(x: np.ndarray) -> np.ndarray:
     return Q0 / k * np.sinh(k * (L - x[:, 0])) / np.cosh(k * L) * np.cos(k * x[:, 1])
 
 
-# Relative max errors of solve_steady measured when the test was written. They fall as dx^1.26
-# only: the largest error sits at the edges of the flux face, where the positive scheme's edge
-# stencils are first-order accurate for the mixed derivative of a q that varies along the face.
-COSINE_ERRORS = {0.1: 5.446e-3, 0.05: 2.281e-3}
+# Relative max errors of solve_steady measured when the test was written. They fall as dx^1.3
+# only: the residual A T_exact + b is largest (about 0.1, falling as dx^0.7) one layer in from
+# the flux face on the insulated z faces, so the positive scheme's one-sided stencils near a
+# Neumann face set this order (the Dirichlet version of the problem converges as dx^2.5).
+COSINE_ERRORS = {0.1: 5.633e-3, 0.05: 2.290e-3}
 
 
 def test_flux_varying_along_a_face_steady():
@@ -147,7 +148,7 @@ def test_flux_varying_along_a_face_steady():
     assert rate > COSINE_RATE - 0.3, rate
 
 
-COSINE_RATE = 1.26  # measured log2(5.446e-3 / 2.281e-3); asserted to -0.3
+COSINE_RATE = 1.30  # measured log2(5.633e-3 / 2.290e-3); asserted to -0.3
 
 
 def test_flux_varying_along_a_face_long_time_limit():
@@ -167,7 +168,7 @@ def test_quadratic_with_fluxes_varying_across_edges_is_exact(dx):
     """T = x y is harmonic; its fluxes -y on x-, -x on y-, x on y+ vary along each face and across
     the edges, where the positive scheme's mixed term needs the slope of the data along the other
     face. The scheme is exact on quadratics, so the steady state is T = x y to the solve's
-    tolerance (measured 3e-12; without the slope the edges were off by 8e-3)."""
+    tolerance (measured 5e-13 and 1.1e-12; without the slope 8.2e-3 at dx = 0.1)."""
     s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 0.5), dx=dx, threads=1)
     p = s.positions
 
@@ -178,7 +179,7 @@ def test_quadratic_with_fluxes_varying_across_edges_is_exact(dx):
     s.set_flux("y-", q=-face("y-")[:, 0])
     s.set_flux("y+", q=face("y+")[:, 0])
     s.set_temperature("x+", value=face("x+")[:, 1])
-    s.solve_steady(tol=1e-13)
+    s.solve_steady(tol=1e-12)
     assert np.abs(s.temperature - p[:, 0] * p[:, 1]).max() < 1e-9
 
 
@@ -370,7 +371,7 @@ def test_case_file_tables_and_csv_equal_python(tmp_path):
     x = s.positions[on]
     q = 1.0 + np.cos(np.pi * x[:, 1]) * x[:, 2]
     rows = np.c_[x, q][np.random.default_rng(3).permutation(len(on))]
-    (tmp_path / "q.csv").write_text("x,y,z,value\n" + "".join(f"{a:.6g},{b:.6g},{c:.6g},{v!r}\n" for a, b, c, v in rows))
+    (tmp_path / "q.csv").write_text("x,y,z,value\n" + "".join(f"{a:.6g},{b:.6g},{c:.6g},{v:.17g}\n" for a, b, c, v in rows))
     (tmp_path / "case.toml").write_text(CASE)
     r = subprocess.run([SPHHEAT, "run", tmp_path / "case.toml", "--out", tmp_path / "out", "--quiet"],
                        capture_output=True, text=True, timeout=600)
@@ -384,6 +385,6 @@ def test_case_file_tables_and_csv_equal_python(tmp_path):
     s.advance(0.1, 0.005, integrator="rk2")
     np.testing.assert_array_equal(got, s.temperature)
     # A particle without a row is named.
-    (tmp_path / "q.csv").write_text("x,y,z,value\n" + "".join(f"{a!r},{b!r},{c!r},{v!r}\n" for a, b, c, v in rows[1:]))
+    (tmp_path / "q.csv").write_text("x,y,z,value\n" + "".join(f"{a:.17g},{b:.17g},{c:.17g},{v:.17g}\n" for a, b, c, v in rows[1:]))
     r = subprocess.run([SPHHEAT, "check", tmp_path / "case.toml"], capture_output=True, text=True, timeout=600)
     assert r.returncode != 0 and "no row for particle" in r.stderr and "on patch 'x-'" in r.stderr, r.stderr

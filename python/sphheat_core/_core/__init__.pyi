@@ -436,6 +436,32 @@ class Solver:
         ValueError
             for another class, a bad index, an interior particle, or the positive scheme (which has no type I / type II choice).
         """
+    def patch_particles(self, name: str) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
+        """
+        The particles on a patch, ascending: the order of per-patch data.
+        
+        Parameters
+        ----------
+        name : str
+            A patch name.
+        
+        Returns
+        -------
+        numpy.ndarray of int, shape (n,)
+            Particle indices.
+        
+        Raises
+        ------
+        ValueError
+            For an unknown patch name (listing the patches).
+        
+        Examples
+        --------
+        >>> import sphheat_core as sh
+        >>> s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.5)
+        >>> s.patch_particles("x-").tolist()
+        [0, 3, 6, 9, 12, 15, 18, 21, 24]
+        """
     def plain_gradient_operator(self) -> typing.Annotated[scipy.sparse.csr_matrix, numpy.float64]:
         """
         The plain least-squares gradient (paper eqs. 3-4), without boundary data.
@@ -480,7 +506,7 @@ class Solver:
             K/s, the boundary and source data at the current temperatures.
         """
     @typing.overload
-    def set_convection(self, patches: collections.abc.Sequence[str], alpha: typing.SupportsFloat | typing.SupportsIndex, ambient: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def set_convection(self, patches: collections.abc.Sequence[str], alpha: typing.Any, ambient: typing.Any) -> None:
         """
         Imposes convection (3rd kind) on patches: ``lambda dT/dn = alpha (ambient - T)``.
         
@@ -488,23 +514,33 @@ class Solver:
         ----------
         patches : str or list of str
             A patch name, a list of names, or ``"all"``.
-        alpha : float
-            Heat transfer coefficient, W/(m^2 K) (>= 0).
-        ambient : float
+        alpha : float, numpy.ndarray or table
+            Heat transfer coefficient, W/(m^2 K) (>= 0 in every entry).
+        ambient : float, numpy.ndarray or table
             Ambient temperature, K.
         
         Raises
         ------
         ValueError
-            For an unknown patch name, ``alpha < 0`` or a non-finite value.
+            For an unknown patch name, ``alpha < 0``, a wrong array length, a non-finite entry or table
+            times that do not increase strictly (naming the patch and the entry); for an ``alpha`` table
+            with ``scheme="paper"`` or ``"damped"`` (their operators fold ``alpha`` in: use
+            ``scheme="positive"``), at the next step.
+        
+        Each datum (``value``, ``q``, ``alpha``, ``ambient``) is one of: a float; an array of one value per
+        particle of the patch, in the order of ``patch_particles(name)`` (only when one patch is named),
+        or one per particle of the cloud (shape (N,), indexed by particle); or a piecewise-linear table in
+        time, a list of pairs ``[(t0, v0), (t1, v1), ...]`` or an array of shape (k, 2), ``t`` strictly
+        increasing, held at ``v0`` before ``t0`` and at the last value after the last time. Integrators
+        evaluate tables at their stage times; ``solve_steady`` uses the data at ``time``.
         """
     @typing.overload
-    def set_convection(self, patches: str, alpha: typing.SupportsFloat | typing.SupportsIndex, ambient: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def set_convection(self, patches: str, alpha: typing.Any, ambient: typing.Any) -> None:
         """
         The same, with ``patches`` one patch name (a str) or ``"all"``.
         """
     @typing.overload
-    def set_flux(self, patches: collections.abc.Sequence[str], q: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def set_flux(self, patches: collections.abc.Sequence[str], q: typing.Any) -> None:
         """
         Imposes a flux (2nd kind) on patches: ``lambda dT/dn = q``, ``n`` the outward normal.
         
@@ -512,16 +548,32 @@ class Solver:
         ----------
         patches : str or list of str
             A patch name, a list of names, or ``"all"``.
-        q : float
-            Flux into the body, W/m^2: ``q > 0`` heats it, ``q = 0`` insulates.
+        q : float, numpy.ndarray or table
+            Flux into the body, W/m^2: ``q > 0`` heats it, ``q = 0`` insulates (see below).
         
         Raises
         ------
         ValueError
-            For an unknown patch name or a non-finite value.
+            For an unknown patch name, a wrong array length, a non-finite entry or table times that do
+            not increase strictly (naming the patch and the entry).
+        
+        Each datum (``value``, ``q``, ``alpha``, ``ambient``) is one of: a float; an array of one value per
+        particle of the patch, in the order of ``patch_particles(name)`` (only when one patch is named),
+        or one per particle of the cloud (shape (N,), indexed by particle); or a piecewise-linear table in
+        time, a list of pairs ``[(t0, v0), (t1, v1), ...]`` or an array of shape (k, 2), ``t`` strictly
+        increasing, held at ``v0`` before ``t0`` and at the last value after the last time. Integrators
+        evaluate tables at their stage times; ``solve_steady`` uses the data at ``time``.
+        
+        Examples
+        --------
+        >>> import numpy as np, sphheat_core as sh
+        >>> s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25)
+        >>> s.set_flux("x-", q=[(0.0, 0.0), (1.0, 5.0)])            # q rises from 0 to 5 W/m^2 over 1 s
+        >>> y = s.positions[s.patch_particles("x-"), 1]
+        >>> s.set_flux("x-", q=np.cos(np.pi * y))                   # q varies along the face
         """
     @typing.overload
-    def set_flux(self, patches: str, q: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def set_flux(self, patches: str, q: typing.Any) -> None:
         """
         The same, with ``patches`` one patch name (a str) or ``"all"``.
         """
@@ -545,22 +597,31 @@ class Solver:
             For a shape that fits none of these, or a value that is not finite and positive (naming the
             particle).
         """
-    def set_source(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+    def set_source(self, q: typing.Any) -> None:
         """
         Sets the volumetric heat source ``Q``.
         
         Parameters
         ----------
-        q : float or numpy.ndarray, shape (N,)
-            ``Q``, W/m^3 (> 0 heats).
+        q : float, numpy.ndarray of shape (N,), or a table
+            ``Q``, W/m^3 (> 0 heats): a constant, one value per particle, or a piecewise-linear table in
+            time ``[(t0, Q0), (t1, Q1), ...]`` (uniform in space, held constant outside the table,
+            evaluated at each stage time).
         
         Raises
         ------
         ValueError
-            For a wrong shape or a non-finite value (naming the particle).
+            For a wrong shape, a non-finite value (naming the particle or table entry) or table times that
+            do not increase strictly.
+        
+        Examples
+        --------
+        >>> import sphheat_core as sh
+        >>> s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25)
+        >>> s.set_source([(0.0, 0.0), (1.0, 2.0)])                  # Q rises from 0 to 2 W/m^3 over 1 s
         """
     @typing.overload
-    def set_temperature(self, patches: collections.abc.Sequence[str], value: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def set_temperature(self, patches: collections.abc.Sequence[str], value: typing.Any) -> None:
         """
         Imposes a temperature (1st kind) on patches: ``T = value``.
         
@@ -571,13 +632,21 @@ class Solver:
         ----------
         patches : str or list of str
             A patch name, a list of names, or ``"all"``.
-        value : float
-            Temperature, K.
+        value : float, numpy.ndarray or table
+            Temperature, K (see below).
         
         Raises
         ------
         ValueError
-            For an unknown patch name (listing the patches) or a non-finite value.
+            For an unknown patch name (listing the patches), a wrong array length, a non-finite entry or
+            table times that do not increase strictly (naming the patch and the entry).
+        
+        Each datum (``value``, ``q``, ``alpha``, ``ambient``) is one of: a float; an array of one value per
+        particle of the patch, in the order of ``patch_particles(name)`` (only when one patch is named),
+        or one per particle of the cloud (shape (N,), indexed by particle); or a piecewise-linear table in
+        time, a list of pairs ``[(t0, v0), (t1, v1), ...]`` or an array of shape (k, 2), ``t`` strictly
+        increasing, held at ``v0`` before ``t0`` and at the last value after the last time. Integrators
+        evaluate tables at their stage times; ``solve_steady`` uses the data at ``time``.
         
         Examples
         --------
@@ -585,7 +654,7 @@ class Solver:
         >>> s.set_temperature(["x-", "x+"], value=300.0)            # doctest: +SKIP
         """
     @typing.overload
-    def set_temperature(self, patches: str, value: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def set_temperature(self, patches: str, value: typing.Any) -> None:
         """
         The same, with ``patches`` one patch name (a str) or ``"all"``.
         """
