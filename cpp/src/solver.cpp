@@ -681,6 +681,8 @@ const Points& Solver::constraint_normal() {
 
 const SemiDiscrete& Solver::semi_discrete() {
     prepare();
+    // Data that vary: A and b at time() (linearised about the current temperatures).
+    if (problem_.forcing) problem_.forcing->apply(problem_, time_, temperature_);
     return problem_;
 }
 

@@ -388,3 +388,16 @@ def test_case_file_tables_and_csv_equal_python(tmp_path):
     (tmp_path / "q.csv").write_text("x,y,z,value\n" + "".join(f"{a:.17g},{b:.17g},{c:.17g},{v:.17g}\n" for a, b, c, v in rows[1:]))
     r = subprocess.run([SPHHEAT, "check", tmp_path / "case.toml"], capture_output=True, text=True, timeout=600)
     assert r.returncode != 0 and "no row for particle" in r.stderr and "on patch 'x-'" in r.stderr, r.stderr
+
+
+def test_semi_discrete_operator_takes_the_data_at_time():
+    """semi_discrete_operator() gives b at time(): a flux table at t = 0.25 equals the scalar it
+    takes there (0.5), bit for bit."""
+    a = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25)
+    b = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25)
+    a.set_flux("x+", q=[(0.0, 0.0), (1.0, 2.0)])
+    b.set_flux("x+", q=0.5)
+    a.time = 0.25
+    (aa, ba), (ab, bb) = a.semi_discrete_operator(), b.semi_discrete_operator()
+    np.testing.assert_array_equal(ba, bb)
+    np.testing.assert_array_equal(aa.toarray(), ab.toarray())

@@ -246,7 +246,8 @@ public:
     const Points& constraint_normal();
     /// \returns the stencils of the positive scheme (empty weights for the other schemes).
     const PositiveLaplacian& positive_stencils();
-    /// \returns the semi-discrete problem (operators with the boundary data folded in).
+    /// \returns the semi-discrete problem (operators with the boundary data folded in; data that
+    /// vary in time are taken at time()).
     const SemiDiscrete& semi_discrete();
     /// \returns lambda grad T at the current temperatures (N x 3). Paper and damped schemes: from
     /// the paper's boundary gradient (eqs. 3-4 and 10-16). Positive scheme: the constrained
