@@ -5,9 +5,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/SVD>
+
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/discretisation/stencil_gradient.hpp"
 #include "sphheat/parallel.hpp"
+#include "sphheat/time/boundary_forcing.hpp"
+#include "sphheat/time/forcing.hpp"
 #include "sphheat/time/stability.hpp"
 
 namespace sphheat {
@@ -98,6 +102,20 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
     source_ = Eigen::VectorXd::Zero(n);
     bcs_.assign(particles_.patch_names().size(), BoundaryCondition::flux(0.0));
     temperature_ = Eigen::VectorXd::Zero(n);
+    // Memberships are grouped by ascending particle, so counting per patch gives each particle's
+    // position in patch_particles().
+    std::vector<int> count(particles_.patch_names().size(), 0);
+    member_index_.resize(particles_.member_patch().size());
+    for (size_t k = 0; k < member_index_.size(); ++k) member_index_[k] = count[static_cast<size_t>(particles_.member_patch()[k])]++;
+}
+
+std::vector<int> Solver::patch_particles(const std::string& name) const {
+    const int id = particles_.patch_id(name);
+    std::vector<int> out;
+    for (int i = 0; i < n_particles(); ++i)
+        for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k)
+            if (particles_.member_patch()[static_cast<size_t>(k)] == id) out.push_back(i);
+    return out;
 }
 
 Solver Solver::box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx, double h_over_dx,
@@ -193,9 +211,31 @@ void Solver::set_source(Eigen::VectorXd q) {
     if (q.size() != n_particles()) throw std::invalid_argument("source needs one value per particle (" + std::to_string(n_particles()) + ")");
     for (int i = 0; i < q.size(); ++i)
         if (!std::isfinite(q[i])) throw std::invalid_argument("source of " + describe_particle(particles_, i) + " is not finite");
+    const bool was_table = source_data_.varies_in_time();
     source_ = std::move(q);
-    // The source enters only the constant part of the rate: no operator needs rebuilding.
-    if (ready_) problem_.source = source_;
+    source_data_ = Datum();
+    // The source enters only the constant part of the rate: no operator needs rebuilding (unless
+    // a table's forcing must go).
+    if (was_table) invalidate();
+    else if (ready_) problem_.source = source_;
+}
+
+void Solver::set_source(const Datum& q) {
+    check_datum(q, "source Q");
+    if (q.kind() == Datum::Kind::per_particle) {
+        if (q.size() != n_particles())
+            throw std::invalid_argument("source Q has " + std::to_string(q.size()) + " values for " + std::to_string(n_particles()) +
+                                        " particles");
+        set_source(q.values());
+        return;
+    }
+    if (q.kind() == Datum::Kind::constant) {
+        set_source(Eigen::VectorXd::Constant(n_particles(), q.constant()));
+        return;
+    }
+    source_ = Eigen::VectorXd::Constant(n_particles(), q.at(time_, 0));
+    source_data_ = q;
+    invalidate();
 }
 
 std::vector<int> Solver::select(const std::vector<std::string>& patches) const {
@@ -211,18 +251,46 @@ std::vector<int> Solver::select(const std::vector<std::string>& patches) const {
     return ids;
 }
 
+Datum Solver::resolve(const Datum& d, int patch, const std::string& what) const {
+    if (d.kind() != Datum::Kind::per_particle) return d;
+    const std::string& name = particles_.patch_names()[static_cast<size_t>(patch)];
+    const std::vector<int> members = patch_particles(name);
+    const Eigen::Index m = static_cast<Eigen::Index>(members.size());
+    if (d.size() == m) return d;
+    if (d.size() == n_particles()) {
+        Eigen::VectorXd v(m);
+        for (Eigen::Index r = 0; r < m; ++r) v[r] = d.values()[members[static_cast<size_t>(r)]];
+        return Datum::per_particle(std::move(v));
+    }
+    throw std::invalid_argument(what + " on patch '" + name + "' has " + std::to_string(d.size()) + " values; give " +
+                                std::to_string(m) + " (one per particle of the patch, in the order of patch_particles('" + name +
+                                "')) or " + std::to_string(n_particles()) + " (one per particle)");
+}
+
 void Solver::set_boundary(const std::vector<std::string>& patches, const BoundaryCondition& bc) {
     const std::vector<int> ids = select(patches);
-    for (int p : ids) validate(bc, "patch '" + particles_.patch_names()[static_cast<size_t>(p)] + "'");
-    for (int p : ids) bcs_[static_cast<size_t>(p)] = bc;
+    std::vector<BoundaryCondition> resolved;
+    for (int p : ids) {
+        BoundaryCondition b = bc;
+        const std::string where = "patch '" + particles_.patch_names()[static_cast<size_t>(p)] + "'";
+        // Per-particle data are first cut to the patch (N values: the patch's own entries), then
+        // checked, so that entry numbers in messages follow patch_particles().
+        const std::string kind = to_string(b.kind);
+        b.value = resolve(b.value, p, kind + (b.kind == BoundaryKind::flux ? " q" : " value"));
+        b.alpha = resolve(b.alpha, p, "convection alpha");
+        b.ambient = resolve(b.ambient, p, "convection ambient");
+        validate(b, where);
+        resolved.push_back(std::move(b));
+    }
+    for (size_t j = 0; j < ids.size(); ++j) bcs_[static_cast<size_t>(ids[j])] = std::move(resolved[j]);
     invalidate();
 }
 
-void Solver::set_temperature(const std::vector<std::string>& patches, double value) {
+void Solver::set_temperature(const std::vector<std::string>& patches, const Datum& value) {
     set_boundary(patches, BoundaryCondition::temperature(value));
 }
-void Solver::set_flux(const std::vector<std::string>& patches, double q) { set_boundary(patches, BoundaryCondition::flux(q)); }
-void Solver::set_convection(const std::vector<std::string>& patches, double alpha, double ambient) {
+void Solver::set_flux(const std::vector<std::string>& patches, const Datum& q) { set_boundary(patches, BoundaryCondition::flux(q)); }
+void Solver::set_convection(const std::vector<std::string>& patches, const Datum& alpha, const Datum& ambient) {
     set_boundary(patches, BoundaryCondition::convection(alpha, ambient));
 }
 
@@ -246,15 +314,9 @@ Solver::FaceCondition Solver::face_condition(int i, int k) const {
     // conductivity; dividing by |Lambda n| gives the unit-normal form n' . grad T = kappa.
     const Eigen::Vector3d a = material_.conductivity.row(i).transpose().cwiseProduct(particles_.member_normal().row(k).transpose());
     const double scale = 1.0 / a.norm();
-    FaceCondition f{a * scale, 0.0, 0.0};
     const BoundaryCondition& bc = bcs_[static_cast<size_t>(particles_.member_patch()[static_cast<size_t>(k)])];
-    if (bc.kind == BoundaryKind::flux) {
-        f.c0 = bc.value * scale;
-    } else if (bc.kind == BoundaryKind::convection) {
-        f.c0 = bc.alpha * bc.ambient * scale;
-        f.c1 = -bc.alpha * scale;
-    }
-    return f;
+    const FaceCoefficients c = face_coefficients(bc, time_, member_index_[static_cast<size_t>(k)], scale, temperature_[i]);
+    return FaceCondition{a * scale, c.c0, c.c1};
 }
 
 void Solver::prepare() {
@@ -300,7 +362,8 @@ void Solver::prepare() {
         if (classes_.cls[static_cast<size_t>(i)] != ParticleClass::dirichlet) continue;
         const int k = classes_.membership[static_cast<size_t>(i)];
         p.fixed[static_cast<size_t>(i)] = 1;
-        p.fixed_value[i] = bcs_[static_cast<size_t>(particles_.member_patch()[static_cast<size_t>(k)])].value;
+        p.fixed_value[i] = bcs_[static_cast<size_t>(particles_.member_patch()[static_cast<size_t>(k)])].value.at(
+            time_, member_index_[static_cast<size_t>(k)]);
     }
     p.damp_s = SparseRowMatrix();
     if (options_.scheme == Scheme::damped && options_.damping > 0.0) {
@@ -312,6 +375,7 @@ void Solver::prepare() {
     }
     p.threads = options_.threads;
     prepare_positive();
+    build_forcing();
     stable_dt_ = -1.0;
     gershgorin_dt_ = options_.scheme == Scheme::positive ? sphheat::gershgorin_dt(p.direct, p.fixed) : -1.0;
     ready_ = true;
@@ -348,10 +412,19 @@ void Solver::prepare_positive() {
     PositiveLaplacianOptions po;
     po.compact = options_.support == Support::compact;
     positive_ = positive_laplacian(ctx, material_.conductivity, div_lambda, p.fixed, ghost, options_.threads, po);
-    // The diagonal is -sum_j w_ij (taken in the assembly) plus these boundary terms.
-    const PositiveBoundaryTerms terms = positive_boundary_terms(particles_, positive_, p.fixed, c0, c1);
-    p.direct = assemble_positive_operator(positive_.weights, terms.diagonal, p.inv_rho_c, p.fixed, options_.threads);
-    p.direct_b = p.inv_rho_c.cwiseProduct(terms.rhs);
+    // The diagonal is -sum_j w_ij (taken in the assembly) plus the boundary terms (one routine,
+    // shared with the forcing that re-evaluates them when the data vary).
+    Eigen::VectorXd diag = Eigen::VectorXd::Zero(n);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
+    std::vector<int> rows, begin(static_cast<size_t>(n) + 1);
+    for (int i = 0; i <= n; ++i) begin[static_cast<size_t>(i)] = particles_.patch_begin(i);
+    for (int i = 0; i < n; ++i)
+        if (!p.fixed[static_cast<size_t>(i)] && particles_.patch_count(i) > 0) rows.push_back(i);
+    fold_face_conditions(rows, begin, positive_.beta, positive_.mixed, c0, c1, diag, rhs);
+    edge_rhs_ = edge_data_slopes();
+    if (edge_rhs_.size() > 0) rhs += edge_rhs_;
+    p.direct = assemble_positive_operator(positive_.weights, diag, p.inv_rho_c, p.fixed, options_.threads);
+    p.direct_b = p.inv_rho_c.cwiseProduct(rhs);
 }
 
 PositiveRows Solver::operator_rows(const std::vector<int>& rows) {
@@ -360,11 +433,117 @@ PositiveRows Solver::operator_rows(const std::vector<int>& rows) {
                                     " scheme has no row-wise assembly; it needs scheme 'positive'");
     }
     prepare();
+    if (problem_.forcing || edge_rhs_.size() > 0) {
+        throw std::invalid_argument("operator_rows: boundary data that vary in time, or per-particle face data, are not "
+                                    "assembled row-wise yet; use constant data per patch");
+    }
     const PositiveRowInputs in{particles_, *kernel_, h_, material_.conductivity, problem_.inv_rho_c, problem_.fixed,
                                ghost_normal_, ghost_c0_, ghost_c1_};
     PositiveLaplacianOptions po;
     po.compact = options_.support == Support::compact;
     return assemble_positive_rows(in, rows, options_.threads, po);
+}
+
+Eigen::VectorXd Solver::edge_data_slopes() const {
+    // The mixed term of an edge row closes n'_b . grad(n'_a . grad T) with face a's condition
+    // differentiated along n'_b: d kappa_a / d n'_b = c1_a kappa_b + d c0_a / d n'_b. The last term
+    // vanishes for data constant along the face; for per-particle data it is estimated from
+    // c0_a over the neighbours on patch a (below). Without it a face datum varying across an edge leaves an O(1)
+    // residual in that edge's rows (measured 0.74 at dx = 0.1 and 0.05 for T = x y).
+    const auto per_particle = [](const BoundaryCondition& bc) {
+        return bc.value.kind() == Datum::Kind::per_particle || bc.alpha.kind() == Datum::Kind::per_particle ||
+               bc.ambient.kind() == Datum::Kind::per_particle;
+    };
+    bool any = false;
+    for (const BoundaryCondition& bc : bcs_) any = any || (bc.kind != BoundaryKind::temperature && per_particle(bc));
+    if (!any) return Eigen::VectorXd();
+    const Points& x = particles_.positions();
+    const auto& patch = particles_.member_patch();
+    const auto slope = [&](int i, int a, int b) {
+        // d c0_a / d n'_b at particle i (a, b its memberships): a weighted least-squares quadratic
+        // in the face coordinates d = r . n'_b and e = r . (n_a x n_b) / |n_a x n_b|, through c0_a
+        // at i, its d coefficient returned. A linear fit would be exact only for linear data, and
+        // one-sided its O(h) slope error spoils the edge rows (measured: the cosine flux of
+        // test_varying_data 2.7x worse than no slope at all); the quadratic's is O(h^2).
+        if (!per_particle(bcs_[static_cast<size_t>(patch[static_cast<size_t>(a)])])) return 0.0;
+        const Eigen::Vector3d nb = ghost_normal_.row(b).transpose();
+        Eigen::Vector3d te = particles_.member_normal().row(a).transpose().cross(particles_.member_normal().row(b).transpose());
+        if (te.norm() < 1e-8) return 0.0;
+        te.normalize();
+        Eigen::Matrix<double, 5, 5> m = Eigen::Matrix<double, 5, 5>::Zero();
+        Eigen::Matrix<double, 5, 1> rhs = Eigen::Matrix<double, 5, 1>::Zero();
+        int count = 0;
+        for (int q = neighbours_.offsets[static_cast<size_t>(i)]; q < neighbours_.offsets[static_cast<size_t>(i) + 1]; ++q) {
+            const int j = neighbours_.indices[static_cast<size_t>(q)];
+            if (problem_.fixed[static_cast<size_t>(j)]) continue;
+            int kj = -1;
+            for (int k = particles_.patch_begin(j); k < particles_.patch_begin(j + 1); ++k)
+                if (patch[static_cast<size_t>(k)] == patch[static_cast<size_t>(a)]) kj = k;
+            if (kj < 0) continue;
+            const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
+            const double d = r.dot(nb) / h_, e = r.dot(te) / h_, w = kernel_->value(r.norm(), h_);
+            Eigen::Matrix<double, 5, 1> basis;
+            basis << d, e, d * d, d * e, e * e;
+            m.noalias() += w * basis * basis.transpose();
+            rhs.noalias() += w * basis * (ghost_c0_[kj] - ghost_c0_[a]);
+            ++count;
+        }
+        if (count < 5) return 0.0;
+        const Eigen::JacobiSVD<Eigen::Matrix<double, 5, 5>> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+        // A degenerate spread of face neighbours (fewer than two rows along d) gives no slope.
+        if (!(svd.singularValues()(4) > 1e-8 * svd.singularValues()(0))) return 0.0;
+        return svd.solve(rhs)(0) / h_;
+    };
+    Eigen::VectorXd out = Eigen::VectorXd::Zero(n_particles());
+    for (const MixedMoment& mm : positive_.mixed)
+        out[mm.particle] -= 0.5 * mm.gamma * (slope(mm.particle, mm.a, mm.b) + slope(mm.particle, mm.b, mm.a));
+    return out;
+}
+
+void Solver::build_forcing() {
+    SemiDiscrete& p = problem_;
+    p.forcing.reset();
+    p.operator_version = 0;
+    bool varies = source_data_.varies_in_time();
+    for (const BoundaryCondition& bc : bcs_) varies = varies || bc.varies();
+    if (!varies) return;  // the constant-data path: nothing is re-evaluated
+    const int n = n_particles();
+    BoundaryModel m;
+    m.conditions = bcs_;
+    m.begin.resize(static_cast<size_t>(n) + 1);
+    for (int i = 0; i <= n; ++i) m.begin[static_cast<size_t>(i)] = particles_.patch_begin(i);
+    m.patch = particles_.member_patch();
+    m.index = member_index_;
+    m.scale = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m.patch.size()));
+    for (int i = 0; i < n; ++i) {
+        for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k) {
+            const Eigen::Vector3d a =
+                material_.conductivity.row(i).transpose().cwiseProduct(particles_.member_normal().row(k).transpose());
+            m.scale[k] = 1.0 / a.norm();
+        }
+    }
+    auto f = std::make_shared<BoundaryForcing>(std::move(m));
+    if (options_.scheme == Scheme::positive) {
+        f->set_positive(positive_, p.direct, p.fixed, edge_rhs_);
+    } else {
+        std::vector<int> type_i(static_cast<size_t>(n), -1);
+        for (int i = 0; i < n; ++i)
+            if (classes_.cls[static_cast<size_t>(i)] == ParticleClass::type_i) type_i[static_cast<size_t>(i)] = classes_.membership[static_cast<size_t>(i)];
+        f->set_two_pass(gradient_.k, type_i, particles_.patch_names());
+    }
+    std::vector<int> fixed, membership;
+    for (int i = 0; i < n; ++i) {
+        if (!p.fixed[static_cast<size_t>(i)]) continue;
+        fixed.push_back(i);
+        membership.push_back(classes_.membership[static_cast<size_t>(i)]);
+    }
+    f->set_fixed(fixed, membership);
+    f->set_source(source_data_);
+    p.forcing = std::move(f);
+}
+
+void Solver::refresh_data() {
+    if (problem_.forcing) at_stage(problem_, time_, temperature_);
 }
 
 const PositiveLaplacian& Solver::positive_stencils() {
@@ -426,6 +605,7 @@ AdaptiveReport Solver::advance_adaptive(double t_end, const IntegratorOptions& o
     }
     Integrator& integrator = integrator_for(options);
     prepare();
+    refresh_data();
     impose_dirichlet();
     AdaptiveOptions o = adaptive;
     if (integrator.is_explicit_limited()) o.dt_max = o.dt_max > 0.0 ? std::min(o.dt_max, stable_dt()) : stable_dt();
@@ -441,6 +621,7 @@ AdaptiveReport Solver::advance_adaptive(double t_end, const IntegratorOptions& o
 
 SteadyReport Solver::solve_steady(const SteadyOptions& options) {
     prepare();
+    refresh_data();  // the data at time()
     impose_dirichlet();
     const Eigen::VectorXd capacity =
         particles_.volumes().cwiseProduct(material_.rho).cwiseProduct(material_.c);
@@ -482,6 +663,7 @@ bool Solver::advance_from(double origin, long done, double t_end, double dt, con
     Integrator& integrator = integrator_for(options);
     check_dt(dt, integrator);
     prepare();
+    refresh_data();
     impose_dirichlet();
     const double t0 = origin;
     // The 1e-9 keeps round-off in (t_end - t0)/dt from adding a sliver of a step.
@@ -521,6 +703,8 @@ const Points& Solver::constraint_normal() {
 
 const SemiDiscrete& Solver::semi_discrete() {
     prepare();
+    // Data that vary: A and b at time() (linearised about the current temperatures).
+    if (problem_.forcing) problem_.forcing->apply(problem_, time_, temperature_);
     return problem_;
 }
 
@@ -532,7 +716,15 @@ SparseRowMatrix Solver::type_ii_interpolation() {
 
 Eigen::VectorXd Solver::kappa() {
     prepare();
-    return kappa_c0_ + kappa_c1_.cwiseProduct(temperature_);
+    if (!problem_.forcing) return kappa_c0_ + kappa_c1_.cwiseProduct(temperature_);
+    // Data that vary: the conditions at time().
+    Eigen::VectorXd kap = Eigen::VectorXd::Zero(n_particles());
+    for (int i = 0; i < n_particles(); ++i) {
+        if (classes_.cls[static_cast<size_t>(i)] != ParticleClass::type_i) continue;
+        const FaceCondition f = face_condition(i, classes_.membership[static_cast<size_t>(i)]);
+        kap[i] = f.c0 + f.c1 * temperature_[i];
+    }
+    return kap;
 }
 
 Points Solver::flux() {
@@ -542,10 +734,19 @@ Points Solver::flux() {
         apply_flux(problem_, temperature_, q, true);
         return q;
     }
-    // The ghosts' kappa at the current temperatures, then the fit over each stencil.
+    // The ghosts' kappa at the current temperatures (and at time() when the data vary), then the
+    // fit over each stencil.
     Eigen::VectorXd kap(ghost_c0_.size());
     const auto& owner = particles_.member_particle();
-    for (Eigen::Index k = 0; k < kap.size(); ++k) kap[k] = ghost_c0_[k] + ghost_c1_[k] * temperature_[owner[static_cast<size_t>(k)]];
+    for (Eigen::Index k = 0; k < kap.size(); ++k) {
+        const int i = owner[static_cast<size_t>(k)];
+        if (problem_.forcing && !problem_.fixed[static_cast<size_t>(i)]) {
+            const FaceCondition f = face_condition(i, static_cast<int>(k));
+            kap[k] = f.c0 + f.c1 * temperature_[i];
+        } else {
+            kap[k] = ghost_c0_[k] + ghost_c1_[k] * temperature_[i];
+        }
+    }
     // Factored once (what does not depend on T), then one pass over the stencils an output.
     const StencilContext ctx{particles_, neighbours_, *kernel_, h_};
     if (!flux_fit_)

@@ -27,7 +27,7 @@ double ladder_dt(double dt) {
     return std::ldexp(c[r], e - 1);
 }
 
-AdaptiveReport advance_adaptive(Integrator& integrator, const SemiDiscrete& p, double& time, Eigen::VectorXd& t,
+AdaptiveReport advance_adaptive(Integrator& integrator, SemiDiscrete& p, double& time, Eigen::VectorXd& t,
                                 double t_end, const AdaptiveOptions& o,
                                 const std::function<bool(double, const AdaptiveReport&)>& after_step) {
     if (!(o.rtol >= 0.0) || !(o.atol >= 0.0) || !(o.rtol > 0.0 || o.atol > 0.0) || !std::isfinite(o.rtol) || !std::isfinite(o.atol))

@@ -53,7 +53,7 @@ public:
     /// Advances `t` (N temperatures at time `time`) by one step of length dt.
     /// \returns the first particle whose new temperature is not finite, or -1.
     /// \throws std::runtime_error when a linear solve does not converge.
-    virtual int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) = 0;
+    virtual int step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) = 0;
     /// \returns true when dt is bounded by the forward Euler limit (euler, rk2).
     virtual bool is_explicit_limited() const = 0;
     /// \returns true when the integrator keeps work per step length (a factorisation), so that
@@ -64,7 +64,7 @@ public:
     /// Called before a sequence of steps whose first step has length `first_dt`: prepares what
     /// that step would (the theta factorisation), so that a sequence resumed midway, whose first
     /// step differs from it by round-off, still uses the very same factorisation.
-    virtual void begin(const SemiDiscrete& p, double first_dt) { (void)p; (void)first_dt; }
+    virtual void begin(SemiDiscrete& p, double first_dt) { (void)p; (void)first_dt; }
     /// Called before a sequence of adaptive steps (advance_adaptive): the theta method then reuses
     /// any cached factorisation whose dt matches, where after begin() it reuses only the latest
     /// (so that fixed-dt runs take the factorisations they took before the cache, bit for bit).

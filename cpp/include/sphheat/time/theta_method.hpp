@@ -2,9 +2,9 @@
 /// \file theta_method.hpp
 /// The implicit theta method: (I - theta dt A) T' = T + dt ((1 - theta) A T + b); theta = 1 is
 /// backward Euler (first order, L-stable), theta = 0.5
-/// Crank-Nicolson (second order, A-stable). b is the problem's constant boundary/source term:
-/// data that vary in time would need (1 - theta) b(t) + theta b(t + dt) here. Rows of fixed particles are identity rows with their
-/// imposed temperature on the right.
+/// Crank-Nicolson (second order, A-stable). With data that vary in time (SemiDiscrete::forcing)
+/// the step is (I - theta dt A(t + dt)) T' = T + dt ((1 - theta) (A(t) T + b(t)) + theta b(t + dt)).
+/// Rows of fixed particles are identity rows with their imposed temperature at t + dt on the right.
 
 #include "sphheat/time/integrator.hpp"
 #include "sphheat/time/linear_solve.hpp"
@@ -16,7 +16,8 @@ namespace sphheat {
 
 /// For the positive scheme I - theta dt A is a non-singular M-matrix for every dt (off-diagonals
 /// of A >= 0, rows summing to <= 0), so backward Euler keeps the discrete maximum principle at
-/// any step. The matrix is assembled once per operator and factorised once per dt; the last
+/// any step. The matrix is assembled once per operator and factorised once per dt (and again
+/// whenever a forcing changed A, as a convection coefficient that varies in time does); the last
 /// kCacheSize factorisations are kept (least recently used dropped), so that an adaptive run,
 /// whose steps the controller puts on the geometric ladder quantise_dt(), and the step-doubling
 /// half steps, factorise each ladder rung once.
@@ -24,7 +25,7 @@ class ThetaIntegrator : public Integrator {
 public:
     /// \throws std::invalid_argument for theta outside [0.5, 1] or an unknown linear solver.
     explicit ThetaIntegrator(IntegratorOptions options);
-    int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
+    int step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
     bool is_explicit_limited() const override { return false; }
     /// True for "direct" and "bicgstab_ilut", whose set-up costs many solves (measured: ILUT at
     /// dx = 0.05 about 12 solves); the Jacobi preconditioner of "bicgstab" is only the diagonal,
@@ -32,7 +33,7 @@ public:
     /// steps of a free controller on case R, dx = 0.1, to t = 2).
     bool reuses_factorisations() const override { return options_.linear_solver != "bicgstab"; }
     void reset() override;
-    void begin(const SemiDiscrete& p, double first_dt) override;
+    void begin(SemiDiscrete& p, double first_dt) override;
     void begin_adaptive() override { any_cached_ = true; }
 
     /// Factorisations kept at once (an adaptive step of dt needs dt and dt / 2; the controller
@@ -50,12 +51,13 @@ private:
     const LinearSolver& factorise_for(const SemiDiscrete& p, double dt);
 
     bool have_a_ = false;
+    unsigned long a_version_ = 0;  // SemiDiscrete::operator_version of a_
     SparseRowMatrix a_;
     std::vector<Factorisation> cache_;  // at most kCacheSize
     long uses_ = 0;
     bool any_cached_ = true;  // false after begin(): only the latest factorisation is reused
     StepWorkspace work_;
-    Eigen::VectorXd rate_, at_, rhs_, next_;
+    Eigen::VectorXd rate_, at_, rhs_, next_, zero_, b0_, b1_;
 };
 
 }  // namespace sphheat
