@@ -188,7 +188,7 @@ TEST(AdaptiveLadder, RungsAreExactAndTheLargestNotAbove) {
 TEST(ThetaCache, FourFactorisationsKeptLeastRecentlyUsedDropped) {
     Solver s = cube(0.25, 1);
     s.set_convection({"all"}, 1.0, 0.0);
-    const SemiDiscrete& p = s.semi_discrete();
+    SemiDiscrete p = s.semi_discrete();  // a copy: integrators may rewrite varying data (none here)
     IntegratorOptions o;
     o.name = "theta";
     o.linear_solver = "direct";
