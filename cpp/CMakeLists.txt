@@ -31,6 +31,7 @@ add_library(sphheat STATIC
   src/time/theta_method.cpp
   src/time/steady_state.cpp
   src/time/adaptive.cpp
+  src/time/radiation.cpp
   src/solver.cpp
   src/verification/exact.cpp
   src/verification/error_measures.cpp

@@ -103,6 +103,7 @@ SurfaceCloudOptions surface_options(double feature_angle, double scale, double c
 PYBIND11_MODULE(_core, m) {
     m.doc() = doc::module;
     m.attr("__version__") = SPHHEAT_VERSION;
+    m.attr("STEFAN_BOLTZMANN") = stefan_boltzmann;
 
     py::enum_<ParticleClass>(m, "ParticleClass", doc::particle_class)
         .value("interior", ParticleClass::interior)
@@ -360,14 +361,19 @@ PYBIND11_MODULE(_core, m) {
         .def("set_convection", &Solver::set_convection, py::arg("patches"), py::arg("alpha"), py::arg("ambient"), doc::set_convection)
         .def("set_convection", [](Solver& s, const std::string& p, double a, double t) { s.set_convection(one(p), a, t); },
              py::arg("patches"), py::arg("alpha"), py::arg("ambient"), doc::one_patch)
+        .def("set_radiation", &Solver::set_radiation, py::arg("patches"), py::arg("emissivity"), py::arg("ambient"),
+             doc::set_radiation)
+        .def("set_radiation", [](Solver& s, const std::string& p, double e, double t) { s.set_radiation(one(p), e, t); },
+             py::arg("patches"), py::arg("emissivity"), py::arg("ambient"), doc::one_patch)
         .def_property("temperature", &Solver::temperature,
                       [](Solver& s, const ArrayIn& t) { s.set_temperature_field(broadcast_scalar(view(t), s.n_particles(), "temperature", false)); },
                       doc::temperature)
         .def_property("time", &Solver::time, &Solver::set_time, doc::time)
         .def("advance", [](Solver& s, double t_end, const py::object& dt, const std::string& integrator, double theta,
                            const std::string& linear_solver, double tol, int max_iterations, double rtol, double atol,
-                           double dt_initial) -> py::object {
-                 const IntegratorOptions o{integrator, theta, linear_solver, tol, max_iterations};
+                           double dt_initial, double nonlinear_tol, int max_nonlinear_iterations) -> py::object {
+                 const IntegratorOptions o{integrator, theta, linear_solver, tol, max_iterations, nonlinear_tol,
+                                           max_nonlinear_iterations};
                  if (py::isinstance<py::str>(dt)) {
                      if (dt.cast<std::string>() != "auto") throw py::value_error("dt must be a number or 'auto'");
                      AdaptiveReport r;
@@ -390,10 +396,13 @@ PYBIND11_MODULE(_core, m) {
              py::arg("t_end"), py::arg("dt"), py::arg("integrator") = "euler", py::arg("theta") = 1.0,
              py::arg("linear_solver") = "bicgstab", py::arg("tol") = 1e-10, py::arg("max_iterations") = 1000,
              py::arg("rtol") = 1e-3, py::arg("atol") = 1e-6, py::arg("dt_initial") = 0.0,
+             py::arg("nonlinear_tol") = 1e-9, py::arg("max_nonlinear_iterations") = 50,
              doc::advance)
         .def("solve_steady", [](Solver& s, double tol, std::optional<double> reference, const std::string& linear_solver,
-                                int max_iterations) {
+                                int max_iterations, double nonlinear_tol, int max_nonlinear_iterations) {
                  SteadyOptions o;
+                 o.nonlinear_tol = nonlinear_tol;
+                 o.max_nonlinear_iterations = max_nonlinear_iterations;
                  o.tol = tol;
                  o.linear_solver = linear_solver;
                  o.max_iterations = max_iterations;
@@ -409,10 +418,11 @@ PYBIND11_MODULE(_core, m) {
                  d["residual"] = r.residual;
                  d["rate_residual"] = r.rate_residual;
                  d["level_fixed"] = r.level_fixed;
+                 d["nonlinear_iterations"] = r.nonlinear_iterations;
                  return d;
              },
              py::arg("tol") = 1e-10, py::arg("reference") = py::none(), py::arg("linear_solver") = "bicgstab",
-             py::arg("max_iterations") = 5000,
+             py::arg("max_iterations") = 5000, py::arg("nonlinear_tol") = 1e-9, py::arg("max_nonlinear_iterations") = 100,
              doc::solve_steady)
         .def_property_readonly("integrator_stats", [](const Solver& s) {
             const IntegratorStats st = s.integrator_stats();
@@ -425,6 +435,8 @@ PYBIND11_MODULE(_core, m) {
             d["max_linear_iterations"] = st.max_linear_iterations;
             d["max_linear_residual"] = st.max_linear_residual;
             d["factorisations"] = st.factorisations;
+            d["nonlinear_iterations"] = st.nonlinear_iterations;
+            d["max_nonlinear_iterations"] = st.max_nonlinear_iterations;
             return d;
         }, doc::integrator_stats)
         .def("step", &Solver::step, py::arg("dt"), py::call_guard<py::gil_scoped_release>(), doc::step)

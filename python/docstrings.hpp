@@ -423,6 +423,45 @@ ValueError
     For an unknown patch name, ``alpha < 0`` or a non-finite value.
 )doc";
 
+constexpr const char* set_radiation = R"doc(Adds radiation to patches: ``lambda dT/dn`` gains ``emissivity sigma (ambient^4 - T^4)``.
+
+``sigma = 5.670374419e-8`` W/(m^2 K^4) (CODATA 2018; ``sphheat_core.STEFAN_BOLTZMANN``); temperatures are absolute, in K. The
+patch keeps the flux or convection condition set before (call `set_convection`, then
+`set_radiation`, for both on one patch); an unset patch radiates and is otherwise insulated.
+`set_flux`, `set_convection` and `set_temperature` replace the whole condition, radiation
+included. Explicit integrators evaluate the term exactly at every stage; 'theta' and
+`solve_steady` iterate its linearisation about the latest iterate (``nonlinear_tol``).
+Positive scheme only.
+
+Parameters
+----------
+patches : str or list of str
+    A patch name, a list of names, or ``"all"``.
+emissivity : float
+    In (0, 1].
+ambient : float
+    Temperature of the surroundings, K, > 0.
+
+Raises
+------
+ValueError
+    Naming the patch: emissivity outside (0, 1], ambient <= 0 or non-finite, a patch with a
+    temperature condition, or a scheme other than "positive". A negative temperature at a
+    radiating particle during a run raises RuntimeError naming the particle, its position and
+    the time.
+
+Examples
+--------
+>>> import sphheat_core as sh
+>>> s = sh.Solver.box(lower=(0, 0, 0), upper=(0.1, 0.1, 0.1), dx=0.025)
+>>> s.set_material(rho=7800.0, c=500.0, conductivity=40.0)
+>>> s.set_radiation("all", emissivity=0.8, ambient=300.0)
+>>> s.temperature = 1000.0
+>>> s.advance(t_end=10.0, dt=1.0, integrator="theta")
+>>> print(f"{s.temperature.mean():.1f} K, {s.integrator_stats['max_nonlinear_iterations']} iterations at most")
+989.7 K, 3 iterations at most
+)doc";
+
 constexpr const char* temperature = R"doc(Temperatures, K: numpy.ndarray, shape (N,).
 
 Set it with a scalar or an (N,) array (finite). Dirichlet particles take their imposed values at
@@ -455,6 +494,11 @@ tol : float
     Relative residual every linear solve must reach, in (0, 1).
 max_iterations : int
     BiCGSTAB iterations allowed per solve.
+nonlinear_tol : float
+    For 'theta' with radiation: each step iterates the linearisation about its latest iterate
+    until ``max abs(T_new - T_old) <= nonlinear_tol max abs(T_new)``, in (0, 1).
+max_nonlinear_iterations : int
+    Iterations a 'theta' step with radiation may take before it is an error.
 rtol, atol : float
     For dt="auto": relative and absolute (K) local error tolerances.
 dt_initial : float
@@ -473,7 +517,9 @@ ValueError
     `time`.
 RuntimeError
     A temperature became non-finite, a linear solve did not reach `tol` (iterations and residual
-    named), or an adaptive step fell below 1e-12 of the span. See `integrator_stats`.
+    named), a radiation iteration did not reach `nonlinear_tol`, a radiating particle's temperature
+    fell below 0 K (naming it), or an adaptive step fell below 1e-12 of the span. See
+    `integrator_stats`.
 
 Examples
 --------
@@ -488,7 +534,9 @@ Examples
 
 constexpr const char* integrator_stats = R"doc(Counters of the integrator of the last `advance` (dict): steps, rate_evaluations (products A T), stages
 (of the last step), linear_solves, linear_iterations (summed), max_linear_iterations, max_linear_residual,
-factorisations. Kept while the same integrator options are used; zeros before any advance.)doc";
+factorisations, nonlinear_iterations (radiation linearisations solved by 'theta', summed over steps) and
+max_nonlinear_iterations (the most in one step). Kept while the same integrator options are used; zeros
+before any advance.)doc";
 
 constexpr const char* step = R"doc(One forward Euler step of length ``dt``.
 
@@ -689,12 +737,18 @@ linear_solver : str
     'bicgstab_ilut' (BiCGSTAB with incomplete LU) or 'direct' (sparse LU).
 max_iterations : int
     BiCGSTAB iterations allowed.
+nonlinear_tol : float
+    With radiation: the linearisation is iterated (from ``max(T, ambient)`` at radiating particles)
+    until ``max abs(T_new - T_old) <= nonlinear_tol max abs(T_new)``.
+max_nonlinear_iterations : int
+    Linearisations allowed before it is an error.
 
 Returns
 -------
 dict
-    iterations, residual (relative, of the linear solve), rate_residual (``max abs(A T + b)`` in K/s at
-    the answer, over all particles) and level_fixed (True when `reference` set the level).
+    iterations, residual (relative, of the last linear solve), rate_residual (``max abs(A T + b)`` in
+    K/s at the answer, over all particles; with radiation that of the nonlinear rate), level_fixed
+    (True when `reference` set the level) and nonlinear_iterations (0 without radiation).
 
 Raises
 ------
@@ -703,7 +757,7 @@ ValueError
     level is undetermined (all flux, zero net input, no `reference`), or `reference` is given
     where the boundaries fix the level.
 RuntimeError
-    The solve did not reach `tol`.)doc";
+    The solve did not reach `tol`, or the radiation iteration `nonlinear_tol`.)doc";
 
 constexpr const char* surface_cloud = R"doc(Particle cloud of the solid bounded by a closed triangle surface.
 

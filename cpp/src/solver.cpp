@@ -8,6 +8,7 @@
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/discretisation/stencil_gradient.hpp"
 #include "sphheat/parallel.hpp"
+#include "sphheat/time/radiation.hpp"
 #include "sphheat/time/stability.hpp"
 
 namespace sphheat {
@@ -211,9 +212,22 @@ std::vector<int> Solver::select(const std::vector<std::string>& patches) const {
     return ids;
 }
 
+namespace {
+
+void require_positive_for_radiation(Scheme scheme, const std::string& where) {
+    if (scheme == Scheme::positive) return;
+    throw std::invalid_argument("radiation on " + where + " needs scheme 'positive': the " + to_string(scheme) +
+                                " scheme folds the boundary conditions into its gradient operators, which a "
+                                "temperature-dependent condition would rebuild at every stage; use scheme='positive'");
+}
+
+}  // namespace
+
 void Solver::set_boundary(const std::vector<std::string>& patches, const BoundaryCondition& bc) {
     const std::vector<int> ids = select(patches);
     for (int p : ids) validate(bc, "patch '" + particles_.patch_names()[static_cast<size_t>(p)] + "'");
+    if (bc.radiates() || bc.kind == BoundaryKind::radiation)
+        for (int p : ids) require_positive_for_radiation(options_.scheme, "patch '" + particles_.patch_names()[static_cast<size_t>(p)] + "'");
     for (int p : ids) bcs_[static_cast<size_t>(p)] = bc;
     invalidate();
 }
@@ -224,6 +238,20 @@ void Solver::set_temperature(const std::vector<std::string>& patches, double val
 void Solver::set_flux(const std::vector<std::string>& patches, double q) { set_boundary(patches, BoundaryCondition::flux(q)); }
 void Solver::set_convection(const std::vector<std::string>& patches, double alpha, double ambient) {
     set_boundary(patches, BoundaryCondition::convection(alpha, ambient));
+}
+
+void Solver::set_radiation(const std::vector<std::string>& patches, double emissivity, double ambient) {
+    const std::vector<int> ids = select(patches);
+    std::vector<BoundaryCondition> next;
+    for (int p : ids) {
+        const std::string where = "patch '" + particles_.patch_names()[static_cast<size_t>(p)] + "'";
+        const BoundaryCondition bc = bcs_[static_cast<size_t>(p)].with_radiation(emissivity, ambient);
+        validate(bc, where);
+        require_positive_for_radiation(options_.scheme, where);
+        next.push_back(bc);
+    }
+    for (size_t q = 0; q < ids.size(); ++q) bcs_[static_cast<size_t>(ids[q])] = next[q];
+    invalidate();
 }
 
 void Solver::set_temperature_field(Eigen::VectorXd t) {
@@ -254,6 +282,10 @@ Solver::FaceCondition Solver::face_condition(int i, int k) const {
         f.c0 = bc.alpha * bc.ambient * scale;
         f.c1 = -bc.alpha * scale;
     }
+    if (bc.radiates()) {
+        f.rad = bc.emissivity * stefan_boltzmann * scale;
+        f.rad_ambient = bc.radiation_ambient;
+    }
     return f;
 }
 
@@ -264,12 +296,16 @@ void Solver::prepare() {
     constraint_normal_ = Points::Zero(n, 3);
     kappa_c0_ = Eigen::VectorXd::Zero(n);
     kappa_c1_ = Eigen::VectorXd::Zero(n);
+    kappa_rad_ = Eigen::VectorXd::Zero(n);
+    kappa_rad_ambient_ = Eigen::VectorXd::Zero(n);
     for (int i = 0; i < n; ++i) {
         if (classes_.cls[static_cast<size_t>(i)] != ParticleClass::type_i) continue;
         const FaceCondition f = face_condition(i, classes_.membership[static_cast<size_t>(i)]);
         constraint_normal_.row(i) = f.normal.transpose();
         kappa_c0_[i] = f.c0;
         kappa_c1_[i] = f.c1;
+        kappa_rad_[i] = f.rad;
+        kappa_rad_ambient_[i] = f.rad_ambient;
     }
     SemiDiscrete& p = problem_;
     gradient_ready_ = false;
@@ -313,6 +349,7 @@ void Solver::prepare() {
     p.threads = options_.threads;
     prepare_positive();
     stable_dt_ = -1.0;
+    limits_at_ = Eigen::VectorXd();
     gershgorin_dt_ = options_.scheme == Scheme::positive ? sphheat::gershgorin_dt(p.direct, p.fixed) : -1.0;
     ready_ = true;
 }
@@ -330,6 +367,9 @@ void Solver::prepare_positive() {
     ghost_normal_ = Points::Zero(m, 3);
     ghost_c0_ = Eigen::VectorXd::Zero(m);
     ghost_c1_ = Eigen::VectorXd::Zero(m);
+    ghost_rad_ = Eigen::VectorXd::Zero(m);
+    ghost_rad_ambient_ = Eigen::VectorXd::Zero(m);
+    bool radiating = false;
     Points& ghost = ghost_normal_;
     Eigen::VectorXd& c0 = ghost_c0_;
     Eigen::VectorXd& c1 = ghost_c1_;
@@ -340,6 +380,9 @@ void Solver::prepare_positive() {
             ghost.row(k) = f.normal.transpose();
             c0[k] = f.c0;
             c1[k] = f.c1;
+            ghost_rad_[k] = f.rad;
+            ghost_rad_ambient_[k] = f.rad_ambient;
+            radiating = radiating || f.rad > 0.0;
         }
     }
     const StencilContext ctx{particles_, neighbours_, *kernel_, h_};
@@ -368,6 +411,26 @@ void Solver::prepare_positive() {
     }
     p.direct = assemble_positive_operator(positive_.weights, diag, p.inv_rho_c, p.fixed, options_.threads);
     p.direct_b = p.inv_rho_c.cwiseProduct(rhs);
+    p.forcing.reset();
+    if (radiating) {
+        // The terms above are the linear parts; radiation rewrites the diagonal and direct_b of its
+        // rows at every stage. First linearised where the explicit limits are taken (negative
+        // temperatures are refused at the first step, not here).
+        auto forcing = std::make_shared<RadiationForcing>(particles_, positive_, c0, c1, ghost_rad_, ghost_rad_ambient_,
+                                                          p.inv_rho_c, p.fixed, p.direct);
+        p.forcing = forcing;
+        forcing->update(p, time_, forcing->stiffest(temperature_.cwiseMax(0.0)));
+    }
+}
+
+void Solver::linearise_for_limits() {
+    if (!nonlinear(problem_)) return;
+    Eigen::VectorXd at = problem_.forcing->stiffest(temperature_);
+    refresh(problem_, time_, at);
+    if (limits_at_.size() == at.size() && limits_at_ == at) return;
+    limits_at_ = std::move(at);
+    gershgorin_dt_ = sphheat::gershgorin_dt(problem_.direct, problem_.fixed);
+    stable_dt_ = -1.0;
 }
 
 const PositiveLaplacian& Solver::positive_stencils() {
@@ -382,6 +445,7 @@ void Solver::impose_dirichlet() {
 
 double Solver::stable_dt() {
     prepare();
+    linearise_for_limits();
     if (stable_dt_ < 0.0) {
         // Power iteration approaches rho(A) from below (measured 0.6-1.9 % low against dense
         // eigenvalues at dx = 0.25 and 0.1), so the limit is taken 5 % inside 2 / estimate.
@@ -400,6 +464,7 @@ double Solver::gershgorin_dt() {
                                     " scheme's operator is not a Metzler matrix, so no Gershgorin limit holds; use stable_dt()");
     }
     prepare();
+    linearise_for_limits();
     return gershgorin_dt_;
 }
 
@@ -444,7 +509,7 @@ SteadyReport Solver::solve_steady(const SteadyOptions& options) {
     const Eigen::VectorXd capacity =
         particles_.volumes().cwiseProduct(material_.rho).cwiseProduct(material_.c);
     Eigen::VectorXd t = temperature_;
-    const SteadyReport r = sphheat::solve_steady(problem_, capacity, options, t);
+    const SteadyReport r = sphheat::solve_steady(problem_, capacity, options, t, time_);
     for (int i = 0; i < t.size(); ++i)
         if (!std::isfinite(t[i])) throw std::runtime_error("steady temperature of " + describe_particle(particles_, i) + " is not finite");
     temperature_ = std::move(t);
@@ -520,6 +585,7 @@ const Points& Solver::constraint_normal() {
 
 const SemiDiscrete& Solver::semi_discrete() {
     prepare();
+    refresh(problem_, time_, temperature_);
     return problem_;
 }
 
@@ -531,7 +597,10 @@ SparseRowMatrix Solver::type_ii_interpolation() {
 
 Eigen::VectorXd Solver::kappa() {
     prepare();
-    return kappa_c0_ + kappa_c1_.cwiseProduct(temperature_);
+    Eigen::VectorXd k = kappa_c0_ + kappa_c1_.cwiseProduct(temperature_);
+    for (int i = 0; i < k.size(); ++i)
+        if (kappa_rad_[i] > 0.0) k[i] += kappa_rad_[i] * (std::pow(kappa_rad_ambient_[i], 4) - std::pow(temperature_[i], 4));
+    return k;
 }
 
 Points Solver::flux() {
@@ -544,7 +613,11 @@ Points Solver::flux() {
     // The ghosts' kappa at the current temperatures, then the fit over each stencil.
     Eigen::VectorXd kap(ghost_c0_.size());
     const auto& owner = particles_.member_particle();
-    for (Eigen::Index k = 0; k < kap.size(); ++k) kap[k] = ghost_c0_[k] + ghost_c1_[k] * temperature_[owner[static_cast<size_t>(k)]];
+    for (Eigen::Index k = 0; k < kap.size(); ++k) {
+        const double tk = temperature_[owner[static_cast<size_t>(k)]];
+        kap[k] = ghost_c0_[k] + ghost_c1_[k] * tk;
+        if (ghost_rad_[k] > 0.0) kap[k] += ghost_rad_[k] * (std::pow(ghost_rad_ambient_[k], 4) - std::pow(tk, 4));
+    }
     q = stencil_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, positive_.weights, ghost_normal_, kap,
                          temperature_, options_.threads);
     for (int d = 0; d < 3; ++d) q.col(d) = q.col(d).cwiseProduct(material_.conductivity.col(d));

@@ -6,6 +6,7 @@ package re-exports it and adds small pure-Python helpers.
 """
 
 from ._core import (  # noqa: F401
+    STEFAN_BOLTZMANN,
     ParticleClass,
     Solver,
     __version__,

@@ -131,6 +131,15 @@ public:
     void set_flux(const std::vector<std::string>& patches, double q);
     /// 3rd kind: lambda dT/dn = alpha (ambient - T) on the patches.
     void set_convection(const std::vector<std::string>& patches, double alpha, double ambient);
+    /// Adds radiation to the patches' conditions: lambda dT/dn gains emissivity sigma (ambient^4 - T^4)
+    /// (T and ambient in kelvin, sigma = stefan_boltzmann). A flux or convection condition set
+    /// before is kept (the two act together); an unset patch becomes radiating and otherwise
+    /// insulated. set_flux, set_convection and set_temperature replace the whole condition
+    /// (radiation included). Positive scheme only. Temperatures are then linearised about each
+    /// stage (explicit integrators: exact) or iterated (theta, solve_steady); see time/radiation.hpp.
+    /// \throws std::invalid_argument naming the patch for emissivity outside (0, 1], ambient <= 0,
+    /// a patch with a temperature condition, or a scheme other than "positive".
+    void set_radiation(const std::vector<std::string>& patches, double emissivity, double ambient);
     /// \returns the condition of each patch (P entries).
     const std::vector<BoundaryCondition>& boundary_conditions() const { return bcs_; }
 
@@ -229,14 +238,16 @@ public:
     /// \returns the type II interpolation weights (eqs. 14-16) under the current conditions (N x N).
     SparseRowMatrix type_ii_interpolation();
     /// \returns kappa (N values) at the current temperatures: q/|Lambda n| (flux) or
-    /// alpha (Ta - T)/|Lambda n| (convection) at type I particles, 0 elsewhere.
+    /// alpha (Ta - T)/|Lambda n| (convection), plus eps sigma (Ta^4 - T^4)/|Lambda n| where the
+    /// patch radiates, at type I particles, 0 elsewhere.
     Eigen::VectorXd kappa();
     /// \returns the unit constraint direction Lambda n / |Lambda n| of each particle (N x 3; zero
     /// rows except at type I particles; equal to n for an isotropic material).
     const Points& constraint_normal();
     /// \returns the stencils of the positive scheme (empty weights for the other schemes).
     const PositiveLaplacian& positive_stencils();
-    /// \returns the semi-discrete problem (operators with the boundary data folded in).
+    /// \returns the semi-discrete problem (operators with the boundary data folded in; radiation
+    /// linearised about the current temperatures).
     const SemiDiscrete& semi_discrete();
     /// \returns lambda grad T at the current temperatures (N x 3). Paper and damped schemes: from
     /// the paper's boundary gradient (eqs. 3-4 and 10-16). Positive scheme: the constrained
@@ -257,10 +268,15 @@ private:
     void prepare_positive();
     /// The condition of membership k of particle i as n' . grad T = kappa = c0 + c1 T
     /// (n' = Lambda n / |Lambda n|; c0 = c1 = 0 for a temperature patch).
+    /// Radiation adds kappa_rad = rad (rad_ambient^4 - T^4), rad = eps sigma / |Lambda n| (0: none).
     struct FaceCondition {
         Eigen::Vector3d normal;
         double c0, c1;
+        double rad = 0.0, rad_ambient = 0.0;
     };
+    /// Linearises a radiation problem about Forcing::stiffest(temperature_) for the limits
+    /// gershgorin_dt_ and stable_dt_ (recomputed when that point moved).
+    void linearise_for_limits();
     FaceCondition face_condition(int i, int k) const;
     std::vector<int> select(const std::vector<std::string>& patches) const;
     void build_boundary_gradient();
@@ -285,11 +301,14 @@ private:
     Classification classes_;
     Points constraint_normal_;
     Eigen::VectorXd kappa_c0_, kappa_c1_;  // kappa = c0 + c1 T at type I particles, 0 elsewhere
+    Eigen::VectorXd kappa_rad_, kappa_rad_ambient_;  // radiation at type I particles (0: none)
     BoundaryGradient gradient_;
     bool gradient_ready_ = false;  // the positive scheme builds gradient_ only for flux output
     PositiveLaplacian positive_;
     Points ghost_normal_;                   // M x 3: positive scheme ghosts (zero rows: none)
     Eigen::VectorXd ghost_c0_, ghost_c1_;   // M values: kappa = c0 + c1 T of each ghost
+    Eigen::VectorXd ghost_rad_, ghost_rad_ambient_;  // M values: radiation of each ghost (0: none)
+    Eigen::VectorXd limits_at_;  // radiation: the linearisation point of the two limits (empty: none yet)
     SemiDiscrete problem_;
     double stable_dt_ = -1.0;  // < 0: not estimated yet
     double gershgorin_dt_ = -1.0;  // positive scheme: found on assembly

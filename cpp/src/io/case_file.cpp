@@ -64,13 +64,16 @@ const std::vector<CaseKey>& case_file_keys() {
         {"source.Q", "number", "W/m^3", "0", "volumetric heat source"},
         {"boundary.patches", "string or [strings]", "-", "required",
          "patch names, or \"all\" (box: x-, x+, y-, y+, z-, z+); later entries override earlier ones"},
-        {"boundary.kind", "\"temperature\", \"flux\" or \"convection\"", "-", "required",
+        {"boundary.kind", "\"temperature\", \"flux\", \"convection\" or \"radiation\"", "-", "required",
          "condition kind; patches without an entry are insulated"},
         {"boundary.value", "number", "K", "required (temperature)", "imposed temperature"},
         {"boundary.q", "number", "W/m^2", "required (flux)", "flux into the body, `lambda dT/dn = q`"},
         {"boundary.alpha", "number", "W/(m^2 K)", "required (convection)",
          "heat transfer coefficient, `lambda dT/dn = alpha (ambient - T)`"},
-        {"boundary.ambient", "number", "K", "required (convection)", "ambient temperature"},
+        {"boundary.ambient", "number", "K", "required (convection, radiation)",
+         "ambient temperature (of the radiation too where `emissivity` is given; > 0 there)"},
+        {"boundary.emissivity", "number", "-", "required (radiation); none (convection)",
+         "emissivity in (0, 1]: adds `eps sigma (ambient^4 - T^4)` to `lambda dT/dn` (kelvin; positive scheme)"},
         {"time.t_end", "number", "s", "required", "end time"},
         {"time.dt", "number", "s", "required", "time step; checked against the stability limit for euler and rk2"},
         {"time.integrator", "\"euler\", \"rk2\", \"rkl2\" or \"theta\"", "-", "\"euler\"", "the time integrator"},
@@ -246,6 +249,20 @@ const toml::table& subtable(TableReader& root, const std::string& path, const st
 }
 
 // One primitive of [geometry.parts.NAME] (or the [geometry] table itself for sphere/cylinder).
+// Radiation keys of a [[boundary]] entry: the emissivity in (0, 1], and an ambient temperature in
+// kelvin above 0 (the entry's `ambient`).
+double radiation_emissivity(TableReader& r) {
+    const double eps = r.number("emissivity", 0.0, true);
+    if (!(eps > 0.0 && eps <= 1.0)) r.fail(r.get("emissivity"), "emissivity", "must be in (0, 1], is " + TableReader::fmt(eps));
+    return eps;
+}
+
+double radiation_ambient(TableReader& r, double ambient) {
+    if (!(ambient > 0.0))
+        r.fail(r.get("ambient"), "ambient", "must be > 0 K where the patch radiates (absolute temperature), is " + TableReader::fmt(ambient));
+    return ambient;
+}
+
 ShapePtr read_primitive(const std::string& path, TableReader& t, const std::string& kind) {
     try {
         if (kind == "box") return make_box_shape(t.vec3("lower", Eigen::Vector3d::Constant(-1)), t.vec3("upper", Eigen::Vector3d::Ones()));
@@ -469,9 +486,15 @@ CaseFile parse_case_file(const std::string& path) {
             } else if (kind == "convection") {
                 const double alpha = r.number("alpha", 0.0, true);
                 if (alpha < 0.0) r.fail(r.get("alpha"), "alpha", "must be >= 0");
-                spec.bc = BoundaryCondition::convection(alpha, r.number("ambient", 0.0, true));
+                const double ambient = r.number("ambient", 0.0, true);
+                spec.bc = BoundaryCondition::convection(alpha, ambient);
+                if (r.has("emissivity")) spec.bc = spec.bc.with_radiation(radiation_emissivity(r), radiation_ambient(r, ambient));
+            } else if (kind == "radiation") {
+                const double eps = radiation_emissivity(r);
+                spec.bc = BoundaryCondition::radiation(eps, radiation_ambient(r, r.number("ambient", 0.0, true)));
             } else {
-                r.fail(r.get("kind"), "kind", "expected \"temperature\", \"flux\" or \"convection\", found \"" + kind + "\"");
+                r.fail(r.get("kind"), "kind",
+                       "expected \"temperature\", \"flux\", \"convection\" or \"radiation\", found \"" + kind + "\"");
             }
             r.finish();
             cf.boundaries.push_back(spec);

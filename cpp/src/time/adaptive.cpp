@@ -14,7 +14,7 @@ int integrator_order(const IntegratorOptions& o) {
     return 1;
 }
 
-AdaptiveReport advance_adaptive(Integrator& integrator, const SemiDiscrete& p, double& time, Eigen::VectorXd& t,
+AdaptiveReport advance_adaptive(Integrator& integrator, SemiDiscrete& p, double& time, Eigen::VectorXd& t,
                                 double t_end, const AdaptiveOptions& o, const std::function<bool(double)>& after_step) {
     if (!(o.rtol >= 0.0) || !(o.atol >= 0.0) || !(o.rtol > 0.0 || o.atol > 0.0) || !std::isfinite(o.rtol) || !std::isfinite(o.atol))
         throw std::invalid_argument("adaptive steps need rtol >= 0 and atol >= 0, not both 0");

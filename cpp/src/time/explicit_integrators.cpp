@@ -29,24 +29,27 @@ int first_non_finite(const Eigen::VectorXd& t) {
 
 }  // namespace
 
-int EulerIntegrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
+int EulerIntegrator::step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) {
     ensure(work_, p.size());
+    refresh(p, time, t);
     stats_.steps += 1;
     stats_.rate_evaluations += 1;
     stats_.stages = 1;
     return euler_step(p, t, work_, dt);
 }
 
-int Rk2Integrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
+int Rk2Integrator::step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) {
     const int n = p.size();
     ensure(work_, n);
     ensure(k1_, n);
     ensure(k2_, n);
     ensure(y_, n);
+    refresh(p, time, t);
     apply_rate(p, t, work_.q, work_.tmp, k1_, true);
     const int threads = resolve_thread_count(p.threads);
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (int i = 0; i < n; ++i) y_[i] = t[i] + dt * k1_[i];
+    refresh(p, time + dt, y_);
     apply_rate(p, y_, work_.q, work_.tmp, k2_, true);
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (int i = 0; i < n; ++i)
@@ -66,9 +69,15 @@ int Rkl2Integrator::stages_for(double dt, double rho) {
     return std::max(s, 2);
 }
 
-int Rkl2Integrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
+int Rkl2Integrator::step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) {
     const int n = p.size();
-    if (rho_ < 0.0) rho_ = gershgorin_radius(p);
+    if (nonlinear(p)) {
+        // The stage count must cover the stiffest linearisation the step can meet.
+        refresh(p, time, p.forcing->stiffest(t));
+        rho_ = gershgorin_radius(p);
+    } else if (rho_ < 0.0) {
+        rho_ = gershgorin_radius(p);
+    }
     ensure(work_, n);
     for (Eigen::VectorXd* v : {&y0_, &f0_, &y1_, &y2_, &f_}) ensure(*v, n);
     const int s = stages_for(dt, rho_);
@@ -84,8 +93,12 @@ int Rkl2Integrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, doub
     const int threads = resolve_thread_count(p.threads);
 
     y0_ = t;
+    refresh(p, time, y0_);
     apply_rate(p, y0_, work_.q, work_.tmp, f0_, true);
     const double mu1 = b[1] * w1;
+    // Stage times c_j dt (c_0 = 0, c_1 = mu~_1, c_j = mu c_{j-1} + nu c_{j-2} + mu~ + gamma~), at
+    // which a forcing is evaluated.
+    double c_prev = 0.0, c_cur = mu1;
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (int i = 0; i < n; ++i) y1_[i] = y0_[i] + mu1 * dt * f0_[i];
     // y2_ holds Y_{j-2}, y1_ Y_{j-1}; the new stage is written into y2_ and the roles swapped.
@@ -97,11 +110,15 @@ int Rkl2Integrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, doub
         const double nu = -(jd - 1.0) / jd * b[k] / b[k - 2];
         const double mut = mu * w1;
         const double gat = -(1.0 - b[k - 1]) * mut;
+        refresh(p, time + c_cur * dt, y1_);
         apply_rate(p, y1_, work_.q, work_.tmp, f_, true);
 #pragma omp parallel for schedule(static) num_threads(threads)
         for (int i = 0; i < n; ++i)
             y2_[i] = mu * y1_[i] + nu * y2_[i] + (1.0 - mu - nu) * y0_[i] + mut * dt * f_[i] + gat * dt * f0_[i];
         y1_.swap(y2_);
+        const double c_next = mu * c_cur + nu * c_prev + mut + gat;
+        c_prev = c_cur;
+        c_cur = c_next;
     }
     // Rates vanish at fixed particles, so every stage keeps their values; set them exactly.
     for (int i = 0; i < n; ++i) t[i] = p.fixed[static_cast<size_t>(i)] ? p.fixed_value[i] : y1_[i];

@@ -8,6 +8,7 @@
 #include "sphheat/time/integrator.hpp"
 #include "sphheat/time/stability.hpp"
 #include "sphheat/time/linear_solve.hpp"
+#include "sphheat/time/stepping.hpp"
 
 namespace sphheat {
 
@@ -98,6 +99,41 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
                 "step in time instead, or add a temperature or convection boundary");
         }
     }
+    return rep;
+}
+
+SteadyReport solve_steady(SemiDiscrete& p, const Eigen::VectorXd& heat_capacity, const SteadyOptions& o, Eigen::VectorXd& t,
+                          double time) {
+    refresh(p, time, t);
+    if (!nonlinear(p)) return solve_steady(static_cast<const SemiDiscrete&>(p), heat_capacity, o, t);
+    if (!(o.nonlinear_tol > 0.0 && o.nonlinear_tol < 1.0))
+        throw std::invalid_argument("steady nonlinear_tol = " + fmt(o.nonlinear_tol) + " must be in (0, 1)");
+    if (o.max_nonlinear_iterations < 1) throw std::invalid_argument("steady max_nonlinear_iterations must be >= 1");
+    const int n = p.size();
+    Eigen::VectorXd star = p.forcing->stiffest(t), next;
+    SteadyReport rep;
+    for (int it = 1;; ++it) {
+        refresh(p, time, star);
+        next = star;
+        rep = solve_steady(static_cast<const SemiDiscrete&>(p), heat_capacity, o, next);
+        const double change = (next - star).cwiseAbs().maxCoeff();
+        const double size = next.cwiseAbs().maxCoeff();
+        star.swap(next);
+        rep.nonlinear_iterations = it;
+        if (change <= o.nonlinear_tol * size) break;
+        if (it >= o.max_nonlinear_iterations || !std::isfinite(change)) {
+            throw std::runtime_error("steady state: the radiation linearisation did not converge in " + std::to_string(it) +
+                                     " iterations (last change " + fmt(change) + " K against nonlinear_tol " +
+                                     fmt(o.nonlinear_tol) + " x " + fmt(size) + " K); raise max_nonlinear_iterations");
+        }
+    }
+    t = star;
+    // The residual of the nonlinear rate: relinearised about the solution itself.
+    refresh(p, time, t);
+    StepWorkspace w(n);
+    Eigen::VectorXd rate(n);
+    apply_rate(p, t, w.q, w.tmp, rate, true);
+    rep.rate_residual = rate.cwiseAbs().maxCoeff();
     return rep;
 }
 

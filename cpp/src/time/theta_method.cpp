@@ -31,7 +31,10 @@ void ThetaIntegrator::reset() {
     factor_dt_ = -1.0;
 }
 
-void ThetaIntegrator::begin(const SemiDiscrete& p, double first_dt) { factorise_for(p, first_dt); }
+void ThetaIntegrator::begin(SemiDiscrete& p, double first_dt) {
+    // A nonlinear step factorises per iteration: nothing to prepare.
+    if (!nonlinear(p)) factorise_for(p, first_dt);
+}
 
 void ThetaIntegrator::factorise_for(const SemiDiscrete& p, double dt) {
     const int n = p.size();
@@ -55,7 +58,8 @@ void ThetaIntegrator::factorise_for(const SemiDiscrete& p, double dt) {
     }
 }
 
-int ThetaIntegrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, double dt) {
+int ThetaIntegrator::step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) {
+    if (nonlinear(p)) return step_nonlinear(p, time, t, dt);
     const int n = p.size();
     const double theta = options_.theta;
     factorise_for(p, dt);
@@ -81,6 +85,65 @@ int ThetaIntegrator::step(const SemiDiscrete& p, double, Eigen::VectorXd& t, dou
     stats_.linear_iterations += r.iterations;
     stats_.max_linear_iterations = std::max(stats_.max_linear_iterations, r.iterations);
     stats_.max_linear_residual = std::max(stats_.max_linear_residual, r.residual);
+    t.swap(next_);
+    for (int i = 0; i < n; ++i)
+        if (!std::isfinite(t[i])) return i;
+    return -1;
+}
+
+int ThetaIntegrator::step_nonlinear(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) {
+    const int n = p.size();
+    const double theta = options_.theta;
+    if (p.direct.rows() == 0) throw std::logic_error("internal: a temperature-dependent forcing needs the positive scheme's matrix");
+    if (work_.next.size() != n) work_ = StepWorkspace(n);
+    for (Eigen::VectorXd* v : {&rate_, &rhs_, &base_, &prev_}) if (v->size() != n) v->resize(n);
+    // The explicit part, (1 - theta) f(T): the rate linearised about T itself is the exact one.
+    refresh(p, time, t);
+    apply_rate(p, t, work_.q, work_.tmp, rate_, true);
+    for (int i = 0; i < n; ++i)
+        base_[i] = p.fixed[static_cast<size_t>(i)] ? p.fixed_value[i] : t[i] + dt * (1.0 - theta) * rate_[i];
+    next_ = t;
+    for (int i = 0; i < n; ++i)
+        if (p.fixed[static_cast<size_t>(i)]) next_[i] = p.fixed_value[i];
+    SparseRowMatrix id(n, n);
+    id.setIdentity();
+    int it = 0;
+    double change = 0.0, size = 0.0;
+    for (;;) {
+        ++it;
+        refresh(p, time + dt, next_);
+        for (int i = 0; i < n; ++i) {
+            rhs_[i] = p.fixed[static_cast<size_t>(i)] ? p.fixed_value[i]
+                                                       : base_[i] + dt * theta * (p.direct_b[i] + p.source[i] * p.inv_rho_c[i]);
+        }
+        // K = I - theta dt A(T*): fixed particles get identity rows (their A rows are empty).
+        SparseRowMatrix k = (-theta * dt) * p.direct;
+        k += id;
+        solver_.factorise(k, "theta step (radiation)");
+        stats_.factorisations += 1;
+        prev_ = next_;
+        const SolveReport r = solver_.solve(rhs_, next_, "theta step (radiation)");
+        stats_.linear_solves += 1;
+        stats_.linear_iterations += r.iterations;
+        stats_.max_linear_iterations = std::max(stats_.max_linear_iterations, r.iterations);
+        stats_.max_linear_residual = std::max(stats_.max_linear_residual, r.residual);
+        change = (next_ - prev_).cwiseAbs().maxCoeff();
+        size = next_.cwiseAbs().maxCoeff();
+        if (!std::isfinite(change)) break;  // reported below as a non-finite temperature
+        if (change <= options_.nonlinear_tol * size) break;
+        if (it >= options_.max_nonlinear_iterations) {
+            std::ostringstream s;
+            s << "theta step from t = " << time << " (dt = " << dt << "): the radiation linearisation did not converge in "
+              << it << " iterations (last change " << change << " K against nonlinear_tol " << options_.nonlinear_tol
+              << " x " << size << " K); reduce dt or raise max_nonlinear_iterations";
+            throw std::runtime_error(s.str());
+        }
+    }
+    stats_.steps += 1;
+    stats_.rate_evaluations += 1;
+    stats_.stages = 1;
+    stats_.nonlinear_iterations += it;
+    stats_.max_nonlinear_iterations = std::max(stats_.max_nonlinear_iterations, it);
     t.swap(next_);
     for (int i = 0; i < n; ++i)
         if (!std::isfinite(t[i])) return i;

@@ -34,7 +34,7 @@ struct AdaptiveReport {
 /// return stops there.
 /// \throws std::invalid_argument for bad tolerances; std::runtime_error when dt falls below
 /// 1e-12 (t_end - time) or a temperature becomes non-finite (naming the particle index).
-AdaptiveReport advance_adaptive(Integrator& integrator, const SemiDiscrete& p, double& time, Eigen::VectorXd& t,
+AdaptiveReport advance_adaptive(Integrator& integrator, SemiDiscrete& p, double& time, Eigen::VectorXd& t,
                                 double t_end, const AdaptiveOptions& options,
                                 const std::function<bool(double)>& after_step);
 

@@ -13,7 +13,7 @@ namespace sphheat {
 class EulerIntegrator : public Integrator {
 public:
     using Integrator::Integrator;
-    int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
+    int step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
     bool is_explicit_limited() const override { return true; }
 
 private:
@@ -25,7 +25,7 @@ private:
 class Rk2Integrator : public Integrator {
 public:
     using Integrator::Integrator;
-    int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
+    int step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
     bool is_explicit_limited() const override { return true; }
 
 private:
@@ -36,11 +36,13 @@ private:
 /// RKL2 super-time-stepping: s stages of a Legendre-polynomial recursion give a second-order,
 /// matrix-free step stable for dt <= (s^2 + s - 2) / (2 rho) with rho >= rho(A) real-axis
 /// spectral radius. s is chosen per step from dt and the Gershgorin bound rho = max_i sum_j |A_ij|
-/// (provable; computed here, not stable_dt()'s power-iteration estimate), s >= 2.
+/// (provable; computed here, not stable_dt()'s power-iteration estimate), s >= 2. With a
+/// temperature-dependent forcing (radiation) rho is recomputed every step, on A linearised about
+/// Forcing::stiffest of the step's initial temperatures (one extra pass over A per step).
 class Rkl2Integrator : public Integrator {
 public:
     using Integrator::Integrator;
-    int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
+    int step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
     bool is_explicit_limited() const override { return false; }
     void reset() override { rho_ = -1.0; }
     /// \returns the stage count for a step of dt under the spectral bound rho (>= 2).

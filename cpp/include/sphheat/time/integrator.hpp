@@ -20,10 +20,15 @@ struct IntegratorOptions {
     std::string linear_solver = "bicgstab"; ///< "bicgstab" (Jacobi), "bicgstab_ilut" (incomplete LU) or "direct" (sparse LU)
     double tol = 1e-10;                     ///< relative residual |K x - r| / |r| a linear solve must reach
     int max_iterations = 1000;              ///< iterations a BiCGSTAB solve may take before it is an error
+    /// theta with a temperature-dependent condition (radiation): each step iterates the
+    /// linearisation about its latest iterate until max_i abs(T_new - T_old) <= nonlinear_tol max_i abs(T_new).
+    double nonlinear_tol = 1e-9;
+    int max_nonlinear_iterations = 50;      ///< iterations a step may take before it is an error
 
     bool operator==(const IntegratorOptions& o) const {
         return name == o.name && theta == o.theta && linear_solver == o.linear_solver && tol == o.tol &&
-               max_iterations == o.max_iterations;
+               max_iterations == o.max_iterations && nonlinear_tol == o.nonlinear_tol &&
+               max_nonlinear_iterations == o.max_nonlinear_iterations;
     }
     bool operator!=(const IntegratorOptions& o) const { return !(*this == o); }
 };
@@ -39,10 +44,13 @@ struct IntegratorStats {
     int max_linear_iterations = 0;  ///< largest iteration count of one solve
     double max_linear_residual = 0.0;  ///< largest relative residual reached by a solve
     long factorisations = 0;        ///< LU or incomplete-LU factorisations (once per operator and dt)
+    long nonlinear_iterations = 0;  ///< theta with radiation: linearisations solved, summed over steps
+    int max_nonlinear_iterations = 0;  ///< largest count of one step
 };
 
 /// One integrator of dT/dt = A T + b(t) (SemiDiscrete), with the imposed temperatures of fixed
-/// (Dirichlet) particles held at every stage. Implementations own their work arrays and any
+/// (Dirichlet) particles held at every stage. A problem with a forcing (forcing.hpp) is refreshed
+/// before every rate evaluation at the stage time and temperatures (which is why p is mutable). Implementations own their work arrays and any
 /// factorisation, reused while the operator and dt stay the same. Results do not depend on the
 /// thread count.
 class Integrator {
@@ -53,7 +61,7 @@ public:
     /// Advances `t` (N temperatures at time `time`) by one step of length dt.
     /// \returns the first particle whose new temperature is not finite, or -1.
     /// \throws std::runtime_error when a linear solve does not converge.
-    virtual int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) = 0;
+    virtual int step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) = 0;
     /// \returns true when dt is bounded by the forward Euler limit (euler, rk2).
     virtual bool is_explicit_limited() const = 0;
     /// Drops everything derived from the operator (call after the problem changed).
@@ -61,7 +69,7 @@ public:
     /// Called before a sequence of steps whose first step has length `first_dt`: prepares what
     /// that step would (the theta factorisation), so that a sequence resumed midway, whose first
     /// step differs from it by round-off, still uses the very same factorisation.
-    virtual void begin(const SemiDiscrete& p, double first_dt) { (void)p; (void)first_dt; }
+    virtual void begin(SemiDiscrete& p, double first_dt) { (void)p; (void)first_dt; }
 
     const IntegratorOptions& options() const { return options_; }
     const IntegratorStats& stats() const { return stats_; }
@@ -73,7 +81,7 @@ protected:
 
 /// \returns the integrator named by options.name.
 /// \throws std::invalid_argument for an unknown name, theta outside [0.5, 1], an unknown linear
-/// solver, tol not in (0, 1) or max_iterations < 1.
+/// solver, tol or nonlinear_tol not in (0, 1), or max_iterations or max_nonlinear_iterations < 1.
 std::unique_ptr<Integrator> make_integrator(const IntegratorOptions& options);
 
 }  // namespace sphheat

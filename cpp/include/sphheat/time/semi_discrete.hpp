@@ -4,11 +4,13 @@
 /// positive scheme's single matrix,
 /// applied matrix-free over the precomputed operators, or assembled for analysis.
 
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "sphheat/discretisation/operators.hpp"
+#include "sphheat/time/forcing.hpp"
 #include "sphheat/types.hpp"
 
 namespace sphheat {
@@ -38,9 +40,21 @@ struct SemiDiscrete {
     std::vector<char> fixed;     ///< N flags: 1 at Dirichlet particles
     Eigen::VectorXd fixed_value; ///< N imposed temperatures (used where fixed)
     int threads = 0;
+    /// Time- or temperature-dependent boundary terms (forcing.hpp); empty when all data are
+    /// constant, and then nothing is refreshed.
+    std::shared_ptr<Forcing> forcing;
 
     int size() const { return static_cast<int>(inv_rho_c.size()); }
 };
+
+/// Refreshes the forcing of `p` (if any) for the time `time` and the temperatures `t` before a
+/// rate evaluation; a no-op without forcing.
+inline void refresh(SemiDiscrete& p, double time, const Eigen::VectorXd& t) {
+    if (p.forcing) p.forcing->update(p, time, t);
+}
+
+/// \returns true when `p` has a temperature-dependent forcing.
+inline bool nonlinear(const SemiDiscrete& p) { return p.forcing && p.forcing->nonlinear(); }
 
 /// Writes q = Lambda (g T + affine * g0) into `q` (N x 3, sized by the caller). Parallel over rows.
 void apply_flux(const SemiDiscrete& p, const Eigen::VectorXd& t, Points& q, bool affine);

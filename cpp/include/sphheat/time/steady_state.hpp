@@ -18,6 +18,10 @@ struct SteadyOptions {
     int max_iterations = 5000;              ///< BiCGSTAB budget
     bool has_reference = false;             ///< a reference level is given (all-flux problems only)
     double reference = 0.0;                 ///< heat-weighted mean temperature sum C T / sum C for it
+    /// With a temperature-dependent condition (radiation): iterate the linearisation until
+    /// max_i abs(T_new - T_old) <= nonlinear_tol max_i abs(T_new).
+    double nonlinear_tol = 1e-9;
+    int max_nonlinear_iterations = 100;     ///< linearisations solved before it is an error
 };
 
 /// What the solve did.
@@ -26,6 +30,7 @@ struct SteadyReport {
     double residual = 0.0;      ///< relative residual of the linear solve
     double rate_residual = 0.0; ///< max_i |(A T + b)_i| at the solution (K/s), over all particles
     bool level_fixed = false;   ///< true for an all-flux problem solved at the reference level
+    int nonlinear_iterations = 0;  ///< linearisations solved (0 for a linear problem)
 };
 
 /// Solves A T = -b into `t` (N values; its input is the iterative solver's start).
@@ -39,5 +44,17 @@ struct SteadyReport {
 /// not converge.
 SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_capacity, const SteadyOptions& options,
                           Eigen::VectorXd& t);
+
+/// As above, for a problem that may carry a forcing (forcing.hpp): without a temperature-dependent
+/// one it is the linear solve at the data of `time`; with one (radiation) the linearisation is
+/// iterated (Newton on the face terms), starting from Forcing::stiffest(t) (from above, where
+/// T^4's convexity makes the iterates fall monotonically for radiation alone), each linear solve
+/// started from the last iterate, until max abs(T_new - T_old) <= options.nonlinear_tol max abs(T_new).
+/// rate_residual is then that of the nonlinear rate.
+/// \throws as above, and std::runtime_error when the iteration does not converge in
+/// options.max_nonlinear_iterations (naming the last change) or an iterate is negative at a
+/// radiating particle.
+SteadyReport solve_steady(SemiDiscrete& p, const Eigen::VectorXd& heat_capacity, const SteadyOptions& options,
+                          Eigen::VectorXd& t, double time);
 
 }  // namespace sphheat

@@ -5,6 +5,14 @@
 /// Crank-Nicolson (second order, A-stable). b is the problem's constant boundary/source term:
 /// data that vary in time would need (1 - theta) b(t) + theta b(t + dt) here. Rows of fixed particles are identity rows with their
 /// imposed temperature on the right.
+///
+/// With a temperature-dependent forcing (radiation) each step solves
+/// T' = T + dt ((1 - theta) f(T) + theta f(T')), f the exact nonlinear rate, by iterating
+/// (I - theta dt A(T*)) T' = T + dt ((1 - theta) f(T) + theta b(T*)) with A, b linearised about the
+/// latest iterate T* (starting from T*= T): Newton's method on the face terms (the edge and corner
+/// terms, products of two faces' c1, are held at T*), until
+/// max abs(T' - T*) <= nonlinear_tol max abs(T'). K changes with T*, so it is refactorised every
+/// iteration (cheap for the Jacobi-preconditioned BiCGSTAB, a full LU for "direct").
 
 #include "sphheat/time/integrator.hpp"
 #include "sphheat/time/linear_solve.hpp"
@@ -19,22 +27,25 @@ class ThetaIntegrator : public Integrator {
 public:
     /// \throws std::invalid_argument for theta outside [0.5, 1] or an unknown linear solver.
     explicit ThetaIntegrator(IntegratorOptions options);
-    int step(const SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
+    /// \throws std::runtime_error (besides the linear solve's) when the radiation iteration does
+    /// not converge within max_nonlinear_iterations, naming the time, the last change and tol.
+    int step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) override;
     bool is_explicit_limited() const override { return false; }
     void reset() override;
-    void begin(const SemiDiscrete& p, double first_dt) override;
+    void begin(SemiDiscrete& p, double first_dt) override;
 
 private:
     // Assembles A and factorises I - theta dt A unless the factorisation in place has this dt
     // (to 1e-10 relative).
     void factorise_for(const SemiDiscrete& p, double dt);
+    int step_nonlinear(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt);
 
     bool have_a_ = false;
     SparseRowMatrix a_;
     double factor_dt_ = -1.0;  // dt of the current factorisation (< 0: none)
     LinearSolver solver_;
     StepWorkspace work_;
-    Eigen::VectorXd rate_, at_, rhs_, next_;
+    Eigen::VectorXd rate_, at_, rhs_, next_, base_, prev_;
 };
 
 }  // namespace sphheat
