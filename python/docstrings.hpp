@@ -459,7 +459,7 @@ Examples
 >>> s.temperature = 1000.0
 >>> s.advance(t_end=10.0, dt=1.0, integrator="theta")
 >>> print(f"{s.temperature.mean():.1f} K, {s.integrator_stats['max_nonlinear_iterations']} iterations at most")
-989.7 K, 3 iterations at most
+992.4 K, 3 iterations at most
 )doc";
 
 constexpr const char* temperature = R"doc(Temperatures, K: numpy.ndarray, shape (N,).

@@ -245,7 +245,9 @@ void Solver::set_radiation(const std::vector<std::string>& patches, double emiss
     std::vector<BoundaryCondition> next;
     for (int p : ids) {
         const std::string where = "patch '" + particles_.patch_names()[static_cast<size_t>(p)] + "'";
+        // Emissivity 0 would silently mean "no radiation": here it is out of range, as validate says.
         const BoundaryCondition bc = bcs_[static_cast<size_t>(p)].with_radiation(emissivity, ambient);
+        validate(emissivity == 0.0 ? BoundaryCondition::radiation(emissivity, ambient) : bc, where);
         validate(bc, where);
         require_positive_for_radiation(options_.scheme, where);
         next.push_back(bc);

@@ -299,6 +299,12 @@ radius = 0.5
 length = 1.0
 axis = [1.0, 0.0, 0.0]
 
+[[boundary]]
+patches = "side"
+kind = "radiation"
+emissivity = 0.5
+ambient = 300.0
+
 [time]
 t_end = 0.01
 dt = 0.001

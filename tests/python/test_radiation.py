@@ -40,8 +40,9 @@ def test_fd_reference_converges_at_second_order():
     (measured 1.6e-3 K, 4.1e-4 K, 1.0e-4 K at x = 0, t = 1000 s), so at 400 the reference is within
     about 3.4e-5 K (Richardson) of the exact slab: far below the particle errors it judges."""
     ends = [slab_fd(n, L, 1000.0, T0, TA, EPS, LAM, RHO_C)[1] for n in (100, 200, 400)]
-    d1 = np.abs(ends[0][::4] - ends[1][::2]).max()
-    d2 = np.abs(ends[1][::2] - ends[2]).max()
+    d1 = np.abs(ends[0] - ends[1][::2]).max()
+    d2 = np.abs(ends[1] - ends[2][::2]).max()
+    print(d1, d2)
     assert 3.6 <= d1 / d2 <= 4.4
     assert d2 <= 1e-3
 
@@ -51,27 +52,29 @@ def test_fd_reference_converges_at_second_order():
 
 
 def test_small_biot_body_follows_the_lumped_ode():
-    """A 5 cm cube, radiating on all faces, with lambda = 2e4 W/(m K) (Biot number
-    4 eps sigma T0^3 (L/6) / lambda = 6e-5): its mean temperature follows
-    rho c (V / A) dT/dt = -eps sigma (T^4 - Ta^4). Crank-Nicolson, dt = 5 s and 2.5 s to
-    t = 300 s; the particle lattice's V / A is that of the cube the particles fill
-    (n dx)^3 / (6 (n dx)^2) = n dx / 6 (uniform volumes dx^3). The error falls at second order
-    in dt until the O(Bi) lumping error; measured below."""
+    """A 5 cm cube radiating on all faces with lambda = 2e4 W/(m K): Biot number
+    4 eps sigma T0^3 (L / 6) / lambda = 8e-5, so its mean temperature follows the lumped
+    rho c (L / 6) dT/dt = -eps sigma (T^4 - Ta^4) (764.660 K at t = 300 s). Backward Euler (the
+    fast conduction modes need an L-stable method at these steps: Crank-Nicolson rings) at
+    dt = 20, 10, 5 s: errors measured 4.913, 2.498, 1.260 K, first order (0.98, 0.99); the
+    Richardson extrapolation 2 e(5) - e(10) = 0.023 K is what is left of the lumping and spatial
+    errors (halving dx changed e(5) by 2e-3 K, measured). Newton took at most 4 iterations a step."""
+    ref = lumped(np.array([0.0, 300.0]), T0, TA, EPS, RHO_C, 0.05 / 6)[-1]
     errs = []
     for dt in (20.0, 10.0, 5.0):
-        dx = 0.0125
-        s = sh.Solver.box(lower=(0, 0, 0), upper=(0.05, 0.05, 0.05), dx=dx)
+        s = sh.Solver.box(lower=(0, 0, 0), upper=(0.05, 0.05, 0.05), dx=0.0125)
         s.set_material(rho=RHO, c=C, conductivity=2e4)
         s.set_radiation("all", emissivity=EPS, ambient=TA)
         s.temperature = T0
-        s.advance(300.0, dt, integrator="theta", theta=0.5)
-        n_side = 5
-        ref = lumped(np.array([0.0, 300.0]), T0, TA, EPS, RHO_C, n_side * dx / 6)[-1]
-        mean = s.volumes @ s.temperature / s.volumes.sum()
-        errs.append(abs(mean - ref))
-        print(dt, mean, ref, np.ptp(s.temperature), s.integrator_stats)
-    print(errs)
-    assert False
+        s.advance(300.0, dt, integrator="theta")
+        errs.append(s.volumes @ s.temperature / s.volumes.sum() - ref)
+        assert s.integrator_stats["max_nonlinear_iterations"] <= 6  # measured 4 (dt = 20), 3
+    errs = np.array(errs)
+    assert np.all(errs > 0)  # backward Euler lags the cooling
+    assert errs[0] <= 7.4 and errs[2] <= 1.9  # 1.5x measured
+    orders = np.log2(errs[:-1] / errs[1:])
+    assert np.all((orders > 0.9) & (orders < 1.1))
+    assert abs(2 * errs[2] - errs[1]) <= 0.035  # 1.5x measured 0.023 K
 
 
 # ---------------------------------------------------------------------------------------------
@@ -79,12 +82,268 @@ def test_small_biot_body_follows_the_lumped_ode():
 
 
 def test_slab_against_fine_finite_differences():
-    """Backward Euler at dt = 2 s... measured below."""
+    """rk2 at dt = 1 s (its temporal error is below 1e-4 K here) to t = 1000 s, when the face has
+    cooled from 1000 K to 875 K: max error against the FD reference measured 0.223 K
+    (dx = 0.01) and 0.0577 K (dx = 0.005), order 1.95."""
     out = []
     for dx in (0.01, 0.005):
         s = slab(dx)
         s.advance(1000.0, 1.0, integrator="rk2")
         ref = fd_at(s.positions[:, 0], 1000.0)
         out.append(np.abs(s.temperature - ref).max())
-    print(out)
-    assert False
+    assert out[0] <= 0.34 and out[1] <= 0.087
+    assert np.log2(out[0] / out[1]) >= 1.7
+
+
+def test_energy_balance_heat_lost_equals_radiated_heat():
+    """Heat lost per unit face area, rho c int_0^L (T0 - T) dx (trapezoid in x over the particle
+    planes), against the time integral of the radiated flux eps sigma (T_L^4 - Ta^4) at the face
+    (Simpson over 5 s samples), to t = 1000 s with rk2 at dt = 1 s (3.1e7 J/m^2 lost). Relative
+    gap measured 3.4e-3 (dx = 0.01) and 9.2e-4 (dx = 0.005), order 1.9: the positive scheme is
+    not exactly conservative at walls, and its balance error falls at its order."""
+    gaps = []
+    for dx in (0.01, 0.005):
+        s = slab(dx)
+        x = s.positions[:, 0]
+        planes = np.unique(np.round(x / dx).astype(int))
+        face = np.isclose(x, L)
+        samples = [np.mean(s.temperature[face])]
+        for k in range(1, 201):
+            s.advance(5.0 * k, 1.0, integrator="rk2")
+            samples.append(np.mean(s.temperature[face]))
+        flux = EPS * SIGMA * (np.array(samples) ** 4 - TA**4)
+        radiated = 5.0 / 3.0 * (flux[0] + flux[-1] + 4 * flux[1:-1:2].sum() + 2 * flux[2:-1:2].sum())
+        profile = np.array([s.temperature[np.round(x / dx).astype(int) == p].mean() for p in planes])
+        lost = RHO_C * np.trapezoid(T0 - profile, dx=dx)
+        gaps.append(abs(lost - radiated) / radiated)
+    assert gaps[0] <= 5.2e-3 and gaps[1] <= 1.4e-3
+    assert np.log2(gaps[0] / gaps[1]) >= 1.6
+
+
+# ---------------------------------------------------------------------------------------------
+# Every integrator
+
+
+@pytest.fixture(scope="module")
+def slab_reference():
+    """The slab at dx = 0.01 to t = 200 s by rk2 at dt = 0.05 s (temporal error below 1e-7 K):
+    the same spatial discretisation, so the differences below are temporal."""
+    s = slab(0.01)
+    s.advance(200.0, 0.05, integrator="rk2")
+    return s.temperature.copy()
+
+
+# (integrator, theta, two steps (s), expected order, measured max errors at the two steps (K)).
+# gershgorin_dt() is 7.2 s here, so euler and rk2 run at 0.7 and 0.35 of it; rkl2 took 4 and 3
+# stages; at dt = 5 it drops to its minimum of 2 stages and the fit mixes error constants (1.36),
+# so its pair stops at 10 s. theta's Newton iteration took at most 3 iterations a step.
+CASES = [
+    ("euler", 1.0, (5.0, 2.5), 1, (0.2467, 0.1233)),
+    ("rk2", 1.0, (5.0, 2.5), 2, (3.467e-3, 8.463e-4)),
+    ("rkl2", 1.0, (20.0, 10.0), 2, (3.809e-2, 9.831e-3)),
+    ("theta", 1.0, (20.0, 10.0), 1, (0.9802, 0.4914)),
+    ("theta", 0.5, (20.0, 10.0), 2, (2.983e-2, 7.477e-3)),
+]
+
+
+@pytest.mark.parametrize("name,theta,steps,order,measured", CASES)
+def test_each_integrator_keeps_its_order_with_radiation(slab_reference, name, theta, steps, order, measured):
+    """Radiation evaluated at every stage (explicit) or iterated within the step (theta) keeps
+    each integrator's temporal order on the radiating slab (measured orders 1.00, 2.03, 1.95,
+    1.00, 2.00); theta's Newton iteration counts are reported and bounded."""
+    errs = []
+    for dt in steps:
+        s = slab(0.01)
+        s.advance(200.0, dt, integrator=name, theta=theta)
+        errs.append(np.abs(s.temperature - slab_reference).max())
+        st = s.integrator_stats
+        if name == "theta":
+            assert st["nonlinear_iterations"] >= st["steps"]
+            assert st["max_nonlinear_iterations"] <= 4  # measured 3
+        else:
+            assert st["nonlinear_iterations"] == 0
+    assert errs[0] <= 1.5 * measured[0] and errs[1] <= 1.5 * measured[1]
+    assert abs(np.log2(errs[0] / errs[1]) - order) <= 0.15
+
+
+# ---------------------------------------------------------------------------------------------
+# Steady state
+
+T1, Q, ALPHA_C, T_CONV, T_RAD = 1200.0, 2e5, 15.0, 350.0, 300.0
+
+
+def steady_slab_solver(dx: float) -> sh.Solver:
+    """T = T1 on x-, convection and radiation on x+, a source Q; insulated elsewhere."""
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 4 * dx, 4 * dx), dx=dx)
+    s.set_material(rho=RHO, c=C, conductivity=LAM)
+    s.set_temperature("x-", T1)
+    s.set_convection("x+", alpha=ALPHA_C, ambient=T_CONV)
+    s.set_radiation("x+", emissivity=EPS, ambient=T_RAD)
+    s.set_source(Q)
+    return s
+
+
+@pytest.mark.parametrize("linear_solver,tol,bound", [("direct", 1e-10, 2.5e-11), ("bicgstab", 1e-12, 2.7e-8)])
+def test_steady_state_with_radiation_and_convection_is_the_exact_quadratic(linear_solver, tol, bound):
+    """-lambda T_xx = Q, T(0) = T1, lambda T_x(L) = alpha (Tc - T_L) + eps sigma (Tr^4 - T_L^4): T is
+    quadratic, g = T_x(0) the root of the face balance (brentq; T_L = 987.93 K). The positive
+    scheme is exact on quadratics, face rows included, so the steady field is the exact one to
+    the solves' tolerance: measured 1.6e-11 K (direct) and 1.8e-8 K (bicgstab at tol 1e-12, whose
+    relative residual is dominated by the fixed rows' 1200 K), after 6 Newton iterations from
+    T = 300 K; bounds 1.5x."""
+    g, exact = steady_slab(L, LAM, T1, Q, ALPHA_C, T_CONV, EPS, T_RAD)
+    s = steady_slab_solver(0.01)
+    s.temperature = 300.0
+    r = s.solve_steady(tol=tol, linear_solver=linear_solver)
+    assert np.abs(s.temperature - exact(s.positions[:, 0])).max() <= bound
+    assert 2 <= r["nonlinear_iterations"] <= 8  # measured 6
+    assert r["rate_residual"] <= 1e-9  # measured 1.3e-13 (direct), 5.8e-11 K/s
+
+
+def test_steady_state_is_the_long_time_limit_with_radiation():
+    """Backward Euler at dt = 2000 s (the slowest time constant is about 800 s) for 100 steps
+    from 1000 K ends within 6.3e-10 K of the exact steady field (measured; bound 1e-9), with at
+    most 4 Newton iterations a step (measured)."""
+    _, exact = steady_slab(L, LAM, T1, Q, ALPHA_C, T_CONV, EPS, T_RAD)
+    s = steady_slab_solver(0.01)
+    s.temperature = T0
+    s.advance(2e5, 2000.0, integrator="theta", tol=1e-12)
+    assert np.abs(s.temperature - exact(s.positions[:, 0])).max() <= 1e-9
+    assert s.integrator_stats["max_nonlinear_iterations"] <= 6
+
+
+# ---------------------------------------------------------------------------------------------
+# Explicit stability
+
+
+def insulator() -> sh.Solver:
+    """A low-conductivity slab (lambda = 0.5, rho c = 1e6) at 1500 K radiating into 300 K: here
+    radiation (h_rad = 4 sigma T^3 = 766 W/(m^2 K)) dominates the face rows of A."""
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(0.1, 0.04, 0.04), dx=0.01)
+    s.set_material(rho=1000.0, c=1000.0, conductivity=0.5)
+    s.set_radiation("x+", emissivity=1.0, ambient=300.0)
+    s.temperature = 1500.0
+    return s
+
+
+def test_explicit_limits_follow_the_radiation_linearisation():
+    """The limits are taken on A linearised about max(T, ambient) at radiating particles:
+    measured gershgorin_dt 73.9 s without radiation, 8.29 s with it at 1500 K, 73.9 s at 300 K,
+    and 8.29 s again at 300 K in 1500 K surroundings (the body will heat up to them)."""
+    s = insulator()
+    g_hot = s.gershgorin_dt()
+    s.set_flux("x+", 0.0)  # clears the radiation
+    g_none = s.gershgorin_dt()
+    assert g_hot == pytest.approx(8.287, rel=1e-3) and g_none == pytest.approx(73.92, rel=1e-3)
+    s = insulator()
+    s.temperature = 300.0
+    assert s.gershgorin_dt() == pytest.approx(g_none, rel=1e-3)
+    s.set_radiation("x+", emissivity=1.0, ambient=1500.0)
+    assert s.gershgorin_dt() == pytest.approx(g_hot, rel=1e-9)
+
+
+def test_explicit_step_above_the_radiation_limit_is_refused_and_below_it_is_stable():
+    """dt = 20 s is inside the conduction-only limit (73.9 s) but above the radiating one
+    (stable_dt 15.8 s at 1500 K, measured): refused, naming the limit. Forward Euler at
+    gershgorin_dt keeps every temperature within [300, 1500] K (maximum principle) and the face
+    cools monotonically."""
+    s = insulator()
+    limit = s.stable_dt()
+    assert 8.2 < limit < 20.0
+    with pytest.raises(ValueError, match="exceeds the forward Euler stability limit"):
+        s.advance(100.0, 20.0)
+    dt = s.gershgorin_dt()
+    face = np.isclose(s.positions[:, 0], 0.1)
+    last = s.temperature[face].copy()
+    for k in range(1, 41):
+        s.advance(k * 10 * dt, dt)
+        assert s.temperature.min() >= 300.0 and s.temperature.max() <= 1500.0
+        assert np.all(s.temperature[face] <= last)
+        last = s.temperature[face].copy()
+    # rkl2 takes the step explicit integrators refuse, its stage count from the same linearisation.
+    s = insulator()
+    s.advance(200.0, 20.0, integrator="rkl2")
+    assert s.integrator_stats["stages"] >= 2
+    assert s.temperature.min() >= 300.0 and s.temperature.max() <= 1500.0
+
+
+# ---------------------------------------------------------------------------------------------
+# Threads, combinations, input
+
+
+def test_results_do_not_depend_on_the_thread_count():
+    """1 and 2 threads, bit for bit, for euler, rkl2, theta and the steady state."""
+    for name in ("euler", "rkl2", "theta"):
+        out = []
+        for threads in (1, 2):
+            s = slab(0.01, threads=threads)
+            s.advance(50.0, 5.0, integrator=name)
+            out.append(s.temperature.copy())
+        assert np.array_equal(out[0], out[1]), name
+    out = []
+    for threads in (1, 2):
+        s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 0.04, 0.04), dx=0.01, threads=threads)
+        s.set_material(rho=RHO, c=C, conductivity=LAM)
+        s.set_temperature("x-", T1)
+        s.set_radiation("x+", emissivity=EPS, ambient=T_RAD)
+        s.solve_steady()
+        out.append(s.temperature.copy())
+    assert np.array_equal(out[0], out[1])
+
+
+def test_radiation_adds_to_a_flux_and_a_later_condition_replaces_it():
+    """A flux q plus radiation on x+: the steady face balance q = eps sigma (T_L^4 - Ta^4) with
+    T = T1 on x- (linear T, lambda (T_L - T1) / L = q + eps sigma (Ta^4 - T_L^4)), exact to round-off
+    (direct solve); set_flux afterwards removes the radiation (the steady field is then linear with
+    slope q / lambda)."""
+    q = 2e4
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 0.04, 0.04), dx=0.01)
+    s.set_material(rho=RHO, c=C, conductivity=LAM)
+    s.set_temperature("x-", T1)
+    s.set_flux("x+", q)
+    s.set_radiation("x+", emissivity=EPS, ambient=TA)
+    s.solve_steady(linear_solver="direct")
+    tl = s.temperature[np.isclose(s.positions[:, 0], L)].mean()
+    assert LAM * (tl - T1) / L == pytest.approx(q + EPS * SIGMA * (TA**4 - tl**4), rel=1e-9)
+    s.set_flux("x+", q)
+    s.solve_steady(linear_solver="direct")
+    assert np.abs(s.temperature - (T1 + q / LAM * s.positions[:, 0])).max() <= 1e-8
+
+
+def test_bad_radiation_input_is_a_clear_error():
+    s = slab(0.01)
+    for eps in (0.0, -0.1, 1.5, float("nan")):
+        with pytest.raises(ValueError, match="patch 'x\\+'"):
+            s.set_radiation("x+", emissivity=eps, ambient=TA)
+    for ta in (0.0, -5.0, float("inf")):
+        with pytest.raises(ValueError, match="patch 'x\\+'"):
+            s.set_radiation("x+", emissivity=EPS, ambient=ta)
+    with pytest.raises(ValueError, match="emissivity = 1.5 on patch 'x\\+' must be in \\(0, 1\\]"):
+        s.set_radiation("x+", emissivity=1.5, ambient=TA)
+    with pytest.raises(ValueError, match="must be > 0: radiation uses absolute temperatures in kelvin"):
+        s.set_radiation("x+", emissivity=EPS, ambient=-5.0)
+    with pytest.raises(ValueError, match="unknown patch|no patch|'nope'"):
+        s.set_radiation("nope", emissivity=EPS, ambient=TA)
+    s.set_temperature("x-", 500.0)
+    with pytest.raises(ValueError, match="patch 'x-', which has a temperature condition"):
+        s.set_radiation("x-", emissivity=EPS, ambient=TA)
+    p = sh.Solver.box(lower=(0, 0, 0), upper=(L, 0.04, 0.04), dx=0.01, scheme="paper")
+    with pytest.raises(ValueError, match="needs scheme 'positive'"):
+        p.set_radiation("x+", emissivity=EPS, ambient=TA)
+
+
+def test_negative_temperature_at_a_radiating_particle_is_an_error():
+    """Heat drawn out of a face at 2e5 W/m^2 from 5 K drives its particles below 0 K: the run stops
+    with RuntimeError naming the particle, its position, the patch and the time. A negative
+    initial field is refused at the first step."""
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 0.04, 0.04), dx=0.01)
+    s.set_material(rho=RHO, c=C, conductivity=LAM)
+    s.set_flux("x+", -2e5)
+    s.set_radiation("x+", emissivity=EPS, ambient=TA)
+    s.temperature = 5.0
+    with pytest.raises(RuntimeError, match=r"temperature -[0-9.e+-]+ K of particle \d+ at \(0\.1, .*radiating patch 'x\+' is negative at t = "):
+        s.advance(100.0, 1.0, integrator="theta")
+    s = slab(0.01)
+    s.temperature = -1.0
+    with pytest.raises(RuntimeError, match="is negative at t = 0"):
+        s.advance(10.0, 1.0)
