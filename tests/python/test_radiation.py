@@ -320,7 +320,7 @@ def test_bad_radiation_input_is_a_clear_error():
             s.set_radiation("x+", emissivity=EPS, ambient=ta)
     with pytest.raises(ValueError, match="emissivity = 1.5 on patch 'x\\+' must be in \\(0, 1\\]"):
         s.set_radiation("x+", emissivity=1.5, ambient=TA)
-    with pytest.raises(ValueError, match="must be > 0: radiation uses absolute temperatures in kelvin"):
+    with pytest.raises(ValueError, match="must be finite and > 0: radiation uses absolute temperatures in kelvin"):
         s.set_radiation("x+", emissivity=EPS, ambient=-5.0)
     with pytest.raises(ValueError, match="unknown patch|no patch|'nope'"):
         s.set_radiation("nope", emissivity=EPS, ambient=TA)

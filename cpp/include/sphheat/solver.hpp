@@ -118,25 +118,35 @@ public:
     const Material& material() const { return material_; }
     /// Sets the volumetric heat source Q (N values, W/m^3, > 0 heats).
     void set_source(Eigen::VectorXd q);
-    /// \returns Q (N values).
+    /// Sets Q from a datum: a constant, N values (per particle) or a table Q(t), uniform in space,
+    /// evaluated at each stage time (held constant outside the table).
+    /// \throws std::invalid_argument for a wrong length or a non-finite entry, naming it.
+    void set_source(const Datum& q);
+    /// \returns Q (N values; for a table, its value at the time() of the set_source call).
     const Eigen::VectorXd& source() const { return source_; }
 
     // --- boundary conditions --------------------------------------------------------------------
     /// Sets the condition of the named patches ("all" selects every patch).
     /// \throws std::invalid_argument naming an unknown patch or a bad value.
     void set_boundary(const std::vector<std::string>& patches, const BoundaryCondition& bc);
+    /// Each datum of `bc` (Datum) is a constant, a table in time, or one value per particle: either
+    /// one per particle of the patch, in the order of patch_particles(name) (with a single patch
+    /// named), or one per particle of the cloud (N values, indexed by particle).
     /// 1st kind: T = value on the patches.
-    void set_temperature(const std::vector<std::string>& patches, double value);
+    void set_temperature(const std::vector<std::string>& patches, const Datum& value);
     /// 2nd kind: lambda dT/dn = q on the patches (n outward, q > 0 heats the body).
-    void set_flux(const std::vector<std::string>& patches, double q);
+    void set_flux(const std::vector<std::string>& patches, const Datum& q);
     /// 3rd kind: lambda dT/dn = alpha (ambient - T) on the patches.
-    void set_convection(const std::vector<std::string>& patches, double alpha, double ambient);
+    void set_convection(const std::vector<std::string>& patches, const Datum& alpha, const Datum& ambient);
+    /// \returns the particles on patch `name`, ascending: the order of per-patch data.
+    /// \throws std::invalid_argument for an unknown patch.
+    std::vector<int> patch_particles(const std::string& name) const;
     /// Adds radiation to the patches' conditions: lambda dT/dn gains emissivity sigma (ambient^4 - T^4)
     /// (T and ambient in kelvin, sigma = stefan_boltzmann). A flux or convection condition set
     /// before is kept (the two act together); an unset patch becomes radiating and otherwise
     /// insulated. set_flux, set_convection and set_temperature replace the whole condition
     /// (radiation included). Positive scheme only. Temperatures are then linearised about each
-    /// stage (explicit integrators: exact) or iterated (theta, solve_steady); see time/radiation.hpp.
+    /// stage (explicit integrators: exact) or iterated (theta, solve_steady); see time/boundary_forcing.hpp.
     /// \throws std::invalid_argument naming the patch for emissivity outside (0, 1], ambient <= 0,
     /// a patch with a temperature condition, or a scheme other than "positive".
     void set_radiation(const std::vector<std::string>& patches, double emissivity, double ambient);
@@ -190,8 +200,8 @@ public:
                                     const std::function<bool(long, double)>& after_step = nullptr);
     /// One forward Euler step of length dt (same checks as advance).
     void step(double dt);
-    /// Sets the temperatures to the steady state A T = -b (time() unchanged), starting an
-    /// iterative solve from the current temperatures. See steady_state.hpp for the all-flux cases.
+    /// Sets the temperatures to the steady state A T = -b (time() unchanged), with data that vary
+    /// in time taken at time(), starting an iterative solve from the current temperatures. See steady_state.hpp for the all-flux cases.
     /// \throws std::invalid_argument when no steady state exists or its level is undetermined
     /// (messages say why and what to change); std::runtime_error when the solve does not converge.
     SteadyReport solve_steady(const SteadyOptions& options = {});
@@ -266,13 +276,15 @@ private:
     Integrator& integrator_for(const IntegratorOptions& options);
     void impose_dirichlet();
     void prepare_positive();
+    // Data that vary in time: the forcing of problem_ (none when nothing varies) and its use.
+    void build_forcing();
+    void refresh_data();
+    Datum resolve(const Datum& d, int patch, const std::string& what) const;
     /// The condition of membership k of particle i as n' . grad T = kappa = c0 + c1 T
     /// (n' = Lambda n / |Lambda n|; c0 = c1 = 0 for a temperature patch).
-    /// Radiation adds kappa_rad = rad (rad_ambient^4 - T^4), rad = eps sigma / |Lambda n| (0: none).
     struct FaceCondition {
         Eigen::Vector3d normal;
         double c0, c1;
-        double rad = 0.0, rad_ambient = 0.0;
     };
     /// Linearises a radiation problem about Forcing::stiffest(temperature_) for the limits
     /// gershgorin_dt_ and stable_dt_ (recomputed when that point moved).
@@ -291,7 +303,9 @@ private:
     mutable bool plain_ready_ = false;
     Material material_;
     Eigen::VectorXd source_;
-    std::vector<BoundaryCondition> bcs_;
+    std::vector<BoundaryCondition> bcs_;  // per-particle data in patch order (resolve)
+    Datum source_data_;                   // source_ as given (a table varies in time)
+    std::vector<int> member_index_;       // M: position of each membership's particle in its patch
     Eigen::VectorXd temperature_;
     double time_ = 0.0;
     long steps_ = 0;
@@ -301,13 +315,11 @@ private:
     Classification classes_;
     Points constraint_normal_;
     Eigen::VectorXd kappa_c0_, kappa_c1_;  // kappa = c0 + c1 T at type I particles, 0 elsewhere
-    Eigen::VectorXd kappa_rad_, kappa_rad_ambient_;  // radiation at type I particles (0: none)
     BoundaryGradient gradient_;
     bool gradient_ready_ = false;  // the positive scheme builds gradient_ only for flux output
     PositiveLaplacian positive_;
     Points ghost_normal_;                   // M x 3: positive scheme ghosts (zero rows: none)
     Eigen::VectorXd ghost_c0_, ghost_c1_;   // M values: kappa = c0 + c1 T of each ghost
-    Eigen::VectorXd ghost_rad_, ghost_rad_ambient_;  // M values: radiation of each ghost (0: none)
     Eigen::VectorXd limits_at_;  // radiation: the linearisation point of the two limits (empty: none yet)
     SemiDiscrete problem_;
     double stable_dt_ = -1.0;  // < 0: not estimated yet

@@ -38,7 +38,8 @@ private:
 /// spectral radius. s is chosen per step from dt and the Gershgorin bound rho = max_i sum_j |A_ij|
 /// (provable; computed here, not stable_dt()'s power-iteration estimate), s >= 2. With a
 /// temperature-dependent forcing (radiation) rho is recomputed every step, on A linearised about
-/// Forcing::stiffest of the step's initial temperatures (one extra pass over A per step).
+/// Forcing::stiffest of the step's initial temperatures (one extra pass over A per step, two when
+/// data also vary in time: both ends of the step).
 class Rkl2Integrator : public Integrator {
 public:
     using Integrator::Integrator;

@@ -1,36 +1,62 @@
 #pragma once
 /// \file forcing.hpp
-/// The forcing hook: boundary terms of dT/dt = A T + b that depend on the time or on the
-/// temperature, rewritten in the semi-discrete problem before every rate evaluation.
+/// The forcing hook: what a SemiDiscrete carries when its data vary in time (or with the
+/// temperature), and the one routine that folds face conditions into the positive scheme's rate.
 ///
-/// A temperature-dependent condition n' . grad T = kappa(T) is linearised about the stage
-/// temperatures T*, kappa = c0 + c1 T with c1 = kappa'(T*) and c0 = kappa(T*) - c1 T*, so the rate
-/// A(T*) T* + b(T*) is the exact (nonlinear) rate at T*. Explicit integrators refresh about each
-/// stage; implicit ones iterate the refresh about their latest iterate (Newton on the face terms).
-/// (Minimal version of the hook of branch "vardata", for radiation; the two are to be reconciled.)
+/// An integrator calls at_stage(p, stage time, stage temperatures) before every rate evaluation
+/// (and once at the end of a step, for the imposed temperatures there). Without a forcing
+/// (p.forcing empty: nothing varies) at_stage does nothing, so the constant-data path is
+/// unchanged, bit for bit and in cost.
 
 #include <memory>
+#include <vector>
 
 #include <Eigen/Core>
 
+#include "sphheat/discretisation/positive_laplacian.hpp"
+#include "sphheat/time/semi_discrete.hpp"
+
 namespace sphheat {
 
-struct SemiDiscrete;
-
-/// The time- and temperature-dependent parts of a SemiDiscrete problem.
+/// Rewrites the time- and temperature-dependent parts of a SemiDiscrete: direct_b and the
+/// diagonal of direct (positive scheme), g0 (two-pass schemes), fixed_value and source.
+/// Implementations must be deterministic and cost O(boundary memberships) per call.
 class Forcing {
 public:
     virtual ~Forcing() = default;
-    /// Rewrites the dependent entries of `p` (diagonal of p.direct, p.direct_b) for the time
-    /// `time` and the linearisation about the N temperatures `t_star`.
-    /// \throws std::runtime_error for a temperature the condition cannot take (naming the particle).
-    virtual void update(SemiDiscrete& p, double time, const Eigen::VectorXd& t_star) = 0;
-    /// \returns true when update depends on the temperatures (implicit steps then iterate).
-    virtual bool nonlinear() const = 0;
-    /// \returns the temperatures about which an explicit stability limit is to be taken, given the
-    /// current ones: an upper bound of what the linearised diagonal reaches while temperatures
-    /// stay within the range of the initial and ambient ones (radiation: max(T_i, ambient)).
-    virtual Eigen::VectorXd stiffest(const Eigen::VectorXd& t) const = 0;
+    /// Brings `p` to stage time `time`, with temperature-dependent data linearised about the stage
+    /// temperatures `t` (N values): kappa = c0 + c1 T exact at T = t. Increments
+    /// p.operator_version when an entry of A changed (implicit integrators then refactorise).
+    virtual void apply(SemiDiscrete& p, double time, const Eigen::VectorXd& t) = 0;
+    /// \returns true when apply can change A (not only b): RKL2 then re-bounds its spectral radius.
+    virtual bool changes_operator() const = 0;
+    /// \returns true when apply depends on the temperatures (radiation): the linearisation is then
+    /// iterated by implicit steps and the steady state (Newton on the face terms).
+    virtual bool nonlinear() const { return false; }
+    /// \returns the temperatures about which explicit stability limits are taken, given the N
+    /// current ones `t` at `time`: for radiation t with each radiating particle raised to its
+    /// ambient, max(T_i, Ta), the stiffest linearisation met while temperatures move between the
+    /// body's and its surroundings'. The default is t itself.
+    virtual Eigen::VectorXd stiffest(double time, const Eigen::VectorXd& t) const {
+        (void)time;
+        return t;
+    }
 };
+
+/// \returns true when p has a forcing that depends on the temperatures.
+inline bool nonlinear(const SemiDiscrete& p) { return p.forcing && p.forcing->nonlinear(); }
+
+/// If p has a forcing: applies it at (time, t), then writes the imposed temperatures of fixed
+/// particles into t. Does nothing otherwise.
+void at_stage(SemiDiscrete& p, double time, Eigen::VectorXd& t);
+
+/// The positive scheme's boundary terms: for each particle i in `rows` (ascending; others are left
+/// untouched), diag_i = sum_k beta_k c1_k and rhs_i = sum_k beta_k c0_k over its memberships
+/// k in [begin[i], begin[i+1]), then for every mixed moment (edges, corners)
+/// diag_i -= gamma c1_a c1_b and rhs_i -= gamma (c1_a c0_b + c1_b c0_a) / 2 (Solver, scheme
+/// "positive"). c0, c1: M values of kappa = c0 + c1 T per membership. diag, rhs: N values.
+void fold_face_conditions(const std::vector<int>& rows, const std::vector<int>& begin, const Eigen::VectorXd& beta,
+                          const std::vector<MixedMoment>& mixed, const Eigen::VectorXd& c0, const Eigen::VectorXd& c1,
+                          Eigen::VectorXd& diag, Eigen::VectorXd& rhs);
 
 }  // namespace sphheat

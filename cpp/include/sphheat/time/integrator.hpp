@@ -49,8 +49,8 @@ struct IntegratorStats {
 };
 
 /// One integrator of dT/dt = A T + b(t) (SemiDiscrete), with the imposed temperatures of fixed
-/// (Dirichlet) particles held at every stage. A problem with a forcing (forcing.hpp) is refreshed
-/// before every rate evaluation at the stage time and temperatures (which is why p is mutable). Implementations own their work arrays and any
+/// (Dirichlet) particles held at every stage. A problem with a forcing (forcing.hpp) is brought to
+/// every stage's time and temperatures (at_stage) before its rate evaluation. Implementations own their work arrays and any
 /// factorisation, reused while the operator and dt stay the same. Results do not depend on the
 /// thread count.
 class Integrator {
