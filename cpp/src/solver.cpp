@@ -1,5 +1,6 @@
 #include "sphheat/solver.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -339,7 +340,10 @@ Solver::FaceCondition Solver::face_condition(int i, int k) const {
     const Eigen::Vector3d a = material_.conductivity.row(i).transpose().cwiseProduct(particles_.member_normal().row(k).transpose());
     const double scale = 1.0 / a.norm();
     const BoundaryCondition& bc = bcs_[static_cast<size_t>(particles_.member_patch()[static_cast<size_t>(k)])];
-    const FaceCoefficients c = face_coefficients(bc, time_, member_index_[static_cast<size_t>(k)], scale, temperature_[i]);
+    // Radiation is linearised about the current temperature; below 0 K (refused when stepping,
+    // by the forcing) about 0, so that the assembled A keeps c1 <= 0.
+    const FaceCoefficients c =
+        face_coefficients(bc, time_, member_index_[static_cast<size_t>(k)], scale, std::max(temperature_[i], 0.0));
     return FaceCondition{a * scale, c.c0, c.c1};
 }
 

@@ -12,7 +12,7 @@ import scipy.sparse
 import typing
 from . import exact
 from . import shapes
-__all__: list[str] = ['ParticleClass', 'Solver', 'default_thread_count', 'error_measures', 'exact', 'find_neighbours', 'find_neighbours_brute_force', 'have_openmp', 'kernel_derivative', 'kernel_value', 'shapes', 'surface_cloud', 'triad_bandwidth']
+__all__: list[str] = ['ParticleClass', 'STEFAN_BOLTZMANN', 'Solver', 'default_thread_count', 'error_measures', 'exact', 'find_neighbours', 'find_neighbours_brute_force', 'have_openmp', 'kernel_derivative', 'kernel_value', 'shapes', 'surface_cloud', 'triad_bandwidth']
 class ParticleClass:
     """
     How a particle's gradient is formed.
@@ -266,7 +266,7 @@ class Solver:
         """
         A solver on a particle cloud; the parameters are listed under ``Solver``.
         """
-    def advance(self, t_end: typing.SupportsFloat | typing.SupportsIndex, dt: typing.Any, integrator: str = 'euler', theta: typing.SupportsFloat | typing.SupportsIndex = 1.0, linear_solver: str = 'bicgstab', tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 1000, rtol: typing.SupportsFloat | typing.SupportsIndex = 0.001, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, dt_initial: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Any:
+    def advance(self, t_end: typing.SupportsFloat | typing.SupportsIndex, dt: typing.Any, integrator: str = 'euler', theta: typing.SupportsFloat | typing.SupportsIndex = 1.0, linear_solver: str = 'bicgstab', tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 1000, rtol: typing.SupportsFloat | typing.SupportsIndex = 0.001, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, dt_initial: typing.SupportsFloat | typing.SupportsIndex = 0.0, nonlinear_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09, max_nonlinear_iterations: typing.SupportsInt | typing.SupportsIndex = 50) -> typing.Any:
         """
         Advance the temperatures from `time` to `t_end` in steps of `dt`.
         
@@ -292,6 +292,11 @@ class Solver:
             Relative residual every linear solve must reach, in (0, 1).
         max_iterations : int
             BiCGSTAB iterations allowed per solve.
+        nonlinear_tol : float
+            For 'theta' with radiation: each step iterates the linearisation about its latest iterate
+            until ``max abs(T_new - T_old) <= nonlinear_tol max abs(T_new)``, in (0, 1).
+        max_nonlinear_iterations : int
+            Iterations a 'theta' step with radiation may take before it is an error.
         rtol, atol : float
             For dt="auto": relative and absolute (K) local error tolerances.
         dt_initial : float
@@ -310,7 +315,9 @@ class Solver:
             `time`.
         RuntimeError
             A temperature became non-finite, a linear solve did not reach `tol` (iterations and residual
-            named), or an adaptive step fell below 1e-12 of the span. See `integrator_stats`.
+            named), a radiation iteration did not reach `nonlinear_tol`, a radiating particle's temperature
+            fell below 0 K (naming it), or an adaptive step fell below 1e-12 of the span. See
+            `integrator_stats`.
         
         Examples
         --------
@@ -545,6 +552,52 @@ class Solver:
             For a shape that fits none of these, or a value that is not finite and positive (naming the
             particle).
         """
+    @typing.overload
+    def set_radiation(self, patches: collections.abc.Sequence[str], emissivity: typing.SupportsFloat | typing.SupportsIndex, ambient: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Adds radiation to patches: ``lambda dT/dn`` gains ``emissivity sigma (ambient^4 - T^4)``.
+        
+        ``sigma = 5.670374419e-8`` W/(m^2 K^4) (CODATA 2018; ``sphheat_core.STEFAN_BOLTZMANN``); temperatures are absolute, in K. The
+        patch keeps the flux or convection condition set before (call `set_convection`, then
+        `set_radiation`, for both on one patch); an unset patch radiates and is otherwise insulated.
+        `set_flux`, `set_convection` and `set_temperature` replace the whole condition, radiation
+        included. Explicit integrators evaluate the term exactly at every stage; 'theta' and
+        `solve_steady` iterate its linearisation about the latest iterate (``nonlinear_tol``).
+        Positive scheme only.
+        
+        Parameters
+        ----------
+        patches : str or list of str
+            A patch name, a list of names, or ``"all"``.
+        emissivity : float
+            In (0, 1].
+        ambient : float
+            Temperature of the surroundings, K, > 0.
+        
+        Raises
+        ------
+        ValueError
+            Naming the patch: emissivity outside (0, 1], ambient <= 0 or non-finite, a patch with a
+            temperature condition, or a scheme other than "positive". A negative temperature at a
+            radiating particle during a run raises RuntimeError naming the particle, its position and
+            the time.
+        
+        Examples
+        --------
+        >>> import sphheat_core as sh
+        >>> s = sh.Solver.box(lower=(0, 0, 0), upper=(0.1, 0.1, 0.1), dx=0.025)
+        >>> s.set_material(rho=7800.0, c=500.0, conductivity=40.0)
+        >>> s.set_radiation("all", emissivity=0.8, ambient=300.0)
+        >>> s.temperature = 1000.0
+        >>> s.advance(t_end=10.0, dt=1.0, integrator="theta")
+        >>> print(f"{s.temperature.mean():.1f} K, {s.integrator_stats['max_nonlinear_iterations']} iterations at most")
+        992.4 K, 3 iterations at most
+        """
+    @typing.overload
+    def set_radiation(self, patches: str, emissivity: typing.SupportsFloat | typing.SupportsIndex, ambient: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        The same, with ``patches`` one patch name (a str) or ``"all"``.
+        """
     def set_source(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
         """
         Sets the volumetric heat source ``Q``.
@@ -589,7 +642,7 @@ class Solver:
         """
         The same, with ``patches`` one patch name (a str) or ``"all"``.
         """
-    def solve_steady(self, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10, reference: typing.SupportsFloat | typing.SupportsIndex | None = None, linear_solver: str = 'bicgstab', max_iterations: typing.SupportsInt | typing.SupportsIndex = 5000) -> dict:
+    def solve_steady(self, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10, reference: typing.SupportsFloat | typing.SupportsIndex | None = None, linear_solver: str = 'bicgstab', max_iterations: typing.SupportsInt | typing.SupportsIndex = 5000, nonlinear_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09, max_nonlinear_iterations: typing.SupportsInt | typing.SupportsIndex = 100) -> dict:
         """
         Set `temperature` to the steady state, A T = -b (`time` is unchanged).
         
@@ -605,12 +658,18 @@ class Solver:
             'bicgstab_ilut' (BiCGSTAB with incomplete LU) or 'direct' (sparse LU).
         max_iterations : int
             BiCGSTAB iterations allowed.
+        nonlinear_tol : float
+            With radiation: the linearisation is iterated (from ``max(T, ambient)`` at radiating particles)
+            until ``max abs(T_new - T_old) <= nonlinear_tol max abs(T_new)``.
+        max_nonlinear_iterations : int
+            Linearisations allowed before it is an error.
         
         Returns
         -------
         dict
-            iterations, residual (relative, of the linear solve), rate_residual (``max abs(A T + b)`` in K/s at
-            the answer, over all particles) and level_fixed (True when `reference` set the level).
+            iterations, residual (relative, of the last linear solve), rate_residual (``max abs(A T + b)`` in
+            K/s at the answer, over all particles; with radiation that of the nonlinear rate), level_fixed
+            (True when `reference` set the level) and nonlinear_iterations (0 without radiation).
         
         Raises
         ------
@@ -619,7 +678,7 @@ class Solver:
             level is undetermined (all flux, zero net input, no `reference`), or `reference` is given
             where the boundaries fix the level.
         RuntimeError
-            The solve did not reach `tol`.
+            The solve did not reach `tol`, or the radiation iteration `nonlinear_tol`.
         """
     def stable_dt(self) -> float:
         """
@@ -709,7 +768,9 @@ class Solver:
         """
         Counters of the integrator of the last `advance` (dict): steps, rate_evaluations (products A T), stages
         (of the last step), linear_solves, linear_iterations (summed), max_linear_iterations, max_linear_residual,
-        factorisations. Kept while the same integrator options are used; zeros before any advance.
+        factorisations, nonlinear_iterations (radiation linearisations solved by 'theta', summed over steps) and
+        max_nonlinear_iterations (the most in one step). Kept while the same integrator options are used; zeros
+        before any advance.
         """
     @property
     def n_particles(self) -> int:
@@ -994,4 +1055,5 @@ def triad_bandwidth(n: typing.SupportsInt | typing.SupportsIndex = 16777216, rep
     ValueError
         For n < 1 or repeats < 1.
     """
+STEFAN_BOLTZMANN: float = 5.670374419e-08
 __version__: str = '0.1.0'
