@@ -5,6 +5,11 @@ state with a fixed face (1-D exact by brentq), and the errors for bad input.
 
 Bounds are about 1.5x the measured figures (stated beside each), unless said otherwise."""
 
+import re
+import shutil
+import subprocess
+
+import meshio
 import numpy as np
 import pytest
 
@@ -347,3 +352,70 @@ def test_negative_temperature_at_a_radiating_particle_is_an_error():
     s.temperature = -1.0
     with pytest.raises(RuntimeError, match="is negative at t = 0"):
         s.advance(10.0, 1.0)
+
+
+# ---------------------------------------------------------------------------------------------
+# Case files
+
+CASE = """\
+[geometry]
+type = "box"
+lower = [0.0, 0.0, 0.0]
+upper = [0.1, 0.04, 0.04]
+dx = 0.01
+
+[material]
+rho = 7800.0
+c = 500.0
+conductivity = 20.0
+
+[initial]
+temperature = 1000.0
+
+[[boundary]]
+patches = "x+"
+kind = "convection"
+alpha = 15.0
+ambient = 300.0
+emissivity = 0.8
+
+[[boundary]]
+patches = "x-"
+kind = "radiation"
+emissivity = 0.5
+ambient = 400.0
+
+[time]
+t_end = 200.0
+dt = 20.0
+integrator = "theta"
+
+[output]
+exact = "none"
+"""
+
+
+@pytest.mark.skipif(shutil.which("sphheat") is None, reason="the sphheat executable is not on PATH (pip install .)")
+def test_case_file_radiation_equals_the_python_solver(tmp_path):
+    """kind = "radiation", and emissivity with convection (radiating to the same ambient), through
+    `sphheat run` give exactly the Python solver's temperatures; a bad emissivity is refused with
+    its line."""
+    case = tmp_path / "rad.toml"
+    case.write_text(CASE)
+    out = tmp_path / "out"
+    r = subprocess.run([shutil.which("sphheat"), "run", str(case), "--out", str(out), "--quiet"], capture_output=True,
+                       text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(0.1, 0.04, 0.04), dx=0.01)
+    s.set_material(rho=RHO, c=C, conductivity=LAM)
+    s.set_convection("x+", alpha=15.0, ambient=300.0)
+    s.set_radiation("x+", emissivity=0.8, ambient=300.0)
+    s.set_radiation("x-", emissivity=0.5, ambient=400.0)
+    s.temperature = T0
+    s.advance(200.0, 20.0, integrator="theta")
+    files = re.findall(r'file="([^"]+)"', (out / "series.pvd").read_text())
+    np.testing.assert_array_equal(meshio.read(out / files[-1]).point_data["T"], s.temperature)
+    bad = tmp_path / "bad.toml"
+    bad.write_text(CASE.replace("emissivity = 0.8", "emissivity = 1.2"))
+    r = subprocess.run([shutil.which("sphheat"), "check", str(bad)], capture_output=True, text=True, timeout=600)
+    assert r.returncode != 0 and "emissivity" in r.stderr and "must be in (0, 1]" in r.stderr
