@@ -163,3 +163,27 @@ TEST(Errors, BadParticlesAreNamed) {
                     }),
                     "particle 0 at (50, 50, 50) has no neighbour"));
 }
+
+// Radiation's linearisation about T*: kappa = c0 + c1 T equals eps sigma s (Ta^4 - T^4) at T = T*
+// (to round-off) and c1 is its derivative there; added to a convection condition it adds to it.
+TEST(Radiation, LinearisationIsExactAtTheExpansionPoint) {
+    const double s = 0.05, eps = 0.8, ta = 300.0;
+    for (double t : {0.0, 250.0, 300.0, 1000.0, 2500.0}) {
+        const FaceCoefficients f = face_coefficients(BoundaryCondition::radiation(eps, ta), 0.0, 0, s, t);
+        const double exact = eps * stefan_boltzmann * s * (std::pow(ta, 4) - std::pow(t, 4));
+        EXPECT_NEAR(f.c0 + f.c1 * t, exact, 1e-13 * (std::abs(exact) + eps * stefan_boltzmann * s * std::pow(ta, 4)));
+        EXPECT_DOUBLE_EQ(f.c1, -4.0 * eps * stefan_boltzmann * s * t * t * t);
+        EXPECT_LE(f.c1, 0.0);
+        const FaceCoefficients g =
+            face_coefficients(BoundaryCondition::convection(15.0, 350.0).with_radiation(eps, ta), 0.0, 0, s, t);
+        EXPECT_NEAR(g.c0 + g.c1 * t, exact + 15.0 * s * (350.0 - t), 1e-12 * (std::abs(exact) + 15.0 * s * 350.0 + 1.0));
+    }
+}
+
+TEST(Radiation, BadInputIsNamed) {
+    Solver s = cube();
+    EXPECT_NE(error_of([&] { s.set_radiation({"x+"}, 1.5, 300.0); }).find("emissivity = 1.5 on patch 'x+'"), std::string::npos);
+    EXPECT_NE(error_of([&] { s.set_radiation({"x+"}, 0.5, 0.0); }).find("patch 'x+'"), std::string::npos);
+    Solver paper = Solver::box({-1, -1, -1}, {1, 1, 1}, 0.5, 1.5, SolverOptions{"cubic_spline", TypeIINeighbours::known, 1, Scheme::paper});
+    EXPECT_NE(error_of([&] { paper.set_radiation({"x+"}, 0.5, 300.0); }).find("needs scheme 'positive'"), std::string::npos);
+}
