@@ -47,7 +47,6 @@ def test_fd_reference_converges_at_second_order():
     ends = [slab_fd(n, L, 1000.0, T0, TA, EPS, LAM, RHO_C)[1] for n in (100, 200, 400)]
     d1 = np.abs(ends[0] - ends[1][::2]).max()
     d2 = np.abs(ends[1] - ends[2][::2]).max()
-    print(d1, d2)
     assert 3.6 <= d1 / d2 <= 4.4
     assert d2 <= 1e-3
 
