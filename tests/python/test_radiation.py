@@ -41,14 +41,15 @@ def fd_at(x: np.ndarray, t_end: float, n: int = 400) -> np.ndarray:
 
 
 def test_fd_reference_converges_at_second_order():
-    """The slab reference at 100, 200 and 400 intervals: successive differences fall by 4
-    (measured 1.6e-3 K, 4.1e-4 K, 1.0e-4 K at x = 0, t = 1000 s), so at 400 the reference is within
-    about 3.4e-5 K (Richardson) of the exact slab: far below the particle errors it judges."""
+    """The slab reference at 100, 200 and 400 intervals, t = 1000 s: the max differences between
+    successive ones, measured 4.09e-4 K and 1.02e-4 K, fall by 4 (second order), so at 400 the
+    reference is within about 3.4e-5 K (Richardson) of the exact slab: far below the particle
+    errors it judges (0.06-0.22 K)."""
     ends = [slab_fd(n, L, 1000.0, T0, TA, EPS, LAM, RHO_C)[1] for n in (100, 200, 400)]
     d1 = np.abs(ends[0] - ends[1][::2]).max()
     d2 = np.abs(ends[1] - ends[2][::2]).max()
     assert 3.6 <= d1 / d2 <= 4.4
-    assert d2 <= 1e-3
+    assert d2 <= 1.5e-4
 
 
 # ---------------------------------------------------------------------------------------------
