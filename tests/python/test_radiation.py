@@ -419,3 +419,14 @@ def test_case_file_radiation_equals_the_python_solver(tmp_path):
     bad.write_text(CASE.replace("emissivity = 0.8", "emissivity = 1.2"))
     r = subprocess.run([shutil.which("sphheat"), "check", str(bad)], capture_output=True, text=True, timeout=600)
     assert r.returncode != 0 and "emissivity" in r.stderr and "must be in (0, 1]" in r.stderr
+
+
+def test_radiation_cost_example_runs():
+    """examples/radiation_cost.py at a small size: radiation's theta run iterates (Newton) and
+    refactorises once per iteration, the convection run factorises once."""
+    import radiation_cost
+
+    rows = {(r[0], r[1]): r[3] for r in radiation_cost.main(["--dx", "0.025", "--repeats", "1"])}
+    assert rows[("theta", "convection")]["factorisations"] == 1
+    rad = rows[("theta", "radiation")]
+    assert rad["nonlinear_iterations"] >= rad["steps"] and rad["factorisations"] == rad["nonlinear_iterations"]
