@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/SVD>
+
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/discretisation/stencil_gradient.hpp"
 #include "sphheat/parallel.hpp"
@@ -283,12 +285,14 @@ void Solver::set_boundary(const std::vector<std::string>& patches, const Boundar
     for (int p : ids) {
         BoundaryCondition b = bc;
         const std::string where = "patch '" + particles_.patch_names()[static_cast<size_t>(p)] + "'";
-        validate(b, where);
-        if (b.radiates() || b.kind == BoundaryKind::radiation) require_positive_for_radiation(options_.scheme, where);
+        // Per-particle data are first cut to the patch (N values: the patch's own entries), then
+        // checked, so that entry numbers in messages follow patch_particles().
         const std::string kind = to_string(b.kind);
         b.value = resolve(b.value, p, kind + (b.kind == BoundaryKind::flux ? " q" : " value"));
         b.alpha = resolve(b.alpha, p, "convection alpha");
         b.ambient = resolve(b.ambient, p, "convection ambient");
+        validate(b, where);
+        if (b.radiates() || b.kind == BoundaryKind::radiation) require_positive_for_radiation(options_.scheme, where);
         resolved.push_back(std::move(b));
     }
     for (size_t j = 0; j < ids.size(); ++j) bcs_[static_cast<size_t>(ids[j])] = std::move(resolved[j]);
@@ -449,6 +453,8 @@ void Solver::prepare_positive() {
     for (int i = 0; i < n; ++i)
         if (!p.fixed[static_cast<size_t>(i)] && particles_.patch_count(i) > 0) rows.push_back(i);
     fold_face_conditions(rows, begin, positive_.beta, positive_.mixed, c0, c1, diag, rhs);
+    edge_rhs_ = edge_data_slopes();
+    if (edge_rhs_.size() > 0) rhs += edge_rhs_;
     p.direct = assemble_positive_operator(positive_.weights, diag, p.inv_rho_c, p.fixed, options_.threads);
     p.direct_b = p.inv_rho_c.cwiseProduct(rhs);
 }
@@ -461,6 +467,62 @@ void Solver::linearise_for_limits() {
     limits_at_ = std::move(at);
     gershgorin_dt_ = sphheat::gershgorin_dt(problem_.direct, problem_.fixed);
     stable_dt_ = -1.0;
+}
+
+Eigen::VectorXd Solver::edge_data_slopes() const {
+    // The mixed term of an edge row closes n'_b . grad(n'_a . grad T) with face a's condition
+    // differentiated along n'_b: d kappa_a / d n'_b = c1_a kappa_b + d c0_a / d n'_b. The last term
+    // vanishes for data constant along the face; for per-particle data it is estimated from
+    // c0_a over the neighbours on patch a (below). Without it a face datum varying across an edge leaves an O(1)
+    // residual in that edge's rows (measured 0.74 at dx = 0.1 and 0.05 for T = x y).
+    const auto per_particle = [](const BoundaryCondition& bc) {
+        return bc.value.kind() == Datum::Kind::per_particle || bc.alpha.kind() == Datum::Kind::per_particle ||
+               bc.ambient.kind() == Datum::Kind::per_particle;
+    };
+    bool any = false;
+    for (const BoundaryCondition& bc : bcs_) any = any || (bc.kind != BoundaryKind::temperature && per_particle(bc));
+    if (!any) return Eigen::VectorXd();
+    const Points& x = particles_.positions();
+    const auto& patch = particles_.member_patch();
+    const auto slope = [&](int i, int a, int b) {
+        // d c0_a / d n'_b at particle i (a, b its memberships): a weighted least-squares quadratic
+        // in the face coordinates d = r . n'_b and e = r . (n_a x n_b) / |n_a x n_b|, through c0_a
+        // at i, its d coefficient returned. A linear fit would be exact only for linear data, and
+        // one-sided its O(h) slope error spoils the edge rows (measured: the cosine flux of
+        // test_varying_data 2.7x worse than no slope at all); the quadratic's is O(h^2).
+        if (!per_particle(bcs_[static_cast<size_t>(patch[static_cast<size_t>(a)])])) return 0.0;
+        const Eigen::Vector3d nb = ghost_normal_.row(b).transpose();
+        Eigen::Vector3d te = particles_.member_normal().row(a).transpose().cross(particles_.member_normal().row(b).transpose());
+        if (te.norm() < 1e-8) return 0.0;
+        te.normalize();
+        Eigen::Matrix<double, 5, 5> m = Eigen::Matrix<double, 5, 5>::Zero();
+        Eigen::Matrix<double, 5, 1> rhs = Eigen::Matrix<double, 5, 1>::Zero();
+        int count = 0;
+        for (int q = neighbours_.offsets[static_cast<size_t>(i)]; q < neighbours_.offsets[static_cast<size_t>(i) + 1]; ++q) {
+            const int j = neighbours_.indices[static_cast<size_t>(q)];
+            if (problem_.fixed[static_cast<size_t>(j)]) continue;
+            int kj = -1;
+            for (int k = particles_.patch_begin(j); k < particles_.patch_begin(j + 1); ++k)
+                if (patch[static_cast<size_t>(k)] == patch[static_cast<size_t>(a)]) kj = k;
+            if (kj < 0) continue;
+            const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
+            const double d = r.dot(nb) / h_, e = r.dot(te) / h_, w = kernel_->value(r.norm(), h_);
+            Eigen::Matrix<double, 5, 1> basis;
+            basis << d, e, d * d, d * e, e * e;
+            m.noalias() += w * basis * basis.transpose();
+            rhs.noalias() += w * basis * (ghost_c0_[kj] - ghost_c0_[a]);
+            ++count;
+        }
+        if (count < 5) return 0.0;
+        const Eigen::JacobiSVD<Eigen::Matrix<double, 5, 5>> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+        // A degenerate spread of face neighbours (fewer than two rows along d) gives no slope.
+        if (!(svd.singularValues()(4) > 1e-8 * svd.singularValues()(0))) return 0.0;
+        return svd.solve(rhs)(0) / h_;
+    };
+    Eigen::VectorXd out = Eigen::VectorXd::Zero(n_particles());
+    for (const MixedMoment& mm : positive_.mixed)
+        out[mm.particle] -= 0.5 * mm.gamma * (slope(mm.particle, mm.a, mm.b) + slope(mm.particle, mm.b, mm.a));
+    return out;
 }
 
 void Solver::build_forcing() {
@@ -493,7 +555,7 @@ void Solver::build_forcing() {
     }
     auto f = std::make_shared<BoundaryForcing>(std::move(m));
     if (options_.scheme == Scheme::positive) {
-        f->set_positive(positive_, p.direct, p.fixed);
+        f->set_positive(positive_, p.direct, p.fixed, edge_rhs_);
     } else {
         std::vector<int> type_i(static_cast<size_t>(n), -1);
         for (int i = 0; i < n; ++i)
