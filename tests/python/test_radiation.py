@@ -430,3 +430,29 @@ def test_radiation_cost_example_runs():
     assert rows[("theta", "convection")]["factorisations"] == 1
     rad = rows[("theta", "radiation")]
     assert rad["nonlinear_iterations"] >= rad["steps"] and rad["factorisations"] == rad["nonlinear_iterations"]
+
+
+def test_radiation_with_a_convection_table_keeps_crank_nicolson_second_order():
+    """Radiation on top of a convection coefficient rising in time (a table, 0 to 50 W/(m^2 K) over
+    100 s, then held): the two enter the same Newton iteration at t + dt. Crank-Nicolson at
+    dt = 20 and 10 s against rk2 at 0.05 s: measured 3.62e-2 and 9.08e-3 K (order 2.00), at most
+    3 Newton iterations a step; the table itself changes the field by 39.7 K."""
+
+    def made():
+        s = slab(0.01)
+        s.set_convection("x+", alpha=[(0.0, 0.0), (100.0, 50.0)], ambient=300.0)
+        s.set_radiation("x+", emissivity=EPS, ambient=TA)
+        s.temperature = T0
+        return s
+
+    s = made()
+    s.advance(200.0, 0.05, integrator="rk2")
+    ref = s.temperature.copy()
+    errs = []
+    for dt in (20.0, 10.0):
+        s = made()
+        s.advance(200.0, dt, integrator="theta", theta=0.5)
+        errs.append(np.abs(s.temperature - ref).max())
+        assert s.integrator_stats["max_nonlinear_iterations"] <= 4
+    assert errs[0] <= 5.4e-2 and errs[1] <= 1.4e-2
+    assert abs(np.log2(errs[0] / errs[1]) - 2) <= 0.15
