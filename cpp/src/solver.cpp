@@ -1,5 +1,6 @@
 #include "sphheat/solver.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -251,6 +252,17 @@ std::vector<int> Solver::select(const std::vector<std::string>& patches) const {
     return ids;
 }
 
+namespace {
+
+void require_positive_for_radiation(Scheme scheme, const std::string& where) {
+    if (scheme == Scheme::positive) return;
+    throw std::invalid_argument("radiation on " + where + " needs scheme 'positive': the " + to_string(scheme) +
+                                " scheme folds the boundary conditions into its gradient operators, which a "
+                                "temperature-dependent condition would rebuild at every stage; use scheme='positive'");
+}
+
+}  // namespace
+
 Datum Solver::resolve(const Datum& d, int patch, const std::string& what) const {
     if (d.kind() != Datum::Kind::per_particle) return d;
     const std::string& name = particles_.patch_names()[static_cast<size_t>(patch)];
@@ -280,6 +292,7 @@ void Solver::set_boundary(const std::vector<std::string>& patches, const Boundar
         b.alpha = resolve(b.alpha, p, "convection alpha");
         b.ambient = resolve(b.ambient, p, "convection ambient");
         validate(b, where);
+        if (b.radiates() || b.kind == BoundaryKind::radiation) require_positive_for_radiation(options_.scheme, where);
         resolved.push_back(std::move(b));
     }
     for (size_t j = 0; j < ids.size(); ++j) bcs_[static_cast<size_t>(ids[j])] = std::move(resolved[j]);
@@ -292,6 +305,22 @@ void Solver::set_temperature(const std::vector<std::string>& patches, const Datu
 void Solver::set_flux(const std::vector<std::string>& patches, const Datum& q) { set_boundary(patches, BoundaryCondition::flux(q)); }
 void Solver::set_convection(const std::vector<std::string>& patches, const Datum& alpha, const Datum& ambient) {
     set_boundary(patches, BoundaryCondition::convection(alpha, ambient));
+}
+
+void Solver::set_radiation(const std::vector<std::string>& patches, double emissivity, double ambient) {
+    const std::vector<int> ids = select(patches);
+    std::vector<BoundaryCondition> next;
+    for (int p : ids) {
+        const std::string where = "patch '" + particles_.patch_names()[static_cast<size_t>(p)] + "'";
+        // Emissivity 0 would silently mean "no radiation": here it is out of range, as validate says.
+        const BoundaryCondition bc = bcs_[static_cast<size_t>(p)].with_radiation(emissivity, ambient);
+        validate(emissivity == 0.0 ? BoundaryCondition::radiation(emissivity, ambient) : bc, where);
+        validate(bc, where);
+        require_positive_for_radiation(options_.scheme, where);
+        next.push_back(bc);
+    }
+    for (size_t q = 0; q < ids.size(); ++q) bcs_[static_cast<size_t>(ids[q])] = next[q];
+    invalidate();
 }
 
 void Solver::set_temperature_field(Eigen::VectorXd t) {
@@ -315,7 +344,10 @@ Solver::FaceCondition Solver::face_condition(int i, int k) const {
     const Eigen::Vector3d a = material_.conductivity.row(i).transpose().cwiseProduct(particles_.member_normal().row(k).transpose());
     const double scale = 1.0 / a.norm();
     const BoundaryCondition& bc = bcs_[static_cast<size_t>(particles_.member_patch()[static_cast<size_t>(k)])];
-    const FaceCoefficients c = face_coefficients(bc, time_, member_index_[static_cast<size_t>(k)], scale, temperature_[i]);
+    // Radiation is linearised about the current temperature; below 0 K (refused when stepping,
+    // by the forcing) about 0, so that the assembled A keeps c1 <= 0.
+    const FaceCoefficients c =
+        face_coefficients(bc, time_, member_index_[static_cast<size_t>(k)], scale, std::max(temperature_[i], 0.0));
     return FaceCondition{a * scale, c.c0, c.c1};
 }
 
@@ -377,6 +409,7 @@ void Solver::prepare() {
     prepare_positive();
     build_forcing();
     stable_dt_ = -1.0;
+    limits_at_ = Eigen::VectorXd();
     gershgorin_dt_ = options_.scheme == Scheme::positive ? sphheat::gershgorin_dt(p.direct, p.fixed) : -1.0;
     ready_ = true;
 }
@@ -442,6 +475,16 @@ PositiveRows Solver::operator_rows(const std::vector<int>& rows) {
     PositiveLaplacianOptions po;
     po.compact = options_.support == Support::compact;
     return assemble_positive_rows(in, rows, options_.threads, po);
+}
+
+void Solver::linearise_for_limits() {
+    if (!nonlinear(problem_)) return;
+    Eigen::VectorXd at = problem_.forcing->stiffest(time_, temperature_);
+    at_stage(problem_, time_, at);
+    if (limits_at_.size() == at.size() && limits_at_ == at) return;
+    limits_at_ = std::move(at);
+    gershgorin_dt_ = sphheat::gershgorin_dt(problem_.direct, problem_.fixed);
+    stable_dt_ = -1.0;
 }
 
 Eigen::VectorXd Solver::edge_data_slopes() const {
@@ -522,6 +565,12 @@ void Solver::build_forcing() {
             m.scale[k] = 1.0 / a.norm();
         }
     }
+    for (const BoundaryCondition& bc : bcs_) {
+        if (!bc.radiates()) continue;
+        m.patch_names = particles_.patch_names();
+        m.positions = particles_.positions();
+        break;
+    }
     auto f = std::make_shared<BoundaryForcing>(std::move(m));
     if (options_.scheme == Scheme::positive) {
         f->set_positive(positive_, p.direct, p.fixed, edge_rhs_);
@@ -558,6 +607,7 @@ void Solver::impose_dirichlet() {
 
 double Solver::stable_dt() {
     prepare();
+    linearise_for_limits();
     if (stable_dt_ < 0.0) {
         // Power iteration approaches rho(A) from below (measured 0.6-1.9 % low against dense
         // eigenvalues at dx = 0.25 and 0.1), so the limit is taken 5 % inside 2 / estimate.
@@ -576,6 +626,7 @@ double Solver::gershgorin_dt() {
                                     " scheme's operator is not a Metzler matrix, so no Gershgorin limit holds; use stable_dt()");
     }
     prepare();
+    linearise_for_limits();
     return gershgorin_dt_;
 }
 
@@ -621,12 +672,14 @@ AdaptiveReport Solver::advance_adaptive(double t_end, const IntegratorOptions& o
 
 SteadyReport Solver::solve_steady(const SteadyOptions& options) {
     prepare();
-    refresh_data();  // the data at time()
+    // The data at time(); radiation is linearised by the steady iteration itself (from
+    // max(T, ambient), so a start below 0 K is no error there).
+    if (!nonlinear(problem_)) refresh_data();
     impose_dirichlet();
     const Eigen::VectorXd capacity =
         particles_.volumes().cwiseProduct(material_.rho).cwiseProduct(material_.c);
     Eigen::VectorXd t = temperature_;
-    const SteadyReport r = sphheat::solve_steady(problem_, capacity, options, t);
+    const SteadyReport r = sphheat::solve_steady(problem_, capacity, options, t, time_);
     for (int i = 0; i < t.size(); ++i)
         if (!std::isfinite(t[i])) throw std::runtime_error("steady temperature of " + describe_particle(particles_, i) + " is not finite");
     temperature_ = std::move(t);
@@ -703,8 +756,7 @@ const Points& Solver::constraint_normal() {
 
 const SemiDiscrete& Solver::semi_discrete() {
     prepare();
-    // Data that vary: A and b at time() (linearised about the current temperatures).
-    if (problem_.forcing) problem_.forcing->apply(problem_, time_, temperature_);
+    refresh_data();
     return problem_;
 }
 

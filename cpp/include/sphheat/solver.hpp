@@ -143,6 +143,15 @@ public:
     /// \returns the particles on patch `name`, ascending: the order of per-patch data.
     /// \throws std::invalid_argument for an unknown patch.
     std::vector<int> patch_particles(const std::string& name) const;
+    /// Adds radiation to the patches' conditions: lambda dT/dn gains emissivity sigma (ambient^4 - T^4)
+    /// (T and ambient in kelvin, sigma = stefan_boltzmann). A flux or convection condition set
+    /// before is kept (the two act together); an unset patch becomes radiating and otherwise
+    /// insulated. set_flux, set_convection and set_temperature replace the whole condition
+    /// (radiation included). Positive scheme only. Temperatures are then linearised about each
+    /// stage (explicit integrators: exact) or iterated (theta, solve_steady); see time/boundary_forcing.hpp.
+    /// \throws std::invalid_argument naming the patch for emissivity outside (0, 1], ambient <= 0,
+    /// a patch with a temperature condition, or a scheme other than "positive".
+    void set_radiation(const std::vector<std::string>& patches, double emissivity, double ambient);
     /// \returns the condition of each patch (P entries).
     const std::vector<BoundaryCondition>& boundary_conditions() const { return bcs_; }
 
@@ -246,7 +255,8 @@ public:
     /// \returns the type II interpolation weights (eqs. 14-16) under the current conditions (N x N).
     SparseRowMatrix type_ii_interpolation();
     /// \returns kappa (N values) at the current temperatures: q/|Lambda n| (flux) or
-    /// alpha (Ta - T)/|Lambda n| (convection) at type I particles, 0 elsewhere.
+    /// alpha (Ta - T)/|Lambda n| (convection), plus eps sigma (Ta^4 - T^4)/|Lambda n| where the
+    /// patch radiates, at type I particles, 0 elsewhere.
     Eigen::VectorXd kappa();
     /// \returns the unit constraint direction Lambda n / |Lambda n| of each particle (N x 3; zero
     /// rows except at type I particles; equal to n for an isotropic material).
@@ -254,7 +264,7 @@ public:
     /// \returns the stencils of the positive scheme (empty weights for the other schemes).
     const PositiveLaplacian& positive_stencils();
     /// \returns the semi-discrete problem (operators with the boundary data folded in; data that
-    /// vary in time are taken at time()).
+    /// vary in time are taken at time(), radiation linearised about the current temperatures).
     const SemiDiscrete& semi_discrete();
     /// \returns the rows `rows` (distinct particle ids, any order) of the positive scheme's stencil
     /// weights, operator A and boundary vector b under the current conditions, assembled from those
@@ -292,6 +302,9 @@ private:
         Eigen::Vector3d normal;
         double c0, c1;
     };
+    /// Linearises a radiation problem about Forcing::stiffest(temperature_) for the limits
+    /// gershgorin_dt_ and stable_dt_ (recomputed when that point moved).
+    void linearise_for_limits();
     FaceCondition face_condition(int i, int k) const;
     std::vector<int> select(const std::vector<std::string>& patches) const;
     void build_boundary_gradient();
@@ -325,6 +338,7 @@ private:
     Eigen::VectorXd ghost_c0_, ghost_c1_;   // M values: kappa = c0 + c1 T of each ghost
     // The flux fit's factors (positive scheme), made on the first flux() after the stencils.
     std::shared_ptr<const StencilGradientFit> flux_fit_;
+    Eigen::VectorXd limits_at_;  // radiation: the linearisation point of the two limits (empty: none yet)
     Eigen::VectorXd edge_rhs_;              // N: edge rows' term of per-particle face data (empty: none)
     SemiDiscrete problem_;
     double stable_dt_ = -1.0;  // < 0: not estimated yet

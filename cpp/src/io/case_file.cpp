@@ -65,14 +65,17 @@ const std::vector<CaseKey>& case_file_keys() {
          "volumetric heat source: a constant or a piecewise-linear table in time (held constant outside it)"},
         {"boundary.patches", "string or [strings]", "-", "required",
          "patch names, or \"all\" (box: x-, x+, y-, y+, z-, z+); later entries override earlier ones"},
-        {"boundary.kind", "\"temperature\", \"flux\" or \"convection\"", "-", "required",
+        {"boundary.kind", "\"temperature\", \"flux\", \"convection\" or \"radiation\"", "-", "required",
          "condition kind; patches without an entry are insulated"},
         {"boundary.value", "number, [[t, v], ...] or \"file.csv\"", "K", "required (temperature)",
          "imposed temperature (a table in time, or a CSV file of x,y,z,value rows: see below)"},
         {"boundary.q", "number, [[t, q], ...] or \"file.csv\"", "W/m^2", "required (flux)", "flux into the body, `lambda dT/dn = q`"},
         {"boundary.alpha", "number, [[t, alpha], ...] or \"file.csv\"", "W/(m^2 K)", "required (convection)",
          "heat transfer coefficient, `lambda dT/dn = alpha (ambient - T)`"},
-        {"boundary.ambient", "number, [[t, Ta], ...] or \"file.csv\"", "K", "required (convection)", "ambient temperature"},
+        {"boundary.ambient", "number, [[t, Ta], ...] or \"file.csv\"", "K", "required (convection, radiation)",
+         "ambient temperature (of the radiation too where `emissivity` is given: then a number > 0)"},
+        {"boundary.emissivity", "number", "-", "required (radiation); none (convection)",
+         "emissivity in (0, 1]: adds `eps sigma (ambient^4 - T^4)` to `lambda dT/dn` (kelvin; positive scheme)"},
         {"time.t_end", "number", "s", "required", "end time"},
         {"time.dt", "number or \"auto\"", "s", "required",
          "time step, checked against the stability limit for euler and rk2; \"auto\": adaptive steps (step doubling, `time.rtol`, `time.atol`)"},
@@ -292,6 +295,20 @@ const toml::table& subtable(TableReader& root, const std::string& path, const st
 }
 
 // One primitive of [geometry.parts.NAME] (or the [geometry] table itself for sphere/cylinder).
+// Radiation keys of a [[boundary]] entry: the emissivity in (0, 1], and an ambient temperature in
+// kelvin above 0 (the entry's `ambient`).
+double radiation_emissivity(TableReader& r) {
+    const double eps = r.number("emissivity", 0.0, true);
+    if (!(eps > 0.0 && eps <= 1.0)) r.fail(r.get("emissivity"), "emissivity", "must be in (0, 1], is " + TableReader::fmt(eps));
+    return eps;
+}
+
+double radiation_ambient(TableReader& r, double ambient) {
+    if (!(ambient > 0.0))
+        r.fail(r.get("ambient"), "ambient", "must be > 0 K where the patch radiates (absolute temperature), is " + TableReader::fmt(ambient));
+    return ambient;
+}
+
 ShapePtr read_primitive(const std::string& path, TableReader& t, const std::string& kind) {
     try {
         if (kind == "box") return make_box_shape(t.vec3("lower", Eigen::Vector3d::Constant(-1)), t.vec3("upper", Eigen::Vector3d::Ones()));
@@ -524,8 +541,18 @@ CaseFile parse_case_file(const std::string& path) {
                 spec.bc = BoundaryCondition::convection(alpha, r.datum("ambient", true, f1));
                 spec.alpha_file = with_dir(f0);
                 spec.ambient_file = with_dir(f1);
+                if (r.has("emissivity")) {
+                    const Datum& ambient = spec.bc.ambient;
+                    if (ambient.kind() != Datum::Kind::constant)
+                        r.fail(r.get("ambient"), "ambient", "must be a number where the patch radiates (emissivity given)");
+                    spec.bc = spec.bc.with_radiation(radiation_emissivity(r), radiation_ambient(r, ambient.constant()));
+                }
+            } else if (kind == "radiation") {
+                const double eps = radiation_emissivity(r);
+                spec.bc = BoundaryCondition::radiation(eps, radiation_ambient(r, r.number("ambient", 0.0, true)));
             } else {
-                r.fail(r.get("kind"), "kind", "expected \"temperature\", \"flux\" or \"convection\", found \"" + kind + "\"");
+                r.fail(r.get("kind"), "kind",
+                       "expected \"temperature\", \"flux\", \"convection\" or \"radiation\", found \"" + kind + "\"");
             }
             r.finish();
             cf.boundaries.push_back(spec);

@@ -1,6 +1,10 @@
 #include "sphheat/time/boundary_forcing.hpp"
 
+#include <algorithm>
+#include <sstream>
 #include <stdexcept>
+
+#include "sphheat/geometry/particles.hpp"
 
 namespace sphheat {
 
@@ -12,7 +16,21 @@ BoundaryForcing::BoundaryForcing(BoundaryModel model) : m_(std::move(model)) {
         face_varies_[p] = bc.varies() ? 1 : 0;
         faces_vary_ = faces_vary_ || bc.varies();
         operator_varies_ = operator_varies_ || bc.operator_varies();
+        radiates_ = radiates_ || bc.radiates();
     }
+}
+
+Eigen::VectorXd BoundaryForcing::stiffest(double, const Eigen::VectorXd& t) const {
+    Eigen::VectorXd out = t;
+    if (!radiates_) return out;
+    const int n = static_cast<int>(m_.begin.size()) - 1;
+    for (int i = 0; i < n; ++i) {
+        for (int k = m_.begin[static_cast<size_t>(i)]; k < m_.begin[static_cast<size_t>(i) + 1]; ++k) {
+            const BoundaryCondition& bc = m_.conditions[static_cast<size_t>(m_.patch[static_cast<size_t>(k)])];
+            if (bc.radiates()) out[i] = std::max(out[i], bc.radiation_ambient);
+        }
+    }
+    return out;
 }
 
 void BoundaryForcing::set_positive(const PositiveLaplacian& stencils, const SparseRowMatrix& direct,
@@ -87,6 +105,24 @@ void BoundaryForcing::apply(SemiDiscrete& p, double time, const Eigen::VectorXd&
     }
     if (source_varies_) p.source.setConstant(source_.at(time, 0));
     if (!faces_vary_) return;
+    if (radiates_) {
+        // Radiation needs absolute temperatures: T^4 of a negative T would still cool the body.
+        for (int i : rows_) {
+            if (!(t[i] < 0.0)) continue;
+            for (int k = m_.begin[static_cast<size_t>(i)]; k < m_.begin[static_cast<size_t>(i) + 1]; ++k) {
+                const int patch = m_.patch[static_cast<size_t>(k)];
+                if (!m_.conditions[static_cast<size_t>(patch)].radiates()) continue;
+                std::ostringstream s;
+                s << "temperature " << format_number(t[i], 6) << " K of particle " << i;
+                if (m_.positions.rows() > i) s << " at " << format_point(m_.positions.row(i).transpose());
+                s << " on radiating patch '"
+                  << (static_cast<size_t>(patch) < m_.patch_names.size() ? m_.patch_names[static_cast<size_t>(patch)] : std::to_string(patch))
+                  << "' is negative at t = " << format_number(time, 6)
+                  << ": radiation needs absolute temperatures in kelvin (check the initial and boundary data, or reduce dt)";
+                throw std::runtime_error(s.str());
+            }
+        }
+    }
     if (positive_) {
         // Every membership is evaluated (constant ones too: the fold sums over all of a row's
         // memberships); O(M) per stage.

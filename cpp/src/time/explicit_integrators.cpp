@@ -77,7 +77,18 @@ int Rkl2Integrator::stages_for(double dt, double rho) {
 
 int Rkl2Integrator::step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double dt) {
     const int n = p.size();
-    if (p.forcing && p.forcing->changes_operator()) {
+    if (nonlinear(p)) {
+        // Radiation: the stage count must cover the stiffest linearisation the step can meet,
+        // A about max(T, ambient) (Forcing::stiffest); one extra pass over A per step.
+        Eigen::VectorXd hot = p.forcing->stiffest(time, t);
+        at_stage(p, time, hot);
+        rho_ = gershgorin_radius(p);
+        if (p.forcing->changes_operator()) {
+            at_stage(p, time + dt, hot);
+            rho_ = std::max(rho_, gershgorin_radius(p));
+        }
+        at_stage(p, time, t);
+    } else if (p.forcing && p.forcing->changes_operator()) {
         // A varies: bound its spectral radius at both ends of the step (A is affine in alpha per
         // row but for the edge terms, so the ends bound it up to the breakpoints of a table).
         at_stage(p, time + dt, t);

@@ -22,6 +22,10 @@ struct BoundaryModel {
     std::vector<int> patch;                     ///< M patch ids
     std::vector<int> index;                     ///< M positions of the particle in its patch's per-particle order
     Eigen::VectorXd scale;                      ///< M values 1 / |Lambda n|
+    /// For the messages of radiating patches (may be empty without radiation): the patch names
+    /// and the N x 3 particle positions.
+    std::vector<std::string> patch_names;
+    Points positions;
 };
 
 /// Re-evaluates boundary and source data at each stage time. Set up by the Solver after it
@@ -43,13 +47,20 @@ public:
     /// A source Q(t) that is a table (uniform in space).
     void set_source(const Datum& q);
 
+    /// \throws std::runtime_error when a radiating particle's temperature in `t` is negative,
+    /// naming the particle, its position, the patch, the temperature and `time`.
     void apply(SemiDiscrete& p, double time, const Eigen::VectorXd& t) override;
     bool changes_operator() const override { return operator_varies_; }
+    /// True when a patch radiates.
+    bool nonlinear() const override { return radiates_; }
+    /// t with each particle that has a radiating membership raised to the largest radiation
+    /// ambient of its patches.
+    Eigen::VectorXd stiffest(double time, const Eigen::VectorXd& t) const override;
 
 private:
     BoundaryModel m_;
     std::vector<char> face_varies_;  // P flags
-    bool faces_vary_ = false, operator_varies_ = false;
+    bool faces_vary_ = false, operator_varies_ = false, radiates_ = false;
     // positive scheme
     bool positive_ = false;
     std::vector<int> rows_;          // free particles with a membership, ascending

@@ -35,10 +35,13 @@ private:
 
 /// RKL2 super-time-stepping: s stages of a Legendre-polynomial recursion give a second-order,
 /// matrix-free step stable for dt <= (s^2 + s - 2) / (2 rho) with rho >= rho(A) real-axis
-/// spectral radius. s is chosen per step from dt and rho = spectral_radius_with_margin() (the
-/// power-iteration estimate with stable_dt()'s 5 % margin, capped by the Gershgorin bound
-/// max_i sum_j |A_ij|; computed once per operator), s >= 2. On the positive scheme's case R the
-/// Gershgorin bound is 1.86x the estimate, so this takes about sqrt(1.86) = 1.36x fewer stages.
+/// spectral radius. s is chosen per step from dt and rho, s >= 2. While A is fixed, rho =
+/// spectral_radius_with_margin() (the power-iteration estimate with stable_dt()'s 5 % margin, capped
+/// by the Gershgorin bound max_i sum_j |A_ij|; computed once per operator): on the positive scheme's
+/// case R the Gershgorin bound is 1.86x the estimate, so this takes about sqrt(1.86) = 1.36x fewer
+/// stages. When a forcing changes A (an alpha table, radiation), rho is the provable Gershgorin bound,
+/// recomputed every step: on A linearised about Forcing::stiffest of the step's initial temperatures
+/// (radiation), at both ends of the step when data also vary in time.
 class Rkl2Integrator : public Integrator {
 public:
     using Integrator::Integrator;

@@ -30,7 +30,21 @@ public:
     virtual void apply(SemiDiscrete& p, double time, const Eigen::VectorXd& t) = 0;
     /// \returns true when apply can change A (not only b): RKL2 then re-bounds its spectral radius.
     virtual bool changes_operator() const = 0;
+    /// \returns true when apply depends on the temperatures (radiation): the linearisation is then
+    /// iterated by implicit steps and the steady state (Newton on the face terms).
+    virtual bool nonlinear() const { return false; }
+    /// \returns the temperatures about which explicit stability limits are taken, given the N
+    /// current ones `t` at `time`: for radiation t with each radiating particle raised to its
+    /// ambient, max(T_i, Ta), the stiffest linearisation met while temperatures move between the
+    /// body's and its surroundings'. The default is t itself.
+    virtual Eigen::VectorXd stiffest(double time, const Eigen::VectorXd& t) const {
+        (void)time;
+        return t;
+    }
 };
+
+/// \returns true when p has a forcing that depends on the temperatures.
+inline bool nonlinear(const SemiDiscrete& p) { return p.forcing && p.forcing->nonlinear(); }
 
 /// If p has a forcing: applies it at (time, t), then writes the imposed temperatures of fixed
 /// particles into t. Does nothing otherwise.
