@@ -608,7 +608,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         const long rejected = adaptive ? rejected_before + s.adaptive_report().rejected : 0;
         char name[64];
         std::snprintf(name, sizeof name, "fields_%06ld.vtu", step);
-        files.write((out / name).string(), std::function<std::string()>([&, data, step, t, adaptive, next_dt, rejected] {
+        files.write((out / name).string(), std::function<std::string()>([&cf, &cls, &geometry, hash, data, step, t, adaptive, next_dt, rejected] {
                         VtuFields f;
                         f.scalars.emplace_back("T", &data->temperature);
                         f.keep_double.push_back("T");  // a restart reads it back exactly
@@ -679,6 +679,9 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         }
         return 0;
     }
+    // Stepping time starts here: the initial output (and the flux fit's one-off factors it makes)
+    // counts with the outputs of the steps, not in neither.
+    const auto t_step = clock::now();
     std::vector<double> times = cf.times;
     std::sort(times.begin(), times.end());
     size_t next_time = 0;
@@ -748,7 +751,6 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
 
     const long total = cf.adaptive ? 0 : static_cast<long>(std::ceil((cf.t_end - origin) / cf.dt - 1e-9));
     Progress progress(opt.quiet, total, s.steps_taken());
-    const auto t_step = clock::now();
     int stopped_by = 0;
     double t_last = s.time();
     auto after_step = [&](long step, double t) {

@@ -60,7 +60,11 @@ const LinearSolver& ThetaIntegrator::factorise_for(const SemiDiscrete& p, double
     // dts uses factorisations of the same dts (each one a deterministic function of its dt).
     for (Factorisation& f : cache_) {
         if (!any_cached_ && f.last_used != uses_ - 1) continue;  // only the latest
-        if (std::abs(dt - f.dt) <= 1e-10 * dt) {
+        // Adaptive steps (on the ladder) match exactly: a near-rung last step t_end - t then gets
+        // its own factorisation in both an uninterrupted and a resumed run, which start with
+        // different caches, so the two stay equal bit for bit.
+        const bool same = any_cached_ ? dt == f.dt : std::abs(dt - f.dt) <= 1e-10 * dt;
+        if (same) {
             f.last_used = uses_;
             return f.solver;
         }
@@ -73,6 +77,8 @@ const LinearSolver& ThetaIntegrator::factorise_for(const SemiDiscrete& p, double
     LinearSolver solver(options_.linear_solver, options_.tol, options_.max_iterations);
     solver.factorise(k, "theta step");
     stats_.factorisations += 1;
+    // A fixed-dt sequence can only reuse the latest: keep no older factorisation (memory).
+    if (!any_cached_) cache_.clear();
     if (static_cast<int>(cache_.size()) < kCacheSize) {
         cache_.push_back(Factorisation{dt, uses_, std::move(solver)});
         return cache_.back().solver;

@@ -27,7 +27,7 @@ namespace sphheat {
 /// any step. The matrix is assembled once per operator and factorised once per dt (and again
 /// whenever a forcing changed A, as a convection coefficient that varies in time does); the last
 /// kCacheSize factorisations are kept (least recently used dropped), so that an adaptive run,
-/// whose steps the controller puts on the geometric ladder quantise_dt(), and the step-doubling
+/// whose steps the controller puts on the geometric ladder ladder_dt(), and the step-doubling
 /// half steps, factorise each ladder rung once.
 class ThetaIntegrator : public Integrator {
 public:
