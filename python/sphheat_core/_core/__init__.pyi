@@ -12,7 +12,7 @@ import scipy.sparse
 import typing
 from . import exact
 from . import shapes
-__all__: list[str] = ['ParticleClass', 'STEFAN_BOLTZMANN', 'Solver', 'default_thread_count', 'error_measures', 'exact', 'find_neighbours', 'find_neighbours_brute_force', 'have_openmp', 'kernel_derivative', 'kernel_value', 'shapes', 'surface_cloud', 'triad_bandwidth']
+__all__: list[str] = ['ParticleClass', 'STEFAN_BOLTZMANN', 'Solver', 'default_thread_count', 'error_measures', 'exact', 'find_neighbours', 'find_neighbours_brute_force', 'have_openmp', 'kernel_derivative', 'kernel_value', 'morton_order', 'shapes', 'surface_cloud', 'triad_bandwidth']
 class ParticleClass:
     """
     How a particle's gradient is formed.
@@ -266,7 +266,7 @@ class Solver:
         """
         A solver on a particle cloud; the parameters are listed under ``Solver``.
         """
-    def advance(self, t_end: typing.SupportsFloat | typing.SupportsIndex, dt: typing.Any, integrator: str = 'euler', theta: typing.SupportsFloat | typing.SupportsIndex = 1.0, linear_solver: str = 'bicgstab', tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 1000, rtol: typing.SupportsFloat | typing.SupportsIndex = 0.001, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, dt_initial: typing.SupportsFloat | typing.SupportsIndex = 0.0, nonlinear_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09, max_nonlinear_iterations: typing.SupportsInt | typing.SupportsIndex = 50) -> typing.Any:
+    def advance(self, t_end: typing.SupportsFloat | typing.SupportsIndex, dt: typing.Any, integrator: str = 'euler', theta: typing.SupportsFloat | typing.SupportsIndex = 1.0, linear_solver: str = 'bicgstab', tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 1000, rtol: typing.SupportsFloat | typing.SupportsIndex = 0.001, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, dt_initial: typing.SupportsFloat | typing.SupportsIndex = 0.0, dt_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, nonlinear_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09, max_nonlinear_iterations: typing.SupportsInt | typing.SupportsIndex = 50) -> typing.Any:
         """
         Advance the temperatures from `time` to `t_end` in steps of `dt`.
         
@@ -281,7 +281,10 @@ class Solver:
         integrator : str
             'euler' (forward Euler, the default), 'rk2' (Heun, second order), 'rkl2' (Runge-Kutta-Legendre
             super-time-stepping, second order, any dt: s stages with dt rho <= (s^2 + s - 2) / 2, rho the
-            Gershgorin bound of A) or 'theta' (implicit, any dt).
+            power-iteration estimate of the spectral radius of A with `stable_dt()`'s 5 % margin, never
+            above the Gershgorin bound) or 'theta' (implicit, any dt; with dt="auto" and a factorising
+            linear_solver, 'direct' or 'bicgstab_ilut', its steps are rungs 2^(k/4) of a geometric ladder,
+            so that its four cached factorisations serve many steps).
         theta : float
             For 'theta': 1 backward Euler (first order, keeps the maximum principle for the positive
             scheme), 0.5 Crank-Nicolson (second order); in [0.5, 1].
@@ -301,6 +304,8 @@ class Solver:
             For dt="auto": relative and absolute (K) local error tolerances.
         dt_initial : float
             For dt="auto": first trial step (s); 0 takes (t_end - time) / 100.
+        dt_max : float
+            For dt="auto": largest step (s); 0 sets none (besides `stable_dt()` for 'euler' and 'rk2').
         
         Returns
         -------
@@ -428,6 +433,44 @@ class Solver:
         offsets : numpy.ndarray of int, shape (N + 1,)
         indices : numpy.ndarray of int
             As ``find_neighbours``: the neighbours of ``i`` are ``indices[offsets[i]:offsets[i + 1]]``.
+        """
+    def operator_rows(self, rows: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> dict:
+        """
+        Rows of the positive scheme's operator, assembled from those particles and their halo only.
+        
+        The rows are built as one process of a distributed run would build the rows it owns: from the
+        particles ``rows``, the particles within the support ``2h`` of one of them (the halo, found by a
+        neighbour search over the rows' bounding box widened by ``2h``), and their per-particle data; the
+        assembly uses no neighbour list or operator of the whole cloud. (This method takes the
+        per-particle boundary data from the solver, which prepares its own operator first.) The rows
+        equal the same rows of :meth:`semi_discrete_operator` and :meth:`positive_stencils` bit for bit.
+        
+        Parameters
+        ----------
+        rows : list of int
+            Distinct particle indices in ``[0, N)``, in any order.
+        
+        Returns
+        -------
+        dict
+            ``a``: scipy.sparse.csr_matrix, shape (R, N), row ``k`` is row ``rows[k]`` of ``A`` (1/s),
+            global column indices; ``b``: numpy.ndarray (R,), those rows of the boundary-data vector
+            ``b`` without the source term (K/s); ``weights``: scipy.sparse.csr_matrix (R, N), the stencil
+            weights ``w_ij`` of those rows (W/(m^3 K)); ``halo``: int, the number of halo particles read.
+        
+        Raises
+        ------
+        ValueError
+            For the paper and damped schemes, an empty list, an index out of range or repeated.
+        
+        Examples
+        --------
+        >>> import sphheat_core as sh
+        >>> s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25)
+        >>> r = s.operator_rows([0, 1, 2])
+        >>> a, _ = s.semi_discrete_operator()
+        >>> bool((r["a"] != a[[0, 1, 2]]).nnz == 0)
+        True
         """
     def override_class(self, particles: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], cls: str) -> None:
         """
@@ -1059,6 +1102,39 @@ def kernel_value(name: str, d: typing.SupportsFloat | typing.SupportsIndex, h: t
     ------
     ValueError
         For an unknown kernel name.
+    """
+def morton_order(positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], cell: typing.SupportsFloat | typing.SupportsIndex) -> list[int]:
+    """
+    The particles in the order of a Morton (Z-order) curve over cubic cells.
+    
+    Reordering a cloud by it before building a :class:`Solver` keeps each particle's neighbours close
+    in memory: on shuffled jittered cubes of 132,651 and 531,441 particles the step ran 1.5-3.0 times
+    faster after reordering, and set-up took 1.6-2.9 times less CPU time (docs/performance.md,
+    "Locality"). The solver itself keeps the order it is given.
+    
+    Parameters
+    ----------
+    positions : numpy.ndarray, shape (N, 3)
+        Particle positions, m.
+    cell : float
+        Side of the cells, m; ``2 h`` (the neighbour search's cells) is a good choice.
+    
+    Returns
+    -------
+    list of int
+        The permutation ``p``: particle ``k`` of the reordered cloud is particle ``p[k]``
+        (``positions[p]``); particles of one cell keep increasing index.
+    
+    Raises
+    ------
+    ValueError
+        When ``cell`` is not finite and positive, or the cloud spans more than 2^21 cells on an axis.
+    
+    Examples
+    --------
+    >>> import numpy as np, sphheat_core as sh
+    >>> sh.morton_order(np.array([[1.0, 1, 0], [0, 0, 0], [1, 0, 0], [0, 1, 0]]), 1.0)
+    [1, 2, 3, 0]
     """
 def surface_cloud(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.5, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
