@@ -281,6 +281,16 @@ Datum Solver::resolve(const Datum& d, int patch, const std::string& what) const 
 
 void Solver::set_boundary(const std::vector<std::string>& patches, const BoundaryCondition& bc) {
     const std::vector<int> ids = select(patches);
+    if (ids.size() > 1) {
+        // One value per particle of a patch is only defined for one patch: patches of equal size
+        // (opposite faces of a box) would each read the array in their own order.
+        for (const Datum* d : {&bc.value, &bc.alpha, &bc.ambient})
+            if (d->kind() == Datum::Kind::per_particle && d->size() != n_particles())
+                throw std::invalid_argument("per-particle " + to_string(bc.kind) + " data for " + std::to_string(ids.size()) +
+                                            " patches have " + std::to_string(d->size()) + " values: with several patches give " +
+                                            std::to_string(n_particles()) + " (one per particle), or set each patch alone in "
+                                            "the order of its patch_particles()");
+    }
     std::vector<BoundaryCondition> resolved;
     for (int p : ids) {
         BoundaryCondition b = bc;
@@ -502,6 +512,28 @@ Eigen::VectorXd Solver::edge_data_slopes() const {
     if (!any) return Eigen::VectorXd();
     const Points& x = particles_.positions();
     const auto& patch = particles_.member_patch();
+    // The slope below is of the set-up c0 alone. Where an edge row needs more, refuse rather than
+    // answer wrongly (measured by review: a per-particle alpha left a 3.4e-3 steady error; a
+    // per-particle datum beside a table a 1.7e-3 error; beside radiation a result that depended on
+    // the initial field): the slope of alpha (c1), a slope that changes in time, and radiation's
+    // linearised c0, which is not data.
+    for (const MixedMoment& mm : positive_.mixed) {
+        for (int k : {mm.a, mm.b}) {
+            const int pk = patch[static_cast<size_t>(k)];
+            const BoundaryCondition& bc = bcs_[static_cast<size_t>(pk)];
+            if (bc.kind == BoundaryKind::temperature || !per_particle(bc)) continue;
+            const char* why = bc.alpha.kind() == Datum::Kind::per_particle ? "a per-particle convection alpha"
+                              : bc.radiates()                                ? "per-particle data together with radiation"
+                              : bc.varies()                                  ? "per-particle data together with a table in time"
+                                                                             : nullptr;
+            if (!why) continue;
+            throw std::invalid_argument("patch '" + particles_.patch_names()[static_cast<size_t>(pk)] + "' has " + why +
+                                        ", and meets another patch at an edge (" + describe_particle(particles_, mm.particle) +
+                                        "): the positive scheme's edge rows take the slope of per-particle data along "
+                                        "the face only for constant flux, ambient or alpha * ambient data; give alpha per "
+                                        "patch (a number or a table), or put the per-particle data on a patch without edges");
+        }
+    }
     const auto slope = [&](int i, int a, int b) {
         // d c0_a / d n'_b at particle i (a, b its memberships): a weighted least-squares quadratic
         // in the face coordinates d = r . n'_b and e = r . (n_a x n_b) / |n_a x n_b|, through c0_a
@@ -783,6 +815,7 @@ Points Solver::flux() {
     prepare();
     Points q(n_particles(), 3);
     if (options_.scheme != Scheme::positive) {
+        refresh_data();  // g0 at time(), not at the last stage an integrator evaluated
         apply_flux(problem_, temperature_, q, true);
         return q;
     }

@@ -401,3 +401,63 @@ def test_semi_discrete_operator_takes_the_data_at_time():
     (aa, ba), (ab, bb) = a.semi_discrete_operator(), b.semi_discrete_operator()
     np.testing.assert_array_equal(ba, bb)
     np.testing.assert_array_equal(aa.toarray(), ab.toarray())
+
+
+# --- combinations the edge rows cannot take (refused, found by review) ----------------------------
+
+def test_edge_rows_refuse_data_whose_slope_they_cannot_follow():
+    """At an edge the positive scheme adds the slope of per-particle face data along the face,
+    computed once from the set-up data. Three combinations need more and are refused, naming the
+    patch: a per-particle alpha (its slope multiplies T), per-particle data beside a table in time
+    (the slope would go stale), and per-particle data beside radiation (its linearised c0 is not
+    data). Measured by review before the refusal: 3.4e-3 and 1.7e-3 steady errors, and a steady
+    state that depended on the initial field."""
+    def box():
+        return sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25, threads=1)
+
+    y = lambda s, p: s.positions[s.patch_particles(p)][:, 1]
+    s = box()
+    s.set_convection("x-", alpha=1.0 + y(s, "x-"), ambient=0.0)
+    with pytest.raises(ValueError, match=r"patch 'x-' has a per-particle convection alpha, and meets another patch at an edge"):
+        s.advance(0.01, 1e-3)
+    s = box()
+    s.set_convection("x-", alpha=[(0.0, 1.0), (1.0, 2.0)], ambient=1.0 + y(s, "x-"))
+    with pytest.raises(ValueError, match=r"patch 'x-' has per-particle data together with a table in time"):
+        s.advance(0.01, 1e-3)
+    s = box()
+    s.temperature = 300.0
+    s.set_flux("x-", q=1.0 + y(s, "x-"))
+    s.set_radiation("x-", emissivity=0.5, ambient=300.0)
+    with pytest.raises(ValueError, match=r"patch 'x-' has per-particle data together with radiation"):
+        s.advance(0.01, 1e-3)
+    # The same data on their own are taken (per-particle flux and ambient, tables of alpha alone).
+    s = box()
+    s.set_flux("x-", q=1.0 + y(s, "x-"))
+    s.set_convection("x+", alpha=[(0.0, 1.0), (1.0, 2.0)], ambient=1.0)
+    s.advance(0.01, 1e-3)
+    assert np.isfinite(s.temperature).all()
+
+
+def test_per_patch_arrays_for_several_patches_are_refused():
+    """One value per particle of a patch is defined for one patch only: opposite faces of a box
+    have equal counts, and each would read the array in its own order."""
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25)
+    m = len(s.patch_particles("x-"))
+    assert m == len(s.patch_particles("x+"))
+    with pytest.raises(ValueError, match=rf"per-particle flux data for 2 patches have {m} values: with several patches give {s.n_particles}"):
+        s.set_flux(["x-", "x+"], q=np.ones(m))
+    s.set_flux(["x-", "x+"], q=np.ones(s.n_particles))  # N values: each patch takes its own
+
+
+def test_paper_scheme_flux_takes_the_data_at_time():
+    """flux() of the paper scheme evaluates a flux table at time(), not at the last stage an
+    integrator or semi_discrete_operator() evaluated (review: it was off by the table's change)."""
+    def solver():
+        s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25, scheme="paper", threads=1)
+        s.set_flux("x-", q=[(0.0, 0.0), (1.0, 2.0)])
+        return s
+    a, b = solver(), solver()
+    a.semi_discrete_operator()  # data at t = 0
+    a.time = 1.0
+    b.time = 1.0
+    np.testing.assert_array_equal(a.flux(), b.flux())
