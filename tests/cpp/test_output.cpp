@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <thread>
+
 #include <gtest/gtest.h>
 
 #include "sphheat/discretisation/stencil_gradient.hpp"
@@ -220,6 +222,21 @@ TEST(FileQueue, WritesInOrderAndReportsAFailure) {
         q.write(dir + "/later", std::string("ok"));  // the queue goes on after a reported failure
         q.drain();
         EXPECT_EQ(slurp(dir + "/later"), "ok");
+        // check() reports a failure without waiting for more work: poll until the writer has
+        // taken the job (it fails on the writer thread), as a run does after every step.
+        q.write(dir + "/no/such/folder/again", std::string("x"));
+        bool reported = false;
+        for (int k = 0; k < 200000 && !reported; ++k) {
+            try {
+                q.check();
+                std::this_thread::yield();
+            } catch (const std::runtime_error& e) {
+                reported = std::string(e.what()).find("no/such/folder/again") != std::string::npos;
+            }
+        }
+        EXPECT_TRUE(reported);
+        EXPECT_NO_THROW(q.check());  // reported once
+        q.drain();
     }
     std::filesystem::remove_all(dir);
 }

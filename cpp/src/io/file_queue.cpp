@@ -3,6 +3,9 @@
 #include <memory>
 #include <utility>
 
+#include <csignal>
+#include <pthread.h>
+
 #include "sphheat/io/atomic.hpp"
 
 namespace sphheat {
@@ -46,7 +49,19 @@ void FileQueue::drain() {
     rethrow_locked(lock);
 }
 
+void FileQueue::check() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    rethrow_locked(lock);
+}
+
 void FileQueue::run() {
+    // Stop signals belong to the stepping thread (cpp/app installs their handlers).
+    sigset_t stop;
+    sigemptyset(&stop);
+    sigaddset(&stop, SIGINT);
+    sigaddset(&stop, SIGTERM);
+    sigaddset(&stop, SIGHUP);
+    pthread_sigmask(SIG_BLOCK, &stop, nullptr);
     std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {
         changed_.wait(lock, [&] { return stop_ || !jobs_.empty(); });

@@ -754,6 +754,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     int stopped_by = 0;
     double t_last = s.time();
     auto after_step = [&](long step, double t) {
+        files.check();  // a failed output (a full disk) stops the run at the next step
         bool due = (cf.every > 0 && step % cf.every == 0) || (cf.adaptive ? t >= cf.t_end : step == total);
         while (next_time < times.size() && times[next_time] <= t + time_slack) {
             due = true;

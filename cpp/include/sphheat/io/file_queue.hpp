@@ -24,7 +24,8 @@ namespace sphheat {
 /// memory of queued documents. A failed write (std::runtime_error from write_file_atomically, or
 /// anything `make` throws) is rethrown by the next write() or by drain(); the jobs queued after it
 /// are dropped. The destructor waits for the queued jobs and swallows their errors: call drain()
-/// to see them.
+/// to see them. The writer thread blocks SIGINT, SIGTERM and SIGHUP, so that a stop signal reaches
+/// the stepping thread (and never interrupts a write with EINTR).
 class FileQueue {
 public:
     explicit FileQueue(std::size_t max_pending = 4);
@@ -38,6 +39,9 @@ public:
     void write(std::string path, std::function<std::string()> make);
     /// Waits until every queued file is written. \throws what the first failed job threw.
     void drain();
+    /// Does not wait: \throws what a failed job threw, if one has failed (a run calls it every
+    /// step, so that a full disk stops the run at once, not at its next output).
+    void check();
 
 private:
     struct Job {
