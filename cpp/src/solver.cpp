@@ -457,13 +457,9 @@ void Solver::prepare_positive() {
     positive_ = positive_laplacian(ctx, material_.conductivity, div_lambda, p.fixed, ghost, options_.threads, po);
     // The diagonal is -sum_j w_ij (taken in the assembly) plus the boundary terms (one routine,
     // shared with the forcing that re-evaluates them when the data vary).
-    Eigen::VectorXd diag = Eigen::VectorXd::Zero(n);
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
-    std::vector<int> rows, begin(static_cast<size_t>(n) + 1);
-    for (int i = 0; i <= n; ++i) begin[static_cast<size_t>(i)] = particles_.patch_begin(i);
-    for (int i = 0; i < n; ++i)
-        if (!p.fixed[static_cast<size_t>(i)] && particles_.patch_count(i) > 0) rows.push_back(i);
-    fold_face_conditions(rows, begin, positive_.beta, positive_.mixed, c0, c1, diag, rhs);
+    PositiveBoundaryTerms terms = positive_boundary_terms(particles_, positive_, p.fixed, c0, c1);
+    Eigen::VectorXd& diag = terms.diagonal;
+    Eigen::VectorXd& rhs = terms.rhs;
     edge_rhs_ = edge_data_slopes();
     if (edge_rhs_.size() > 0) rhs += edge_rhs_;
     p.direct = assemble_positive_operator(positive_.weights, diag, p.inv_rho_c, p.fixed, options_.threads);

@@ -362,27 +362,41 @@ Support support_from_string(const std::string& name) {
                                 "particle) or 'fixed' (the full 2h)");
 }
 
-PositiveBoundaryTerms positive_boundary_terms(const ParticleSet& particles, const PositiveLaplacian& stencils,
-                                              const std::vector<char>& skip, const Eigen::VectorXd& c0,
-                                              const Eigen::VectorXd& c1) {
-    const int n = particles.size();
-    PositiveBoundaryTerms t{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)};
-    for (int i = 0; i < n; ++i) {
-        if (skip[static_cast<size_t>(i)]) continue;
-        for (int k = particles.patch_begin(i); k < particles.patch_begin(i + 1); ++k) {
-            t.diagonal[i] += stencils.beta[k] * c1[k];
-            t.rhs[i] += stencils.beta[k] * c0[k];
+void fold_face_conditions(const std::vector<int>& rows, const std::vector<int>& begin, const Eigen::VectorXd& beta,
+                          const std::vector<MixedMoment>& mixed, const Eigen::VectorXd& c0, const Eigen::VectorXd& c1,
+                          Eigen::VectorXd& diag, Eigen::VectorXd& rhs) {
+    // The order of the sums is that of the first assembly, so a re-evaluation with unchanged data
+    // reproduces it bit for bit.
+    for (int i : rows) {
+        double d = 0.0, r = 0.0;
+        for (int k = begin[static_cast<size_t>(i)]; k < begin[static_cast<size_t>(i) + 1]; ++k) {
+            d += beta[k] * c1[k];
+            r += beta[k] * c0[k];
         }
+        diag[i] = d;
+        rhs[i] = r;
     }
     // Edge and corner rows: the mixed derivative n'_a^T H n'_b their stencil cannot reproduce is
     // given by the two face conditions, differentiated along the faces:
     // n'_b . grad(n'_a . grad T) = c1_a kappa_b (and symmetrically); the average is used.
     // With c1 <= 0 and gamma >= 0 the diagonal only grows more negative.
-    for (const MixedMoment& mm : stencils.mixed) {
+    for (const MixedMoment& mm : mixed) {
         const int i = mm.particle;
-        t.diagonal[i] -= mm.gamma * c1[mm.a] * c1[mm.b];
-        t.rhs[i] -= 0.5 * mm.gamma * (c1[mm.a] * c0[mm.b] + c1[mm.b] * c0[mm.a]);
+        diag[i] -= mm.gamma * c1[mm.a] * c1[mm.b];
+        rhs[i] -= 0.5 * mm.gamma * (c1[mm.a] * c0[mm.b] + c1[mm.b] * c0[mm.a]);
     }
+}
+
+PositiveBoundaryTerms positive_boundary_terms(const ParticleSet& particles, const PositiveLaplacian& stencils,
+                                              const std::vector<char>& skip, const Eigen::VectorXd& c0,
+                                              const Eigen::VectorXd& c1) {
+    const int n = particles.size();
+    PositiveBoundaryTerms t{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n)};
+    std::vector<int> rows, begin(static_cast<size_t>(n) + 1);
+    for (int i = 0; i <= n; ++i) begin[static_cast<size_t>(i)] = particles.patch_begin(i);
+    for (int i = 0; i < n; ++i)
+        if (!skip[static_cast<size_t>(i)] && particles.patch_count(i) > 0) rows.push_back(i);
+    fold_face_conditions(rows, begin, stencils.beta, stencils.mixed, c0, c1, t.diagonal, t.rhs);
     return t;
 }
 

@@ -106,6 +106,15 @@ struct PositiveBoundaryTerms {
     Eigen::VectorXd rhs;
 };
 
+/// The positive scheme's boundary terms: for each particle i in `rows` (ascending; others are left
+/// untouched), diag_i = sum_k beta_k c1_k and rhs_i = sum_k beta_k c0_k over its memberships
+/// k in [begin[i], begin[i+1]), then for every mixed moment (edges, corners)
+/// diag_i -= gamma c1_a c1_b and rhs_i -= gamma (c1_a c0_b + c1_b c0_a) / 2 (Solver, scheme
+/// "positive"); the forcing re-evaluates them with it when data vary (time/forcing.hpp). c0, c1: M values of kappa = c0 + c1 T per membership. diag, rhs: N values.
+void fold_face_conditions(const std::vector<int>& rows, const std::vector<int>& begin, const Eigen::VectorXd& beta,
+                          const std::vector<MixedMoment>& mixed, const Eigen::VectorXd& c0, const Eigen::VectorXd& c1,
+                          Eigen::VectorXd& diag, Eigen::VectorXd& rhs);
+
 /// \returns the boundary terms of `stencils` (built on `particles` with the same `skip` flags);
 /// c0, c1: M values, one per membership.
 PositiveBoundaryTerms positive_boundary_terms(const ParticleSet& particles, const PositiveLaplacian& stencils,

@@ -1,7 +1,8 @@
 #pragma once
 /// \file forcing.hpp
 /// The forcing hook: what a SemiDiscrete carries when its data vary in time (or with the
-/// temperature), and the one routine that folds face conditions into the positive scheme's rate.
+/// temperature), and at_stage; the fold of face conditions into the positive scheme's rate is
+/// fold_face_conditions (discretisation/positive_laplacian.hpp).
 ///
 /// An integrator calls at_stage(p, stage time, stage temperatures) before every rate evaluation
 /// (and once at the end of a step, for the imposed temperatures there). Without a forcing
@@ -49,14 +50,5 @@ inline bool nonlinear(const SemiDiscrete& p) { return p.forcing && p.forcing->no
 /// If p has a forcing: applies it at (time, t), then writes the imposed temperatures of fixed
 /// particles into t. Does nothing otherwise.
 void at_stage(SemiDiscrete& p, double time, Eigen::VectorXd& t);
-
-/// The positive scheme's boundary terms: for each particle i in `rows` (ascending; others are left
-/// untouched), diag_i = sum_k beta_k c1_k and rhs_i = sum_k beta_k c0_k over its memberships
-/// k in [begin[i], begin[i+1]), then for every mixed moment (edges, corners)
-/// diag_i -= gamma c1_a c1_b and rhs_i -= gamma (c1_a c0_b + c1_b c0_a) / 2 (Solver, scheme
-/// "positive"). c0, c1: M values of kappa = c0 + c1 T per membership. diag, rhs: N values.
-void fold_face_conditions(const std::vector<int>& rows, const std::vector<int>& begin, const Eigen::VectorXd& beta,
-                          const std::vector<MixedMoment>& mixed, const Eigen::VectorXd& c0, const Eigen::VectorXd& c1,
-                          Eigen::VectorXd& diag, Eigen::VectorXd& rhs);
 
 }  // namespace sphheat
