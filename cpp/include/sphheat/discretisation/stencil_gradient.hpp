@@ -25,19 +25,7 @@
 
 namespace sphheat {
 
-/// \returns grad T (N x 3) as described in the file comment.
-/// \param weights N x N stencil weights (rows of particles without a stencil empty).
-/// \param ghost_normal M x 3 unit constraint directions n'_m of the ghost memberships (zero rows
-/// for memberships without a ghost), ParticleSet membership order.
-/// \param kappa M values: the right-hand sides kappa_m of the ghosts at the current temperatures.
-/// \param t N temperatures.
-/// Parallel over particles, each writing its own row: bit-identical for any thread count.
-/// \throws std::invalid_argument naming the particle when its fit is degenerate (moment matrix
-/// with reciprocal condition below 1e-8), or when the sizes do not match.
-Points stencil_gradient(const StencilContext& ctx, const SparseRowMatrix& weights, const Points& ghost_normal,
-                        const Eigen::VectorXd& kappa, const Eigen::VectorXd& t, int threads = 0);
-
-/// The same fit with everything that does not depend on T factored once, for repeated outputs.
+/// The fit with everything that does not depend on T factored once, for repeated outputs.
 /// Written out, the fit is linear in the right-hand sides:
 ///
 ///     g = P rhs + C kappa_sel,   rhs = sum_j w_ij (T_j - T_i) x_ji,
@@ -46,8 +34,8 @@ Points stencil_gradient(const StencilContext& ctx, const SparseRowMatrix& weight
 /// so a particle keeps P (3 x 3), C (3 x 3, unused columns zero) and the memberships whose kappa
 /// C multiplies; each output then costs one pass over the stencil (3 multiply-adds a neighbour)
 /// and two 3 x 3 products a particle, instead of a moment matrix, its factorisation, a condition
-/// check and the constraint solve. About 157 B a particle. Equal to stencil_gradient to round-off
-/// (tests/cpp/test_output.cpp checks it).
+/// check and the constraint solve. About 157 B a particle. Equal to the direct fit to round-off
+/// (tests/cpp/test_output.cpp keeps the direct fit as its reference and checks it).
 struct StencilGradientFit {
     std::vector<Eigen::Matrix3d> p;           ///< N: the projected inverse of the moment matrix
     std::vector<Eigen::Matrix3d> c;           ///< N: columns for the kept face conditions (zero when unused)
@@ -55,14 +43,19 @@ struct StencilGradientFit {
     std::vector<std::uint8_t> plain;          ///< N: 1 where the row has no stencil (kernel weights over the neighbours)
 };
 
-/// \returns the factors of stencil_gradient's fit for these stencils and ghost normals (the
-/// parameters as there). Parallel over particles: bit-identical for any thread count.
-/// \throws std::invalid_argument as stencil_gradient does (a degenerate fit names its particle).
+/// \returns the factors of the fit for these stencils and ghost normals.
+/// \param weights N x N stencil weights (rows of particles without a stencil empty).
+/// \param ghost_normal M x 3 unit constraint directions n'_m of the ghost memberships (zero rows
+/// for memberships without a ghost), ParticleSet membership order.
+/// Parallel over particles: bit-identical for any thread count.
+/// \throws std::invalid_argument naming the particle when its fit is degenerate (moment matrix
+/// with reciprocal condition below 1e-8), or when the sizes do not match.
 StencilGradientFit factor_stencil_gradient(const StencilContext& ctx, const SparseRowMatrix& weights, const Points& ghost_normal,
                                            int threads = 0);
 
-/// \returns grad T (N x 3) from the factors: stencil_gradient(ctx, weights, ghost_normal, kappa, t)
-/// to round-off. `weights` must be the matrix the factors were made from. Bit-identical for any
+/// \returns grad T (N x 3) from the factors: the fit of the file comment, to round-off.
+/// \param kappa M values: the right-hand sides kappa_m of the ghosts at the current temperatures.
+/// \param t N temperatures. `weights` must be the matrix the factors were made from. Bit-identical for any
 /// thread count. \throws std::invalid_argument when the sizes do not match.
 Points apply_stencil_gradient(const StencilGradientFit& fit, const StencilContext& ctx, const SparseRowMatrix& weights,
                               const Eigen::VectorXd& kappa, const Eigen::VectorXd& t, int threads = 0);
