@@ -91,6 +91,8 @@ def child_sphheat(a: dict) -> dict:
         out["run"] = time.perf_counter() - t1
         re1, re2, _ = sh.error_measures(s.temperature, sh.exact.case_r(s.positions, T_END))
         out.update(re1=re1, re2=re2, field=s.temperature.tolist() if a.get("field") else None)
+        if a.get("field"):
+            out["support"] = s.positive_stencils()["support"].tolist()
     steps = []
     for _ in range(a["repeats"]):
         t1 = time.perf_counter()
@@ -107,154 +109,57 @@ def child_sphheat(a: dict) -> dict:
 
 def child_skfem(a: dict) -> dict:
     import scipy.sparse as sp
-    from skfem import Basis, ElementHex1, FacetBasis, MeshHex, asm
+    from skfem import Basis, ElementHex1, FacetBasis, LinearForm, MeshHex, asm
     from skfem.models.poisson import laplace, mass
 
     import sphheat_core as sh
+    parts = {}
     t0 = time.perf_counter()
+    clock = [t0]
+
+    def lap(name):
+        now = time.perf_counter()
+        parts[name] = now - clock[0]
+        clock[0] = now
+
     g = np.linspace(-1.0, 1.0, int(round(2.0 / a["dx"])) + 1)
     m = MeshHex.init_tensor(g, g, g)
     e = ElementHex1()
-    k = asm(laplace, Basis(m, e))
-    robin = asm(mass, FacetBasis(m, e))  # alpha = 1 on every face, Ta = 0
-    lumped = np.asarray(asm(mass, Basis(m, e)).sum(axis=1)).ravel()
+    # 2 x 2 x 2 Gauss points integrate the trilinear stiffness and mass on these box elements
+    # exactly (intorder 3); scikit-fem's default (2 x maxdeg = 6: 4 x 4 x 4 points) is 8 times the
+    # points for the same matrices to round-off, and was most of the former 20 s.
+    order = a.get("intorder", 3)
+    basis = Basis(m, e, intorder=order)
+    lap("basis")
+    k = asm(laplace, basis)
+    lap("stiffness")
+    facets = FacetBasis(m, e, intorder=order)
+    lap("facet basis")
+    robin = asm(mass, facets)  # alpha = 1 on every face, Ta = 0
+    lap("robin")
+    # The lumped (row-sum) mass is the integral of each basis function: a linear form.
+    lumped = asm(LinearForm(lambda v, w: v), basis)
+    lap("lumped mass")
     a_mat = sp.csr_matrix(-sp.diags(1.0 / lumped) @ (k + robin))
+    lap("operator")
     setup = time.perf_counter() - t0
     dt = a["dt"]
     n_steps = int(np.ceil(T_END / dt - 1e-9))
     dt = T_END / n_steps
+    b_mat = sp.csr_matrix(sp.identity(a_mat.shape[0], format="csr") + dt * a_mat)
     t = np.ones(m.p.shape[1])
     t1 = time.perf_counter()
     for _ in range(n_steps):
-        t = t + dt * (a_mat @ t)
+        t = b_mat @ t
     run = time.perf_counter() - t1
     re1, re2, _ = sh.error_measures(t, sh.exact.case_r(np.ascontiguousarray(m.p.T), T_END))
-    return dict(n=int(m.p.shape[1]), setup=setup, run=run, step=run / n_steps, dt=dt, steps_to_end=n_steps,
+    return dict(n=int(m.p.shape[1]), setup=setup, parts=parts, run=run, step=run / n_steps, dt=dt, steps_to_end=n_steps,
                 re1=re1, re2=re2, nnz=int(a_mat.nnz), rss=rss_mb())
 
 
-def scipy_positive_operator(x, vol, h, member_particle, member_normal):
-    """The positive scheme's operator for rho = c = lambda = 1 and convection alpha = 1, Ta = 0 on
-    every membership (case R), in NumPy/SciPy: the same moment conditions, prior and Newton
-    iteration as cpp/src/discretisation/positive_laplacian.cpp, batched over particles."""
-    import scipy.sparse as sp
-    from scipy.spatial import cKDTree
-
-    n = x.shape[0]
-    radius = 2.0 * h
-    # Pairs strictly closer than 2h (a point exactly at 2h has zero kernel weight).
-    pairs = cKDTree(x).query_pairs(radius * (1.0 - 1e-12), output_type="ndarray")
-    rows = np.concatenate([pairs[:, 0], pairs[:, 1]])
-    cols = np.concatenate([pairs[:, 1], pairs[:, 0]])
-    order = np.lexsort((cols, rows))
-    rows, cols = rows[order], cols[order]
-    count = np.bincount(rows, minlength=n)
-    kmax = count.max()
-    start = np.concatenate([[0], np.cumsum(count)[:-1]])
-    slot = np.arange(rows.size) - start[rows]
-    nbr = np.full((n, kmax), -1)
-    nbr[rows, slot] = cols
-    valid = nbr >= 0
-    r = np.where(valid[..., None], x[np.maximum(nbr, 0)] - x[:, None, :], 0.0)
-    d = np.linalg.norm(r, axis=2)
-    xi = np.where(valid, d / h, 1.0)
-    dw = 3.0 / (2.0 * np.pi * h**3) * np.where(xi < 1.0, -2.0 * xi + 1.5 * xi**2, -0.5 * (2.0 - xi) ** 2) / h
-    dw = np.where(xi < 2.0, dw, 0.0)
-    w0 = np.where(valid, np.maximum(vol[np.maximum(nbr, 0)] * 2.0 * -dw / np.where(valid, d, 1.0) * h * h, 1e-300), 0.0)
-    u = r / h
-    phi = np.stack([u[..., 0], u[..., 1], u[..., 2], 0.5 * u[..., 0] ** 2, 0.5 * u[..., 1] ** 2, 0.5 * u[..., 2] ** 2,
-                    u[..., 0] * u[..., 1], u[..., 0] * u[..., 2], u[..., 1] * u[..., 2]], axis=2)
-    # Ghosts: one per membership, feature (n, 0), prior 1; up to 3 a particle (corners).
-    g_count = np.bincount(member_particle, minlength=n)
-    g_slot = np.arange(member_particle.size) - np.concatenate([[0], np.cumsum(g_count)[:-1]])[member_particle]
-    gphi = np.zeros((n, 3, 9))
-    gphi[member_particle, g_slot, :3] = member_normal
-    gw0 = np.zeros((n, 3))
-    gw0[member_particle, g_slot] = 1.0
-    phi = np.concatenate([phi, gphi], axis=1)
-    w0 = np.concatenate([w0, gw0], axis=1)
-    target = np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
-    # Edges and corners: the mixed moment of each pair of orthogonal faces is dropped (the box is
-    # convex, so every such pair qualifies); for axis normals that is one feature each.
-    active = np.ones((n, 9), bool)
-    pair_features = {(0, 1): 6, (0, 2): 7, (1, 2): 8}
-    axis = np.argmax(np.abs(member_normal), axis=1)
-    dropped = []  # (particle, axis a, axis b)
-    for i in np.flatnonzero(g_count >= 2):
-        axes = sorted(axis[member_particle == i])
-        for p in range(len(axes)):
-            for q in range(p + 1, len(axes)):
-                active[i, pair_features[(axes[p], axes[q])]] = False
-                dropped.append((i, axes[p], axes[q]))
-    phi = phi * active[:, None, :]
-    d_vec = target * active
-    mu = np.zeros((n, 9))
-
-    def weights(m):
-        return w0 * np.exp(np.minimum(np.einsum("nkf,nf->nk", phi, m), 700.0))
-
-    def dual(m, w):
-        return w.sum(axis=1) - np.einsum("nf,nf->n", m, d_vec)
-
-    w = weights(mu)
-    f = dual(mu, w)
-    todo = np.ones(n, bool)
-    for _ in range(200):
-        g = np.einsum("nk,nkf->nf", w, phi) - d_vec
-        res = np.abs(np.where(active, g, 0.0)).max(axis=1)
-        todo &= res > 1e-11
-        if not todo.any():
-            break
-        idx = np.flatnonzero(todo)
-        hess = np.einsum("nk,nkf,nkg->nfg", w[idx], phi[idx], phi[idx])
-        hess[~active[idx]] = 0.0
-        diag = np.einsum("nff->nf", hess)
-        top = diag.max(axis=1)
-        diag += np.where(active[idx], 1e-14 * top[:, None], 1.0)
-        step = -np.linalg.solve(hess, g[idx][..., None])[..., 0]
-        slope = np.einsum("nf,nf->n", g[idx], step)
-        t = np.ones(idx.size)
-        moved = np.zeros(idx.size, bool)
-        for _ls in range(40):
-            left = ~moved
-            if not left.any():
-                break
-            j = idx[left]
-            m_try = mu[j] + t[left, None] * step[left]
-            w_try = w0[j] * np.exp(np.minimum(np.einsum("nkf,nf->nk", phi[j], m_try), 700.0))
-            f_try = w_try.sum(axis=1) - np.einsum("nf,nf->n", m_try, d_vec[j])
-            ok = f_try <= f[j] + 1e-4 * t[left] * slope[left]
-            near = ~ok & (f_try <= f[j] + 1e-13 * np.abs(f[j]))
-            if near.any():
-                g_try = np.einsum("nk,nkf->nf", w_try[near], phi[j][near]) - d_vec[j][near]
-                ok[near] = np.abs(np.where(active[j][near], g_try, 0.0)).max(axis=1) < res[j][near]
-            acc = j[ok]
-            mu[acc], w[acc], f[acc] = m_try[ok], w_try[ok], f_try[ok]
-            sub = np.flatnonzero(left)
-            moved[sub[ok]] = True
-            t[left] = np.where(ok, t[left], 0.5 * t[left])
-        todo[idx[~moved]] = False  # stagnated at round-off
-    kn = kmax
-    vals = w[:, :kn] / h**2
-    beta = w[:, kn:] / h
-    keep = valid & (vals > 1e-14 * vals.max(axis=1, keepdims=True))
-    c1 = -1.0  # convection alpha = 1 on |Lambda n| = 1, Ta = 0: kappa = -T
-    extra = c1 * beta.sum(axis=1)
-    for i, p_ax, q_ax in dropped:
-        # gamma = 2 n_a^T M n_b for the outward normals n_a, n_b of the two faces (M the second
-        # moments), the diagonal term of the face conditions' mixed derivative (Solver).
-        ri = r[i][keep[i]]
-        sa = np.sign(member_normal[(member_particle == i) & (axis == p_ax)][0, p_ax])
-        sb = np.sign(member_normal[(member_particle == i) & (axis == q_ax)][0, q_ax])
-        gamma = 2.0 * sa * sb * 0.5 * np.sum(vals[i][keep[i]] * ri[:, p_ax] * ri[:, q_ax])
-        if gamma > 0.0:
-            extra[i] -= gamma * c1 * c1
-    off = sp.csr_matrix((vals[keep], (np.nonzero(keep)[0], nbr[keep])), shape=(n, n))
-    diag = -np.asarray(off.sum(axis=1)).ravel() + extra
-    return sp.csr_matrix(off + sp.diags(diag)), diag
-
-
 def child_scipy(a: dict) -> dict:
+    import reference_scipy
+
     import sphheat_core as sh
     t0 = time.perf_counter()
     # Only the particle arrays come from sphheat (make_box); everything else is NumPy/SciPy.
@@ -265,19 +170,18 @@ def child_scipy(a: dict) -> dict:
     del b
     t_box = time.perf_counter() - t0
     t0 = time.perf_counter()
-    a_mat, diag = scipy_positive_operator(x, vol, h, mp, mn)
+    a_mat, diag, info = reference_scipy.operator(x, vol, h, mp, mn, support=a["support"])
     setup = time.perf_counter() - t0
-    dt = a["dt"]
-    n_steps = int(np.ceil(T_END / dt - 1e-9))
+    n_steps = int(np.ceil(T_END / a["dt"] - 1e-9))
     dt = T_END / n_steps
-    t = np.ones(x.shape[0])
     t1 = time.perf_counter()
-    for _ in range(n_steps):
-        t = t + dt * (a_mat @ t)
+    t = reference_scipy.run(a_mat, np.ones(x.shape[0]), dt, n_steps)
     run = time.perf_counter() - t1
     re1, re2, _ = sh.error_measures(t, sh.exact.case_r(x, T_END))
-    return dict(n=int(x.shape[0]), setup=setup, box=t_box, run=run, step=run / n_steps, dt=dt, steps_to_end=n_steps,
-                re1=re1, re2=re2, gershgorin_dt=float(1.0 / np.abs(diag).max()), field=t.tolist(), rss=rss_mb())
+    return dict(n=int(x.shape[0]), setup=setup, box=t_box, parts=info["timings"], levels=info["levels"], run=run,
+                step=run / n_steps, dt=dt, steps_to_end=n_steps, re1=re1, re2=re2, nnz=info["nnz"],
+                gershgorin_dt=float(1.0 / np.abs(diag).max()), field=t.tolist(), support=info["support"].tolist(),
+                rss=rss_mb())
 
 
 def child_legacy(a: dict) -> dict:
@@ -377,13 +281,16 @@ def main(argv=None) -> Table:
     keys = ["setup", "setup_cpu", "step", "run"]
     coarse = 2.0 * args.dx
     rows = {}
-    rows["sphheat"] = median_of("sphheat", args.repeats, keys, **common)
+    rows["sphheat"] = median_of("sphheat", args.repeats, keys, **common, field=True)
     rows["sphheat, jittered"] = median_of("sphheat", args.repeats, keys, **common, jitter=True)
     rows[f"sphheat, dx = {coarse:g}"] = median_of("sphheat", args.repeats, keys, **dict(common, dx=coarse))
     rows["sphheat, fixed"] = median_of("sphheat", args.repeats, keys, **dict(common, support="fixed"), field=True)
     if not args.no_compare:
-        sp = run_child("scipy", dx=args.dx, h_over_dx=args.h_over_dx, dt=rows["sphheat, fixed"]["dt"], threads=1)
-        rows["numpy/scipy, fixed"] = sp
+        # The references step at sphheat's dt (its gershgorin_dt), so that the fields compare.
+        for support, name in (("compact", "sphheat"), ("fixed", "sphheat, fixed")):
+            rows[f"numpy/scipy, {support}"] = median_of("scipy", args.repeats, ["setup", "step", "run"], dx=args.dx,
+                                                        h_over_dx=args.h_over_dx, dt=rows[name]["dt"], threads=1,
+                                                        support=support)
         rows["scikit-fem"] = median_of("skfem", args.repeats, ["setup", "step", "run"], dx=args.dx, dt=1e-3, threads=th)
     for r in rows.values():
         r["total"] = r["setup"] + r["run"]
@@ -399,15 +306,26 @@ def main(argv=None) -> Table:
         print(f"{name:<22} {r['setup']:9.3f} {r.get('setup_cpu', float('nan')):7.3f} {1e3 * r['step']:8.3f} {r['steps_to_end']:6d} {r['total']:8.3f} "
               f"{100 * r['re1']:7.4f} {100 * r['re2']:7.4f} {r['nnz'] / r['n'] if 'nnz' in r else float('nan'):7.1f} "
               f"{gbs:6.1f} {100 * gbs / triad:7.1f} {r['rss']:8.0f} {r['total'] / ref['total']:10.2f}")
-    if "numpy/scipy, fixed" in rows:
-        fx, sp = rows["sphheat, fixed"], rows["numpy/scipy, fixed"]
-        diff = np.abs(np.array(sp["field"]) - np.array(fx["field"])).max()
+    for support, name in (("compact", "sphheat"), ("fixed", "sphheat, fixed")):
+        if f"numpy/scipy, {support}" not in rows:
+            continue
+        own, sp = rows[name], rows[f"numpy/scipy, {support}"]
+        diff = np.abs(np.array(sp["field"]) - np.array(own["field"])).max()
         sp["field_difference"] = diff
-        print(f"numpy/scipy against sphheat (both fixed supports, same dt): largest field difference {diff:.2e} K at "
-              f"t = {T_END}; sphheat {sp['total'] / fx['total']:.1f} times faster in total "
-              f"({sp['setup'] / fx['setup']:.1f} in set-up, {sp['step'] / fx['step']:.1f} a step)")
+        differ = np.flatnonzero(np.abs(np.array(sp["support"]) - np.array(own["support"])) > 1e-12 * args.dx)
+        sp["support_differs"] = differ.tolist()
+        print(f"numpy/scipy against sphheat ({support} supports, same dt): largest field difference {diff:.2e} K at "
+              f"t = {T_END}, {differ.size} particles with another support; sphheat {sp['total'] / own['total']:.1f} "
+              f"times faster in total ({sp['setup'] / own['setup']:.1f} in set-up, {sp['step'] / own['step']:.2f} a step)")
+        parts = ", ".join(f"{k} {v:.3f} s" for k, v in sp["parts"].items())
+        levels = "; ".join(f"{lv}: {solved:,} solved, {taken:,} taken" for lv, solved, taken in sp["levels"])
+        print(f"  numpy/scipy {support} set-up: {parts}; step {1e3 * sp['step']:.3f} ms; supports tried ({levels})")
+    if "scikit-fem" in rows:
+        parts = ", ".join(f"{k} {v:.3f} s" for k, v in rows["scikit-fem"]["parts"].items())
+        print(f"  scikit-fem assembly: {parts}")
     for r in rows.values():
         r.pop("field", None)
+        r.pop("support", None)
     scaling = []
     print(f"scaling, lattice cubes, compact supports, h = {args.h_over_dx} dx, {th} threads (set-up, then {args.steps} steps x {args.repeats})")
     print(f"{'N':>10} {'set-up s':>9} {'cpu s':>7} {'us/particle':>11} {'step ms':>8} {'ns/particle':>11} {'peak MB':>8} "

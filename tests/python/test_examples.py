@@ -23,19 +23,44 @@ def test_benchmark_example(capsys):
 
 
 def test_benchmark_quick_table(capsys):
-    """The issue-9 benchmark at its --quick size prints one table; the NumPy/SciPy implementation
-    of the positive scheme reproduces sphheat's field (measured difference 5e-15 K at dx = 0.2: the
-    same Newton solve to 1e-11, so agreement far below the scheme's 0.7 % error; bound 1e-9)."""
+    """The issue-9 benchmark at its --quick size prints one table; the NumPy/SciPy implementations
+    of the positive scheme (examples/reference_scipy.py) reproduce sphheat's fields with compact and
+    with fixed supports: the same Newton solves to 1e-11, every particle on the same support."""
     table = benchmark.main(["--quick"])
     rows = table.sections["rows"]
-    assert set(rows) == {"sphheat", "sphheat, jittered", "sphheat, dx = 0.4", "sphheat, fixed", "numpy/scipy, fixed",
-                         "scikit-fem"}
-    assert rows["numpy/scipy, fixed"]["field_difference"] < 1e-9
-    # Case R at dx = 0.2: measured Re1 0.101 % (sphheat, compact supports) and 0.34 % (scikit-fem);
-    # bounds 1.5x the measured.
-    assert rows["sphheat"]["re1"] < 0.0015 and rows["scikit-fem"]["re1"] < 0.0051
+    assert set(rows) == {"sphheat", "sphheat, jittered", "sphheat, dx = 0.4", "sphheat, fixed", "numpy/scipy, compact",
+                         "numpy/scipy, fixed", "scikit-fem"}
+    # Measured at dx = 0.2: 1.33e-15 K (compact) and 2.55e-15 K (fixed), round-off of fields of
+    # order 1 (the scheme's own error is 0.1-0.4 %); bounds 1.5x the measured.
+    assert rows["numpy/scipy, compact"]["field_difference"] < 2.0e-15
+    assert rows["numpy/scipy, fixed"]["field_difference"] < 3.9e-15
+    assert rows["numpy/scipy, compact"]["support_differs"] == [] and rows["numpy/scipy, fixed"]["support_differs"] == []
+    assert rows["numpy/scipy, compact"]["nnz"] == rows["sphheat"]["nnz"]
+    # Case R at dx = 0.2: measured Re1 0.106 % (sphheat, compact supports) and 0.34 % (scikit-fem,
+    # the same with 2 x 2 x 2 Gauss points as with the default 4 x 4 x 4); bounds 1.5x the measured.
+    assert rows["sphheat"]["re1"] < 0.0016 and rows["scikit-fem"]["re1"] < 0.0051
     assert [r["n"] for r in table.sections["scaling"]] == [1331, 9261]
     assert "% triad" in capsys.readouterr().out
+
+
+def test_scipy_reference_on_the_jittered_cube():
+    """On the jittered cube, where compact supports grow (radius levels 0 to 4 and the full 2h at
+    dx = 0.2), the NumPy/SciPy reference picks every particle's support as sphheat does and builds
+    the same operator: measured largest entry difference 1.56e-13 against entries up to 232
+    (round-off); bound 1.5x the measured."""
+    import numpy as np
+    import reference_scipy
+    import sphheat_core as sh
+    s = benchmark.jittered_solver(sh, 0.2, 1.0, 1, "compact")
+    s.set_material(rho=1.0, c=1.0, conductivity=1.0)
+    s.set_convection("all", alpha=1.0, ambient=0.0)
+    mp, _, mn = s.boundary_membership
+    a_ref, _, info = reference_scipy.operator(s.positions, s.volumes, s.h, mp, mn, support="compact")
+    a, b = s.semi_discrete_operator()
+    assert np.array_equal(s.positive_stencils()["support"] > 0, info["support"] > 0)
+    assert np.abs(s.positive_stencils()["support"] - info["support"]).max() < 1e-12
+    assert len(info["levels"]) >= 3  # the supports really grow here: several radius levels are taken
+    assert a.nnz == a_ref.nnz and abs(a - a_ref).max() < 2.4e-13 and np.abs(b).max() == 0.0
 
 
 def test_heat_balance_and_long_run_examples(tmp_path):
