@@ -12,10 +12,14 @@ Rows of the table:
   the step's effective bandwidth against the triad (measured here, ``triad_bandwidth``), peak RSS;
   also on a jittered cube (every interior coordinate moved by up to 0.2 dx), where no row repeats.
 - ``scikit-fem``: trilinear hexahedra on the same 41^3 nodes, lumped mass, explicit Euler at
-  dt = 1e-3, the Robin term assembled on the boundary facets.
-- ``numpy/scipy``: the positive scheme written with NumPy/SciPy (KD-tree neighbours, batched
-  Newton on the maximum-entropy dual, SciPy CSR steps); the speed ratio is its total over
-  sphheat's, and the largest field difference is against sphheat's final field.
+  dt = 1e-3, the Robin term assembled on the boundary facets; 2 x 2 x 2 Gauss points (exact for
+  these matrices on box elements; scikit-fem's default for ElementHex1 is 4 x 4 x 4, the same
+  matrices to round-off at 8 times the cost), the lumped mass as a linear form.
+- ``numpy/scipy, compact`` and ``numpy/scipy, fixed``: the positive scheme written with NumPy/SciPy
+  (examples/reference_scipy.py: KD-tree neighbours, batched Newton on the maximum-entropy dual, per
+  radius level for compact supports, SciPy CSR steps), stepped at sphheat's dt; the speed ratio is
+  its total over sphheat's with the same supports, and the largest field difference is against
+  sphheat's final field. The first is the method as sphheat runs it (the issue's comparison).
 - ``scaling``: lattice cubes of growing N (set-up, step, peak RSS and bytes a particle).
 
 The effective bytes of a step: the CSR matrix (8 B value + 4 B column a non-zero, 4 B a row

@@ -95,67 +95,72 @@ def newton(phi, w0, target, active, max_iterations, unbounded=0.0):
     phi (m, k, 9) features (zero for padding and for inactive features), w0 (m, k) priors (zero for
     padding), target (m, 9), active (m, 9). Each problem stops, as in the C++, once its residual
     (largest active gradient entry) is <= TOLERANCE, after `max_iterations` steps, when the line
-    search cannot move, or (unbounded > 0) once F < -unbounded. Returns w, residual, iterations."""
+    search cannot move, or (unbounded > 0) once F < -unbounded; its residual is the one computed
+    before its last step, as there. The arrays of the problems still running are compressed only
+    when some stop (most stop together). Returns w, residual, iterations."""
     m = phi.shape[0]
-    mu = np.zeros((m, 9))
-    phit = phi.transpose(0, 2, 1).copy()  # (m, 9, k)
+    w_out = np.zeros_like(w0)
+    residual = np.full(m, np.inf)
+    iterations = np.zeros(m, np.int64)
 
     def evaluate(mu_, phi_, w0_, target_):
         w_ = w0_ * np.exp(np.minimum(np.matmul(phi_, mu_[..., None])[..., 0], 700.0))
         return w_, w_.sum(axis=1) - np.einsum("nf,nf->n", mu_, target_)
 
-    w, f = evaluate(mu, phi, w0, target)
-    residual = np.full(m, np.inf)
-    iterations = np.zeros(m, np.int64)
-    todo = np.arange(m)
+    ids = np.arange(m)
+    ph, pht, w0_, d_, act = phi, phi.transpose(0, 2, 1).copy(), w0, target, active
+    mu = np.zeros((m, 9))
+    w, f = evaluate(mu, ph, w0_, d_)
     for it in range(max_iterations + 1):
-        g = np.matmul(phit[todo], w[todo][..., None])[..., 0] - target[todo]
-        res = np.abs(np.where(active[todo], g, 0.0)).max(axis=1)
-        residual[todo] = res
-        iterations[todo] = it
-        go = res > TOLERANCE
-        if it >= max_iterations:
+        g = np.matmul(pht, w[..., None])[..., 0] - d_
+        res = np.abs(np.where(act, g, 0.0)).max(axis=1)
+        residual[ids], iterations[ids] = res, it
+        stop = ~(res > TOLERANCE) if it < max_iterations else np.ones(ids.size, bool)
+        if stop.any():
+            w_out[ids[stop]] = w[stop]
+            go = ~stop
+            ids, ph, pht, w0_, d_, act, mu, w, f, g, res = (v[go] for v in (ids, ph, pht, w0_, d_, act, mu, w, f, g, res))
+        if ids.size == 0:
             break
-        todo, g, res = todo[go], g[go], res[go]
-        if todo.size == 0:
-            break
-        hess = np.matmul(phit[todo] * w[todo][:, None, :], phi[todo])
-        act = active[todo]
+        hess = np.matmul(pht * w[:, None, :], ph)
         diag = hess[:, _D, _D]
         top = np.where(act, diag, 0.0).max(axis=1)
         diag[~act] = 1.0
         hess[:, _D, _D] = diag + 1e-14 * top[:, None]
         step = -np.linalg.solve(hess, g[..., None])[..., 0]  # LAPACK, batched
         slope = np.einsum("nf,nf->n", g, step)
-        t = np.ones(todo.size)
-        moved = np.zeros(todo.size, bool)
-        left = np.arange(todo.size)
-        for _ls in range(40):
-            j = todo[left]
-            m_try = mu[j] + t[left, None] * step[left]
-            w_try, f_try = evaluate(m_try, phi[j], w0[j], target[j])
-            ok = f_try <= f[j] + 1e-4 * t[left] * slope[left]
-            near = ~ok & (f_try <= f[j] + 1e-13 * np.abs(f[j]))
+        t = np.ones(ids.size)
+        moved = np.zeros(ids.size, bool)
+        left = np.arange(ids.size)
+        for ls in range(40):
+            whole = ls == 0  # the first trial (t = 1) of every problem: no gather
+            p_l, w0_l, d_l = (ph, w0_, d_) if whole else (ph[left], w0_[left], d_[left])
+            m_try = mu[left] + t[left, None] * step[left]
+            w_try, f_try = evaluate(m_try, p_l, w0_l, d_l)
+            f_l = f[left]
+            ok = f_try <= f_l + 1e-4 * t[left] * slope[left]
+            near = ~ok & (f_try <= f_l + 1e-13 * np.abs(f_l))
             if near.any():
-                g_try = np.matmul(phit[j[near]], w_try[near][..., None])[..., 0] - target[j[near]]
-                ok[near] = np.abs(np.where(active[j[near]], g_try, 0.0)).max(axis=1) < res[left[near]]
-            acc = j[ok]
+                ln = left[near]
+                g_try = np.matmul(pht[ln], w_try[near][..., None])[..., 0] - d_[ln]
+                ok[near] = np.abs(np.where(act[ln], g_try, 0.0)).max(axis=1) < res[ln]
+            acc = left[ok]
             mu[acc], w[acc], f[acc] = m_try[ok], w_try[ok], f_try[ok]
-            moved[left[ok]] = True
+            moved[acc] = True
             t[left[~ok]] *= 0.5
             left = left[~ok]
             if left.size == 0:
                 break
         stop = ~moved  # stagnated: round-off level of the dual
         if unbounded > 0.0:
-            stop |= f[todo] < -unbounded
-        # A stopped problem keeps the residual of its last evaluated weights (the C++ reports the
-        # residual computed before the step it could not take; after an accepted step that fell
-        # below -unbounded, it breaks before re-evaluating: the residual is that of the step before).
-        todo = todo[~stop]
-        if todo.size == 0:
+            stop |= f < -unbounded
+        if stop.any():
+            w_out[ids[stop]] = w[stop]
+            go = ~stop
+            ids, ph, pht, w0_, d_, act, mu, w, f = (v[go] for v in (ids, ph, pht, w0_, d_, act, mu, w, f))
+        if ids.size == 0:
             break
-    return w, residual, iterations
+    return w_out, residual, iterations
 
 
 class _Stencils:
