@@ -315,3 +315,50 @@ def run(a_mat, t0, dt, n_steps):
     for _ in range(n_steps):
         t = b @ t
     return t
+
+
+def compare(dx=0.05, jitter=False, support="compact"):
+    """Builds case R on the lattice (or the jittered cube of benchmark.py) with sphheat (1 thread)
+    and with this reference; prints and returns where they differ: supports, operator, final field
+    at sphheat's gershgorin_dt."""
+    import benchmark
+
+    import sphheat_core as sh
+    box = dict(lower=(-1.0, -1.0, -1.0), upper=(1.0, 1.0, 1.0))
+    s = (benchmark.jittered_solver(sh, dx, 1.0, 1, support) if jitter
+         else sh.Solver.box(**box, dx=dx, h_over_dx=1.0, threads=1, support=support))
+    s.set_material(rho=1.0, c=1.0, conductivity=1.0)
+    s.set_convection("all", alpha=1.0, ambient=0.0)
+    mp, _, mn = s.boundary_membership
+    a_ref, _, info = operator(s.positions, s.volumes, s.h, mp, mn, support=support)
+    a, _ = s.semi_discrete_operator()
+    stencils = s.positive_stencils()
+    differ = np.flatnonzero(np.abs(stencils["support"] - info["support"]) > 1e-12 * dx)
+    n_steps = int(np.ceil(0.2 / s.gershgorin_dt() - 1e-9))
+    dt = 0.2 / n_steps
+    s.temperature = np.ones(s.n_particles)
+    s.advance(0.2, dt)
+    field = run(a_ref, np.ones(s.n_particles), dt, n_steps)
+    out = dict(n=s.n_particles, levels=info["levels"], timings=info["timings"], support_differs=differ.tolist(),
+               operator_difference=float(abs(a - a_ref).max()), largest_entry=float(abs(a).max()),
+               field_difference=float(np.abs(field - s.temperature).max()))
+    print(f"{'jittered cube' if jitter else 'lattice'}, dx = {dx}, {s.n_particles:,} particles, {support} supports: "
+          f"largest operator difference {out['operator_difference']:.3g} (entries up to {out['largest_entry']:.4g}), "
+          f"field difference {out['field_difference']:.3g} K at t = 0.2 after {n_steps} steps")
+    print("levels (radius level, solved, taken):", info["levels"])
+    print("set-up parts (s):", {k: round(v, 3) for k, v in info["timings"].items()})
+    for i in differ:
+        print(f"  particle {i}: h_i/dx sphheat {stencils['support'][i] / dx:.4f} ({stencils['iterations'][i]} Newton steps, "
+              f"residual {stencils['residual'][i]:.2g}), reference {info['support'][i] / dx:.4f} "
+              f"({info['iterations'][i]} steps, residual {info['residual'][i]:.2g})")
+    return out
+
+
+if __name__ == "__main__":
+    import argparse
+    ap = argparse.ArgumentParser(description="compare this reference with sphheat on case R")
+    ap.add_argument("--dx", type=float, default=0.05)
+    ap.add_argument("--jitter", action="store_true", help="the jittered cube of benchmark.py")
+    ap.add_argument("--support", default="compact", choices=["compact", "fixed"])
+    args = ap.parse_args()
+    compare(args.dx, args.jitter, args.support)
