@@ -26,7 +26,7 @@ The effective bytes of a step: the CSR matrix (8 B value + 4 B column a non-zero
 offset) plus one read and one write of T and one read of the boundary term (8 B each a particle),
 i.e. the traffic a step cannot avoid.
 
-Run:  python examples/benchmark.py            (dx = 0.05, about a minute)
+Run:  python examples/benchmark.py            (dx = 0.05; 4 minutes at load 9-12, with the 2e6-particle scaling row)
       python examples/benchmark.py --quick    (small sizes, for the test suite)
 Old form (per scheme and thread count):  python examples/benchmark.py --schemes positive paper
 """
@@ -262,7 +262,7 @@ def main(argv=None) -> Table:
     ap.add_argument("--scaling", type=int, nargs="*", default=None,
                     help="particles a side of the scaling cubes (default 22 41 81 127: 1.1e4 to 2.0e6 particles)")
     ap.add_argument("--quick", action="store_true", help="small sizes (dx = 0.2, scaling 0.2 and 0.1) for the tests")
-    ap.add_argument("--no-compare", action="store_true", help="skip scikit-fem and the NumPy/SciPy implementation")
+    ap.add_argument("--no-compare", action="store_true", help="skip scikit-fem and the NumPy/SciPy implementations")
     ap.add_argument("--schemes", nargs="+", default=None, choices=["positive", "paper", "damped"],
                     help="old form: one row per scheme and thread count, nothing else")
     ap.add_argument("--threads", type=int, nargs="+", default=None,
