@@ -404,15 +404,20 @@ PYBIND11_MODULE(_core, m) {
                  if (py::isinstance<py::str>(dt)) {
                      if (dt.cast<std::string>() != "auto") throw py::value_error("dt must be a number or 'auto'");
                      AdaptiveReport r;
+                     std::vector<double> steps;  // each accepted step's length, in order
                      {
                          py::gil_scoped_release release;
-                         r = s.advance_adaptive(t_end, o, AdaptiveOptions{rtol, atol, dt_initial, dt_max});
+                         r = s.advance_adaptive(t_end, o, AdaptiveOptions{rtol, atol, dt_initial, dt_max}, [&](long, double) {
+                             steps.push_back(s.adaptive_report().last_dt);
+                             return true;
+                         });
                      }
                      py::dict d;
                      d["accepted"] = r.accepted;
                      d["rejected"] = r.rejected;
                      d["last_dt"] = r.last_dt;
                      d["next_dt"] = r.next_dt;
+                     d["steps"] = py::array_t<double>(static_cast<py::ssize_t>(steps.size()), steps.data());
                      return std::move(d);
                  }
                  const double step = dt.cast<double>();

@@ -612,7 +612,7 @@ dt_max : float
 Returns
 -------
 None, or for dt="auto" a dict: accepted and rejected step counts, last_dt (the last accepted
-step) and next_dt (the next trial step).
+step), next_dt (the next trial step) and steps (array of the accepted steps' lengths, in order).
 
 Raises
 ------

@@ -94,8 +94,9 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
     check_outward_normals(particles_, neighbours_, h_);
     // The paper's schemes step with the plain gradient (and meet a degenerate stencil here); the
     // positive scheme does not, and builds it only when asked for.
+    // The paper's schemes step with it (their divergence), and keep their one copy in problem_.div.
     if (options_.scheme != Scheme::positive) {
-        plain_gradient();
+        problem_.div = sphheat::plain_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, options_.threads);
     } else {
         check_plain_stencils(StencilContext{particles_, neighbours_, *kernel_, h_}, options_.threads);
     }
@@ -180,6 +181,7 @@ void Solver::invalidate() {
 }
 
 const VectorOperator& Solver::plain_gradient() const {
+    if (options_.scheme != Scheme::positive) return problem_.div;  // built on construction, stepped with
     if (!plain_ready_) {
         plain_ = sphheat::plain_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, options_.threads);
         plain_ready_ = true;
@@ -389,7 +391,7 @@ void Solver::prepare() {
             p.g0.col(d) = k * kappa_c0_;
         }
         if (!p.g.shares_pattern()) throw std::logic_error("internal: gradient components lost their shared pattern");
-        p.div = plain_gradient();
+        // p.div is the plain gradient, built once on construction (plain_gradient() returns it).
     } else {
         p.g = VectorOperator();
         p.g0 = Points();

@@ -198,6 +198,30 @@ def test_interrupted_run_stops_cleanly(tmp_path, sig, code):
     assert not list(out.glob("*.tmp*")), "a temporary file was left behind"
 
 
+def test_failed_output_on_the_stop_path_keeps_the_signal_exit_code(tmp_path):
+    """A file that cannot be written while the run stops on SIGTERM (here probes.csv, which the stop
+    rewrites, replaced by a folder) is reported on stderr, and the exit code stays 128 + 15."""
+    case = tmp_path / "long.toml"
+    # No field output and no output times: after the initial outputs only the stop writes a file.
+    case.write_text(SMALL.replace("t_end = 0.05", "t_end = 1000.0").replace("every = 10", "every = 0")
+                    .replace("times = [0.001, 0.025]", "times = []"))
+    out = tmp_path / "out"
+    p = subprocess.Popen([SPHHEAT, "run", str(case), "--out", str(out), "--quiet"], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    probes = out / "probes.csv"
+    deadline = time.time() + 120
+    while not probes.exists():  # the initial outputs are on disk (probes.csv is queued last)
+        assert time.time() < deadline and p.poll() is None, "the run did not get going"
+        time.sleep(0.05)
+    probes.unlink()
+    probes.mkdir()  # the rename of the stop's probes.csv onto it fails
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 143, err
+    assert re.search(r"while stopping \(signal 15\): cannot write .*probes\.csv: Is a directory", err), err
+    assert json.loads((out / "run.json").read_text())["status"] == "interrupted"
+
+
 @pytest.mark.parametrize("cloud", ["cloud.csv", "cloud_ascii.vtu", "cloud_binary.vtu"])
 def test_particle_file_geometry(tmp_path, cloud):
     """A cloud given as files (positions and volumes as CSV, or as a .vtu with point data

@@ -7,6 +7,8 @@ itself, exp(t [[A, b], [0, 0]]) [T0; 1] by scipy's expm_multiply (independent of
 stepping), so the spatial error cancels and only the integrator's error is measured.
 """
 
+import math
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -269,6 +271,19 @@ def test_adaptive_theta_steps_lie_on_the_ladder_and_reuse_factorisations(theta, 
     assert s.time == T_END and r["accepted"] <= 1.5 * steps
     assert st["factorisations"] <= 1.5 * factorisations and st["linear_solves"] >= 3 * r["accepted"]
     assert np.abs(s.temperature - ref).max() / np.abs(ref).max() <= 1.5 * error
+    # Every accepted step but the last (cut to land on t_end) is a rung 2^(k/4), exactly as
+    # ladder_dt builds it: 2^e times one of 1, 2^(1/4), 2^(1/2), 2^(3/4) (frexp gives the mantissa
+    # without rounding). A step grows only by doubling: the next is the same, twice it, or a rung below.
+    steps = r["steps"]
+    assert len(steps) == r["accepted"] and math.fsum(steps) == pytest.approx(T_END, rel=1e-12)
+    rungs = {1.0, math.pow(2.0, 0.25), math.sqrt(2.0), math.pow(2.0, 0.75)}
+    for h in steps[:-1]:
+        m, _ = math.frexp(h)
+        assert 2.0 * m in rungs, h
+    assert len({float(h) for h in steps[:-1]}) >= 3, steps  # the test sees the ladder move
+    for a, b in zip(steps[:-2], steps[1:-1]):
+        assert b in (a, 2.0 * a) or b < a, (a, b)
+    assert steps[-1] <= 2.0 * steps[-2]
     # The free controller (Jacobi BiCGSTAB, no ladder) meets a new dt at nearly every step.
     free = cube("R", "positive", dx=0.2)
     free.temperature = 1.0

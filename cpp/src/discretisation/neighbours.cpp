@@ -8,9 +8,21 @@
 
 #include "sphheat/parallel.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace sphheat {
 
 namespace {
+
+int thread_index() {
+#ifdef _OPENMP
+    return omp_get_thread_num();
+#else
+    return 0;
+#endif
+}
 
 void check_radius(double radius) {
     if (!(radius > 0.0) || !std::isfinite(radius)) {
@@ -84,23 +96,36 @@ NeighbourList search(const Points& x, double radius, int threads, const std::vec
                     }
                 }
     };
-    // Pass 1 counts, pass 2 fills each particle's own slice: no shared writes.
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (int i = 0; i < n; ++i) {
-        if (query && !(*query)[static_cast<size_t>(i)]) continue;
-        int cnt = 0;
-        visit(i, [&](int) { ++cnt; });
-        out.offsets[static_cast<size_t>(i) + 1] = cnt;
-    }
-    std::partial_sum(out.offsets.begin(), out.offsets.end(), out.offsets.begin());
-    out.indices.resize(static_cast<size_t>(out.offsets.back()));
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (int i = 0; i < n; ++i) {
-        if (query && !(*query)[static_cast<size_t>(i)]) continue;
-        int* dst = out.indices.data() + out.offsets[static_cast<size_t>(i)];
-        int k = 0;
-        visit(i, [&](int j) { dst[k++] = j; });
-        std::sort(dst, dst + k);
+    // One search per particle: each thread gathers the (sorted) lists of its static share of the
+    // particles into a buffer of its own, then, after the offsets are summed, copies them into
+    // place (the same static share, in the same order). Searching twice, once to count and once
+    // to fill, took half the neighbour search (perf, issue 9). No shared writes.
+    std::vector<std::vector<int>> gathered(static_cast<size_t>(threads));
+#pragma omp parallel num_threads(threads)
+    {
+        std::vector<int>& buf = gathered[static_cast<size_t>(thread_index())];
+#pragma omp for schedule(static)
+        for (int i = 0; i < n; ++i) {
+            if (query && !(*query)[static_cast<size_t>(i)]) continue;
+            const size_t start = buf.size();
+            visit(i, [&](int j) { buf.push_back(j); });
+            std::sort(buf.begin() + static_cast<long>(start), buf.end());
+            out.offsets[static_cast<size_t>(i) + 1] = static_cast<int>(buf.size() - start);
+        }
+#pragma omp single
+        {
+            std::partial_sum(out.offsets.begin(), out.offsets.end(), out.offsets.begin());
+            out.indices.resize(static_cast<size_t>(out.offsets.back()));
+        }
+        size_t at = 0;
+#pragma omp for schedule(static)
+        for (int i = 0; i < n; ++i) {
+            const int begin = out.offsets[static_cast<size_t>(i)], count = out.offsets[static_cast<size_t>(i) + 1] - begin;
+            std::copy(buf.begin() + static_cast<long>(at), buf.begin() + static_cast<long>(at) + count,
+                      out.indices.begin() + begin);
+            at += static_cast<size_t>(count);
+        }
+        std::vector<int>().swap(buf);
     }
     return out;
 }

@@ -66,6 +66,61 @@ int constraint_map(const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>
     return 3 + 6 - rank;
 }
 
+// Solves hess x = b for the symmetric 9 x 9 Newton matrix, reading only its lower triangle: an
+// LDL^T factorisation with symmetric diagonal pivoting (the largest remaining diagonal first, as
+// Eigen's LDLT does), at fixed size so that every loop unrolls. Eigen's LDLT on a 9 x 9 matrix
+// works on dynamic blocks and took about a third of the compact set-up (perf, issue 9). A pivot
+// that is exactly zero (or below the smallest normal double) gives a zero component, as Eigen's
+// LDLT solve does.
+Vec9 solve_ldlt9(const Mat9& hess, const Vec9& b) {
+    double a[9][9];
+    for (int c = 0; c < 9; ++c)
+        for (int r = c; r < 9; ++r) a[r][c] = a[c][r] = hess(r, c);
+    int perm[9];
+    for (int k = 0; k < 9; ++k) perm[k] = k;
+    for (int k = 0; k < 9; ++k) {
+        int piv = k;
+        double big = std::abs(a[k][k]);
+        for (int j = k + 1; j < 9; ++j)
+            if (std::abs(a[j][j]) > big) {
+                big = std::abs(a[j][j]);
+                piv = j;
+            }
+        if (piv != k) {
+            for (int j = 0; j < 9; ++j) std::swap(a[k][j], a[piv][j]);
+            for (int j = 0; j < 9; ++j) std::swap(a[j][k], a[j][piv]);
+            std::swap(perm[k], perm[piv]);
+        }
+        const double d = a[k][k];
+        if (!(std::abs(d) >= std::numeric_limits<double>::min())) {
+            for (int i = k + 1; i < 9; ++i) a[i][k] = 0.0;
+            continue;
+        }
+        const double inv = 1.0 / d;
+        double l[9];
+        for (int i = k + 1; i < 9; ++i) l[i] = a[i][k] * inv;
+        for (int j = k + 1; j < 9; ++j)
+            for (int i = j; i < 9; ++i) {
+                a[i][j] -= l[i] * a[j][k];
+                a[j][i] = a[i][j];
+            }
+        for (int i = k + 1; i < 9; ++i) a[i][k] = l[i];
+    }
+    double y[9];
+    for (int i = 0; i < 9; ++i) y[i] = b[perm[i]];
+    for (int i = 0; i < 9; ++i)
+        for (int j = 0; j < i; ++j) y[i] -= a[i][j] * y[j];
+    for (int i = 0; i < 9; ++i) {
+        const double d = a[i][i];
+        y[i] = std::abs(d) >= std::numeric_limits<double>::min() ? y[i] / d : 0.0;
+    }
+    for (int i = 8; i >= 0; --i)
+        for (int j = i + 1; j < 9; ++j) y[i] -= a[j][i] * y[j];
+    Vec9 x;
+    for (int i = 0; i < 9; ++i) x[perm[i]] = y[i];
+    return x;
+}
+
 struct Solve {
     double residual = 0.0;
     int iterations = 0;
@@ -88,26 +143,68 @@ Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const 
         }
         return f;
     };
-    std::vector<double> trial(k);
+    thread_local std::vector<double> trial;  // work space, kept between calls (no allocation per particle)
+    trial.resize(k);
     double f = evaluate(mu, w);
+    if (active == 9) {
+        // A start on the line mu = (0, 0, 0, m, m, m, 0, 0, 0), which scales each weight by
+        // exp(m q_j), q_j = |r_j|^2 / (2 s^2): m meets the trace of the second-moment conditions,
+        // sum_j w0_j q_j exp(m q_j) = d_3 + d_4 + d_5, from the guess log(target / sum w0 q) / q_mean
+        // and two scalar Newton steps. The prior's scale is what Newton from mu = 0 spent most of
+        // its steps on (5.9 steps a particle for the 7-point stencils, measured, issue 9); on a
+        // lattice the start is the solution up to round-off. It is used only where it lowers the
+        // dual, so the solve stays the same descent from a better point.
+        const double target = d[3] + d[4] + d[5];
+        double swq = 0.0, swq2 = 0.0;
+        for (size_t j = 0; j < k; ++j) {
+            const double q = phi[j][3] + phi[j][4] + phi[j][5];
+            swq += w0[j] * q;
+            swq2 += w0[j] * q * q;
+        }
+        if (target > 0.0 && swq > 0.0 && swq2 > 0.0) {
+            double m = std::log(target / swq) / (swq2 / swq);
+            for (int it = 0; it < 2 && std::isfinite(m); ++it) {
+                double h = 0.0, dh = 0.0;
+                for (size_t j = 0; j < k; ++j) {
+                    const double q = phi[j][3] + phi[j][4] + phi[j][5];
+                    const double e = w0[j] * q * std::exp(std::min(m * q, 700.0));
+                    h += e;
+                    dh += e * q;
+                }
+                if (!(dh > 0.0)) break;
+                m -= (h - target) / dh;
+            }
+            if (std::isfinite(m)) {
+                Vec9 start = Vec9::Zero();
+                start.segment<3>(3).setConstant(m);
+                const double fs = evaluate(start, trial);
+                if (std::isfinite(fs) && fs < f) {
+                    mu = start;
+                    f = fs;
+                    w.swap(trial);
+                }
+            }
+        }
+    }
     Solve s;
     for (s.iterations = 0;; ++s.iterations) {
         Vec9 g = -d;
+        for (size_t j = 0; j < k; ++j) g.noalias() += w[j] * phi[j];
+        s.residual = g.head(active).cwiseAbs().maxCoeff();
+        if (s.residual <= o.tolerance || s.iterations >= o.max_iterations) break;
+        // The Hessian only when a step follows (not at the converged point). Only the lower
+        // triangle: the factorisation reads no other (half the work of the full outer products).
         Mat9 hess = Mat9::Zero();
-        // Only the lower triangle: LDLT reads no other (half the work of the full outer products).
         for (size_t j = 0; j < k; ++j) {
             const Vec9& f = phi[j];
-            g.noalias() += w[j] * f;
             for (int c = 0; c < 9; ++c) {
                 const double wf = w[j] * f[c];
                 for (int r = c; r < 9; ++r) hess(r, c) += wf * f[r];
             }
         }
-        s.residual = g.head(active).cwiseAbs().maxCoeff();
-        if (s.residual <= o.tolerance || s.iterations >= o.max_iterations) break;
         for (int a = active; a < 9; ++a) hess(a, a) = 1.0;
         hess.diagonal().array() += 1e-14 * hess.diagonal().head(active).maxCoeff();
-        const Vec9 step = -hess.ldlt().solve(g);
+        const Vec9 step = -solve_ldlt9(hess, g);
         const double slope = g.dot(step);
         double t = 1.0;
         bool moved = false;
@@ -247,8 +344,10 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
                 }
                 Mat9 proj;
                 const int active = constraint_map(dropped, proj);
-                for (auto& f : phi) f = proj * f;
-                const Vec9 dp = proj * d;
+                // Without dropped pairs the map is the identity: the features stay as they are.
+                if (!dropped.empty())
+                    for (auto& f : phi) f = proj * f;
+                const Vec9 dp = dropped.empty() ? d : Vec9(proj * d);
                 PositiveLaplacianOptions o = options;
                 if (!last) o.max_iterations = options.trial_iterations;
                 // F starts at sum_j w0_j = O(10) and ends near it when the problem is well posed

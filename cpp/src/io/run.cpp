@@ -786,7 +786,18 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     } else {
         done = s.advance_from(origin, s.steps_taken(), cf.t_end, cf.dt, cf.integrator, after_step);
     }
-    files.drain();  // the stepping time includes the last outputs reaching the disk
+    // The stepping time includes the last outputs reaching the disk. On the stop path a failed
+    // output is reported but does not replace the exit code 128 + signal (a caller that sent the
+    // signal learns that the run stopped, and stderr says which file is missing).
+    if (done) {
+        files.drain();
+    } else {
+        try {
+            files.drain();
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "sphheat: error: while stopping (signal %d): %s\n", stopped_by, e.what());
+        }
+    }
     const double stepping_s = std::chrono::duration<double>(clock::now() - t_step).count();
     write_run_json(done ? "completed" : "interrupted", stepping_s);
     if (!done) {
