@@ -124,14 +124,16 @@ Vec9 solve_ldlt9(const Mat9& hess, const Vec9& b) {
 struct Solve {
     double residual = 0.0;
     int iterations = 0;
+    double dual = 0.0;     // F at the end
+    bool guessed = false;  // started from the scaled prior (below), not from mu = 0
 };
 
 // Maximum-entropy weights w_k = w0_k exp(phi_k . mu) meeting phi^T w = d, by Newton on the
 // convex dual F(mu) = sum_k w_k(mu) - mu . d with backtracking. `w` returns the weights.
 // With `unbounded` > 0 the solve also stops once F < -unbounded: the dual of an infeasible moment
 // problem is unbounded below, and a trial support need not be followed that far.
-Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const Vec9& d, int active,
-             const PositiveLaplacianOptions& o, std::vector<double>& w, double unbounded = 0.0) {
+Solve newton_from(const std::vector<Vec9>& phi, const std::vector<double>& w0, const Vec9& d, int active,
+                  const PositiveLaplacianOptions& o, std::vector<double>& w, double unbounded, bool guess) {
     const size_t k = phi.size();
     Vec9 mu = Vec9::Zero();
     w.assign(k, 0.0);
@@ -146,7 +148,8 @@ Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const 
     thread_local std::vector<double> trial;  // work space, kept between calls (no allocation per particle)
     trial.resize(k);
     double f = evaluate(mu, w);
-    if (active == 9) {
+    bool guessed = false;
+    if (guess && active == 9) {
         // A start on the line mu = (0, 0, 0, m, m, m, 0, 0, 0), which scales each weight by
         // exp(m q_j), q_j = |r_j|^2 / (2 s^2): m meets the trace of the second-moment conditions,
         // sum_j w0_j q_j exp(m q_j) = d_3 + d_4 + d_5, from the guess log(target / sum w0 q) / q_mean
@@ -182,11 +185,13 @@ Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const 
                     mu = start;
                     f = fs;
                     w.swap(trial);
+                    guessed = true;
                 }
             }
         }
     }
     Solve s;
+    s.guessed = guessed;
     for (s.iterations = 0;; ++s.iterations) {
         Vec9 g = -d;
         for (size_t j = 0; j < k; ++j) g.noalias() += w[j] * phi[j];
@@ -229,6 +234,24 @@ Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const 
         }
         if (!moved) break;  // stagnated: round-off level of the dual
         if (unbounded > 0.0 && f < -unbounded) break;
+    }
+    s.dual = f;
+    return s;
+}
+
+// The solve from the scaled prior; where that does not reach the tolerance (a thin feasible set,
+// where Newton stagnates) and the dual was not found unbounded, the solve from mu = 0 is run as
+// well and the smaller residual is kept, so that the start never leaves a stencil less exact than
+// before (a jittered edge particle did: test_per_axis_conductivity_quadratic_exact).
+Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const Vec9& d, int active,
+             const PositiveLaplacianOptions& o, std::vector<double>& w, double unbounded = 0.0) {
+    Solve s = newton_from(phi, w0, d, active, o, w, unbounded, true);
+    if (!s.guessed || s.residual <= o.tolerance || (unbounded > 0.0 && s.dual < -unbounded)) return s;
+    thread_local std::vector<double> alt;
+    const Solve t = newton_from(phi, w0, d, active, o, alt, unbounded, false);
+    if (!(t.residual >= s.residual)) {
+        w.swap(alt);
+        return t;
     }
     return s;
 }
