@@ -310,7 +310,7 @@ class Solver:
         Returns
         -------
         None, or for dt="auto" a dict: accepted and rejected step counts, last_dt (the last accepted
-        step) and next_dt (the next trial step).
+        step), next_dt (the next trial step) and steps (array of the accepted steps' lengths, in order).
         
         Raises
         ------
