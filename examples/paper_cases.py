@@ -15,6 +15,10 @@ C (1,1,1), with the set-up and stepping wall times; writes ``errors_<case>.csv``
 and ``errors_<case>.png`` (Figs. 4, 6) into ``--out``.
 
 Run:  python examples/paper_cases.py [--dx 0.05] [--cases R N] [--type-ii known] [--out results]
+      [--support compact|fixed] [--integrator euler|rk2|rkl2|theta]
+The positive scheme's default compact supports step with rkl2 at the paper's dt (their forward
+Euler limit is about dx^2/6 = 4e-4 at dx = 0.05); ``--support fixed --integrator euler`` gives the
+earlier h = 1.5 dx figures.
 Expected at the paper's resolution: case R Re1 0.73 % -> 0.09 %, Re2 7.2 % -> 3.7 %;
 case N Re1 0.76 % -> 0.20 %, Re2 6.4 % -> 1.2 % (t = 0.001 -> 0.2).
 """
@@ -35,10 +39,10 @@ TABLE_TIMES = (0.001, 0.01, 0.05, 0.1, 0.2)
 
 
 def run_case(case: str, dx: float, dt: float, t_end: float, type_ii: str, every: int = 5,
-             scheme: str = "positive") -> dict:
+             scheme: str = "positive", support: str = "compact", integrator: str = "rkl2") -> dict:
     """Run one paper case; return the histories of errors and probe values."""
     t0 = time.perf_counter()
-    s = paper_solver(case, dx=dx, type_ii=type_ii, scheme=scheme)
+    s = paper_solver(case, dx=dx, type_ii=type_ii, scheme=scheme, support=support)
     stable = s.stable_dt()  # builds the operators: part of the set-up
     setup = time.perf_counter() - t0
     exact = sh.exact.case_r if case == "R" else sh.exact.case_n
@@ -49,7 +53,7 @@ def run_case(case: str, dx: float, dt: float, t_end: float, type_ii: str, every:
     rows, stepping = [], 0.0
     for t in times:
         ts = time.perf_counter()
-        s.advance(t_end=t, dt=dt)
+        s.advance(t_end=t, dt=dt, integrator=integrator)
         stepping += time.perf_counter() - ts
         tf = exact(x, t)
         re1, re2, at = sh.error_measures(s.temperature, tf)
@@ -59,12 +63,13 @@ def run_case(case: str, dx: float, dt: float, t_end: float, type_ii: str, every:
             row[f"exact_{name}"] = tf[i]
         rows.append(row)
     return {"case": case, "n": s.n_particles, "dx": dx, "dt": dt, "stable_dt": stable, "rows": rows,
+            "integrator": integrator, "support": support,
             "setup": setup, "stepping": stepping, "steps": s.steps_taken, "threads": s.threads}
 
 
 def print_table(r: dict) -> None:
     print(f"\ncase {r['case']}: {r['n']} particles, dx = {r['dx']}, dt = {r['dt']} "
-          f"(stable limit {r['stable_dt']:.4g}), {r['threads']} threads")
+          f"(stable limit {r['stable_dt']:.4g}), {r['integrator']}, {r['support']} supports, {r['threads']} threads")
     print(f"{'t':>7} {'Re1 %':>8} {'Re2 %':>8} " + " ".join(f"{'T_' + p:>9} {'exact':>9}" for p in PROBES))
     for row in r["rows"]:
         if not any(abs(row["t"] - t) < 1e-12 for t in TABLE_TIMES):
@@ -122,11 +127,17 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--cases", nargs="+", default=["R", "N"], choices=["R", "N"])
     ap.add_argument("--type-ii", default="known", choices=["known", "all"])
     ap.add_argument("--scheme", default="positive", choices=["positive", "paper", "damped"])
+    ap.add_argument("--support", default="compact", choices=["compact", "fixed"])
+    ap.add_argument("--integrator", default=None, choices=["euler", "rk2", "rkl2", "theta"],
+                    help="default: rkl2 for the positive scheme with compact supports (as in "
+                         "examples/cases/paper_r.toml: the paper's dt = 1e-3 is above their Euler limit), else euler")
     ap.add_argument("--out", type=Path, default=Path("results"))
     args = ap.parse_args(argv)
     results = []
     for case in args.cases:
-        r = run_case(case, args.dx, args.dt, args.t_end, args.type_ii, scheme=args.scheme)
+        integrator = args.integrator or ("rkl2" if args.scheme == "positive" and args.support == "compact" else "euler")
+        r = run_case(case, args.dx, args.dt, args.t_end, args.type_ii, scheme=args.scheme, support=args.support,
+                     integrator=integrator)
         print_table(r)
         write_outputs(r, args.out)
         results.append(r)

@@ -11,7 +11,7 @@ t = 0.2, forward Euler at the provable step gershgorin_dt().
   T = sum_n C_n exp(-mu_n^2 t) sin(mu_n r) / (mu_n r), C_n = 2 (-1)^(n+1) / mu_n.
 
 Prints, per body and support: set-up (construction + operator), the step, steps to t = 0.2, the
-total, Re1/Re2 (paper eq. 17), non-zeros a row and the support used (median h_i / dx).
+total, Re1/Re2 (paper eq. 17), non-zeros a row and the support used (median and largest h_i / dx).
 
 Run:  python examples/supports.py [--dx 0.05] [--threads 2]
 """
@@ -93,7 +93,7 @@ def measure(body, dx, h_over_dx, threads, support) -> dict:
     a, _ = s.semi_discrete_operator()
     sup = s.positive_stencils()["support"]
     return dict(body=body, support=support, h_over_dx=h_over_dx, n=s.n_particles, setup=setup, step=run / n, steps=n,
-                total=setup + run, re1=re1, re2=re2, nnz=a.nnz / a.shape[0], h_median=float(np.median(sup[sup > 0]) / dx))
+                total=setup + run, re1=re1, re2=re2, nnz=a.nnz / a.shape[0], h_median=float(np.median(sup[sup > 0]) / dx), h_max=float(sup.max() / dx))
 
 
 def main(argv=None) -> list[dict]:
@@ -107,7 +107,7 @@ def main(argv=None) -> list[dict]:
     rows = []
     print(f"dx = {args.dx}, {args.threads} threads, to t = {T_END} at dt = gershgorin_dt")
     print(f"{'body':<9} {'support':<8} {'h/dx':>5} {'N':>8} {'set-up s':>9} {'step ms':>8} {'steps':>6} {'total s':>8} "
-          f"{'Re1 %':>8} {'Re2 %':>8} {'nnz/row':>7} {'median h_i/dx':>13}")
+          f"{'Re1 %':>8} {'Re2 %':>8} {'nnz/row':>7} {'median h_i/dx':>13} {'max h_i/dx':>10}")
     for body in args.bodies:
         for cfg in args.configs:
             support, h = cfg.split(":")
@@ -115,7 +115,7 @@ def main(argv=None) -> list[dict]:
             rows.append(r)
             print(f"{body:<9} {support:<8} {r['h_over_dx']:5.2f} {r['n']:8d} {r['setup']:9.3f} {1e3 * r['step']:8.3f} "
                   f"{r['steps']:6d} {r['total']:8.3f} {100 * r['re1']:8.4f} {100 * r['re2']:8.4f} {r['nnz']:7.1f} "
-                  f"{r['h_median']:13.2f}")
+                  f"{r['h_median']:13.2f} {r['h_max']:10.2f}")
     return rows
 
 

@@ -305,9 +305,12 @@ scheme : str, optional
     hyperviscosity).
 damping : float, optional
     ``beta`` of the damped scheme (default 0.005, dimensionless, >= 0).
-support : {"fixed", "compact"}, optional
-    The positive scheme's stencil support: ``"fixed"`` (every stencil over the kernel support
-    ``2h``, the default) or ``"compact"`` (each particle's smallest feasible support, at most ``2h``).
+support : {"compact", "fixed"}, optional
+    The positive scheme's stencil support: ``"compact"`` (the default: each particle's smallest
+    feasible support, at most ``2h``; on a lattice the 7-point stencil) or ``"fixed"`` (every
+    stencil over the kernel support ``2h``). Compact stencils are more accurate at equal ``dx``
+    and cheaper a step, but their provable step ``gershgorin_dt()`` is smaller (about ``dx**2/6``
+    on a lattice): take ``dt`` from it, or use ``integrator="rkl2"`` or ``"theta"``.
 
 Raises
 ------

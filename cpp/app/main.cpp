@@ -9,6 +9,7 @@
 // Prints Re1 and Re2 (paper eq. 17) against the exact solution and the temperatures at the
 // probe points A (0,0,0), B (0.5,0.5,0.5), C (1,1,1) at t = 0.001, 0.01, 0.05, 0.1, 0.2.
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -37,7 +38,7 @@ void usage(std::FILE* out) {
         "       sphheat check CASE.toml [--threads N]\n"
         "       sphheat paper R|N [--dx DX] [--dt DT] [--t-end T] [--h-over-dx H]\n"
         "                         [--type-ii known|all] [--volumes uniform|trapezoid] [--threads N]\n"
-        "                         [--scheme positive|paper|damped] [--damping BETA]\n"
+        "                         [--scheme positive|paper|damped] [--damping BETA] [--support compact|fixed]\n"
         "       sphheat keys [--markdown]\n"
         "       sphheat --help | --version\n\n"
         "run: solves the case, writing fields (.vtu, series.pvd), probes.csv, errors.csv and\n"
@@ -49,7 +50,8 @@ void usage(std::FILE* out) {
         "paper: runs the paper's cube [-1,1]^3 (rho = c = lambda = 1, T0 = 1): case R, convection\n"
         "alpha = 1, Ta = 0 on all faces; case N, flux q = 1 into all faces. Defaults are the\n"
         "paper's: dx 0.05, dt 0.001, t_end 0.2, h = 1.5 dx, type II neighbours 'known',\n"
-        "uniform particle volumes dx^3.\n"
+        "uniform particle volumes dx^3; without --dt, the positive scheme steps at\n"
+        "min(0.001, gershgorin_dt) (compact supports, the default, need about dx^2/6).\n"
         "keys: lists every case-file key the parser accepts (key, type, unit, default, meaning),\n"
         "tab-separated, or as a Markdown table with --markdown.\n",
         out);
@@ -73,6 +75,7 @@ int run_paper(int argc, char** argv) {
     const std::string which = argv[2];
     if (which != "R" && which != "N") throw std::invalid_argument("paper: unknown case '" + which + "'; choose R or N");
     double dx = 0.05, dt = 1e-3, t_end = 0.2, h_over_dx = 1.5;
+    bool dt_given = false;
     sphheat::SolverOptions options;
     sphheat::BoxVolumes volumes = sphheat::BoxVolumes::uniform;
     for (int a = 3; a < argc; ++a) {
@@ -80,7 +83,8 @@ int run_paper(int argc, char** argv) {
         if (a + 1 >= argc) throw std::invalid_argument(flag + ": missing value");
         const char* value = argv[++a];
         if (flag == "--dx") dx = parse_number("--dx", value);
-        else if (flag == "--dt") dt = parse_number("--dt", value);
+        else if (flag == "--dt") dt = parse_number("--dt", value), dt_given = true;
+        else if (flag == "--support") options.support = sphheat::support_from_string(value);
         else if (flag == "--t-end") t_end = parse_number("--t-end", value);
         else if (flag == "--h-over-dx") h_over_dx = parse_number("--h-over-dx", value);
         else if (flag == "--type-ii") options.type_ii = sphheat::type_ii_neighbours_from_string(value);
@@ -97,6 +101,7 @@ int run_paper(int argc, char** argv) {
     else s.set_flux({"all"}, 1.0);
     s.set_temperature_field(Eigen::VectorXd::Ones(s.n_particles()));
     s.stable_dt();  // builds the operators, so the set-up time includes them
+    if (!dt_given && options.scheme == sphheat::Scheme::positive) dt = std::min(dt, s.gershgorin_dt());
     const double setup = std::chrono::duration<double>(clock::now() - t0).count();
     const sphheat::Points& x = s.particles().positions();
     const int probes[3] = {nearest(x, {0, 0, 0}), nearest(x, {0.5, 0.5, 0.5}), nearest(x, {1, 1, 1})};

@@ -665,9 +665,16 @@ void Solver::check_dt(double dt, const Integrator& integrator) {
     if (options_.scheme == Scheme::positive && dt <= gershgorin_dt()) return;
     const double limit = stable_dt();
     if (dt > limit) {
+        // The positive scheme's provable limit is named too: it is the step to take (compact
+        // supports, the default, give about dx^2/6 on a lattice).
+        const std::string provable = options_.scheme == Scheme::positive
+                                         ? " and the provable limit gershgorin_dt() = " + fmt(gershgorin_dt_) + " (" +
+                                               to_string(options_.support) + " supports)"
+                                         : std::string();
         throw std::invalid_argument("time step dt = " + fmt(dt) + " exceeds the forward Euler stability limit " + fmt(limit) +
-                                    " (2 / spectral radius of the operator, estimated by power iteration) of integrator '" +
-                                    integrator.options().name + "'; use dt <= " + fmt(limit) +
+                                    " (2 / spectral radius of the operator, estimated by power iteration)" + provable +
+                                    " of integrator '" + integrator.options().name + "'; use dt <= " +
+                                    fmt(options_.scheme == Scheme::positive ? gershgorin_dt_ : limit) +
                                     ", or integrator 'rkl2' (super-time-stepping) or 'theta' (implicit), which take any dt");
     }
 }

@@ -12,7 +12,7 @@ PROBES = {"A": (0.0, 0.0, 0.0), "B": (0.5, 0.5, 0.5), "C": (1.0, 1.0, 1.0)}
 
 def paper_solver(case: str, dx: float = 0.05, h_over_dx: float = 1.5, type_ii: str = "known",
                  threads: int = 0, volumes: str = "uniform", scheme: str = "positive",
-                 damping: float = 0.005) -> Solver:
+                 damping: float = 0.005, support: str = "compact") -> Solver:
     """Build the paper's cube ``[-1, 1]^3`` with ``rho = c = lambda = 1`` and ``T(0) = 1``.
 
     Parameters
@@ -34,6 +34,9 @@ def paper_solver(case: str, dx: float = 0.05, h_over_dx: float = 1.5, type_ii: s
         ``"positive"`` (the default: non-negative quadratic-exact stencils, no growing modes),
         ``"paper"`` (faithful) or ``"damped"`` (with the hyperviscosity ``damping``); see the
         manual's method pages.
+    support
+        The positive scheme's stencil support: ``"compact"`` (the default, as in ``Solver``) or
+        ``"fixed"`` (every stencil over ``2h``).
 
     Returns
     -------
@@ -54,7 +57,7 @@ def paper_solver(case: str, dx: float = 0.05, h_over_dx: float = 1.5, type_ii: s
     """
     s = Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=dx, h_over_dx=h_over_dx,
                    type_ii=type_ii, threads=threads, volumes=volumes,
-                   scheme=scheme, damping=damping)
+                   scheme=scheme, damping=damping, support=support)
     s.set_material(rho=1.0, c=1.0, conductivity=1.0)
     if case == "R":
         s.set_convection("all", alpha=1.0, ambient=0.0)

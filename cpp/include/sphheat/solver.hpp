@@ -52,10 +52,11 @@ struct SolverOptions {
     /// beta of the damped scheme: dT/dt -= beta h^2 (V rho c)^-1 S (V lambda_mean)^-1 S T, S the
     /// pairwise Laplacian (operators.hpp); dimensionless, >= 0.
     double damping = 0.005;
-    /// Positive scheme: each particle's stencil on the full 2h (fixed, the default) or on the
-    /// smallest feasible support within 2h (compact); see PositiveLaplacianOptions::compact and
-    /// docs/performance.md (compact is faster and more accurate, but needs smaller steps).
-    Support support = Support::fixed;
+    /// Positive scheme: each particle's stencil on the smallest feasible support within 2h
+    /// (compact, the default: faster and more accurate at equal dx, but its provable step is
+    /// smaller, about dx^2/6 on a lattice) or on the full 2h (fixed); see
+    /// PositiveLaplacianOptions::compact and docs/performance.md ("Compact supports").
+    Support support = Support::compact;
 };
 
 /// Transient heat conduction rho c dT/dt = div(Lambda grad T) + Q on a particle cloud with the

@@ -227,10 +227,15 @@ bool within_gershgorin(const CaseFile& cf, Solver& s) {
 void check_case_dt(const CaseFile& cf, Solver& s) {
     if (cf.steady || cf.adaptive || !explicit_limited(cf) || within_gershgorin(cf, s)) return;
     if (cf.dt > s.stable_dt()) {
+        const bool positive = s.options().scheme == Scheme::positive;
         throw std::invalid_argument(cf.path + ":" + std::to_string(cf.time_line) + ": time.dt = " + fmt(cf.dt, 6) +
                                     " exceeds the forward Euler stability limit " + fmt(s.stable_dt(), 6) +
-                                    " of time.integrator \"" + cf.integrator.name +
-                                    "\"; lower time.dt, or set time.integrator = \"rkl2\" or \"theta\", which take any dt");
+                                    (positive ? " and the provable limit gershgorin_dt = " + fmt(s.gershgorin_dt(), 6) +
+                                                    " (method.support = \"" + cf.support + "\")"
+                                              : std::string()) +
+                                    " of time.integrator \"" + cf.integrator.name + "\"; lower time.dt" +
+                                    (positive ? " to at most " + fmt(s.gershgorin_dt(), 6) : std::string()) +
+                                    ", or set time.integrator = \"rkl2\" or \"theta\", which take any dt");
     }
 }
 
@@ -398,6 +403,7 @@ Solver build_solver(const CaseFile& cf, int threads, CloudReport* cloud) {
     o.threads = threads;
     o.scheme = scheme_from_string(cf.scheme);
     o.damping = cf.damping;
+    o.support = support_from_string(cf.support);
     auto located = [&](int line, const std::string& what) { return cf.path + ":" + std::to_string(line) + ": " + what; };
     std::unique_ptr<Solver> s;
     try {
