@@ -112,8 +112,10 @@ def test_paper_case_equals_python_solver_bit_for_bit(tmp_path):
     out = tmp_path / "r"
     r = run_cli("run", ROOT / "examples/cases/paper_r.toml", "--out", out, "--quiet")
     assert r.returncode == 0, r.stderr
-    s = paper_solver("R", dx=0.05)
-    s.advance(t_end=0.2, dt=1e-3)
+    s = paper_solver("R", dx=0.05)  # the default compact supports, as the case file states
+    # The case file keeps the paper's dt = 1e-3 with integrator = "rkl2" (above the compact
+    # stencils' Euler limit, about dx^2/6).
+    s.advance(t_end=0.2, dt=1e-3, integrator="rkl2")
     files = re.findall(r'file="([^"]+)"', (out / "series.pvd").read_text())
     np.testing.assert_array_equal(meshio.read(out / files[-1]).point_data["T"], s.temperature)
 

@@ -39,11 +39,12 @@ def test_readme_python_example_runs_and_prints_what_it_says(capsys):
     namespace: dict = {}
     exec(compile(block, "README.md", "exec"), namespace)
     out = capsys.readouterr().out
-    # README states the printed line; it is measured (9261 particles, Re1 0.237 %, Re2 0.318 %).
+    # README states the printed line; it is measured (9261 particles, default compact supports:
+    # Re1 0.026 %, Re2 0.053 %; they were 0.237 % and 0.318 % with the fixed support of 2h).
     stated = re.search(r"It prints `([^`]*)`", (ROOT / "README.md").read_text()).group(1)
     assert out.strip() == stated
     # Besides the exact line: near the exact solution (bounds 1.5x the measured values).
-    assert namespace["re1"] < 1.5 * 0.00237 and namespace["re2"] < 1.5 * 0.00318
+    assert namespace["re1"] < 1.5 * 0.00026 and namespace["re2"] < 1.5 * 0.00053
 
 
 def test_docstring_examples_run():

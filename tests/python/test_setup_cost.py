@@ -182,3 +182,27 @@ def test_supports_example_compact_is_more_accurate():
     by = {(r["body"], r["support"]): r for r in rows}
     for body in ("lattice", "jittered", "sphere"):
         assert by[(body, "compact")]["re1"] < by[(body, "fixed")]["re1"], body
+
+
+def test_case_r_converges_under_the_default_support():
+    """Case R (convection alpha = 1 on the whole cube, exact.case_r) with the default solver
+    (positive scheme, compact supports, h = 1.5 dx) stepped by forward Euler at gershgorin_dt to
+    t = 0.2: Re1 falls at second order. Measured Re1 1.0638e-3 / 2.7923e-4 / 7.2751e-5 at
+    dx = 0.2 / 0.1 / 0.05 (fitted order 1.935); asserted within 1.5x of each measurement and an
+    order in (1.8, 2.1) (the scheme is quadratic-exact in space and dt ~ dx^2 keeps the Euler
+    error at the same order)."""
+    dxs, measured = (0.2, 0.1, 0.05), (1.0638e-3, 2.7923e-4, 7.2751e-5)
+    re1 = []
+    for dx in dxs:
+        s = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=dx)
+        assert s.support == "compact"
+        s.set_material(rho=1.0, c=1.0, conductivity=1.0)
+        s.set_convection("all", alpha=1.0, ambient=0.0)
+        s.temperature = np.ones(s.n_particles)
+        n = int(np.ceil(0.2 / s.gershgorin_dt() - 1e-9))
+        s.advance(0.2, 0.2 / n)
+        re1.append(sh.error_measures(s.temperature, sh.exact.case_r(s.positions, 0.2))[0])
+    for got, want in zip(re1, measured):
+        assert got < 1.5 * want
+    order = np.polyfit(np.log(dxs), np.log(re1), 1)[0]
+    assert 1.8 < order < 2.1, (re1, order)
