@@ -206,3 +206,62 @@ def test_case_r_converges_under_the_default_support():
         assert got < 1.5 * want
     order = np.polyfit(np.log(dxs), np.log(re1), 1)[0]
     assert 1.8 < order < 2.1, (re1, order)
+
+
+def _cube_stl(path):
+    """The cube [-1, 1]^3 as a 12-triangle ASCII STL, outward."""
+    v = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    lines = ["solid cube"]
+    for a, b, c, d in quads:
+        for tri in ((a, b, c), (a, c, d)):
+            p = v[list(tri)]
+            n = np.cross(p[1] - p[0], p[2] - p[0])
+            lines += [f"facet normal {n[0]} {n[1]} {n[2]}", "outer loop"]
+            lines += [f"vertex {q[0]} {q[1]} {q[2]}" for q in p] + ["endloop", "endfacet"]
+    path.write_text("\n".join(lines + ["endsolid cube"]) + "\n")
+    return str(path)
+
+
+def test_every_constructor_takes_support_and_defaults_to_compact(tmp_path):
+    """Solver, box, from_shape, sphere, cylinder and from_surface accept support= "compact" (the
+    default) or "fixed"; another name is a ValueError that lists both. The stencils differ: the
+    fixed support puts every stencil on 2h, the compact one stays inside it."""
+    box = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.5)
+    p, k, n = box.boundary_membership
+    stl = _cube_stl(tmp_path / "cube.stl")
+    makers = {
+        "Solver": lambda **kw: sh.Solver(box.positions, box.volumes, box.h, p, k, n, box.patch_names, **kw),
+        "box": lambda **kw: sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.5, **kw),
+        "from_shape": lambda **kw: sh.Solver.from_shape(sh.shapes.Box((-1, -1, -1), (1, 1, 1)), 0.5, **kw),
+        "sphere": lambda **kw: sh.Solver.sphere((0, 0, 0), 1.0, 0.4, **kw),
+        "cylinder": lambda **kw: sh.Solver.cylinder((0, 0, 0), 0.6, 1.5, 0.3, **kw),
+        "from_surface": lambda **kw: sh.Solver.from_surface(stl, 0.5, **kw),
+    }
+    for name, make in makers.items():
+        default, fixed = make(), make(support="fixed")
+        assert default.support == "compact" and make(support="compact").support == "compact", name
+        assert fixed.support == "fixed", name
+        for s in (default, fixed):
+            s.set_convection("all", alpha=1.0, ambient=0.0)
+        h_compact, h_fixed = default.positive_stencils()["support"], fixed.positive_stencils()["support"]
+        assert np.all(h_fixed[h_fixed > 0] == fixed.h) and h_compact.max() <= default.h, name
+        with pytest.raises(ValueError, match=r"unknown support 'wide'.*'compact'.*'fixed'"):
+            make(support="wide")
+
+
+def test_too_large_euler_step_names_gershgorin_dt_and_the_ways_out():
+    """Under the default compact supports the paper's dt = 1e-3 at dx = 0.05 is above the Euler
+    limit; here, at dx = 0.25 (gershgorin_dt 8.33e-3 = dx^2/7.5 with convection), twice the limit
+    is refused. The error names gershgorin_dt with its value and suggests rkl2, theta or a smaller
+    dt, and rkl2 then takes the step."""
+    s = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.25)
+    s.set_convection("all", alpha=1.0, ambient=0.0)
+    s.temperature = np.ones(s.n_particles)
+    g = s.gershgorin_dt()
+    with pytest.raises(ValueError) as e:
+        s.advance(1.0, 2.0 * g)
+    msg = str(e.value)
+    assert f"gershgorin_dt() = {g:.6g}" in msg and "compact supports" in msg
+    assert "'rkl2'" in msg and "'theta'" in msg and f"use dt <= {g:.6g}" in msg
+    s.advance(1.0, 2.0 * g, integrator="rkl2")  # the way out it names
