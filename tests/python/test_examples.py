@@ -1,6 +1,7 @@
 """Examples are tests: each runs here at a small size and is checked on one number."""
 
 import paper_cases
+import paper_step_cost
 import benchmark
 
 
@@ -10,9 +11,20 @@ def test_paper_cases_example(tmp_path):
     r = {res["case"]: res for res in results}
     final_r = r["R"]["rows"][-1]
     assert abs(final_r["t"] - 0.2) < 1e-12
-    # Measured 0.0209 at dx = 0.2 (coarse: 11 particles a side); far from the 1 % of dx = 0.05.
-    assert final_r["Re1"] < 0.03
+    # Measured 0.00343 at dx = 0.2 (coarse: 11 particles a side) with the defaults, compact
+    # supports stepped by rkl2 at dt = 1e-3 (0.0209 with the fixed support of 2h and forward
+    # Euler); bound 1.5x the measurement.
+    assert final_r["Re1"] < 1.5 * 0.00343
     assert (tmp_path / "errors_R.csv").exists() and (tmp_path / "errors_N.csv").exists()
+
+
+def test_paper_step_cost_example():
+    """The support / integrator comparison for the paper's case R at dx = 0.2: the compact rows
+    are more accurate than the old default. Measured Re1 1.0925 % (fixed, euler, 1e-3), 0.3435 %
+    (compact, rkl2, 1e-3), 0.3266 % (compact, euler, 2.5e-4); bounds 1.5x those."""
+    rows = paper_step_cost.main(["--dx", "0.2", "--repeats", "1"])
+    assert [r["re1"] < 1.5 * m for r, m in zip(rows, (0.010925, 0.003435, 0.003266))] == [True] * 3
+    assert rows[1]["re1"] < rows[0]["re1"] and rows[2]["re1"] < rows[0]["re1"]
 
 
 def test_benchmark_example(capsys):
