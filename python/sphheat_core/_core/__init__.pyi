@@ -112,9 +112,12 @@ class Solver:
         hyperviscosity).
     damping : float, optional
         ``beta`` of the damped scheme (default 0.005, dimensionless, >= 0).
-    support : {"fixed", "compact"}, optional
-        The positive scheme's stencil support: ``"fixed"`` (every stencil over the kernel support
-        ``2h``, the default) or ``"compact"`` (each particle's smallest feasible support, at most ``2h``).
+    support : {"compact", "fixed"}, optional
+        The positive scheme's stencil support: ``"compact"`` (the default: each particle's smallest
+        feasible support, at most ``2h``; on a lattice the 7-point stencil) or ``"fixed"`` (every
+        stencil over the kernel support ``2h``). Compact stencils are more accurate at equal ``dx``
+        and cheaper a step, but their provable step ``gershgorin_dt()`` is smaller (about ``dx**2/6``
+        on a lattice): take ``dt`` from it, or use ``integrator="rkl2"`` or ``"theta"``.
     
     Raises
     ------
@@ -133,7 +136,7 @@ class Solver:
     125
     """
     @staticmethod
-    def box(lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, volumes: str = 'uniform', scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'fixed') -> Solver:
+    def box(lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, volumes: str = 'uniform', scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact') -> Solver:
         """
         A solver on a box lattice.
         
@@ -173,7 +176,7 @@ class Solver:
         (1331, 0.30000000000000004)
         """
     @staticmethod
-    def cylinder(center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex, length: typing.SupportsFloat | typing.SupportsIndex, dx: typing.SupportsFloat | typing.SupportsIndex, axis: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> Solver:
+    def cylinder(center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex, length: typing.SupportsFloat | typing.SupportsIndex, dx: typing.SupportsFloat | typing.SupportsIndex, axis: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact') -> Solver:
         """
         Solver on a cylinder (patches 'side', 'bottom', 'top'; rims are type II).
         
@@ -184,6 +187,8 @@ class Solver:
         radius, length, dx : float (length)
         axis : (3,) array
         h_over_dx : float
+        support : str
+            ``"compact"`` (default) or ``"fixed"``, as in ``Solver``.
         
         Returns
         -------
@@ -195,7 +200,7 @@ class Solver:
             for bad dimensions, dx larger than the part, or a bad option.
         """
     @staticmethod
-    def from_shape(shape: shapes.Shape, dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, interior_depth: typing.SupportsFloat | typing.SupportsIndex = 0.5) -> Solver:
+    def from_shape(shape: shapes.Shape, dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, interior_depth: typing.SupportsFloat | typing.SupportsIndex = 0.5, support: str = 'compact') -> Solver:
         """
         Solver on the particle cloud of a shape (see Shape.cloud).
         
@@ -208,6 +213,8 @@ class Solver:
             smoothing length over dx.
         interior_depth : float
             interior particles keep at least this times dx from the surface.
+        support : str
+            ``"compact"`` (default) or ``"fixed"``, as in ``Solver``.
         
         Returns
         -------
@@ -219,7 +226,7 @@ class Solver:
             as Shape.cloud, or for a bad option.
         """
     @staticmethod
-    def from_surface(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> Solver:
+    def from_surface(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact') -> Solver:
         """
         Solver on the particle cloud of a closed STL/OBJ surface (see ``surface_cloud`` for the cloud,
         its patches and report, and for the errors and warnings); h = h_over_dx dx.
@@ -230,7 +237,7 @@ class Solver:
             As in ``surface_cloud``.
         h_over_dx : float
             Smoothing length over dx.
-        kernel, type_ii, threads, scheme, damping
+        kernel, type_ii, threads, scheme, damping, support
             As in ``Solver``.
         
         Returns
@@ -243,7 +250,7 @@ class Solver:
             As ``surface_cloud``, or the solver's own checks.
         """
     @staticmethod
-    def sphere(center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex, dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005) -> Solver:
+    def sphere(center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex, dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact') -> Solver:
         """
         Solver on a sphere (patch 'surface').
         
@@ -252,6 +259,8 @@ class Solver:
         center : (3,) array (length)
         radius, dx : float (length)
         h_over_dx : float
+        support : str
+            ``"compact"`` (default) or ``"fixed"``, as in ``Solver``.
         
         Returns
         -------
@@ -262,7 +271,7 @@ class Solver:
         ValueError
             for a non-positive radius, dx larger than the sphere, or a bad option.
         """
-    def __init__(self, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], volumes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], h: typing.SupportsFloat | typing.SupportsIndex, boundary_particle: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_patch: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], patch_names: collections.abc.Sequence[str], kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'fixed') -> None:
+    def __init__(self, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], volumes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], h: typing.SupportsFloat | typing.SupportsIndex, boundary_particle: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_patch: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], patch_names: collections.abc.Sequence[str], kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact') -> None:
         """
         A solver on a particle cloud; the parameters are listed under ``Solver``.
         """
