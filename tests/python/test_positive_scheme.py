@@ -108,15 +108,19 @@ def rate_errors(dx):
 def test_truncation_error_falls_at_every_class():
     """Case R's exact solution (convection on every face, so non-zero mixed derivatives at edges
     and corners) in the semi-discrete equation: the rate error falls at second order inside and at
-    first order on faces, edges and corners. Measured at dx = 0.2 / 0.1 / 0.05: interior 0.0356 /
-    0.0104 / 0.0026, type I 0.107 / 0.059 / 0.031, type II 0.206 / 0.110 / 0.056."""
+    first order on faces, edges and corners. Measured with the default compact supports at
+    dx = 0.2 / 0.1: interior 0.0128 / 0.00326, type I 0.0367 / 0.0187, type II 0.0438 / 0.0238
+    (ratios 3.94, 1.96, 1.84); with the fixed 2h support at dx = 0.2 / 0.1 / 0.05: interior
+    0.0356 / 0.0104 / 0.0026, type I 0.107 / 0.059 / 0.031, type II 0.206 / 0.110 / 0.056."""
     coarse, fine = rate_errors(0.2), rate_errors(0.1)
     assert coarse[0] / fine[0] > 3.0
     assert coarse[1] / fine[1] > 1.7 and coarse[2] / fine[2] > 1.7
 
 
 def errors(case, dx, dt=1e-3, times=(0.001, 0.01, 0.05, 0.1, 0.2)):
-    s = paper_solver(case, dx=dx)
+    # The fixed 2h support: these are its measured figures, and dt = 1e-3 is within its Euler
+    # limit at h = 1.5 dx (the compact default's figures are in test_cli / docs/verification).
+    s = paper_solver(case, dx=dx, support="fixed")
     exact = sh.exact.case_r if case == "R" else sh.exact.case_n
     out = []
     for t in times:

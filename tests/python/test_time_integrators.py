@@ -99,7 +99,7 @@ def test_rkl2_order_at_10_to_40x_the_euler_limit_at_dx_005():
     within 0.25 of 2 and 0.15 of the measured one, the finest error bounded at 1.5x. A few minutes
     on a loaded machine."""
     from sphheat_core.paper import paper_solver
-    s = paper_solver("R", dx=0.05)
+    s = paper_solver("R", dx=0.05, support="fixed")  # the measured figures are the fixed 2h support's
     t_end = 1.0
     ref = run(s, t_end / 256, t_end, integrator="rkl2")
     limit = s.stable_dt()
