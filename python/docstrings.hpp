@@ -562,7 +562,7 @@ Examples
 >>> s.temperature = 1000.0
 >>> s.advance(t_end=10.0, dt=1.0, integrator="theta")
 >>> print(f"{s.temperature.mean():.1f} K, {s.integrator_stats['max_nonlinear_iterations']} iterations at most")
-992.4 K, 3 iterations at most
+990.1 K, 3 iterations at most
 )doc";
 
 constexpr const char* temperature = R"doc(Temperatures, K: numpy.ndarray, shape (N,).
@@ -635,9 +635,9 @@ Examples
 >>> s = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.2)
 >>> s.set_convection("all", alpha=1.0, ambient=0.0)
 >>> s.temperature = 1.0
->>> s.advance(t_end=0.1, dt=0.01)
+>>> s.advance(t_end=0.1, dt=0.005)        # below s.gershgorin_dt() = 0.0056 (compact supports)
 >>> s.time, s.steps_taken
-(0.1, 10)
+(0.1, 20)
 )doc";
 
 constexpr const char* integrator_stats = R"doc(Counters of the integrator of the last `advance` (dict): steps, rate_evaluations (products A T), stages
