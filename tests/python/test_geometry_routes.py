@@ -4,7 +4,8 @@ against the analytic sampler), so the fields are compared where both have a part
 and each against the exact radial series (test_surface.sphere_exact, derived and checked there).
 
 Measured (case: r = 1, rho = c = lambda = 1, T0 = 1, convection alpha = 1 to 0, Bi = 1, t = 0.2,
-positive scheme, dt = min(0.9 stable_dt, 0.002)):
+positive scheme with the fixed 2h support, pinned here because these are its figures,
+dt = min(0.9 stable_dt, 0.002)):
 
 | dx | route | N | Re1 | T(0) | T(0) exact |
 |---|---|---|---|---|---|
@@ -15,6 +16,10 @@ positive scheme, dt = min(0.9 stable_dt, 0.002)):
 
 The routes differ at the centre by 1.5e-3 at dx = 0.2 and 4.0e-4 at dx = 0.1 (a factor 3.7,
 about dx^1.9): less than either route's own error there, and falling with it.
+
+With the default compact supports (not asserted here) the STL route is more accurate: T(0) error
+9.7e-4 / 5.0e-5 (STL) and 2.4e-3 / 3.7e-4 (Solver.sphere) at dx = 0.2 / 0.1, Re1 0.12 % / 0.057 %
+at dx = 0.1, and the routes' gap 1.4e-3 / 3.2e-4, below the larger of the two errors only.
 """
 import numpy as np
 import pytest
@@ -42,8 +47,8 @@ def routes(tmp_path_factory):
         path = tmp_path_factory.mktemp("sphere") / "s.stl"
         v, f = icosphere(1.0, level)
         write_stl_binary(path, v[f])
-        out[dx] = (centre_and_re1(sh.Solver.from_surface(str(path), dx)),
-                   centre_and_re1(sh.Solver.sphere((0, 0, 0), 1.0, dx)))
+        out[dx] = (centre_and_re1(sh.Solver.from_surface(str(path), dx, support="fixed")),
+                   centre_and_re1(sh.Solver.sphere((0, 0, 0), 1.0, dx, support="fixed")))
     return out
 
 
