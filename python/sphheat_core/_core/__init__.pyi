@@ -339,9 +339,9 @@ class Solver:
         >>> s = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.2)
         >>> s.set_convection("all", alpha=1.0, ambient=0.0)
         >>> s.temperature = 1.0
-        >>> s.advance(t_end=0.1, dt=0.01)
+        >>> s.advance(t_end=0.1, dt=0.005)        # below s.gershgorin_dt() = 0.0056 (compact supports)
         >>> s.time, s.steps_taken
-        (0.1, 10)
+        (0.1, 20)
         """
     def clear_class_overrides(self) -> None:
         """
@@ -695,7 +695,7 @@ class Solver:
         >>> s.temperature = 1000.0
         >>> s.advance(t_end=10.0, dt=1.0, integrator="theta")
         >>> print(f"{s.temperature.mean():.1f} K, {s.integrator_stats['max_nonlinear_iterations']} iterations at most")
-        992.4 K, 3 iterations at most
+        990.1 K, 3 iterations at most
         """
     @typing.overload
     def set_radiation(self, patches: str, emissivity: typing.SupportsFloat | typing.SupportsIndex, ambient: typing.SupportsFloat | typing.SupportsIndex) -> None:
