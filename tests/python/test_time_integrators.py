@@ -28,8 +28,9 @@ def semi_discrete_exact(s: sh.Solver, t0: np.ndarray, t: float) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def case_r():
-    """Case R at dx = 0.1 (9261 particles), its Euler limit and the semi-discrete exact solution at T_END."""
-    s = cube("R", "positive", dx=0.1)
+    """Case R at dx = 0.1 (9261 particles), its Euler limit and the semi-discrete exact solution at T_END.
+    The fixed 2h support: the orders and errors below are its measured figures."""
+    s = cube("R", "positive", dx=0.1, support="fixed")
     return s, s.stable_dt(), semi_discrete_exact(s, np.ones(s.n_particles), T_END)
 
 
@@ -155,7 +156,7 @@ def test_rkl2_is_stable_at_50x_the_euler_limit(case_r):
 @pytest.mark.parametrize("name", ["euler", "rk2"])
 def test_explicit_dt_above_the_limit_is_refused(name):
     """The message names the limit and the integrators that take the step."""
-    s = cube("R", "positive", dx=0.2)
+    s = cube("R", "positive", dx=0.2, support="fixed")  # its limit, 0.02..., is the fixed support's
     with pytest.raises(ValueError, match=r"exceeds the forward Euler stability limit 0\.02.*'rkl2'.*'theta'"):
         s.advance(1.0, 2.0 * s.stable_dt(), integrator=name)
 
