@@ -63,8 +63,10 @@ def test_steady_state_is_the_long_time_limit_of_stepping():
 
 def test_steady_all_flux_cases():
     """All-flux problems: a net input has no steady state; zero net input needs a reference level
-    and then gives the exact linear profile (q = 1 in at x-, out at x+: T' = -1)."""
-    s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.2)
+    and then gives the exact linear profile (q = 1 in at x-, out at x+: T' = -1). The fixed 2h
+    support: 1.99 W is its discrete net input (the compact default's is 2.88 W at this dx, for
+    1 W through the face; see the report of branch compactdefault)."""
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.2, support="fixed")
     s.set_flux("x-", 1.0)
     with pytest.raises(ValueError, match=r"no steady state exists: .* net heat input is 1\.99.* W"):
         s.solve_steady()
