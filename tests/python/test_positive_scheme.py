@@ -154,11 +154,14 @@ def test_paper_case_n_beats_paper_figures():
 
 def test_heat_balance_closes_as_dx_falls():
     """Case N, unit flux into all six faces of area 4: the heat gained, weighted by trapezoidal
-    volumes, should grow at rate 24. The gap falls with dx: measured 1.745 / 0.498 at dx = 0.2 / 0.1
-    over t = 0.1 (examples/heat_balance.py)."""
+    volumes, should grow at rate 24. With the fixed 2h support the gap falls with dx: measured
+    1.745 / 0.498 at dx = 0.2 / 0.1 over t = 0.1 (examples/heat_balance.py)."""
     import heat_balance  # examples/, on the path through conftest
     gaps = [abs(rate - 24.0) for _, rate in heat_balance.main(["--dx", "0.2", "0.1", "--t-end", "0.1"])]
-    assert gaps[1] < 0.5 * gaps[0], gaps
+    # With the default compact supports the balance closes to round-off at both dx (measured
+    # 1.2e-11 and 1.5e-11, so the gap no longer falls with dx); the bound is 1.5x the larger
+    # (the fixed 2h support's 1.745 / 0.498 are the figures above).
+    assert max(gaps) < 1.5 * 1.52e-11, gaps
 
 
 def test_results_do_not_depend_on_threads():

@@ -24,7 +24,7 @@ RHO_C = RHO * C
 
 def slab(dx: float, threads: int = 0) -> sh.Solver:
     """[0, L] x [0, 4 dx]^2 with radiation on x+; the y and z faces are insulated, so the field is 1-D."""
-    s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 4 * dx, 4 * dx), dx=dx, threads=threads)
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 4 * dx, 4 * dx), dx=dx, threads=threads, support="fixed")
     s.set_material(rho=RHO, c=C, conductivity=LAM)
     s.set_radiation("x+", emissivity=EPS, ambient=TA)
     s.temperature = T0
@@ -67,7 +67,7 @@ def test_small_biot_body_follows_the_lumped_ode():
     ref = lumped(np.array([0.0, 300.0]), T0, TA, EPS, RHO_C, 0.05 / 6)[-1]
     errs = []
     for dt in (20.0, 10.0, 5.0):
-        s = sh.Solver.box(lower=(0, 0, 0), upper=(0.05, 0.05, 0.05), dx=0.0125)
+        s = sh.Solver.box(lower=(0, 0, 0), upper=(0.05, 0.05, 0.05), dx=0.0125, support="fixed")
         s.set_material(rho=RHO, c=C, conductivity=2e4)
         s.set_radiation("all", emissivity=EPS, ambient=TA)
         s.temperature = T0
@@ -179,7 +179,7 @@ T1, Q, ALPHA_C, T_CONV, T_RAD = 1200.0, 2e5, 15.0, 350.0, 300.0
 
 def steady_slab_solver(dx: float) -> sh.Solver:
     """T = T1 on x-, convection and radiation on x+, a source Q; insulated elsewhere."""
-    s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 4 * dx, 4 * dx), dx=dx)
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 4 * dx, 4 * dx), dx=dx, support="fixed")
     s.set_material(rho=RHO, c=C, conductivity=LAM)
     s.set_temperature("x-", T1)
     s.set_convection("x+", alpha=ALPHA_C, ambient=T_CONV)
@@ -224,7 +224,7 @@ def test_steady_state_is_the_long_time_limit_with_radiation():
 def insulator() -> sh.Solver:
     """A low-conductivity slab (lambda = 0.5, rho c = 1e6) at 1500 K radiating into 300 K: here
     radiation (h_rad = 4 sigma T^3 = 766 W/(m^2 K)) dominates the face rows of A."""
-    s = sh.Solver.box(lower=(0, 0, 0), upper=(0.1, 0.04, 0.04), dx=0.01)
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(0.1, 0.04, 0.04), dx=0.01, support="fixed")
     s.set_material(rho=1000.0, c=1000.0, conductivity=0.5)
     s.set_radiation("x+", emissivity=1.0, ambient=300.0)
     s.temperature = 1500.0
@@ -287,7 +287,7 @@ def test_results_do_not_depend_on_the_thread_count():
         assert np.array_equal(out[0], out[1]), name
     out = []
     for threads in (1, 2):
-        s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 0.04, 0.04), dx=0.01, threads=threads)
+        s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 0.04, 0.04), dx=0.01, threads=threads, support="fixed")
         s.set_material(rho=RHO, c=C, conductivity=LAM)
         s.set_temperature("x-", T1)
         s.set_radiation("x+", emissivity=EPS, ambient=T_RAD)
@@ -302,7 +302,7 @@ def test_radiation_adds_to_a_flux_and_a_later_condition_replaces_it():
     (direct solve); set_flux afterwards removes the radiation (the steady field is then linear with
     slope q / lambda)."""
     q = 2e4
-    s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 0.04, 0.04), dx=0.01)
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 0.04, 0.04), dx=0.01, support="fixed")
     s.set_material(rho=RHO, c=C, conductivity=LAM)
     s.set_temperature("x-", T1)
     s.set_flux("x+", q)
@@ -341,7 +341,7 @@ def test_negative_temperature_at_a_radiating_particle_is_an_error():
     """Heat drawn out of a face at 2e5 W/m^2 from 5 K drives its particles below 0 K: the run stops
     with RuntimeError naming the particle, its position, the patch and the time. A negative
     initial field is refused at the first step."""
-    s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 0.04, 0.04), dx=0.01)
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 0.04, 0.04), dx=0.01, support="fixed")
     s.set_material(rho=RHO, c=C, conductivity=LAM)
     s.set_flux("x+", -2e5)
     s.set_radiation("x+", emissivity=EPS, ambient=TA)
@@ -406,7 +406,7 @@ def test_case_file_radiation_equals_the_python_solver(tmp_path):
     r = subprocess.run([shutil.which("sphheat"), "run", str(case), "--out", str(out), "--quiet"], capture_output=True,
                        text=True, timeout=600)
     assert r.returncode == 0, r.stderr
-    s = sh.Solver.box(lower=(0, 0, 0), upper=(0.1, 0.04, 0.04), dx=0.01)
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(0.1, 0.04, 0.04), dx=0.01, support="fixed")
     s.set_material(rho=RHO, c=C, conductivity=LAM)
     s.set_convection("x+", alpha=15.0, ambient=300.0)
     s.set_radiation("x+", emissivity=0.8, ambient=300.0)
