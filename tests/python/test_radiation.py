@@ -406,7 +406,7 @@ def test_case_file_radiation_equals_the_python_solver(tmp_path):
     r = subprocess.run([shutil.which("sphheat"), "run", str(case), "--out", str(out), "--quiet"], capture_output=True,
                        text=True, timeout=600)
     assert r.returncode == 0, r.stderr
-    s = sh.Solver.box(lower=(0, 0, 0), upper=(0.1, 0.04, 0.04), dx=0.01, support="fixed")
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(0.1, 0.04, 0.04), dx=0.01)
     s.set_material(rho=RHO, c=C, conductivity=LAM)
     s.set_convection("x+", alpha=15.0, ambient=300.0)
     s.set_radiation("x+", emissivity=0.8, ambient=300.0)
