@@ -64,6 +64,8 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--dx", type=float, default=0.05)
     ap.add_argument("--t-end", type=float, nargs="+", default=[0.2, 2.0])
     ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--support", default="fixed", choices=["fixed", "compact"],
+                    help="the fixed 2h support (default here: the targets and tables were measured with it)")
     ap.add_argument("--min-dt", type=float, default=2e-4, help="smallest step tried")
     ap.add_argument("--only", nargs="+", default=[n for n, _ in INTEGRATORS], choices=[n for n, _ in INTEGRATORS],
                     help="integrators to run")
@@ -72,7 +74,7 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--factor", type=float, default=2.0, help="dt is divided by this between trials")
     ap.add_argument("--max-dt", type=float, default=0.0, help="largest trial dt (0: the largest accepted)")
     args = ap.parse_args(argv)
-    s = paper_solver("R", dx=args.dx, threads=args.threads)
+    s = paper_solver("R", dx=args.dx, threads=args.threads, support=args.support)
     limit = s.stable_dt()
     print(f"case R, dx = {args.dx}, {s.n_particles} particles, {s.threads} threads, stable_dt = {limit:.4g}")
     rows = []
