@@ -305,9 +305,12 @@ scheme : str, optional
     hyperviscosity).
 damping : float, optional
     ``beta`` of the damped scheme (default 0.005, dimensionless, >= 0).
-support : {"fixed", "compact"}, optional
-    The positive scheme's stencil support: ``"fixed"`` (every stencil over the kernel support
-    ``2h``, the default) or ``"compact"`` (each particle's smallest feasible support, at most ``2h``).
+support : {"compact", "fixed"}, optional
+    The positive scheme's stencil support: ``"compact"`` (the default: each particle's smallest
+    feasible support, at most ``2h``; on a lattice the 7-point stencil) or ``"fixed"`` (every
+    stencil over the kernel support ``2h``). Compact stencils are more accurate at equal ``dx``
+    and cheaper a step, but their provable step ``gershgorin_dt()`` is smaller (about ``dx**2/6``
+    on a lattice): take ``dt`` from it, or use ``integrator="rkl2"`` or ``"theta"``.
 
 Raises
 ------
@@ -559,7 +562,7 @@ Examples
 >>> s.temperature = 1000.0
 >>> s.advance(t_end=10.0, dt=1.0, integrator="theta")
 >>> print(f"{s.temperature.mean():.1f} K, {s.integrator_stats['max_nonlinear_iterations']} iterations at most")
-992.4 K, 3 iterations at most
+990.1 K, 3 iterations at most
 )doc";
 
 constexpr const char* temperature = R"doc(Temperatures, K: numpy.ndarray, shape (N,).
@@ -632,9 +635,9 @@ Examples
 >>> s = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.2)
 >>> s.set_convection("all", alpha=1.0, ambient=0.0)
 >>> s.temperature = 1.0
->>> s.advance(t_end=0.1, dt=0.01)
+>>> s.advance(t_end=0.1, dt=0.005)        # below s.gershgorin_dt() = 0.0056 (compact supports)
 >>> s.time, s.steps_taken
-(0.1, 10)
+(0.1, 20)
 )doc";
 
 constexpr const char* integrator_stats = R"doc(Counters of the integrator of the last `advance` (dict): steps, rate_evaluations (products A T), stages

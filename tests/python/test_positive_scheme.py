@@ -108,15 +108,19 @@ def rate_errors(dx):
 def test_truncation_error_falls_at_every_class():
     """Case R's exact solution (convection on every face, so non-zero mixed derivatives at edges
     and corners) in the semi-discrete equation: the rate error falls at second order inside and at
-    first order on faces, edges and corners. Measured at dx = 0.2 / 0.1 / 0.05: interior 0.0356 /
-    0.0104 / 0.0026, type I 0.107 / 0.059 / 0.031, type II 0.206 / 0.110 / 0.056."""
+    first order on faces, edges and corners. Measured with the default compact supports at
+    dx = 0.2 / 0.1: interior 0.0128 / 0.00326, type I 0.0367 / 0.0187, type II 0.0438 / 0.0238
+    (ratios 3.94, 1.96, 1.84); with the fixed 2h support at dx = 0.2 / 0.1 / 0.05: interior
+    0.0356 / 0.0104 / 0.0026, type I 0.107 / 0.059 / 0.031, type II 0.206 / 0.110 / 0.056."""
     coarse, fine = rate_errors(0.2), rate_errors(0.1)
     assert coarse[0] / fine[0] > 3.0
     assert coarse[1] / fine[1] > 1.7 and coarse[2] / fine[2] > 1.7
 
 
 def errors(case, dx, dt=1e-3, times=(0.001, 0.01, 0.05, 0.1, 0.2)):
-    s = paper_solver(case, dx=dx)
+    # The fixed 2h support: these are its measured figures, and dt = 1e-3 is within its Euler
+    # limit at h = 1.5 dx (the compact default's figures are in test_cli / docs/verification).
+    s = paper_solver(case, dx=dx, support="fixed")
     exact = sh.exact.case_r if case == "R" else sh.exact.case_n
     out = []
     for t in times:
@@ -150,11 +154,14 @@ def test_paper_case_n_beats_paper_figures():
 
 def test_heat_balance_closes_as_dx_falls():
     """Case N, unit flux into all six faces of area 4: the heat gained, weighted by trapezoidal
-    volumes, should grow at rate 24. The gap falls with dx: measured 1.745 / 0.498 at dx = 0.2 / 0.1
-    over t = 0.1 (examples/heat_balance.py)."""
+    volumes, should grow at rate 24. With the fixed 2h support the gap falls with dx: measured
+    1.745 / 0.498 at dx = 0.2 / 0.1 over t = 0.1 (examples/heat_balance.py)."""
     import heat_balance  # examples/, on the path through conftest
     gaps = [abs(rate - 24.0) for _, rate in heat_balance.main(["--dx", "0.2", "0.1", "--t-end", "0.1"])]
-    assert gaps[1] < 0.5 * gaps[0], gaps
+    # With the default compact supports the balance closes to round-off at both dx (measured
+    # 1.2e-11 and 1.5e-11, so the gap no longer falls with dx); the bound is 1.5x the larger
+    # (the fixed 2h support's 1.745 / 0.498 are the figures above).
+    assert max(gaps) < 1.5 * 1.52e-11, gaps
 
 
 def test_results_do_not_depend_on_threads():

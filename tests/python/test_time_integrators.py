@@ -30,8 +30,9 @@ def semi_discrete_exact(s: sh.Solver, t0: np.ndarray, t: float) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def case_r():
-    """Case R at dx = 0.1 (9261 particles), its Euler limit and the semi-discrete exact solution at T_END."""
-    s = cube("R", "positive", dx=0.1)
+    """Case R at dx = 0.1 (9261 particles), its Euler limit and the semi-discrete exact solution at T_END.
+    The fixed 2h support: the orders and errors below are its measured figures."""
+    s = cube("R", "positive", dx=0.1, support="fixed")
     return s, s.stable_dt(), semi_discrete_exact(s, np.ones(s.n_particles), T_END)
 
 
@@ -101,7 +102,7 @@ def test_rkl2_order_at_10_to_40x_the_euler_limit_at_dx_005():
     within 0.25 of 2 and 0.15 of the measured one, the finest error bounded at 1.5x. A few minutes
     on a loaded machine."""
     from sphheat_core.paper import paper_solver
-    s = paper_solver("R", dx=0.05)
+    s = paper_solver("R", dx=0.05, support="fixed")  # the measured figures are the fixed 2h support's
     t_end = 1.0
     ref = run(s, t_end / 256, t_end, integrator="rkl2")
     limit = s.stable_dt()
@@ -157,7 +158,7 @@ def test_rkl2_is_stable_at_50x_the_euler_limit(case_r):
 @pytest.mark.parametrize("name", ["euler", "rk2"])
 def test_explicit_dt_above_the_limit_is_refused(name):
     """The message names the limit and the integrators that take the step."""
-    s = cube("R", "positive", dx=0.2)
+    s = cube("R", "positive", dx=0.2, support="fixed")  # its limit, 0.02..., is the fixed support's
     with pytest.raises(ValueError, match=r"exceeds the forward Euler stability limit 0\.02.*'rkl2'.*'theta'"):
         s.advance(1.0, 2.0 * s.stable_dt(), integrator=name)
 
