@@ -29,6 +29,7 @@ add_library(sphheat STATIC
   src/time/semi_discrete.cpp
   src/time/forcing.cpp
   src/time/boundary_forcing.cpp
+  src/time/step_kernel.cpp
   src/time/stepping.cpp
   src/time/stability.cpp
   src/time/integrator.cpp

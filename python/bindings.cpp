@@ -259,21 +259,23 @@ PYBIND11_MODULE(_core, m) {
                          const std::vector<int>& boundary_particle, const std::vector<int>& boundary_patch,
                          const Points& boundary_normal, const std::vector<std::string>& patch_names,
                          const std::string& kernel, const std::string& type_ii, int threads, const std::string& scheme,
-                         double damping, const std::string& support) {
+                         double damping, const std::string& support, const std::string& storage) {
                  SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping,
-                                 support_from_string(support)};
+                                 support_from_string(support), storage_from_string(storage)};
                  py::gil_scoped_release release;
                  return Solver(ParticleSet(positions, volumes, patch_names, boundary_particle, boundary_patch, boundary_normal), h, o);
              }),
              py::arg("positions"), py::arg("volumes"), py::arg("h"), py::arg("boundary_particle"),
              py::arg("boundary_patch"), py::arg("boundary_normal"), py::arg("patch_names"),
              py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
-             py::arg("scheme") = "positive", py::arg("damping") = 0.005, py::arg("support") = "fixed", doc::solver_init)
+             py::arg("scheme") = "positive", py::arg("damping") = 0.005, py::arg("support") = "fixed",
+             py::arg("storage") = "float64", doc::solver_init)
         .def_static("box", [](const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx, double h_over_dx,
                               const std::string& kernel, const std::string& type_ii, int threads, const std::string& volumes,
-                              const std::string& scheme, double damping, const std::string& support) {
+                              const std::string& scheme, double damping, const std::string& support,
+                              const std::string& storage) {
                         SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping,
-                                        support_from_string(support)};
+                                        support_from_string(support), storage_from_string(storage)};
                         const BoxVolumes v = box_volumes_from_string(volumes);
                         py::gil_scoped_release release;
                         return Solver::box(lower, upper, dx, h_over_dx, o, v);
@@ -281,7 +283,7 @@ PYBIND11_MODULE(_core, m) {
                     py::arg("lower"), py::arg("upper"), py::arg("dx"), py::arg("h_over_dx") = 1.5,
                     py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
                     py::arg("volumes") = "uniform", py::arg("scheme") = "positive", py::arg("damping") = 0.005,
-                    py::arg("support") = "fixed", doc::box)
+                    py::arg("support") = "fixed", py::arg("storage") = "float64", doc::box)
         .def_static("from_shape", [](const ShapeHolder& shape, double dx, double h_over_dx, const std::string& kernel,
                                      const std::string& type_ii, int threads, const std::string& scheme, double damping,
                                      double interior_depth) {
@@ -477,6 +479,7 @@ PYBIND11_MODULE(_core, m) {
         .def_property_readonly("scheme", [](const Solver& s) { return to_string(s.options().scheme); }, doc::scheme)
         .def_property_readonly("damping", [](const Solver& s) { return s.options().damping; }, doc::damping)
         .def_property_readonly("support", [](const Solver& s) { return to_string(s.options().support); }, doc::support)
+        .def_property_readonly("storage", [](const Solver& s) { return to_string(s.options().storage); }, doc::storage)
         .def_property_readonly("positions", [](const Solver& s) { return s.particles().positions(); }, doc::positions)
         .def_property_readonly("volumes", [](const Solver& s) { return s.particles().volumes(); }, doc::volumes)
         .def_property_readonly("patch_names", [](const Solver& s) { return s.particles().patch_names(); }, doc::patch_names)

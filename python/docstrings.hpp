@@ -308,6 +308,12 @@ damping : float, optional
 support : {"fixed", "compact"}, optional
     The positive scheme's stencil support: ``"fixed"`` (every stencil over the kernel support
     ``2h``, the default) or ``"compact"`` (each particle's smallest feasible support, at most ``2h``).
+storage : {"float64", "float32"}, optional
+    How the positive scheme's explicit step reads its matrix ``A``: in double (``"float64"``, the
+    default) or with its values stored as float and accumulated in double (``"float32"``: less
+    memory traffic a step, results within about 1e-7 relative of float64's; see the manual's
+    performance page). The matrix handed out stays double. ``"float32"`` needs
+    ``scheme="positive"``.
 
 Raises
 ------
@@ -341,7 +347,7 @@ dx : float
     Lattice spacing, m (> 0).
 h_over_dx : float, optional
     Smoothing length in units of ``dx`` (default 1.5, the paper's).
-kernel, type_ii, threads, scheme, damping
+kernel, type_ii, threads, scheme, damping, support, storage
     As for the general constructor ``Solver(...)``.
 volumes : str, optional
     ``"uniform"`` (default, the paper's: ``dx^3`` each) or ``"trapezoid"`` (halved once per
@@ -697,6 +703,7 @@ constexpr const char* threads = R"doc(Number of OpenMP threads the solver uses (
 constexpr const char* type_ii = R"doc(Type II neighbours, ``"known"`` or ``"all"`` (str).)doc";
 constexpr const char* scheme = R"doc(The discretisation, ``"positive"``, ``"paper"`` or ``"damped"`` (str).)doc";
 constexpr const char* support = R"doc(The positive scheme's stencil support, ``"fixed"`` (2h) or ``"compact"`` (each particle's smallest feasible support) (str).)doc";
+constexpr const char* storage = R"doc(How the explicit step reads the positive scheme's matrix, ``"float64"`` or ``"float32"`` (values as float, accumulated in double) (str).)doc";
 constexpr const char* damping = R"doc(``beta`` of the damped scheme (float, dimensionless).)doc";
 constexpr const char* positions = R"doc(Particle positions, m: numpy.ndarray, shape (N, 3).)doc";
 constexpr const char* volumes = R"doc(Particle volumes, m^3: numpy.ndarray, shape (N,).)doc";

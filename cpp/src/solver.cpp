@@ -73,6 +73,9 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
     options_.threads = resolve_thread_count(options_.threads);
     if (!(options_.damping >= 0.0) || !std::isfinite(options_.damping))
         throw std::invalid_argument("damping = " + fmt(options_.damping) + " must be finite and >= 0");
+    if (options_.storage == Storage::float32 && options_.scheme != Scheme::positive)
+        throw std::invalid_argument("storage 'float32' needs scheme 'positive' (the " + to_string(options_.scheme) +
+                                    " scheme steps with its operators in double)");
     kernel_ = make_kernel(options_.kernel);
     const int n = particles_.size();
     neighbours_ = find_neighbours(particles_.positions(), kernel_->support_factor() * h_, options_.threads);
@@ -418,6 +421,9 @@ void Solver::prepare() {
     p.threads = options_.threads;
     prepare_positive();
     build_forcing();
+    // The explicit step's float32 copy of A (step_kernel.hpp); the forcing keeps it in step.
+    if (options_.storage == Storage::float32) store_float_values(p);
+    else clear_float_values(p);
     stable_dt_ = -1.0;
     limits_at_ = Eigen::VectorXd();
     gershgorin_dt_ = options_.scheme == Scheme::positive ? sphheat::gershgorin_dt(p.direct, p.fixed) : -1.0;

@@ -27,6 +27,7 @@
 #include "sphheat/time/integrator.hpp"
 #include "sphheat/time/semi_discrete.hpp"
 #include "sphheat/time/steady_state.hpp"
+#include "sphheat/time/step_kernel.hpp"
 #include "sphheat/time/stepping.hpp"
 
 namespace sphheat {
@@ -56,6 +57,11 @@ struct SolverOptions {
     /// smallest feasible support within 2h (compact); see PositiveLaplacianOptions::compact and
     /// docs/performance.md (compact is faster and more accurate, but needs smaller steps).
     Support support = Support::fixed;
+    /// Positive scheme: how the explicit step reads A (step_kernel.hpp): in double (float64, the
+    /// default) or its values as float, accumulated in double (float32). The matrix the API hands
+    /// out (semi_discrete()) stays double; implicit integrators use it. float32 with another
+    /// scheme is refused.
+    Storage storage = Storage::float64;
 };
 
 /// Transient heat conduction rho c dT/dt = div(Lambda grad T) + Q on a particle cloud with the

@@ -1,4 +1,5 @@
 #include "sphheat/time/boundary_forcing.hpp"
+#include "sphheat/time/step_kernel.hpp"
 
 #include <algorithm>
 #include <sstream>
@@ -147,6 +148,7 @@ void BoundaryForcing::apply(SemiDiscrete& p, double time, const Eigen::VectorXd&
             double& a = val[diag_index_[static_cast<size_t>(i)]];
             if (a != v) {
                 a = v;
+                refresh_float_row(p, i);  // the float32 step's copy (a no-op without one)
                 changed = true;
             }
         }

@@ -7,6 +7,7 @@
 #include "sphheat/parallel.hpp"
 #include "sphheat/time/forcing.hpp"
 #include "sphheat/time/stability.hpp"
+#include "sphheat/time/step_kernel.hpp"
 
 namespace sphheat {
 
@@ -51,15 +52,22 @@ int Rk2Integrator::step(SemiDiscrete& p, double time, Eigen::VectorXd& t, double
     // Stage times t and t + dt; with imposed temperatures g(stage time) this is Heun's method on
     // the free particles' ODE, whose b(t) carries g (see at_stage).
     at_stage(p, time, t);
-    apply_rate(p, t, work_.q, work_.tmp, k1_, true);
-    const int threads = resolve_thread_count(p.threads);
+    if (has_fused_kernel(p)) {
+        // One pass a stage (step_kernel.hpp): the same arithmetic as the two-pass form below.
+        fused_rate_update(p, t, k1_, dt, y_);
+        at_stage(p, time + dt, y_);
+        fused_heun_finish(p, y_, k1_, dt, t);
+    } else {
+        apply_rate(p, t, work_.q, work_.tmp, k1_, true);
+        const int threads = resolve_thread_count(p.threads);
 #pragma omp parallel for schedule(static) num_threads(threads)
-    for (int i = 0; i < n; ++i) y_[i] = t[i] + dt * k1_[i];
-    at_stage(p, time + dt, y_);
-    apply_rate(p, y_, work_.q, work_.tmp, k2_, true);
+        for (int i = 0; i < n; ++i) y_[i] = t[i] + dt * k1_[i];
+        at_stage(p, time + dt, y_);
+        apply_rate(p, y_, work_.q, work_.tmp, k2_, true);
 #pragma omp parallel for schedule(static) num_threads(threads)
-    for (int i = 0; i < n; ++i)
-        t[i] = p.fixed[static_cast<size_t>(i)] ? p.fixed_value[i] : t[i] + 0.5 * dt * (k1_[i] + k2_[i]);
+        for (int i = 0; i < n; ++i)
+            t[i] = p.fixed[static_cast<size_t>(i)] ? p.fixed_value[i] : t[i] + 0.5 * dt * (k1_[i] + k2_[i]);
+    }
     stats_.steps += 1;
     stats_.rate_evaluations += 2;
     stats_.stages = 2;
@@ -114,10 +122,15 @@ int Rkl2Integrator::step(SemiDiscrete& p, double time, Eigen::VectorXd& t, doubl
     const int threads = resolve_thread_count(p.threads);
 
     y0_ = t;
-    apply_rate(p, y0_, work_.q, work_.tmp, f0_, true);
     const double mu1 = b[1] * w1;
+    const bool fused = has_fused_kernel(p);  // one pass a stage (step_kernel.hpp), same arithmetic
+    if (fused) {
+        fused_rate_update(p, y0_, f0_, mu1 * dt, y1_);
+    } else {
+        apply_rate(p, y0_, work_.q, work_.tmp, f0_, true);
 #pragma omp parallel for schedule(static) num_threads(threads)
-    for (int i = 0; i < n; ++i) y1_[i] = y0_[i] + mu1 * dt * f0_[i];
+        for (int i = 0; i < n; ++i) y1_[i] = y0_[i] + mu1 * dt * f0_[i];
+    }
     // y2_ holds Y_{j-2}, y1_ Y_{j-1}; the new stage is written into y2_ and the roles swapped.
     y2_ = y0_;
     // Stage times c_j dt: the recursion applied to dy/dt = 1, c_0 = 0, c_1 = mu~_1.
@@ -130,10 +143,14 @@ int Rkl2Integrator::step(SemiDiscrete& p, double time, Eigen::VectorXd& t, doubl
         const double mut = mu * w1;
         const double gat = -(1.0 - b[k - 1]) * mut;
         at_stage(p, time + c_last * dt, y1_);
-        apply_rate(p, y1_, work_.q, work_.tmp, f_, true);
+        if (fused) {
+            fused_rkl2_stage(p, y1_, y2_, y0_, f0_, mu, nu, mut, gat, dt);
+        } else {
+            apply_rate(p, y1_, work_.q, work_.tmp, f_, true);
 #pragma omp parallel for schedule(static) num_threads(threads)
-        for (int i = 0; i < n; ++i)
-            y2_[i] = mu * y1_[i] + nu * y2_[i] + (1.0 - mu - nu) * y0_[i] + mut * dt * f_[i] + gat * dt * f0_[i];
+            for (int i = 0; i < n; ++i)
+                y2_[i] = mu * y1_[i] + nu * y2_[i] + (1.0 - mu - nu) * y0_[i] + mut * dt * f_[i] + gat * dt * f0_[i];
+        }
         y1_.swap(y2_);
         const double c = mu * c_last + nu * c_prev + mut + gat;
         c_prev = c_last;

@@ -38,6 +38,12 @@ struct SemiDiscrete {
     /// flux output. Rows of fixed particles are empty.
     SparseRowMatrix direct;
     Eigen::VectorXd direct_b;    ///< N boundary-data terms (prescribed flux, ambient) / (rho c)
+    /// Optional float32 copy of `direct` for the explicit step (storage "float32", step_kernel.hpp;
+    /// empty: the step reads `direct` in double): direct's values rounded to float on its pattern,
+    /// 0 on the diagonal, and the N row sums of `direct` in double. Kept in step with `direct`
+    /// by refresh_float_row when a forcing changes a diagonal.
+    std::vector<float> direct_f;
+    Eigen::VectorXd direct_row_sum;  ///< N row sums of direct (with direct_f only)
     std::vector<char> fixed;     ///< N flags: 1 at Dirichlet particles
     Eigen::VectorXd fixed_value; ///< N imposed temperatures (used where fixed)
     int threads = 0;

@@ -18,8 +18,9 @@ struct StepWorkspace {
 };
 
 /// Advances `t` by one forward Euler step of length dt: T <- T + dt (A T + b), then the imposed
-/// temperatures at fixed particles. One pass over the positive scheme's matrix, or two over the
-/// paper's operators; no allocation.
+/// temperatures at fixed particles. One fused pass over the positive scheme's matrix
+/// (fused_euler, step_kernel.hpp: rate, update and fixed rows together; float32 values when
+/// p.direct_f is set), or apply_rate then an update pass over the paper's operators; no allocation.
 /// \returns the index of the first particle whose new temperature is not finite, or -1
 /// (the state is then left at the new, non-finite values for inspection).
 int euler_step(const SemiDiscrete& p, Eigen::VectorXd& t, StepWorkspace& w, double dt);
