@@ -114,8 +114,9 @@ class Child:
 
     def close(self):
         self.p.stdin.write(json.dumps(dict(do="quit")) + "\n")
-        self.p.stdin.flush()
+        self.p.stdin.close()
         self.p.wait()
+        self.p.stdout.close()
 
 
 def step_bytes(n, nnz, storage):

@@ -42,11 +42,12 @@ def test_euler_step_equals_a_t_plus_b_bit_for_bit(support):
     s.set_source(np.linspace(-1.0, 1.0, s.n_particles))
     x = s.positions
     t0 = 1.0 + 0.3 * np.sin(3 * x[:, 0]) * np.cos(2 * x[:, 1]) + 0.2 * x[:, 2] ** 2
+    fixed = s.patch_particles("x-")
+    t0[fixed] = 0.5  # a step starts from the imposed values (the Solver writes them first)
     s.temperature = t0
     a, b = s.semi_discrete_operator()
     dt = s.gershgorin_dt()
     expected = t0 + dt * (a @ t0 + b)
-    fixed = s.patch_particles("x-")
     expected[fixed] = 0.5
     s.step(dt)
     assert np.array_equal(s.temperature, expected)
@@ -84,18 +85,20 @@ def test_float32_stays_near_float64_on_case_r(integrator):
         out[storage] = (s.temperature, sh.error_measures(s.temperature, sh.exact.case_r(s.positions, 0.2)))
     diff = np.max(np.abs(out["float32"][0] - out["float64"][0]))
     assert 0.0 < diff < BOUND[integrator]
-    re1_64, re1_32 = out["float64"][1][0], out["float32"][1][0]
-    assert abs(re1_32 - re1_64) < 1e-3 * re1_64
+    # Re1 (about 3e-4 to 9e-4 here) moved by at most 2.7e-13 (measured); bound 1.5x.
+    assert abs(out["float32"][1][0] - out["float64"][1][0]) < 1.5 * 2.7e-13
 
 
-# Largest abs(T_float32 - T_float64), K, case R, dx = 0.1, compact, t = 0.2; measured: euler
-# 2.2e-9, rk2 2.2e-9, rkl2 2.2e-9 (filled in below from the measurement); bounds 1.5x.
-BOUND = dict(euler=1.5 * 2.2e-9, rk2=1.5 * 2.2e-9, rkl2=1.5 * 2.2e-9)
+# Largest abs(T_float32 - T_float64), K, case R (T from 1 towards 0), dx = 0.1, compact supports,
+# t = 0.2: measured 2.25e-13 (euler), 2.24e-13 (rk2), 2.25e-13 (rkl2); bounds 1.5x. The float
+# rounding touches only the differences T_j - T_i (step_kernel.hpp), so it stays near round-off.
+BOUND = dict(euler=1.5 * 2.25e-13, rk2=1.5 * 2.25e-13, rkl2=1.5 * 2.25e-13)
 
 
 def test_float32_follows_a_changing_operator():
     """An alpha table changes A's diagonal every stage: the float copy's row sums follow it (a stale
-    copy would keep alpha = 1 and differ by about 1e-2 here). Measured difference: see the bound."""
+    copy would keep alpha = 1: the constant-alpha run differs by 0.28 K). Measured difference
+    1.66e-13 K; bound 1.5x."""
     out = []
     for storage in ("float64", "float32"):
         s = case(dx=0.2, storage=storage)
@@ -106,7 +109,7 @@ def test_float32_follows_a_changing_operator():
     assert np.max(np.abs(out[1] - out[0])) < TABLE_BOUND
 
 
-TABLE_BOUND = 1.5 * 1e-9
+TABLE_BOUND = 1.5 * 1.66e-13
 
 
 def test_step_kernel_benchmark_runs(capsys):
