@@ -115,6 +115,12 @@ class Solver:
     support : {"fixed", "compact"}, optional
         The positive scheme's stencil support: ``"fixed"`` (every stencil over the kernel support
         ``2h``, the default) or ``"compact"`` (each particle's smallest feasible support, at most ``2h``).
+    storage : {"float64", "float32"}, optional
+        How the positive scheme's explicit step reads its matrix ``A``: in double (``"float64"``, the
+        default) or with its values stored as float and accumulated in double (``"float32"``: less
+        memory traffic a step, results within about 1e-7 relative of float64's; see the manual's
+        performance page). The matrix handed out stays double. ``"float32"`` needs
+        ``scheme="positive"``.
     
     Raises
     ------
@@ -133,7 +139,7 @@ class Solver:
     125
     """
     @staticmethod
-    def box(lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, volumes: str = 'uniform', scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'fixed') -> Solver:
+    def box(lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, volumes: str = 'uniform', scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'fixed', storage: str = 'float64') -> Solver:
         """
         A solver on a box lattice.
         
@@ -148,7 +154,7 @@ class Solver:
             Lattice spacing, m (> 0).
         h_over_dx : float, optional
             Smoothing length in units of ``dx`` (default 1.5, the paper's).
-        kernel, type_ii, threads, scheme, damping
+        kernel, type_ii, threads, scheme, damping, support, storage
             As for the general constructor ``Solver(...)``.
         volumes : str, optional
             ``"uniform"`` (default, the paper's: ``dx^3`` each) or ``"trapezoid"`` (halved once per
@@ -262,7 +268,7 @@ class Solver:
         ValueError
             for a non-positive radius, dx larger than the sphere, or a bad option.
         """
-    def __init__(self, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], volumes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], h: typing.SupportsFloat | typing.SupportsIndex, boundary_particle: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_patch: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], patch_names: collections.abc.Sequence[str], kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'fixed') -> None:
+    def __init__(self, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], volumes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], h: typing.SupportsFloat | typing.SupportsIndex, boundary_particle: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_patch: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], patch_names: collections.abc.Sequence[str], kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'fixed', storage: str = 'float64') -> None:
         """
         A solver on a particle cloud; the parameters are listed under ``Solver``.
         """
@@ -931,6 +937,11 @@ class Solver:
     def steps_taken(self) -> int:
         """
         Number of time steps taken so far (int).
+        """
+    @property
+    def storage(self) -> str:
+        """
+        How the explicit step reads the positive scheme's matrix, ``"float64"`` or ``"float32"`` (values as float, accumulated in double) (str).
         """
     @property
     def support(self) -> str:
