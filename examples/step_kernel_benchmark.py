@@ -20,7 +20,8 @@ Before the timing, every child runs 20 steps of euler, rk2 and rkl2 from T = 1 a
 compares the final fields: float64 against the older build (``--old``: expected identical bits),
 float32 against float64 (the float rounding), and 1 against 2 threads.
 
-Run:  python examples/step_kernel_benchmark.py [--old SITE_DIR] [--dx 0.05] [--rounds 9]
+Run:  python examples/step_kernel_benchmark.py [--old SITE_DIR] [--dx 0.05] [--rounds 9] [--threads 2]
+      [--skip-check]
       (SITE_DIR: an older sphheat_core installed with ``pip install --target SITE_DIR``)
       python examples/step_kernel_benchmark.py --dx 0.2 --rounds 2 --steps 5   (quick)
 """
@@ -133,6 +134,7 @@ def main(argv=None) -> dict:
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--old", default=None, help="site dir of an older sphheat_core (pip install --target)")
     ap.add_argument("--triad-n", type=int, default=1 << 24)
+    ap.add_argument("--skip-check", action="store_true", help="time only (no comparison of the fields)")
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
@@ -145,8 +147,9 @@ def main(argv=None) -> dict:
     children = [Child(sp, args.old) for sp in specs]
     # Same results: 20 steps of each integrator from T = 1.
     checks = {}
-    fields = {(c.spec["body"], c.spec["storage"]): c.ask(dict(do="check", steps=20)) for c in children}
-    for body in ("lattice", "jittered"):
+    fields = {} if args.skip_check else {(c.spec["body"], c.spec["storage"]): c.ask(dict(do="check", steps=20))
+                                         for c in children}
+    for body in ("lattice", "jittered") if fields else ():
         f64 = fields[(body, "float64")]
         for key in f64:
             integ, threads = key.split("/")
@@ -163,9 +166,10 @@ def main(argv=None) -> dict:
     times = {id(c): [] for c in children}
     cpus = {id(c): [] for c in children}
     triads = []
-    for _ in range(args.rounds):
+    for r in range(args.rounds):
         triads.append(_core.triad_bandwidth(n=args.triad_n, repeats=5, threads=args.threads))
-        for c in children:
+        # Each round starts at the next child, so that no configuration always follows the triad.
+        for c in children[r % len(children):] + children[:r % len(children)]:
             r = c.ask(dict(do="step", steps=args.steps))
             times[id(c)].append(r["wall"])
             cpus[id(c)].append(r["cpu"])

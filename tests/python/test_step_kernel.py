@@ -95,6 +95,22 @@ def test_float32_stays_near_float64_on_case_r(integrator):
 BOUND = dict(euler=1.5 * 2.25e-13, rk2=1.5 * 2.25e-13, rkl2=1.5 * 2.25e-13)
 
 
+def test_float32_on_the_jittered_cube():
+    """Where the weights are not exact in float (the lattice's compact 1/dx^2 are): case R on the
+    jittered cube, dx = 0.2, to t = 0.2 (47 steps). Measured largest difference 3.45e-9 K and Re1
+    moving by 6.3e-11; bounds 1.5x."""
+    out = {}
+    for storage in ("float64", "float32"):
+        s = step_kernel_benchmark.jittered_solver(sh, 0.2, 2, dict(support="compact", storage=storage))
+        s.set_convection("all", alpha=1.0, ambient=0.0)
+        s.temperature = np.ones(s.n_particles)
+        n = int(np.ceil(0.2 / s.gershgorin_dt() - 1e-9))
+        s.advance(0.2, 0.2 / n)
+        out[storage] = (s.temperature, sh.error_measures(s.temperature, sh.exact.case_r(s.positions, 0.2))[0])
+    assert 0.0 < np.max(np.abs(out["float32"][0] - out["float64"][0])) < 1.5 * 3.45e-9
+    assert abs(out["float32"][1] - out["float64"][1]) < 1.5 * 6.3e-11
+
+
 def test_float32_follows_a_changing_operator():
     """An alpha table changes A's diagonal every stage: the float copy's row sums follow it (a stale
     copy would keep alpha = 1: the constant-alpha run differs by 0.28 K). Measured difference
