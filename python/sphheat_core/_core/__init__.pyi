@@ -151,7 +151,7 @@ class Solver:
             Lattice spacing, m (> 0).
         h_over_dx : float, optional
             Smoothing length in units of ``dx`` (default 1.5, the paper's).
-        kernel, type_ii, threads, scheme, damping
+        kernel, type_ii, threads, scheme, damping, support, storage
             As for the general constructor ``Solver(...)``.
         volumes : str, optional
             ``"uniform"`` (default, the paper's: ``dx^3`` each) or ``"trapezoid"`` (halved once per
@@ -940,6 +940,11 @@ class Solver:
     def steps_taken(self) -> int:
         """
         Number of time steps taken so far (int).
+        """
+    @property
+    def storage(self) -> str:
+        """
+        How the explicit step reads the positive scheme's matrix, ``"float64"`` or ``"float32"`` (values as float, accumulated in double) (str).
         """
     @property
     def support(self) -> str:
