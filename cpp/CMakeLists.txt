@@ -25,6 +25,7 @@ add_library(sphheat STATIC
   src/discretisation/positive_rows.cpp
   src/discretisation/row_halo.cpp
   src/partition/curve_order.cpp
+  src/partition/particle_order.cpp
   src/discretisation/stencil_gradient.cpp
   src/time/semi_discrete.cpp
   src/time/forcing.cpp

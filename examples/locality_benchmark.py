@@ -9,7 +9,9 @@ four particle orders:
 - ``morton``: the shuffled cloud re-ordered along a Morton (Z-order) curve over the cells of side
   2h of the neighbour search (ties in a cell by the shuffled index);
 - ``cells``: the shuffled cloud re-ordered by those cells taken x fastest, then y, then z (the
-  order of the neighbour search's counting sort; ties by the shuffled index).
+  order of the neighbour search's counting sort; ties by the shuffled index);
+- ``lattice+inside``, ``shuffled+inside``: the lattice and the shuffled cloud handed over as they
+  are, with ``order="morton"``: the solver reorders inside and maps back at the API.
 
 All four solvers are built first; then each round times a fixed number of steps of each order
 in turn (at one common dt), so that the load of other jobs falls on every order alike.
@@ -17,9 +19,11 @@ Per order: set-up (construction and the operator; wall and CPU seconds), the ste
 the rounds; wall time, and the process's CPU time over its threads, which holds up better on a
 shared machine and still counts the stalls of cache misses), the mean column distance
 abs(i - j) of the operator's entries over N (how far a row reaches in memory), and the largest
-difference of the final field from the lattice order's, mapped back to the lattice order. With
-fixed supports that difference is round-off (the orders sum each stencil in another order); with
-compact supports it can be larger, as round-off can tip a particle's choice of support.
+difference of the final field from the lattice order's, mapped back to the lattice order. That
+difference is round-off (the orders sum the operator's rows in another order; each stencil sums
+over its neighbours in an order fixed by the geometry, so the stencils are the same bits). The
+reach of the ``+inside`` rows is that of the operator the solver steps with (its internal order),
+taken from the solver built on the Morton-reordered cloud, whose internal order is the same.
 
 Prints a Markdown table. OMP_WAIT_POLICY=passive unless set.
 
@@ -77,12 +81,12 @@ def permuted(cloud, perm: np.ndarray):
     return x[perm], vol[perm], inverse[p], patch, normal, names
 
 
-def build(cloud, h: float, threads: int, support: str):
+def build(cloud, h: float, threads: int, support: str, order: str = "given"):
     """A solver on the cloud with case R's conditions, its operator assembled; the set-up's wall
     and CPU seconds (construction and operator)."""
     x, vol, p, patch, normal, names = cloud
     t0, c0 = time.perf_counter(), time.process_time()
-    s = sh.Solver(x, vol, h, p, patch, normal, names, threads=threads, support=support)
+    s = sh.Solver(x, vol, h, p, patch, normal, names, threads=threads, support=support, order=order)
     s.set_convection("all", alpha=1.0, ambient=0.0)
     s.temperature = np.ones(s.n_particles)
     s.gershgorin_dt()  # assembles the operator
@@ -119,10 +123,17 @@ def main(argv=None):
     order_seconds = time.perf_counter() - t0
     assert np.array_equal(morton, shuffle[morton_order(shuffled_x, 2.0 * h)])  # C++ and NumPy agree
     cells = shuffle[cell_order(shuffled_x, 2.0 * h)]
-    orders = {"lattice": np.arange(n), "shuffled": shuffle, "morton": morton, "cells": cells}
+    orders = {"lattice": np.arange(n), "shuffled": shuffle, "morton": morton, "cells": cells,
+              "lattice+inside": np.arange(n), "shuffled+inside": shuffle}
     rows, solvers = {}, {}
     for name, perm in orders.items():
-        solvers[name], rows[name] = build(permuted(base, perm), h, args.threads, args.support)
+        inside = name.endswith("+inside")
+        solvers[name], rows[name] = build(permuted(base, perm), h, args.threads, args.support,
+                                          "morton" if inside else "given")
+    for name in ("lattice+inside", "shuffled+inside"):
+        # The solver's internal order is the Morton order of its cloud (ties by index); for both
+        # clouds it is the Morton-reordered cloud's order up to ties within a cell.
+        rows[name]["reach"] = rows["morton"]["reach"]
     # One dt for all (the smallest provable one), and the orders timed in turn in every round, so
     # that the load of other jobs falls on all of them alike.
     dt = min(s.gershgorin_dt() for s in solvers.values())

@@ -259,21 +259,24 @@ PYBIND11_MODULE(_core, m) {
                          const std::vector<int>& boundary_particle, const std::vector<int>& boundary_patch,
                          const Points& boundary_normal, const std::vector<std::string>& patch_names,
                          const std::string& kernel, const std::string& type_ii, int threads, const std::string& scheme,
-                         double damping, const std::string& support) {
+                         double damping, const std::string& support, const std::string& order) {
                  SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping,
                                  support_from_string(support)};
+                        o.order = particle_ordering_from_string(order);
                  py::gil_scoped_release release;
                  return Solver(ParticleSet(positions, volumes, patch_names, boundary_particle, boundary_patch, boundary_normal), h, o);
              }),
              py::arg("positions"), py::arg("volumes"), py::arg("h"), py::arg("boundary_particle"),
              py::arg("boundary_patch"), py::arg("boundary_normal"), py::arg("patch_names"),
              py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
-             py::arg("scheme") = "positive", py::arg("damping") = 0.005, py::arg("support") = "fixed", doc::solver_init)
+             py::arg("scheme") = "positive", py::arg("damping") = 0.005, py::arg("support") = "fixed",
+             py::arg("order") = "given", doc::solver_init)
         .def_static("box", [](const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx, double h_over_dx,
                               const std::string& kernel, const std::string& type_ii, int threads, const std::string& volumes,
-                              const std::string& scheme, double damping, const std::string& support) {
+                              const std::string& scheme, double damping, const std::string& support, const std::string& order) {
                         SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping,
                                         support_from_string(support)};
+                        o.order = particle_ordering_from_string(order);
                         const BoxVolumes v = box_volumes_from_string(volumes);
                         py::gil_scoped_release release;
                         return Solver::box(lower, upper, dx, h_over_dx, o, v);
@@ -281,11 +284,12 @@ PYBIND11_MODULE(_core, m) {
                     py::arg("lower"), py::arg("upper"), py::arg("dx"), py::arg("h_over_dx") = 1.5,
                     py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
                     py::arg("volumes") = "uniform", py::arg("scheme") = "positive", py::arg("damping") = 0.005,
-                    py::arg("support") = "fixed", doc::box)
+                    py::arg("support") = "fixed", py::arg("order") = "given", doc::box)
         .def_static("from_shape", [](const ShapeHolder& shape, double dx, double h_over_dx, const std::string& kernel,
                                      const std::string& type_ii, int threads, const std::string& scheme, double damping,
-                                     double interior_depth) {
+                                     double interior_depth, const std::string& order) {
                         SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping};
+                        o.order = particle_ordering_from_string(order);
                         CloudOptions c;
                         c.interior_depth = interior_depth;
                         py::gil_scoped_release release;
@@ -293,32 +297,36 @@ PYBIND11_MODULE(_core, m) {
                     },
                     py::arg("shape"), py::arg("dx"), py::arg("h_over_dx") = 1.5, py::arg("kernel") = "cubic_spline",
                     py::arg("type_ii") = "known", py::arg("threads") = 0, py::arg("scheme") = "positive", py::arg("damping") = 0.005,
-                    py::arg("interior_depth") = 0.5,
+                    py::arg("interior_depth") = 0.5, py::arg("order") = "given",
                     "Solver on the particle cloud of a shape (see Shape.cloud).\n\nParameters\n----------\nshape : sphheat_core.shapes.Shape\n"
                     "dx : float\n    particle spacing (length).\nh_over_dx : float\n    smoothing length over dx.\n"
                     "interior_depth : float\n    interior particles keep at least this times dx from the surface.\n\n"
                     "Returns\n-------\nSolver\n\nRaises\n------\nValueError\n    as Shape.cloud, or for a bad option.")
         .def_static("sphere", [](const Eigen::Vector3d& centre, double radius, double dx, double h_over_dx, const std::string& kernel,
-                                 const std::string& type_ii, int threads, const std::string& scheme, double damping) {
+                                 const std::string& type_ii, int threads, const std::string& scheme, double damping,
+                                 const std::string& order) {
                         SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping};
+                        o.order = particle_ordering_from_string(order);
                         py::gil_scoped_release release;
                         return Solver::sphere(centre, radius, dx, h_over_dx, o);
                     },
                     py::arg("center"), py::arg("radius"), py::arg("dx"), py::arg("h_over_dx") = 1.5, py::arg("kernel") = "cubic_spline",
                     py::arg("type_ii") = "known", py::arg("threads") = 0, py::arg("scheme") = "positive", py::arg("damping") = 0.005,
+                    py::arg("order") = "given",
                     "Solver on a sphere (patch 'surface').\n\nParameters\n----------\ncenter : (3,) array (length)\n"
                     "radius, dx : float (length)\nh_over_dx : float\n\nReturns\n-------\nSolver\n\n"
                     "Raises\n------\nValueError\n    for a non-positive radius, dx larger than the sphere, or a bad option.")
         .def_static("cylinder", [](const Eigen::Vector3d& centre, double radius, double length, double dx, const Eigen::Vector3d& axis,
                                    double h_over_dx, const std::string& kernel, const std::string& type_ii, int threads,
-                                   const std::string& scheme, double damping) {
+                                   const std::string& scheme, double damping, const std::string& order) {
                         SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping};
+                        o.order = particle_ordering_from_string(order);
                         py::gil_scoped_release release;
                         return Solver::cylinder(centre, radius, length, dx, axis, h_over_dx, o);
                     },
                     py::arg("center"), py::arg("radius"), py::arg("length"), py::arg("dx"), py::arg("axis") = Eigen::Vector3d(0, 0, 1),
                     py::arg("h_over_dx") = 1.5, py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
-                    py::arg("scheme") = "positive", py::arg("damping") = 0.005,
+                    py::arg("scheme") = "positive", py::arg("damping") = 0.005, py::arg("order") = "given",
                     "Solver on a cylinder (patches 'side', 'bottom', 'top'; rims are type II).\n\nParameters\n----------\n"
                     "center : (3,) array\n    midpoint of the axis (length).\nradius, length, dx : float (length)\naxis : (3,) array\n"
                     "h_over_dx : float\n\nReturns\n-------\nSolver\n\nRaises\n------\nValueError\n    for bad dimensions, dx larger than the part, or a bad option.")
@@ -340,8 +348,9 @@ PYBIND11_MODULE(_core, m) {
              "dx > 0).\n\nParameters\n----------\ndx : float (length)\nvolume : float (length^3)\n\nReturns\n-------\ndict (see Shape.cloud)")
         .def_static("from_surface", [](const std::string& path, double dx, double feature_angle, double h_over_dx, double scale,
                                        double clearance, const std::string& kernel, const std::string& type_ii, int threads,
-                                       const std::string& scheme, double damping) {
+                                       const std::string& scheme, double damping, const std::string& order) {
                         SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping};
+                        o.order = particle_ordering_from_string(order);
                         CloudReport report;
                         std::unique_ptr<Solver> s;
                         {
@@ -355,11 +364,11 @@ PYBIND11_MODULE(_core, m) {
                     py::arg("path"), py::arg("dx"), py::arg("feature_angle") = 30.0, py::arg("h_over_dx") = 1.5,
                     py::arg("scale") = 1.0, py::arg("clearance") = 0.5, py::arg("kernel") = "cubic_spline",
                     py::arg("type_ii") = "known", py::arg("threads") = 0, py::arg("scheme") = "positive",
-                    py::arg("damping") = 0.005,
+                    py::arg("damping") = 0.005, py::arg("order") = "given",
                     "Solver on the particle cloud of a closed STL/OBJ surface (see ``surface_cloud`` for the cloud,\n"
                     "its patches and report, and for the errors and warnings); h = h_over_dx dx.\n\n"
                     "Parameters\n----------\npath, dx, feature_angle, scale, clearance\n    As in ``surface_cloud``.\n"
-                    "h_over_dx : float\n    Smoothing length over dx.\nkernel, type_ii, threads, scheme, damping\n    As in ``Solver``.\n\n"
+                    "h_over_dx : float\n    Smoothing length over dx.\nkernel, type_ii, threads, scheme, damping, order\n    As in ``Solver``.\n\n"
                     "Returns\n-------\nSolver\n\nRaises\n------\nValueError\n    As ``surface_cloud``, or the solver's own checks.")
         .def("set_material", [](Solver& s, const ArrayIn& rho, const ArrayIn& c, const ArrayIn& conductivity) {
                  const int n = s.n_particles();
@@ -477,6 +486,7 @@ PYBIND11_MODULE(_core, m) {
         .def_property_readonly("scheme", [](const Solver& s) { return to_string(s.options().scheme); }, doc::scheme)
         .def_property_readonly("damping", [](const Solver& s) { return s.options().damping; }, doc::damping)
         .def_property_readonly("support", [](const Solver& s) { return to_string(s.options().support); }, doc::support)
+        .def_property_readonly("order", [](const Solver& s) { return to_string(s.options().order); }, doc::order)
         .def_property_readonly("positions", [](const Solver& s) { return s.particles().positions(); }, doc::positions)
         .def_property_readonly("volumes", [](const Solver& s) { return s.particles().volumes(); }, doc::volumes)
         .def_property_readonly("patch_names", [](const Solver& s) { return s.particles().patch_names(); }, doc::patch_names)

@@ -112,7 +112,8 @@ constexpr const char* morton_order = R"doc(The particles in the order of a Morto
 Reordering a cloud by it before building a :class:`Solver` keeps each particle's neighbours close
 in memory: on shuffled jittered cubes of 132,651 and 531,441 particles the step ran 1.5-3.0 times
 faster after reordering, and set-up took 1.6-2.9 times less CPU time (docs/performance.md,
-"Locality"). The solver itself keeps the order it is given.
+"Locality"). ``Solver(..., order="morton")`` applies it inside the solver instead, with inputs
+and outputs in the cloud's order.
 
 Parameters
 ----------
@@ -308,6 +309,12 @@ damping : float, optional
 support : {"fixed", "compact"}, optional
     The positive scheme's stencil support: ``"fixed"`` (every stencil over the kernel support
     ``2h``, the default) or ``"compact"`` (each particle's smallest feasible support, at most ``2h``).
+order : {"given", "morton"}, optional
+    The order the solver works in: ``"given"`` (the cloud's, the default) or ``"morton"`` (along
+    a Morton curve over cells of side ``2h``, for locality: 1.5-3 times faster steps on an
+    unordered cloud, see docs/performance.md). Either way every input and output (temperatures,
+    material, boundary data, flux, classes, positions, neighbours, operators, stencils) is in the
+    cloud's order and messages use the cloud's particle numbers; results agree to round-off.
 
 Raises
 ------
@@ -341,7 +348,7 @@ dx : float
     Lattice spacing, m (> 0).
 h_over_dx : float, optional
     Smoothing length in units of ``dx`` (default 1.5, the paper's).
-kernel, type_ii, threads, scheme, damping
+kernel, type_ii, threads, scheme, damping, support, order
     As for the general constructor ``Solver(...)``.
 volumes : str, optional
     ``"uniform"`` (default, the paper's: ``dx^3`` each) or ``"trapezoid"`` (halved once per
@@ -697,6 +704,7 @@ constexpr const char* threads = R"doc(Number of OpenMP threads the solver uses (
 constexpr const char* type_ii = R"doc(Type II neighbours, ``"known"`` or ``"all"`` (str).)doc";
 constexpr const char* scheme = R"doc(The discretisation, ``"positive"``, ``"paper"`` or ``"damped"`` (str).)doc";
 constexpr const char* support = R"doc(The positive scheme's stencil support, ``"fixed"`` (2h) or ``"compact"`` (each particle's smallest feasible support) (str).)doc";
+constexpr const char* order = R"doc(The order the solver works in internally, ``"given"`` or ``"morton"`` (str); inputs and outputs are in the cloud's order either way.)doc";
 constexpr const char* damping = R"doc(``beta`` of the damped scheme (float, dimensionless).)doc";
 constexpr const char* positions = R"doc(Particle positions, m: numpy.ndarray, shape (N, 3).)doc";
 constexpr const char* volumes = R"doc(Particle volumes, m^3: numpy.ndarray, shape (N,).)doc";

@@ -74,6 +74,13 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
     if (!(options_.damping >= 0.0) || !std::isfinite(options_.damping))
         throw std::invalid_argument("damping = " + fmt(options_.damping) + " must be finite and >= 0");
     kernel_ = make_kernel(options_.kernel);
+    // The internal order (identity for "given"): the cloud is kept as given for particles(), and
+    // the solver works on its permuted copy, whose particles keep their cloud index for messages.
+    order_ = make_particle_order(options_.order, particles_, kernel_->support_factor() * h_);
+    if (!order_.identity()) {
+        user_particles_ = std::make_shared<const ParticleSet>(std::move(particles_));
+        particles_ = order_.to_internal(*user_particles_);
+    }
     const int n = particles_.size();
     neighbours_ = find_neighbours(particles_.positions(), kernel_->support_factor() * h_, options_.threads);
     const Points& x = particles_.positions();
@@ -85,7 +92,8 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
         for (int p = neighbours_.offsets[static_cast<size_t>(i)]; p < neighbours_.offsets[static_cast<size_t>(i) + 1]; ++p) {
             const int j = neighbours_.indices[static_cast<size_t>(p)];
             if (j > i && (x.row(j) - x.row(i)).norm() < coincidence * h_) {
-                throw std::invalid_argument("particles " + std::to_string(i) + " and " + std::to_string(j) +
+                throw std::invalid_argument("particles " + std::to_string(particles_.source_index(i)) + " and " +
+                                            std::to_string(particles_.source_index(j)) +
                                             " coincide at " + format_point(x.row(i).transpose()) +
                                             " (closer than 1e-8 h): remove the duplicate");
             }
@@ -100,22 +108,25 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
         check_plain_stencils(StencilContext{particles_, neighbours_, *kernel_, h_}, options_.threads);
     }
     material_ = Material::unit(n);
+    if (!order_.identity()) view_.material = material_;
     source_ = Eigen::VectorXd::Zero(n);
     bcs_.assign(particles_.patch_names().size(), BoundaryCondition::flux(0.0));
     temperature_ = Eigen::VectorXd::Zero(n);
-    // Memberships are grouped by ascending particle, so counting per patch gives each particle's
-    // position in patch_particles().
-    std::vector<int> count(particles_.patch_names().size(), 0);
-    member_index_.resize(particles_.member_patch().size());
-    for (size_t k = 0; k < member_index_.size(); ++k) member_index_[k] = count[static_cast<size_t>(particles_.member_patch()[k])]++;
+    // Memberships are grouped by ascending particle, so counting per patch over the cloud's
+    // memberships gives each particle's position in patch_particles() (the order of per-patch data).
+    const ParticleSet& cloud = this->particles();
+    std::vector<int> count(cloud.patch_names().size(), 0), index(cloud.member_patch().size());
+    for (size_t k = 0; k < index.size(); ++k) index[k] = count[static_cast<size_t>(cloud.member_patch()[k])]++;
+    member_index_ = order_.members_to_internal(index);
 }
 
 std::vector<int> Solver::patch_particles(const std::string& name) const {
-    const int id = particles_.patch_id(name);
+    const ParticleSet& cloud = particles();
+    const int id = cloud.patch_id(name);
     std::vector<int> out;
     for (int i = 0; i < n_particles(); ++i)
-        for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k)
-            if (particles_.member_patch()[static_cast<size_t>(k)] == id) out.push_back(i);
+        for (int k = cloud.patch_begin(i); k < cloud.patch_begin(i + 1); ++k)
+            if (cloud.member_patch()[static_cast<size_t>(k)] == id) out.push_back(i);
     return out;
 }
 
@@ -160,11 +171,11 @@ void Solver::override_class(const std::vector<int>& particles, ParticleClass cls
     for (int i : particles) {
         if (i < 0 || i >= n_particles())
             throw std::invalid_argument("override_class: particle " + std::to_string(i) + " is outside [0, " + std::to_string(n_particles()) + ")");
-        if (particles_.patch_count(i) == 0)
-            throw std::invalid_argument("override_class: " + describe_particle(particles_, i) + " lies on no patch (interior)");
+        if (this->particles().patch_count(i) == 0)
+            throw std::invalid_argument("override_class: " + describe_particle(this->particles(), i) + " lies on no patch (interior)");
     }
     if (class_override_.empty()) class_override_.assign(static_cast<size_t>(n_particles()), -1);
-    for (int i : particles) class_override_[static_cast<size_t>(i)] = static_cast<std::int8_t>(cls);
+    for (int i : order_.ids_to_internal(particles)) class_override_[static_cast<size_t>(i)] = static_cast<std::int8_t>(cls);
     invalidate();
 }
 
@@ -183,8 +194,9 @@ const VectorOperator& Solver::plain_gradient() const {
     if (!plain_ready_) {
         plain_ = sphheat::plain_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, options_.threads);
         plain_ready_ = true;
+        if (!order_.identity()) view_.plain = to_user(plain_);
     }
-    return plain_;
+    return order_.identity() ? plain_ : view_.plain;
 }
 
 void Solver::build_boundary_gradient() {
@@ -202,7 +214,13 @@ void Solver::set_material(Material material) {
         const bool ok = std::isfinite(material.rho[i]) && material.rho[i] > 0.0 && std::isfinite(material.c[i]) &&
                         material.c[i] > 0.0 && material.conductivity.row(i).allFinite() &&
                         (material.conductivity.row(i).array() > 0.0).all();
-        if (!ok) throw std::invalid_argument("material of " + describe_particle(particles_, i) + " must be finite and positive");
+        if (!ok) throw std::invalid_argument("material of " + describe_particle(particles(), i) + " must be finite and positive");
+    }
+    if (!order_.identity()) {
+        view_.material = material;
+        material.rho = order_.to_internal(material.rho);
+        material.c = order_.to_internal(material.c);
+        material.conductivity = order_.to_internal(material.conductivity);
     }
     material_ = std::move(material);
     invalidate();
@@ -211,9 +229,9 @@ void Solver::set_material(Material material) {
 void Solver::set_source(Eigen::VectorXd q) {
     if (q.size() != n_particles()) throw std::invalid_argument("source needs one value per particle (" + std::to_string(n_particles()) + ")");
     for (int i = 0; i < q.size(); ++i)
-        if (!std::isfinite(q[i])) throw std::invalid_argument("source of " + describe_particle(particles_, i) + " is not finite");
+        if (!std::isfinite(q[i])) throw std::invalid_argument("source of " + describe_particle(particles(), i) + " is not finite");
     const bool was_table = source_data_.varies_in_time();
-    source_ = std::move(q);
+    source_ = order_.to_internal(q);
     source_data_ = Datum();
     // The source enters only the constant part of the rate: no operator needs rebuilding (unless
     // a table's forcing must go).
@@ -339,8 +357,9 @@ void Solver::set_temperature_field(Eigen::VectorXd t) {
                                     std::to_string(n_particles()) + " particles");
     }
     for (int i = 0; i < t.size(); ++i)
-        if (!std::isfinite(t[i])) throw std::invalid_argument("temperature of " + describe_particle(particles_, i) + " is not finite");
-    temperature_ = std::move(t);
+        if (!std::isfinite(t[i])) throw std::invalid_argument("temperature of " + describe_particle(particles(), i) + " is not finite");
+    temperature_ = order_.to_internal(t);
+    temperature_changed();
 }
 
 void Solver::set_time(double t) {
@@ -480,7 +499,15 @@ PositiveRows Solver::operator_rows(const std::vector<int>& rows) {
                                ghost_normal_, ghost_c0_, ghost_c1_};
     PositiveLaplacianOptions po;
     po.compact = options_.support == Support::compact;
-    return assemble_positive_rows(in, rows, options_.threads, po);
+    // Ids out of range pass unmapped, for assemble_positive_rows to name them.
+    std::vector<int> internal = rows;
+    for (int& i : internal)
+        if (i >= 0 && i < n_particles()) i = order_.internal(i);
+    PositiveRows r = assemble_positive_rows(in, internal, options_.threads, po);
+    r.rows = rows;
+    r.weights = order_.to_user(r.weights, false, true);
+    r.a = order_.to_user(r.a, false, true);
+    return r;
 }
 
 void Solver::linearise_for_limits() {
@@ -625,12 +652,24 @@ void Solver::refresh_data() {
 
 const PositiveLaplacian& Solver::positive_stencils() {
     prepare();
-    return positive_;
+    if (order_.identity()) return positive_;
+    PositiveLaplacian& v = view_.positive;
+    v.weights = order_.to_user(positive_.weights);
+    v.beta = order_.members_to_user(positive_.beta);
+    v.residual = order_.to_user(positive_.residual);
+    v.iterations = order_.to_user(positive_.iterations);
+    v.support = order_.to_user(positive_.support);
+    // Mixed moments by particle (the cloud's ids), then in their order within the particle.
+    v.mixed = positive_.mixed;
+    for (MixedMoment& mm : v.mixed) mm = MixedMoment{order_.user(mm.particle), order_.user_member(mm.a), order_.user_member(mm.b), mm.gamma};
+    std::stable_sort(v.mixed.begin(), v.mixed.end(), [](const MixedMoment& a, const MixedMoment& b) { return a.particle < b.particle; });
+    return v;
 }
 
 void Solver::impose_dirichlet() {
     for (int i = 0; i < n_particles(); ++i)
         if (problem_.fixed[static_cast<size_t>(i)]) temperature_[i] = problem_.fixed_value[i];
+    temperature_changed();
 }
 
 double Solver::stable_dt() {
@@ -639,7 +678,9 @@ double Solver::stable_dt() {
     if (stable_dt_ < 0.0) {
         // Power iteration approaches rho(A) from below (measured 0.6-1.9 % low against dense
         // eigenvalues at dx = 0.25 and 0.1), so the limit is taken 5 % inside 2 / estimate.
-        const double rho = 1.05 * spectral_radius_estimate(problem_);
+        // The start vector is laid out in the cloud's order, so that the estimate does not depend on
+        // the internal order beyond round-off.
+        const double rho = 1.05 * spectral_radius_estimate(problem_, order_.to_internal(power_iteration_start(n_particles())));
         stable_dt_ = rho > 0.0 ? 2.0 / rho : std::numeric_limits<double>::infinity();
         // The 5 % margin can put the estimate below the provable limit (seen with compact
         // supports, where the estimate nears the Gershgorin bound): never report less than it.
@@ -692,6 +733,7 @@ AdaptiveReport Solver::advance_adaptive(double t_end, const IntegratorOptions& o
     adaptive_ = AdaptiveReport{};
     adaptive_ = sphheat::advance_adaptive(integrator, problem_, time_, temperature_, t_end, o, [&](double, const AdaptiveReport& r) {
         ++steps_;
+        temperature_changed();
         adaptive_ = r;
         return after_step ? after_step(steps_, time_) : true;
     });
@@ -711,6 +753,7 @@ SteadyReport Solver::solve_steady(const SteadyOptions& options) {
     for (int i = 0; i < t.size(); ++i)
         if (!std::isfinite(t[i])) throw std::runtime_error("steady temperature of " + describe_particle(particles_, i) + " is not finite");
     temperature_ = std::move(t);
+    temperature_changed();
     return r;
 }
 
@@ -755,6 +798,7 @@ bool Solver::advance_from(double origin, long done, double t_end, double dt, con
         const double tk = k == n ? t_end : t0 + static_cast<double>(k) * dt;
         const int bad = integrator.step(problem_, t_prev, temperature_, tk - t_prev);
         ++steps_;
+        temperature_changed();
         time_ = tk;
         t_prev = tk;
         if (bad >= 0) {
@@ -768,35 +812,94 @@ bool Solver::advance_from(double origin, long done, double t_end, double dt, con
 
 const Classification& Solver::classification() {
     prepare();
-    return classes_;
+    if (order_.identity()) return classes_;
+    std::vector<int> membership = classes_.membership;
+    for (int& k : membership)
+        if (k >= 0) k = order_.user_member(k);
+    view_.classes = Classification{order_.to_user(classes_.cls), order_.to_user(membership)};
+    return view_.classes;
 }
 
 const BoundaryGradient& Solver::boundary_gradient() {
     prepare();
     if (!gradient_ready_) build_boundary_gradient();
-    return gradient_;
+    if (order_.identity()) return gradient_;
+    view_.gradient = BoundaryGradient{to_user(gradient_.g), to_user(gradient_.k)};
+    return view_.gradient;
 }
 
 const Points& Solver::constraint_normal() {
     prepare();
-    return constraint_normal_;
+    if (order_.identity()) return constraint_normal_;
+    view_.constraint_normal = order_.to_user(constraint_normal_);
+    return view_.constraint_normal;
 }
 
 const SemiDiscrete& Solver::semi_discrete() {
     prepare();
     refresh_data();
-    return problem_;
+    if (order_.identity()) return problem_;
+    // A copy in the cloud's order: every per-particle array gathered back, every matrix P A P^T;
+    // the forcing (internal order) stays behind, its data having been taken at time() above.
+    const SemiDiscrete& p = problem_;
+    SemiDiscrete& v = view_.problem;
+    v.g = to_user(p.g);
+    v.g0 = p.g0.rows() > 0 ? Points(order_.to_user(p.g0)) : p.g0;
+    v.div = to_user(p.div);
+    v.lambda = order_.to_user(p.lambda);
+    v.inv_rho_c = order_.to_user(p.inv_rho_c);
+    v.source = order_.to_user(p.source);
+    v.damp_s = order_.to_user(p.damp_s);
+    v.damp_inner = p.damp_inner.size() > 0 ? Eigen::VectorXd(order_.to_user(p.damp_inner)) : p.damp_inner;
+    v.damp_outer = p.damp_outer.size() > 0 ? Eigen::VectorXd(order_.to_user(p.damp_outer)) : p.damp_outer;
+    v.direct = order_.to_user(p.direct);
+    v.direct_b = p.direct_b.size() > 0 ? Eigen::VectorXd(order_.to_user(p.direct_b)) : p.direct_b;
+    v.fixed = order_.to_user(p.fixed);
+    v.fixed_value = order_.to_user(p.fixed_value);
+    v.threads = p.threads;
+    v.forcing.reset();
+    v.operator_version = p.operator_version;
+    return v;
+}
+
+VectorOperator Solver::to_user(const VectorOperator& op) const {
+    VectorOperator out;
+    for (size_t d = 0; d < 3; ++d) out.comp[d] = order_.to_user(op.comp[d]);
+    return out;
 }
 
 SparseRowMatrix Solver::type_ii_interpolation() {
     prepare();
-    return sphheat::type_ii_interpolation(StencilContext{particles_, neighbours_, *kernel_, h_}, classes_, options_.type_ii,
-                                          options_.threads);
+    return order_.to_user(sphheat::type_ii_interpolation(StencilContext{particles_, neighbours_, *kernel_, h_}, classes_,
+                                                         options_.type_ii, options_.threads));
+}
+
+const Material& Solver::material() const { return order_.identity() ? material_ : view_.material; }
+
+const Eigen::VectorXd& Solver::source() const {
+    if (order_.identity()) return source_;
+    view_.source = order_.to_user(source_);
+    return view_.source;
+}
+
+const Eigen::VectorXd& Solver::temperature() const {
+    if (order_.identity()) return temperature_;
+    if (view_.temperature_at != temperature_version_) {
+        view_.temperature = order_.to_user(temperature_);
+        view_.temperature_at = temperature_version_;
+    }
+    return view_.temperature;
+}
+
+const NeighbourList& Solver::neighbours() const {
+    if (order_.identity()) return neighbours_;
+    if (view_.neighbours.offsets.empty()) view_.neighbours = order_.to_user(neighbours_);
+    return view_.neighbours;
 }
 
 Eigen::VectorXd Solver::kappa() {
     prepare();
-    if (!problem_.forcing) return kappa_c0_ + kappa_c1_.cwiseProduct(temperature_);
+    if (!problem_.forcing) return order_.to_user(Eigen::VectorXd(kappa_c0_ + kappa_c1_.cwiseProduct(temperature_)));
     // Data that vary: the conditions at time().
     Eigen::VectorXd kap = Eigen::VectorXd::Zero(n_particles());
     for (int i = 0; i < n_particles(); ++i) {
@@ -804,7 +907,7 @@ Eigen::VectorXd Solver::kappa() {
         const FaceCondition f = face_condition(i, classes_.membership[static_cast<size_t>(i)]);
         kap[i] = f.c0 + f.c1 * temperature_[i];
     }
-    return kap;
+    return order_.to_user(kap);
 }
 
 Points Solver::flux() {
@@ -813,7 +916,7 @@ Points Solver::flux() {
     if (options_.scheme != Scheme::positive) {
         refresh_data();  // g0 at time(), not at the last stage an integrator evaluated
         apply_flux(problem_, temperature_, q, true);
-        return q;
+        return order_.to_user(q);
     }
     // The ghosts' kappa at the current temperatures (and at time() when the data vary), then the
     // fit over each stencil.
@@ -834,13 +937,16 @@ Points Solver::flux() {
         flux_fit_ = std::make_shared<const StencilGradientFit>(factor_stencil_gradient(ctx, positive_.weights, ghost_normal_, options_.threads));
     q = apply_stencil_gradient(*flux_fit_, ctx, positive_.weights, kap, temperature_, options_.threads);
     for (int d = 0; d < 3; ++d) q.col(d) = q.col(d).cwiseProduct(material_.conductivity.col(d));
-    return q;
+    return order_.to_user(q);
 }
 
 double Solver::heat_content() const {
+    // Summed in the cloud's order, so that the total does not depend on the internal order.
     double s = 0.0;
-    for (int i = 0; i < n_particles(); ++i)
+    for (int u = 0; u < n_particles(); ++u) {
+        const int i = order_.internal(u);
         s += particles_.volumes()[i] * material_.rho[i] * material_.c[i] * temperature_[i];
+    }
     return s;
 }
 

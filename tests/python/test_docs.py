@@ -230,6 +230,7 @@ boundary = "boundary.csv"
 
 [method]
 h = 0.75
+order = "morton"
 
 [time]
 t_end = 0.01

@@ -7,7 +7,7 @@ import locality_benchmark
 
 def test_locality_benchmark_orders_agree(capsys):
     rows = locality_benchmark.main(["--dx", "0.2", "--steps", "3", "--repeats", "1"])
-    assert set(rows) == {"lattice", "shuffled", "morton", "cells"}
+    assert set(rows) == {"lattice", "shuffled", "morton", "cells", "lattice+inside", "shuffled+inside"}
     ref = rows["lattice"]["back"]
     for name, r in rows.items():
         # Measured 1.1e-15 K (shuffled, morton) and 1.0e-15 K (cells) after 3 steps from T = 1;

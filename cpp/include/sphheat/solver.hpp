@@ -23,6 +23,7 @@
 #include "sphheat/discretisation/positive_laplacian.hpp"
 #include "sphheat/discretisation/positive_rows.hpp"
 #include "sphheat/discretisation/stencil_gradient.hpp"
+#include "sphheat/partition/particle_order.hpp"
 #include "sphheat/time/adaptive.hpp"
 #include "sphheat/time/integrator.hpp"
 #include "sphheat/time/semi_discrete.hpp"
@@ -56,6 +57,11 @@ struct SolverOptions {
     /// smallest feasible support within 2h (compact); see PositiveLaplacianOptions::compact and
     /// docs/performance.md (compact is faster and more accurate, but needs smaller steps).
     Support support = Support::fixed;
+    /// The order the solver works in. "given": the cloud's. "morton": along a Morton curve over
+    /// cells of side 2h (partition/particle_order.hpp), computed once on construction; every input
+    /// is mapped in and every output mapped back, so that the API shows the cloud's order only
+    /// (see Solver, "The particle order").
+    ParticleOrdering order = ParticleOrdering::given;
 };
 
 /// Transient heat conduction rho c dT/dt = div(Lambda grad T) + Q on a particle cloud with the
@@ -68,6 +74,15 @@ struct SolverOptions {
 /// boundary_gradient()), not at set-up, and its flux() is evaluated from its own stencils. Patches with
 /// no condition set are insulated (flux 0). Units are those of the inputs (SI: m, s, K, W).
 /// Results do not depend on the thread count.
+///
+/// The particle order: with SolverOptions::order = "morton" the solver steps on a permuted copy of
+/// the cloud, for locality. Every per-particle input (temperatures, material, sources, boundary
+/// data, class overrides, particle ids) is taken, and every output (temperatures, flux, kappa,
+/// classes, particles(), neighbours(), the operators, stencils and semi_discrete()) is returned, in
+/// the cloud's order; messages name particles by their index in the cloud. The matrices are
+/// permuted back on request (P A P^T, an O(nnz) copy); semi_discrete() is then such a copy without
+/// the forcing (its data taken at time()). Results equal the "given" solver's to round-off (the
+/// stencils bit for bit: each sums over its neighbours in an order fixed by the geometry).
 class Solver {
 public:
     /// \param particles the cloud (see ParticleSet).
@@ -117,7 +132,7 @@ public:
     /// Sets rho, c (N each) and the N x 3 conductivity (see material.hpp for the broadcasting).
     void set_material(Material material);
     /// \returns the material.
-    const Material& material() const { return material_; }
+    const Material& material() const;
     /// Sets the volumetric heat source Q (N values, W/m^3, > 0 heats).
     void set_source(Eigen::VectorXd q);
     /// Sets Q from a datum: a constant, N values (per particle) or a table Q(t), uniform in space,
@@ -125,7 +140,7 @@ public:
     /// \throws std::invalid_argument for a wrong length or a non-finite entry, naming it.
     void set_source(const Datum& q);
     /// \returns Q (N values; for a table, its value at the time() of the set_source call).
-    const Eigen::VectorXd& source() const { return source_; }
+    const Eigen::VectorXd& source() const;
 
     // --- boundary conditions --------------------------------------------------------------------
     /// Sets the condition of the named patches ("all" selects every patch).
@@ -157,7 +172,8 @@ public:
 
     // --- state ----------------------------------------------------------------------------------
     /// \returns the N temperatures.
-    const Eigen::VectorXd& temperature() const { return temperature_; }
+    /// (With order "morton" a copy kept until the temperatures change: call it from one thread.)
+    const Eigen::VectorXd& temperature() const;
     /// Sets the N temperatures (finite). Dirichlet particles take their imposed values at the
     /// next step.
     void set_temperature_field(Eigen::VectorXd t);
@@ -236,7 +252,7 @@ public:
 
     // --- inspection -----------------------------------------------------------------------------
     /// \returns the particles.
-    const ParticleSet& particles() const { return particles_; }
+    const ParticleSet& particles() const { return user_particles_ ? *user_particles_ : particles_; }
     /// \returns N.
     int n_particles() const { return particles_.size(); }
     /// \returns the smoothing length h.
@@ -244,7 +260,7 @@ public:
     /// \returns the options.
     const SolverOptions& options() const { return options_; }
     /// \returns the neighbour lists (support 2h).
-    const NeighbourList& neighbours() const { return neighbours_; }
+    const NeighbourList& neighbours() const;
     /// \returns the classes under the current boundary conditions (N entries).
     const Classification& classification();
     /// \returns the plain gradient operator (eqs. 3-4), also used as the divergence. Built on first
@@ -308,8 +324,27 @@ private:
     FaceCondition face_condition(int i, int k) const;
     std::vector<int> select(const std::vector<std::string>& patches) const;
     void build_boundary_gradient();
+    void temperature_changed() { ++temperature_version_; }
+    VectorOperator to_user(const VectorOperator& op) const;
 
-    ParticleSet particles_;
+    ParticleSet particles_;  // in the internal order (order_)
+    ParticleOrder order_;    // internal particle k is the cloud's particle order_.user(k)
+    std::shared_ptr<const ParticleSet> user_particles_;  // the cloud as given (null: order_ is the identity)
+    // Outputs in the cloud's order (order "morton" only), made when asked for.
+    struct UserViews {
+        Material material;
+        Eigen::VectorXd temperature, source;
+        unsigned long temperature_at = 0;  // temperature_version_ of `temperature` (0: none)
+        Classification classes;
+        Points constraint_normal;
+        NeighbourList neighbours;
+        VectorOperator plain;
+        BoundaryGradient gradient;
+        PositiveLaplacian positive;
+        SemiDiscrete problem;
+    };
+    mutable UserViews view_;
+    unsigned long temperature_version_ = 1;
     std::vector<std::int8_t> class_override_;  // N entries: -1 none, else a ParticleClass
     double h_;
     SolverOptions options_;

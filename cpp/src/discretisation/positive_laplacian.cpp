@@ -136,6 +136,27 @@ Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const 
     return s;
 }
 
+// The entries [offsets[i], offsets[i+1]) of particle i's neighbour list in an order fixed by the
+// geometry alone: by the offset x_j - x_i, lexicographically (x, then y, then z; no two are equal,
+// coincident particles being refused). Every sum of a stencil runs in this order, so that the
+// stencil of a particle (its support choice, Newton iterates and weights) is the same bits however
+// the cloud is numbered; the neighbour list's own order (increasing index) is not.
+void canonical_neighbour_order(const Points& x, const NeighbourList& nb, int i, std::vector<Eigen::Vector3d>& offset,
+                               std::vector<int>& order) {
+    const int begin = nb.offsets[static_cast<size_t>(i)], end = nb.offsets[static_cast<size_t>(i) + 1];
+    offset.resize(static_cast<size_t>(end - begin));
+    order.resize(static_cast<size_t>(end - begin));
+    for (int p = begin; p < end; ++p) {
+        offset[static_cast<size_t>(p - begin)] = (x.row(nb.indices[static_cast<size_t>(p)]) - x.row(i)).transpose();
+        order[static_cast<size_t>(p - begin)] = p;
+    }
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+        const Eigen::Vector3d& ra = offset[static_cast<size_t>(a - begin)];
+        const Eigen::Vector3d& rb = offset[static_cast<size_t>(b - begin)];
+        return std::lexicographical_compare(ra.data(), ra.data() + 3, rb.data(), rb.data() + 3);
+    });
+}
+
 }  // namespace
 
 PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& conductivity,
@@ -166,15 +187,17 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
         std::vector<Vec9> phi;
         std::vector<double> w0, w, dist, radii;
         std::vector<Eigen::Vector3d> normals;
-        std::vector<int> ghost_member, sel;
+        std::vector<int> ghost_member, sel, canonical;
+        std::vector<Eigen::Vector3d> offset;
 #pragma omp for schedule(dynamic, 64)
         for (int i = 0; i < n; ++i) {
             if (skip[static_cast<size_t>(i)]) continue;
             const int begin = nb.offsets[static_cast<size_t>(i)], end = nb.offsets[static_cast<size_t>(i) + 1];
+            canonical_neighbour_order(x, nb, i, offset, canonical);
             dist.clear();
             double nearest = std::numeric_limits<double>::infinity();
             for (int p = begin; p < end; ++p) {
-                const double d = (x.row(nb.indices[static_cast<size_t>(p)]) - x.row(i)).norm();
+                const double d = offset[static_cast<size_t>(p - begin)].norm();
                 dist.push_back(d);
                 nearest = std::min(nearest, d);
             }
@@ -204,7 +227,7 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
                 phi.clear();
                 w0.clear();
                 normals.clear();
-                for (int p = begin; p < end; ++p) {
+                for (int p : canonical) {
                     const double d = dist[static_cast<size_t>(p - begin)];
                     if (!last && !(d < radii[c])) continue;
                     const int j = nb.indices[static_cast<size_t>(p)];

@@ -57,6 +57,8 @@ const std::vector<CaseKey>& case_file_keys() {
         {"method.type_ii", "\"known\" or \"all\"", "-", "\"known\"", "neighbours of type II (edge and corner) particles"},
         {"method.scheme", "\"positive\", \"paper\" or \"damped\"", "-", "\"positive\"", "the discretisation"},
         {"method.damping", "number", "-", "0.005", "beta of the damped scheme"},
+        {"method.order", "\"given\" or \"morton\"", "-", "\"given\"",
+         "the order the solver works in (\"morton\": along a space-filling curve, for locality); outputs keep the cloud's order"},
         {"material.rho", "number", "kg/m^3", "1", "density"},
         {"material.c", "number", "J/(kg K)", "1", "specific heat"},
         {"material.conductivity", "number or [kx, ky, kz]", "W/(m K)", "1", "conductivity, isotropic or per axis"},
@@ -490,6 +492,9 @@ CaseFile parse_case_file(const std::string& path) {
                    "expected \"positive\", \"paper\" or \"damped\", found \"" + cf.scheme + "\"");
         cf.damping = m.number("damping", 0.005);
         if (cf.damping < 0.0) m.fail(m.get("damping"), "damping", "must be >= 0");
+        cf.order = m.string("order", "given");
+        if (cf.order != "given" && cf.order != "morton")
+            m.fail(m.get("order"), "order", "expected \"given\" or \"morton\", found \"" + cf.order + "\"");
         m.finish();
     }
     {

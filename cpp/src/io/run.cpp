@@ -398,6 +398,7 @@ Solver build_solver(const CaseFile& cf, int threads, CloudReport* cloud) {
     o.threads = threads;
     o.scheme = scheme_from_string(cf.scheme);
     o.damping = cf.damping;
+    o.order = particle_ordering_from_string(cf.order);
     auto located = [&](int line, const std::string& what) { return cf.path + ":" + std::to_string(line) + ": " + what; };
     std::unique_ptr<Solver> s;
     try {
@@ -651,6 +652,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
           << ",\n  \"particles\": {\"total\": " << s.n_particles() << ", \"interior\": " << count[0] << ", \"dirichlet\": "
           << count[1] << ", \"type_i\": " << count[2] << ", \"type_ii\": " << count[3] << "},\n  \"h\": " << fmt(s.h())
           << ",\n  \"scheme\": " << json_string(to_string(s.options().scheme))
+          << ",\n  \"order\": " << json_string(to_string(s.options().order))
           << ",\n  \"stencil_residual_max\": " << fmt(stencil_residual(s))
           << ",\n  \"threads\": " << s.options().threads << ",\n  \"dt\": " << (cf.adaptive ? std::string("\"auto\"") : fmt(cf.dt))
           << (cf.adaptive ? ",\n  \"adaptive\": " + adaptive_json() : std::string())

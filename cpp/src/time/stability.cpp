@@ -63,15 +63,25 @@ double gershgorin_radius(const SemiDiscrete& p) {
     return p.direct.rows() > 0 ? gershgorin_radius(p.direct) : gershgorin_radius(assemble_matrix(p));
 }
 
-double spectral_radius_estimate(const SemiDiscrete& p, int iterations) {
-    const int n = p.size();
-    Eigen::VectorXd v(n), av(n);
+Eigen::VectorXd power_iteration_start(int n) {
+    Eigen::VectorXd v(n);
     // Fixed start with components in every mode: a 64-bit linear congruential sequence.
     std::uint64_t state = 0x9E3779B97F4A7C15ull;
     for (int i = 0; i < n; ++i) {
         state = state * 6364136223846793005ull + 1442695040888963407ull;
         v[i] = static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5;
     }
+    return v;
+}
+
+double spectral_radius_estimate(const SemiDiscrete& p, int iterations) {
+    return spectral_radius_estimate(p, power_iteration_start(p.size()), iterations);
+}
+
+double spectral_radius_estimate(const SemiDiscrete& p, const Eigen::VectorXd& start, int iterations) {
+    const int n = p.size();
+    if (start.size() != n) throw std::invalid_argument("spectral_radius_estimate: the start vector needs N values");
+    Eigen::VectorXd v = start, av(n);
     StepWorkspace w(n);
     double estimate = 0.0;
     v /= v.norm();

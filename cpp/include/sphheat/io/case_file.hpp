@@ -50,6 +50,7 @@ struct CaseFile {
     TypeIINeighbours type_ii = TypeIINeighbours::known;
     std::string scheme = "positive";  ///< "positive", "paper" or "damped"
     double damping = 0.005;        ///< beta of the damped scheme
+    std::string order = "given";   ///< the solver's internal particle order: "given" or "morton"
     // [material], [initial], [source]
     double rho = 1.0, c = 1.0;
     Eigen::Vector3d conductivity = Eigen::Vector3d::Ones();

@@ -34,6 +34,12 @@ double gershgorin_dt(const SparseRowMatrix& a, const std::vector<char>& fixed);
 /// from a fixed pseudo-random start, so the estimate is reproducible). It approaches rho(A) from
 /// below.
 double spectral_radius_estimate(const SemiDiscrete& p, int iterations = 60);
+/// As above from the start vector `start` (N values, not all zero), e.g. power_iteration_start(N)
+/// laid out in another particle order.
+double spectral_radius_estimate(const SemiDiscrete& p, const Eigen::VectorXd& start, int iterations = 60);
+/// \returns the fixed start of the power iteration (N values in [-0.5, 0.5), a 64-bit linear
+/// congruential sequence with components in every mode).
+Eigen::VectorXd power_iteration_start(int n);
 
 /// \returns a provable bound on the spectral radius of `a`: the largest absolute row sum
 /// max_i sum_j |a_ij| (Gershgorin). For the positive scheme's A it equals 2 max |A_ii|.
