@@ -103,7 +103,7 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
     // The paper's schemes step with the plain gradient (and meet a degenerate stencil here); the
     // positive scheme does not, and builds it only when asked for.
     if (options_.scheme != Scheme::positive) {
-        plain_gradient();
+        internal_plain_gradient();
     } else {
         check_plain_stencils(StencilContext{particles_, neighbours_, *kernel_, h_}, options_.threads);
     }
@@ -190,13 +190,19 @@ void Solver::invalidate() {
     if (integrator_) integrator_->reset();
 }
 
-const VectorOperator& Solver::plain_gradient() const {
+const VectorOperator& Solver::internal_plain_gradient() const {
     if (!plain_ready_) {
         plain_ = sphheat::plain_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, options_.threads);
         plain_ready_ = true;
-        if (!order_.identity()) view_.plain = to_user(plain_);
     }
-    return order_.identity() ? plain_ : view_.plain;
+    return plain_;
+}
+
+const VectorOperator& Solver::plain_gradient() const {
+    const VectorOperator& g = internal_plain_gradient();
+    if (order_.identity()) return g;
+    if (view_.plain.comp[0].rows() == 0) view_.plain = to_user(g);
+    return view_.plain;
 }
 
 void Solver::build_boundary_gradient() {
@@ -408,7 +414,7 @@ void Solver::prepare() {
             p.g0.col(d) = k * kappa_c0_;
         }
         if (!p.g.shares_pattern()) throw std::logic_error("internal: gradient components lost their shared pattern");
-        p.div = plain_gradient();
+        p.div = internal_plain_gradient();
     } else {
         p.g = VectorOperator();
         p.g0 = Points();

@@ -127,7 +127,7 @@ def test_every_accessor_equals_the_given_solver(name, support):
     for a, b in zip(m.boundary_membership, g.boundary_membership):
         assert np.array_equal(a, b)
     for pn in g.patch_names:
-        assert m.patch_particles(pn) == g.patch_particles(pn)
+        assert np.array_equal(m.patch_particles(pn), g.patch_particles(pn))
     for a, b in zip(m.neighbours(), g.neighbours()):
         assert np.array_equal(a, b)
     assert np.array_equal(m.kappa(), g.kappa())
@@ -143,12 +143,16 @@ def test_every_accessor_equals_the_given_solver(name, support):
     ag, bg = g.semi_discrete_operator()
     assert np.array_equal(am.indptr, ag.indptr) and np.array_equal(am.indices, ag.indices)
     scale = abs(ag).max()
-    # Measured: at most 1.8e-15 of the largest entry (the diagonal's sums); bound 1.5x, rounded.
-    assert abs(am - ag).max() <= 3e-15 * scale
+    # Measured at most 9.0e-16 of the largest entry over the six cases (the diagonal's sums); bound 1.5x.
+    assert abs(am - ag).max() <= 1.4e-15 * scale
     # b: the edge rows' slope of per-particle face data sums over neighbours in index order.
-    assert abs(bm - bg).max() <= 1e-15 * abs(bg).max()
-    assert m.gershgorin_dt() == pytest.approx(g.gershgorin_dt(), rel=1e-14)
-    assert m.stable_dt() == pytest.approx(g.stable_dt(), rel=1e-12)
+    # Measured at most 1.9e-16 of max abs(b); bound 1.5x.
+    assert abs(bm - bg).max() <= 3e-16 * abs(bg).max()
+    # The limits: measured relative differences up to 2.2e-16 (Gershgorin) and 4.4e-16 (power
+    # iteration, from the same start vector in the cloud's order); bounds 1.5x.
+    assert abs(m.gershgorin_dt() / g.gershgorin_dt() - 1) <= 3.4e-16
+    assert abs(m.stable_dt() / g.stable_dt() - 1) <= 6.7e-16
+    assert np.array_equal(m.kappa(), g.kappa())
     assert m.heat_content() == g.heat_content()  # summed in the cloud's order
     # Row-wise assembly (constant data per patch only): rows named in the cloud's ids.
     rows = [0, 3, g.n_particles - 1, 7]
@@ -158,40 +162,45 @@ def test_every_accessor_equals_the_given_solver(name, support):
     rm, rg = m2.operator_rows(rows), g2.operator_rows(rows)
     assert rm["halo"] == rg["halo"]
     assert same_bits(rm["weights"], rg["weights"]) and np.array_equal(rm["b"], rg["b"])
-    assert abs(rm["a"] - rg["a"]).max() <= 3e-15 * scale
+    assert abs(rm["a"] - rg["a"]).max() <= 1.4e-15 * scale  # measured 9.0e-16 at most, as A
     # Stepping: every product sums in another order; the fields agree to round-off.
     dt = 0.5 * g.gershgorin_dt()
     for s in (g, m):
         s.advance(t_end=20 * dt, dt=dt)
     t_scale = abs(g.temperature).max()
     err = abs(m.temperature - g.temperature).max() / t_scale
-    # Measured up to 2.2e-16 after 20 steps (relative to max abs(T)); bound 1.5x, rounded up.
-    assert err <= 4e-16, err
+    # Measured up to 1.16e-15 of max abs(T) after 20 steps (sphere, fixed); bound 1.5x.
+    assert err <= 1.8e-15, err
     qg = g.flux()
-    assert abs(m.flux() - qg).max() <= 1e-13 * abs(qg).max()
+    assert abs(m.flux() - qg).max() <= 2.5e-15 * abs(qg).max()  # measured 1.61e-15 at most; 1.5x
     assert np.array_equal(m.particle_class, g.particle_class)
 
 
 def test_paper_scheme_operators_come_back_in_the_clouds_order():
+    """The paper scheme's operators (plain and boundary gradients, type II interpolation, A) of a
+    "morton" solver equal the "given" solver's to round-off, relative to their largest entry
+    (measured on the shuffled lattice, dx = 0.25: 9.1e-16, 5.7e-15 and 4.9e-15 (g, k), 5.6e-15,
+    2.1e-15; bounds 1.5x), and so do a class override and the field after 10 steps (3.3e-16 K)."""
     cloud, h = shuffled(0.25)
     g, m = (solver(cloud, h, scheme="paper", order=o) for o in ("given", "morton"))
     for s in (g, m):
         s.set_convection("all", alpha=1.0, ambient=0.0)
         s.temperature = np.ones(s.n_particles)
-    for a, b in zip(m.plain_gradient_operator(), g.plain_gradient_operator()):
-        assert abs(a - b).max() <= 1e-15 * abs(b).max()
-    for a, b in zip(m.gradient_operator(), g.gradient_operator()):
-        assert abs(a - b).max() <= 1e-13 * abs(b).max()
-    assert abs(m.type_ii_interpolation() - g.type_ii_interpolation()).max() <= 1e-14
-    am, _ = m.semi_discrete_operator()
-    ag, _ = g.semi_discrete_operator()
-    assert abs(am - ag).max() <= 1e-13 * abs(ag).max()
+
+    def rel(a, b):
+        return abs(a - b).max() / abs(b).max()
+
+    assert rel(m.plain_gradient_operator(), g.plain_gradient_operator()) <= 1.4e-15
+    (gm, km), (gg, kg) = m.gradient_operator(), g.gradient_operator()
+    assert rel(gm, gg) <= 8.6e-15 and rel(km, kg) <= 7.4e-15
+    assert rel(m.type_ii_interpolation(), g.type_ii_interpolation()) <= 8.4e-15
+    assert rel(m.semi_discrete_operator()[0], g.semi_discrete_operator()[0]) <= 3.1e-15
     m.override_class([0], "type_ii")
     g.override_class([0], "type_ii")
     assert np.array_equal(m.particle_class, g.particle_class)
     for s in (g, m):
         s.advance(t_end=0.01, dt=1e-3)
-    assert abs(m.temperature - g.temperature).max() <= 1e-14
+    assert abs(m.temperature - g.temperature).max() <= 5e-16
 
 
 @pytest.mark.parametrize("support", ["fixed", "compact"])
@@ -211,10 +220,16 @@ def test_one_and_two_threads_identical(support):
 def test_messages_name_the_clouds_particles():
     cloud, h = shuffled(0.25)
     s = solver(cloud, h, order="morton")
-    t = np.ones(s.n_particles)
-    t[5] = np.nan
-    with pytest.raises(ValueError, match=r"temperature of particle 5 at"):
-        s.temperature = t
+    rho = np.ones(s.n_particles)
+    rho[5] = -1.0
+    with pytest.raises(ValueError, match=r"entry 5 is -1"):
+        s.set_material(rho=rho, c=1.0, conductivity=1.0)
+    # Found inside (in the internal order), named in the cloud's.
+    x, vol, p, patch, normal, names = cloud
+    x = x.copy()
+    x[300] = x[5]
+    with pytest.raises(ValueError, match=r"particles (5 and 300|300 and 5) coincide"):
+        solver((x, vol, p, patch, normal, names), h, order="morton")
     with pytest.raises(ValueError, match="unknown particle order 'hilbert'"):
         solver(cloud, h, order="hilbert")
     interior = int(np.flatnonzero(s.particle_class == 0)[0])
@@ -250,6 +265,12 @@ dt = 0.001
 every = 10
 probes = [[0.0, 0.0, 0.0], [0.5, 0.25, -0.5]]
 """
+
+
+# Measured (shuffled lattice, dx = 0.2, 20 steps from T = 1): T differs by 7.8e-16 K at step 10 and
+# 1.3e-15 K at step 20, q by 9.9e-16 of its largest value, the probes by 5.6e-16 K; bounds 1.5x
+# the largest (the probes share the fields' bound).
+TBOUND, QBOUND = 2.0e-15, 1.5e-15
 
 
 def test_case_file_with_morton_order_writes_the_same_fields(tmp_path):
@@ -288,15 +309,14 @@ def test_case_file_with_morton_order_writes_the_same_fields(tmp_path):
         assert np.array_equal(g.points, m.points) and np.array_equal(g.points, x)
         assert np.array_equal(g.point_data["class"], m.point_data["class"])
         t = g.point_data["T"]
-        # Measured 1.1e-16 K after 20 steps from T = 1 (sums in another order); bound 1.5x, rounded up.
-        assert abs(m.point_data["T"] - t).max() <= 2.5e-16
-        assert abs(m.point_data["q"] - g.point_data["q"]).max() <= 1e-13 * abs(g.point_data["q"]).max()
+        assert abs(m.point_data["T"] - t).max() <= TBOUND
+        assert abs(m.point_data["q"] - g.point_data["q"]).max() <= QBOUND * abs(g.point_data["q"]).max()
     pg = (out["given"] / "probes.csv").read_text().splitlines()
     pm = (out["morton"] / "probes.csv").read_text().splitlines()
     assert [ln for ln in pg if ln.startswith("#")] == [ln for ln in pm if ln.startswith("#")]  # nearest particles
     vg = np.genfromtxt([ln for ln in pg if not ln.startswith("#")][1:], delimiter=",")
     vm = np.genfromtxt([ln for ln in pm if not ln.startswith("#")][1:], delimiter=",")
-    assert abs(vg - vm).max() <= 2.5e-16
+    assert abs(vg - vm).max() <= TBOUND
     import json
     assert json.loads((out["morton"] / "run.json").read_text())["order"] == "morton"
     # A run killed after its step-10 field output and resumed ends on the bits of the

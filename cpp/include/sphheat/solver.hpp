@@ -326,6 +326,7 @@ private:
     void build_boundary_gradient();
     void temperature_changed() { ++temperature_version_; }
     VectorOperator to_user(const VectorOperator& op) const;
+    const VectorOperator& internal_plain_gradient() const;  // plain_gradient() in the internal order
 
     ParticleSet particles_;  // in the internal order (order_)
     ParticleOrder order_;    // internal particle k is the cloud's particle order_.user(k)
