@@ -141,20 +141,27 @@ Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const 
 // coincident particles being refused). Every sum of a stencil runs in this order, so that the
 // stencil of a particle (its support choice, Newton iterates and weights) is the same bits however
 // the cloud is numbered; the neighbour list's own order (increasing index) is not.
+struct OffsetKey {
+    double x, y, z;
+    int p;
+};
+
 void canonical_neighbour_order(const Points& x, const NeighbourList& nb, int i, std::vector<Eigen::Vector3d>& offset,
-                               std::vector<int>& order) {
+                               std::vector<OffsetKey>& keys, std::vector<int>& order) {
     const int begin = nb.offsets[static_cast<size_t>(i)], end = nb.offsets[static_cast<size_t>(i) + 1];
     offset.resize(static_cast<size_t>(end - begin));
+    keys.resize(static_cast<size_t>(end - begin));
     order.resize(static_cast<size_t>(end - begin));
     for (int p = begin; p < end; ++p) {
-        offset[static_cast<size_t>(p - begin)] = (x.row(nb.indices[static_cast<size_t>(p)]) - x.row(i)).transpose();
-        order[static_cast<size_t>(p - begin)] = p;
+        const Eigen::Vector3d r = (x.row(nb.indices[static_cast<size_t>(p)]) - x.row(i)).transpose();
+        offset[static_cast<size_t>(p - begin)] = r;
+        keys[static_cast<size_t>(p - begin)] = OffsetKey{r[0], r[1], r[2], p};
     }
-    std::sort(order.begin(), order.end(), [&](int a, int b) {
-        const Eigen::Vector3d& ra = offset[static_cast<size_t>(a - begin)];
-        const Eigen::Vector3d& rb = offset[static_cast<size_t>(b - begin)];
-        return std::lexicographical_compare(ra.data(), ra.data() + 3, rb.data(), rb.data() + 3);
+    // The keys sorted in place (no indirection: this runs once per stencil, beside the solve).
+    std::sort(keys.begin(), keys.end(), [](const OffsetKey& a, const OffsetKey& b) {
+        return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z < b.z;
     });
+    for (size_t q = 0; q < keys.size(); ++q) order[q] = keys[q].p;
 }
 
 }  // namespace
@@ -189,11 +196,12 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
         std::vector<Eigen::Vector3d> normals;
         std::vector<int> ghost_member, sel, canonical;
         std::vector<Eigen::Vector3d> offset;
+        std::vector<OffsetKey> keys;
 #pragma omp for schedule(dynamic, 64)
         for (int i = 0; i < n; ++i) {
             if (skip[static_cast<size_t>(i)]) continue;
             const int begin = nb.offsets[static_cast<size_t>(i)], end = nb.offsets[static_cast<size_t>(i) + 1];
-            canonical_neighbour_order(x, nb, i, offset, canonical);
+            canonical_neighbour_order(x, nb, i, offset, keys, canonical);
             dist.clear();
             double nearest = std::numeric_limits<double>::infinity();
             for (int p = begin; p < end; ++p) {
