@@ -137,12 +137,13 @@ Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const 
 }
 
 // The entries [offsets[i], offsets[i+1]) of particle i's neighbour list in an order fixed by the
-// geometry alone: by the offset x_j - x_i, lexicographically (x, then y, then z; no two are equal,
-// coincident particles being refused). Every sum of a stencil runs in this order, so that the
+// geometry alone: by the offset x_j - x_i, lexicographically (z, then y, then x; no two are equal,
+// coincident particles being refused). z first because the generators number x fastest: there the
+// list (ascending index) is in this order already, and the check below skips the sort. Every sum of a stencil runs in this order, so that the
 // stencil of a particle (its support choice, Newton iterates and weights) is the same bits however
 // the cloud is numbered; the neighbour list's own order (increasing index) is not.
 struct OffsetKey {
-    double x, y, z;
+    double x, y, z;  // the offset's z, y, x: the keys in the order compared
     int p;
 };
 
@@ -155,12 +156,12 @@ void canonical_neighbour_order(const Points& x, const NeighbourList& nb, int i, 
     for (int p = begin; p < end; ++p) {
         const Eigen::Vector3d r = (x.row(nb.indices[static_cast<size_t>(p)]) - x.row(i)).transpose();
         offset[static_cast<size_t>(p - begin)] = r;
-        keys[static_cast<size_t>(p - begin)] = OffsetKey{r[0], r[1], r[2], p};
+        keys[static_cast<size_t>(p - begin)] = OffsetKey{r[2], r[1], r[0], p};
     }
-    // The keys sorted in place (no indirection: this runs once per stencil, beside the solve).
-    std::sort(keys.begin(), keys.end(), [](const OffsetKey& a, const OffsetKey& b) {
+    const auto less = [](const OffsetKey& a, const OffsetKey& b) {
         return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z < b.z;
-    });
+    };
+    if (!std::is_sorted(keys.begin(), keys.end(), less)) std::sort(keys.begin(), keys.end(), less);
     for (size_t q = 0; q < keys.size(); ++q) order[q] = keys[q].p;
 }
 
