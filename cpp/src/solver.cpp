@@ -505,7 +505,16 @@ PositiveRows Solver::operator_rows(const std::vector<int>& rows) {
                                ghost_normal_, ghost_c0_, ghost_c1_};
     PositiveLaplacianOptions po;
     po.compact = options_.support == Support::compact;
-    // Ids out of range pass unmapped, for assemble_positive_rows to name them.
+    // Ids out of range pass unmapped, for assemble_positive_rows to name them; a repeated id is
+    // named here, in the cloud's numbering.
+    if (!order_.identity()) {
+        std::vector<char> seen(static_cast<size_t>(n_particles()), 0);
+        for (int i : rows) {
+            if (i < 0 || i >= n_particles()) continue;
+            if (seen[static_cast<size_t>(i)]) throw std::invalid_argument("particle " + std::to_string(i) + " is listed twice among the rows");
+            seen[static_cast<size_t>(i)] = 1;
+        }
+    }
     std::vector<int> internal = rows;
     for (int& i : internal)
         if (i >= 0 && i < n_particles()) i = order_.internal(i);
@@ -630,6 +639,8 @@ void Solver::build_forcing() {
         if (!bc.radiates()) continue;
         m.patch_names = particles_.patch_names();
         m.positions = particles_.positions();
+        if (!order_.identity())
+            for (int i = 0; i < n; ++i) m.ids.push_back(order_.user(i));
         break;
     }
     auto f = std::make_shared<BoundaryForcing>(std::move(m));

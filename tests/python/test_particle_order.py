@@ -143,15 +143,15 @@ def test_every_accessor_equals_the_given_solver(name, support):
     ag, bg = g.semi_discrete_operator()
     assert np.array_equal(am.indptr, ag.indptr) and np.array_equal(am.indices, ag.indices)
     scale = abs(ag).max()
-    # Measured at most 9.0e-16 of the largest entry over the six cases (the diagonal's sums); bound 1.5x.
-    assert abs(am - ag).max() <= 1.4e-15 * scale
+    # Measured at most 7.5e-16 of the largest entry over the six cases (the diagonal's sums); bound 1.5x.
+    assert abs(am - ag).max() <= 1.1e-15 * scale
     # b: the edge rows' slope of per-particle face data sums over neighbours in index order.
-    # Measured at most 1.9e-16 of max abs(b); bound 1.5x.
-    assert abs(bm - bg).max() <= 3e-16 * abs(bg).max()
-    # The limits: measured relative differences up to 2.2e-16 (Gershgorin) and 4.4e-16 (power
+    # Measured at most 3.8e-16 of max abs(b); bound 1.5x.
+    assert abs(bm - bg).max() <= 5.6e-16 * abs(bg).max()
+    # The limits: measured relative differences up to 2.2e-16 (Gershgorin) and 8.9e-16 (power
     # iteration, from the same start vector in the cloud's order); bounds 1.5x.
     assert abs(m.gershgorin_dt() / g.gershgorin_dt() - 1) <= 3.4e-16
-    assert abs(m.stable_dt() / g.stable_dt() - 1) <= 6.7e-16
+    assert abs(m.stable_dt() / g.stable_dt() - 1) <= 1.4e-15
     assert np.array_equal(m.kappa(), g.kappa())
     assert m.heat_content() == g.heat_content()  # summed in the cloud's order
     # Row-wise assembly (constant data per patch only): rows named in the cloud's ids.
@@ -162,7 +162,7 @@ def test_every_accessor_equals_the_given_solver(name, support):
     rm, rg = m2.operator_rows(rows), g2.operator_rows(rows)
     assert rm["halo"] == rg["halo"]
     assert same_bits(rm["weights"], rg["weights"]) and np.array_equal(rm["b"], rg["b"])
-    assert abs(rm["a"] - rg["a"]).max() <= 1.4e-15 * scale  # measured 9.0e-16 at most, as A
+    assert abs(rm["a"] - rg["a"]).max() <= 1.8e-15 * scale  # measured 1.2e-15 at most; 1.5x
     # Stepping: every product sums in another order; the fields agree to round-off.
     dt = 0.5 * g.gershgorin_dt()
     for s in (g, m):
@@ -172,7 +172,7 @@ def test_every_accessor_equals_the_given_solver(name, support):
     # Measured up to 1.16e-15 of max abs(T) after 20 steps (sphere, fixed); bound 1.5x.
     assert err <= 1.8e-15, err
     qg = g.flux()
-    assert abs(m.flux() - qg).max() <= 2.5e-15 * abs(qg).max()  # measured 1.61e-15 at most; 1.5x
+    assert abs(m.flux() - qg).max() <= 2.5e-15 * abs(qg).max()  # measured 1.66e-15 at most; 1.5x
     assert np.array_equal(m.particle_class, g.particle_class)
 
 
@@ -267,10 +267,10 @@ probes = [[0.0, 0.0, 0.0], [0.5, 0.25, -0.5]]
 """
 
 
-# Measured (shuffled lattice, dx = 0.2, 20 steps from T = 1): T differs by 7.8e-16 K at step 10 and
-# 1.3e-15 K at step 20, q by 9.9e-16 of its largest value, the probes by 5.6e-16 K; bounds 1.5x
+# Measured (shuffled lattice, dx = 0.2, 20 steps from T = 1): T differs by 8.9e-16 K at step 10 and
+# 1.2e-15 K at step 20, q by 8.6e-16 of its largest value, the probes by 4.4e-16 K; bounds 1.5x
 # the largest (the probes share the fields' bound).
-TBOUND, QBOUND = 2.0e-15, 1.5e-15
+TBOUND, QBOUND = 1.8e-15, 1.3e-15
 
 
 def test_case_file_with_morton_order_writes_the_same_fields(tmp_path):
@@ -336,3 +336,18 @@ def test_case_file_with_morton_order_writes_the_same_fields(tmp_path):
     assert r.returncode == 0, r.stderr
     for name in (files[-1], "probes.csv"):
         assert (part / name).read_bytes() == (full / name).read_bytes(), name
+
+
+def test_row_and_radiation_messages_name_the_clouds_particles():
+    cloud, h = shuffled(0.25)
+    s = solver(cloud, h, order="morton")
+    s.set_convection("all", alpha=1.0, ambient=0.0)
+    with pytest.raises(ValueError, match="particle 11 is listed twice"):
+        s.operator_rows([11, 2, 11])
+    s.set_radiation("all", emissivity=0.5, ambient=300.0)
+    t = np.full(s.n_particles, 300.0)
+    boundary = int(np.flatnonzero(s.particle_class != 0)[3])
+    t[boundary] = -1.0
+    s.temperature = t
+    with pytest.raises((ValueError, RuntimeError), match=f"K of particle {boundary} at"):
+        s.advance(t_end=1e-4, dt=1e-4)

@@ -113,7 +113,8 @@ void BoundaryForcing::apply(SemiDiscrete& p, double time, const Eigen::VectorXd&
                 const int patch = m_.patch[static_cast<size_t>(k)];
                 if (!m_.conditions[static_cast<size_t>(patch)].radiates()) continue;
                 std::ostringstream s;
-                s << "temperature " << format_number(t[i], 6) << " K of particle " << i;
+                s << "temperature " << format_number(t[i], 6) << " K of particle "
+                  << (m_.ids.empty() ? i : m_.ids[static_cast<size_t>(i)]);
                 if (m_.positions.rows() > i) s << " at " << format_point(m_.positions.row(i).transpose());
                 s << " on radiating patch '"
                   << (static_cast<size_t>(patch) < m_.patch_names.size() ? m_.patch_names[static_cast<size_t>(patch)] : std::to_string(patch))

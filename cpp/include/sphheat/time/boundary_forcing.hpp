@@ -26,6 +26,9 @@ struct BoundaryModel {
     /// and the N x 3 particle positions.
     std::vector<std::string> patch_names;
     Points positions;
+    /// N particle numbers for messages (the cloud's, when the solver works in another order;
+    /// empty: the index itself).
+    std::vector<int> ids;
 };
 
 /// Re-evaluates boundary and source data at each stage time. Set up by the Solver after it
