@@ -112,7 +112,8 @@ constexpr const char* morton_order = R"doc(The particles in the order of a Morto
 Reordering a cloud by it before building a :class:`Solver` keeps each particle's neighbours close
 in memory: on shuffled jittered cubes of 132,651 and 531,441 particles the step ran 1.5-3.0 times
 faster after reordering, and set-up took 1.6-2.9 times less CPU time (docs/performance.md,
-"Locality"). The solver itself keeps the order it is given.
+"Locality"). ``Solver(..., order="morton")`` applies it inside the solver instead, with inputs
+and outputs in the cloud's order.
 
 Parameters
 ----------
@@ -317,6 +318,12 @@ storage : {"float64", "float32"}, optional
     memory traffic a step, results within about 1e-7 relative of float64's; see the manual's
     performance page). The matrix handed out stays double. ``"float32"`` needs
     ``scheme="positive"``.
+order : {"given", "morton"}, optional
+    The order the solver works in: ``"given"`` (the cloud's, the default) or ``"morton"`` (along
+    a Morton curve over cells of side ``2h``, for locality: 1.5-3 times faster steps on an
+    unordered cloud, see docs/performance.md). Either way every input and output (temperatures,
+    material, boundary data, flux, classes, positions, neighbours, operators, stencils) is in the
+    cloud's order and messages use the cloud's particle numbers; results agree to round-off.
 
 Raises
 ------
@@ -350,7 +357,7 @@ dx : float
     Lattice spacing, m (> 0).
 h_over_dx : float, optional
     Smoothing length in units of ``dx`` (default 1.5, the paper's).
-kernel, type_ii, threads, scheme, damping, support, storage
+kernel, type_ii, threads, scheme, damping, support, storage, order
     As for the general constructor ``Solver(...)``.
 volumes : str, optional
     ``"uniform"`` (default, the paper's: ``dx^3`` each) or ``"trapezoid"`` (halved once per
@@ -707,6 +714,7 @@ constexpr const char* type_ii = R"doc(Type II neighbours, ``"known"`` or ``"all"
 constexpr const char* scheme = R"doc(The discretisation, ``"positive"``, ``"paper"`` or ``"damped"`` (str).)doc";
 constexpr const char* support = R"doc(The positive scheme's stencil support, ``"fixed"`` (2h) or ``"compact"`` (each particle's smallest feasible support) (str).)doc";
 constexpr const char* storage = R"doc(How the explicit step reads the positive scheme's matrix, ``"float64"`` or ``"float32"`` (values as float, accumulated in double) (str).)doc";
+constexpr const char* order = R"doc(The order the solver works in internally, ``"given"`` or ``"morton"`` (str); inputs and outputs are in the cloud's order either way.)doc";
 constexpr const char* damping = R"doc(``beta`` of the damped scheme (float, dimensionless).)doc";
 constexpr const char* positions = R"doc(Particle positions, m: numpy.ndarray, shape (N, 3).)doc";
 constexpr const char* volumes = R"doc(Particle volumes, m^3: numpy.ndarray, shape (N,).)doc";

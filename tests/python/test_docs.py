@@ -232,6 +232,7 @@ boundary = "boundary.csv"
 [method]
 h = 0.75
 support = "fixed"
+order = "morton"
 
 [time]
 t_end = 0.01

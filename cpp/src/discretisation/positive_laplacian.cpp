@@ -256,6 +256,35 @@ Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const 
     return s;
 }
 
+// The entries [offsets[i], offsets[i+1]) of particle i's neighbour list in an order fixed by the
+// geometry alone: by the offset x_j - x_i, lexicographically (z, then y, then x; no two are equal,
+// coincident particles being refused). z first because the generators number x fastest: there the
+// list (ascending index) is in this order already, and the check below skips the sort. Every sum of a stencil runs in this order, so that the
+// stencil of a particle (its support choice, Newton iterates and weights) is the same bits however
+// the cloud is numbered; the neighbour list's own order (increasing index) is not.
+struct OffsetKey {
+    double x, y, z;  // the offset's z, y, x: the keys in the order compared
+    int p;
+};
+
+void canonical_neighbour_order(const Points& x, const NeighbourList& nb, int i, std::vector<Eigen::Vector3d>& offset,
+                               std::vector<OffsetKey>& keys, std::vector<int>& order) {
+    const int begin = nb.offsets[static_cast<size_t>(i)], end = nb.offsets[static_cast<size_t>(i) + 1];
+    offset.resize(static_cast<size_t>(end - begin));
+    keys.resize(static_cast<size_t>(end - begin));
+    order.resize(static_cast<size_t>(end - begin));
+    for (int p = begin; p < end; ++p) {
+        const Eigen::Vector3d r = (x.row(nb.indices[static_cast<size_t>(p)]) - x.row(i)).transpose();
+        offset[static_cast<size_t>(p - begin)] = r;
+        keys[static_cast<size_t>(p - begin)] = OffsetKey{r[2], r[1], r[0], p};
+    }
+    const auto less = [](const OffsetKey& a, const OffsetKey& b) {
+        return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z < b.z;
+    };
+    if (!std::is_sorted(keys.begin(), keys.end(), less)) std::sort(keys.begin(), keys.end(), less);
+    for (size_t q = 0; q < keys.size(); ++q) order[q] = keys[q].p;
+}
+
 }  // namespace
 
 PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& conductivity,
@@ -286,15 +315,18 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
         std::vector<Vec9> phi;
         std::vector<double> w0, w, dist, radii;
         std::vector<Eigen::Vector3d> normals;
-        std::vector<int> ghost_member, sel;
+        std::vector<int> ghost_member, sel, canonical;
+        std::vector<Eigen::Vector3d> offset;
+        std::vector<OffsetKey> keys;
 #pragma omp for schedule(dynamic, 64)
         for (int i = 0; i < n; ++i) {
             if (skip[static_cast<size_t>(i)]) continue;
             const int begin = nb.offsets[static_cast<size_t>(i)], end = nb.offsets[static_cast<size_t>(i) + 1];
+            canonical_neighbour_order(x, nb, i, offset, keys, canonical);
             dist.clear();
             double nearest = std::numeric_limits<double>::infinity();
             for (int p = begin; p < end; ++p) {
-                const double d = (x.row(nb.indices[static_cast<size_t>(p)]) - x.row(i)).norm();
+                const double d = offset[static_cast<size_t>(p - begin)].norm();
                 dist.push_back(d);
                 nearest = std::min(nearest, d);
             }
@@ -324,7 +356,7 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
                 phi.clear();
                 w0.clear();
                 normals.clear();
-                for (int p = begin; p < end; ++p) {
+                for (int p : canonical) {
                     const double d = dist[static_cast<size_t>(p - begin)];
                     if (!last && !(d < radii[c])) continue;
                     const int j = nb.indices[static_cast<size_t>(p)];

@@ -59,6 +59,8 @@ const std::vector<CaseKey>& case_file_keys() {
         {"method.damping", "number", "-", "0.005", "beta of the damped scheme"},
         {"method.support", "\"compact\" or \"fixed\"", "-", "\"compact\"",
          "positive scheme: each stencil on the smallest feasible support within 2h, or on the full 2h"},
+        {"method.order", "\"given\" or \"morton\"", "-", "\"given\"",
+         "the order the solver works in (\"morton\": along a space-filling curve, for locality); outputs keep the cloud's order"},
         {"material.rho", "number", "kg/m^3", "1", "density"},
         {"material.c", "number", "J/(kg K)", "1", "specific heat"},
         {"material.conductivity", "number or [kx, ky, kz]", "W/(m K)", "1", "conductivity, isotropic or per axis"},
@@ -495,6 +497,9 @@ CaseFile parse_case_file(const std::string& path) {
         cf.support = m.string("support", "compact");
         if (cf.support != "compact" && cf.support != "fixed")
             m.fail(m.get("support"), "support", "expected \"compact\" or \"fixed\", found \"" + cf.support + "\"");
+        cf.order = m.string("order", "given");
+        if (cf.order != "given" && cf.order != "morton")
+            m.fail(m.get("order"), "order", "expected \"given\" or \"morton\", found \"" + cf.order + "\"");
         m.finish();
     }
     {
