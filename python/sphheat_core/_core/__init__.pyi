@@ -118,6 +118,18 @@ class Solver:
         stencil over the kernel support ``2h``). Compact stencils are more accurate at equal ``dx``
         and cheaper a step, but their provable step ``gershgorin_dt()`` is smaller (about ``dx**2/6``
         on a lattice): take ``dt`` from it, or use ``integrator="rkl2"`` or ``"theta"``.
+    storage : {"float64", "float32"}, optional
+        How the positive scheme's explicit step reads its matrix ``A``: in double (``"float64"``, the
+        default) or with its values stored as float and accumulated in double (``"float32"``: less
+        memory traffic a step, results within about 1e-7 relative of float64's; see the manual's
+        performance page). The matrix handed out stays double. ``"float32"`` needs
+        ``scheme="positive"``.
+    order : {"given", "morton"}, optional
+        The order the solver works in: ``"given"`` (the cloud's, the default) or ``"morton"`` (along
+        a Morton curve over cells of side ``2h``, for locality: 1.5-3 times faster steps on an
+        unordered cloud, see docs/performance.md). Either way every input and output (temperatures,
+        material, boundary data, flux, classes, positions, neighbours, operators, stencils) is in the
+        cloud's order and messages use the cloud's particle numbers; results agree to round-off.
     
     Raises
     ------
@@ -136,7 +148,7 @@ class Solver:
     125
     """
     @staticmethod
-    def box(lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, volumes: str = 'uniform', scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact') -> Solver:
+    def box(lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, volumes: str = 'uniform', scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact', storage: str = 'float64', order: str = 'given') -> Solver:
         """
         A solver on a box lattice.
         
@@ -151,7 +163,7 @@ class Solver:
             Lattice spacing, m (> 0).
         h_over_dx : float, optional
             Smoothing length in units of ``dx`` (default 1.5, the paper's).
-        kernel, type_ii, threads, scheme, damping, support, storage
+        kernel, type_ii, threads, scheme, damping, support, storage, order
             As for the general constructor ``Solver(...)``.
         volumes : str, optional
             ``"uniform"`` (default, the paper's: ``dx^3`` each) or ``"trapezoid"`` (halved once per
@@ -176,7 +188,7 @@ class Solver:
         (1331, 0.30000000000000004)
         """
     @staticmethod
-    def cylinder(center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex, length: typing.SupportsFloat | typing.SupportsIndex, dx: typing.SupportsFloat | typing.SupportsIndex, axis: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact') -> Solver:
+    def cylinder(center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex, length: typing.SupportsFloat | typing.SupportsIndex, dx: typing.SupportsFloat | typing.SupportsIndex, axis: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact', order: str = 'given') -> Solver:
         """
         Solver on a cylinder (patches 'side', 'bottom', 'top'; rims are type II).
         
@@ -187,8 +199,8 @@ class Solver:
         radius, length, dx : float (length)
         axis : (3,) array
         h_over_dx : float
-        support : str
-            ``"compact"`` (default) or ``"fixed"``, as in ``Solver``.
+        support, order : str
+            As in ``Solver`` (defaults ``"compact"``, ``"given"``).
         
         Returns
         -------
@@ -200,7 +212,7 @@ class Solver:
             for bad dimensions, dx larger than the part, or a bad option.
         """
     @staticmethod
-    def from_shape(shape: shapes.Shape, dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, interior_depth: typing.SupportsFloat | typing.SupportsIndex = 0.5, support: str = 'compact') -> Solver:
+    def from_shape(shape: shapes.Shape, dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, interior_depth: typing.SupportsFloat | typing.SupportsIndex = 0.5, support: str = 'compact', order: str = 'given') -> Solver:
         """
         Solver on the particle cloud of a shape (see Shape.cloud).
         
@@ -213,8 +225,8 @@ class Solver:
             smoothing length over dx.
         interior_depth : float
             interior particles keep at least this times dx from the surface.
-        support : str
-            ``"compact"`` (default) or ``"fixed"``, as in ``Solver``.
+        support, order : str
+            As in ``Solver`` (defaults ``"compact"``, ``"given"``).
         
         Returns
         -------
@@ -226,7 +238,7 @@ class Solver:
             as Shape.cloud, or for a bad option.
         """
     @staticmethod
-    def from_surface(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact') -> Solver:
+    def from_surface(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact', order: str = 'given') -> Solver:
         """
         Solver on the particle cloud of a closed STL/OBJ surface (see ``surface_cloud`` for the cloud,
         its patches and report, and for the errors and warnings); h = h_over_dx dx.
@@ -237,7 +249,7 @@ class Solver:
             As in ``surface_cloud``.
         h_over_dx : float
             Smoothing length over dx.
-        kernel, type_ii, threads, scheme, damping, support
+        kernel, type_ii, threads, scheme, damping, support, order
             As in ``Solver``.
         
         Returns
@@ -250,7 +262,7 @@ class Solver:
             As ``surface_cloud``, or the solver's own checks.
         """
     @staticmethod
-    def sphere(center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex, dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact') -> Solver:
+    def sphere(center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex, dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact', order: str = 'given') -> Solver:
         """
         Solver on a sphere (patch 'surface').
         
@@ -259,8 +271,8 @@ class Solver:
         center : (3,) array (length)
         radius, dx : float (length)
         h_over_dx : float
-        support : str
-            ``"compact"`` (default) or ``"fixed"``, as in ``Solver``.
+        support, order : str
+            As in ``Solver`` (defaults ``"compact"``, ``"given"``).
         
         Returns
         -------
@@ -271,7 +283,7 @@ class Solver:
         ValueError
             for a non-positive radius, dx larger than the sphere, or a bad option.
         """
-    def __init__(self, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], volumes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], h: typing.SupportsFloat | typing.SupportsIndex, boundary_particle: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_patch: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], patch_names: collections.abc.Sequence[str], kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact') -> None:
+    def __init__(self, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], volumes: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], h: typing.SupportsFloat | typing.SupportsIndex, boundary_particle: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_patch: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], boundary_normal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 3]"], patch_names: collections.abc.Sequence[str], kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact', storage: str = 'float64', order: str = 'given') -> None:
         """
         A solver on a particle cloud; the parameters are listed under ``Solver``.
         """
@@ -904,6 +916,11 @@ class Solver:
         Number of neighbours (particles closer than ``2h``) of each particle: numpy.ndarray of int, shape (N,).
         """
     @property
+    def order(self) -> str:
+        """
+        The order the solver works in internally, ``"given"`` or ``"morton"`` (str); inputs and outputs are in the cloud's order either way.
+        """
+    @property
     def particle_class(self) -> numpy.typing.NDArray[numpy.uint8]:
         """
         Class of each particle under the current conditions.
@@ -1124,7 +1141,8 @@ def morton_order(positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float
     Reordering a cloud by it before building a :class:`Solver` keeps each particle's neighbours close
     in memory: on shuffled jittered cubes of 132,651 and 531,441 particles the step ran 1.5-3.0 times
     faster after reordering, and set-up took 1.6-2.9 times less CPU time (docs/performance.md,
-    "Locality"). The solver itself keeps the order it is given.
+    "Locality"). ``Solver(..., order="morton")`` applies it inside the solver instead, with inputs
+    and outputs in the cloud's order.
     
     Parameters
     ----------
