@@ -103,9 +103,9 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
         }
     }
     check_outward_normals(particles_, neighbours_, h_);
-    // The paper's schemes step with the plain gradient (and meet a degenerate stencil here); the
-    // positive scheme does not, and builds it only when asked for.
-    // The paper's schemes step with it (their divergence), and keep their one copy in problem_.div.
+    // The paper's schemes step with the plain gradient (their divergence; it also meets a degenerate
+    // stencil here) and keep their one copy in problem_.div; the positive scheme builds it only when
+    // asked for, after checking its stencils here.
     if (options_.scheme != Scheme::positive) {
         problem_.div = sphheat::plain_gradient(StencilContext{particles_, neighbours_, *kernel_, h_}, options_.threads);
     } else {
@@ -446,6 +446,8 @@ void Solver::prepare() {
         p.damp_outer = (options_.damping * h_ * h_) * (vol.cwiseProduct(p.inv_rho_c.cwiseInverse())).cwiseInverse();
     }
     p.threads = options_.threads;
+    // Power iterations (stable_dt, rkl2's stage count) start from the cloud-order vector.
+    if (!order_.identity() && p.power_start.size() != n) p.power_start = order_.to_internal(power_iteration_start(n));
     prepare_positive();
     build_forcing();
     // The explicit step's float32 copy of A (step_kernel.hpp); the forcing keeps it in step.
@@ -705,7 +707,7 @@ double Solver::stable_dt() {
         // eigenvalues at dx = 0.25 and 0.1), so the limit is taken 5 % inside 2 / estimate.
         // The start vector is laid out in the cloud's order, so that the estimate does not depend on
         // the internal order beyond round-off.
-        const double rho = 1.05 * spectral_radius_estimate(problem_, order_.to_internal(power_iteration_start(n_particles())));
+        const double rho = 1.05 * spectral_radius_estimate(problem_, 60);
         stable_dt_ = rho > 0.0 ? 2.0 / rho : std::numeric_limits<double>::infinity();
         // The 5 % margin can put the estimate below the provable limit (seen with compact
         // supports, where the estimate nears the Gershgorin bound): never report less than it.
@@ -781,7 +783,11 @@ SteadyReport Solver::solve_steady(const SteadyOptions& options) {
     const Eigen::VectorXd capacity =
         particles_.volumes().cwiseProduct(material_.rho).cwiseProduct(material_.c);
     Eigen::VectorXd t = temperature_;
-    const SteadyReport r = sphheat::solve_steady(problem_, capacity, options, t, time_);
+    // An all-flux problem drops the equation of the cloud's particle 0, whatever the internal order.
+    SteadyOptions o = options;
+    o.pinned = order_.internal(0);
+    o.pinned_label = 0;
+    const SteadyReport r = sphheat::solve_steady(problem_, capacity, o, t, time_);
     for (int i = 0; i < t.size(); ++i)
         if (!std::isfinite(t[i])) throw std::runtime_error("steady temperature of " + describe_particle(particles_, i) + " is not finite");
     temperature_ = std::move(t);
@@ -908,16 +914,24 @@ SparseRowMatrix Solver::type_ii_interpolation() {
 
 const Material& Solver::material() const { return order_.identity() ? material_ : view_.material; }
 
+namespace {
+// Python hands out views of these caches: refill them in place, never move a new buffer in.
+void fill_in_place(Eigen::VectorXd& dst, const Eigen::VectorXd& src) {
+    if (dst.size() != src.size()) dst.resize(src.size());
+    dst = src;
+}
+}  // namespace
+
 const Eigen::VectorXd& Solver::source() const {
     if (order_.identity()) return source_;
-    view_.source = order_.to_user(source_);
+    fill_in_place(view_.source, order_.to_user(source_));
     return view_.source;
 }
 
 const Eigen::VectorXd& Solver::temperature() const {
     if (order_.identity()) return temperature_;
     if (view_.temperature_at != temperature_version_) {
-        view_.temperature = order_.to_user(temperature_);
+        fill_in_place(view_.temperature, order_.to_user(temperature_));
         view_.temperature_at = temperature_version_;
     }
     return view_.temperature;

@@ -351,3 +351,59 @@ def test_row_and_radiation_messages_name_the_clouds_particles():
     s.temperature = t
     with pytest.raises((ValueError, RuntimeError), match=f"K of particle {boundary} at"):
         s.advance(t_end=1e-4, dt=1e-4)
+
+
+def test_views_of_a_morton_solver_stay_valid():
+    """The arrays `temperature` and `source` hand out stay valid memory after the next access or
+    step (review of the merge: the caches were refilled by a move, which freed the buffer a
+    NumPy view still pointed at)."""
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.2, order="morton")
+    q = np.arange(s.n_particles) + 1.0
+    s.set_source(q)
+    a = s.source
+    b = s.source
+    np.testing.assert_array_equal(a, q)
+    np.testing.assert_array_equal(b, q)
+    s.set_convection("all", alpha=1.0, ambient=0.0)
+    s.temperature = 1.0 + s.positions[:, 0]
+    t0 = s.temperature
+    s.step(0.5 * s.gershgorin_dt())
+    t1 = s.temperature
+    # Views alias the solver's cache (as the "given" solver's alias its field): both show the
+    # current field, never freed memory.
+    np.testing.assert_array_equal(t0, t1)
+    assert np.all(np.isfinite(t1)) and t1.min() > 0.0
+
+
+def test_rkl2_stage_count_does_not_depend_on_the_order():
+    """rkl2 takes its stage count from a power iteration; its start vector is laid out in the
+    cloud's order, so both orders take the same stages (review: 8 against 9 stages at this dt,
+    fields 1.2e-3 K apart, when the start was laid out in the internal order)."""
+    out = []
+    for order in ("given", "morton"):
+        s = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.1, order=order)
+        s.set_convection("all", alpha=1.0, ambient=0.0)
+        s.temperature = np.ones(s.n_particles)
+        dt = 18.376 * s.gershgorin_dt()
+        s.advance(t_end=dt, dt=dt, integrator="rkl2")
+        out.append(s.temperature.copy())
+    assert np.abs(out[0] - out[1]).max() < 1e-13  # round-off from the order of the sums
+
+
+def test_all_flux_steady_solve_pins_the_clouds_particle_zero():
+    """An all-flux steady solve drops one particle's equation; it is the cloud's particle 0 in
+    either order, so the result and its message are the same (review: drifts of -0.284 and
+    -0.376 K/s were reported for one problem)."""
+    msgs = []
+    for order in ("given", "morton"):
+        s = sh.Solver.sphere(center=(0, 0, 0), radius=1.0, dx=0.2, order=order)
+        x = s.positions
+        q = x[:, 0] - np.average(x[:, 0], weights=s.volumes)
+        s.set_source(q)
+        s.set_flux("all", 0.0)
+        with pytest.raises(ValueError) as e:
+            s.solve_steady(reference=0.0)
+        msgs.append(str(e.value))
+    assert "remains at particle 0" in msgs[0]
+    drift = [float(m.split("a drift of ")[1].split(" K/s")[0]) for m in msgs]
+    assert abs(drift[0] - drift[1]) <= 1e-9 * abs(drift[0])

@@ -88,8 +88,11 @@ struct SolverOptions {
 /// classes, particles(), neighbours(), the operators, stencils and semi_discrete()) is returned, in
 /// the cloud's order; messages name particles by their index in the cloud. The matrices are
 /// permuted back on request (P A P^T, an O(nnz) copy); semi_discrete() is then such a copy without
-/// the forcing (its data taken at time()). Results equal the "given" solver's to round-off (the
-/// stencils bit for bit: each sums over its neighbours in an order fixed by the geometry).
+/// the forcing (its data taken at time()). Explicit results equal the "given" solver's to round-off
+/// (the stencils bit for bit for a uniform conductivity: each sums over its neighbours in an order
+/// fixed by the geometry; a varying one enters through div Lambda, summed in index order, to
+/// round-off); implicit and steady solves agree to the linear solver's tolerance (ILUT and the
+/// iteration counts depend on the order).
 class Solver {
 public:
     /// \param particles the cloud (see ParticleSet).
@@ -289,6 +292,9 @@ public:
     /// \returns the semi-discrete problem (operators with the boundary data folded in; data that
     /// vary in time are taken at time(), radiation linearised about the current temperatures).
     const SemiDiscrete& semi_discrete();
+    /// Builds the classification and the stepped operators now (they are otherwise built on the
+    /// first step or request), without handing anything out: no copy is made in any order.
+    void set_up() { prepare(); }
     /// \returns the rows `rows` (distinct particle ids, any order) of the positive scheme's stencil
     /// weights, operator A and boundary vector b under the current conditions, assembled from those
     /// particles and their halo only (discretisation/positive_rows.hpp): the same rows, bit for bit,

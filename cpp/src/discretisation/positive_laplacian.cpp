@@ -192,11 +192,20 @@ Solve newton_from(const std::vector<Vec9>& phi, const std::vector<double>& w0, c
     }
     Solve s;
     s.guessed = guessed;
+    bool polished = false;
     for (s.iterations = 0;; ++s.iterations) {
         Vec9 g = -d;
         for (size_t j = 0; j < k; ++j) g.noalias() += w[j] * phi[j];
         s.residual = g.head(active).cwiseAbs().maxCoeff();
-        if (s.residual <= o.tolerance || s.iterations >= o.max_iterations) break;
+        // From the scaled prior, Newton often meets the tolerance at once and would stop there,
+        // with the moments off by up to the tolerance, where the solve from mu = 0 overshoots it by
+        // its quadratic convergence (measured: largest residual 6.1e-12 against 8.5e-13 at dx = 0.1,
+        // h = 1.5 dx, and a steady exact-quadratic test 7x further off). One more step then.
+        const bool converged = s.residual <= o.tolerance;
+        if ((converged && (!guessed || polished || s.residual <= 1e-3 * o.tolerance)) ||
+            s.iterations >= o.max_iterations)
+            break;
+        if (converged) polished = true;
         // The Hessian only when a step follows (not at the converged point). Only the lower
         // triangle: the factorisation reads no other (half the work of the full outer products).
         Mat9 hess = Mat9::Zero();
@@ -249,7 +258,9 @@ Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const 
     if (!s.guessed || s.residual <= o.tolerance || (unbounded > 0.0 && s.dual < -unbounded)) return s;
     thread_local std::vector<double> alt;
     const Solve t = newton_from(phi, w0, d, active, o, alt, unbounded, false);
-    if (!(t.residual >= s.residual)) {
+    // The zero start wins when it is closer, or when the guessed start ended on a NaN (never the
+    // other way round).
+    if (t.residual < s.residual || (std::isnan(s.residual) && !std::isnan(t.residual))) {
         w.swap(alt);
         return t;
     }

@@ -537,7 +537,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     const auto t_setup = clock::now();
     Solver s = build_solver(cf, opt.threads);
     const std::vector<Probe> probes = build_probes(cf, s);
-    s.semi_discrete();  // builds the operators now, so they count as set-up
+    s.set_up();  // builds the operators now, so they count as set-up
     const double setup_s = std::chrono::duration<double>(clock::now() - t_setup).count();
     check_case_dt(cf, s);
     const Points& x = s.particles().positions();

@@ -75,6 +75,7 @@ Eigen::VectorXd power_iteration_start(int n) {
 }
 
 double spectral_radius_estimate(const SemiDiscrete& p, int iterations) {
+    if (p.power_start.size() == p.size()) return spectral_radius_estimate(p, p.power_start, iterations);
     return spectral_radius_estimate(p, power_iteration_start(p.size()), iterations);
 }
 

@@ -60,17 +60,21 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
             "drop the reference");
     }
     // K T = r: A's rows at free particles, identity rows (A's are zero) at fixed ones; for the
-    // singular case particle 0's equation is replaced by T_0 = 0 and the level set afterwards.
+    // singular case the pinned particle's equation (o.pinned, particle 0 by default) is replaced by
+    // T = 0 and the level set afterwards.
+    if (singular && (o.pinned < 0 || o.pinned >= n))
+        throw std::invalid_argument("steady state: the pinned particle " + std::to_string(o.pinned) + " is not one of the " + std::to_string(n));
+    const int pin0 = o.pinned;
     SparseRowMatrix k = a;
     Eigen::VectorXd r = -b;
     std::vector<Eigen::Triplet<double>> id;
     for (int i = 0; i < n; ++i) {
-        const bool pin = p.fixed[static_cast<size_t>(i)] || (singular && i == 0);
+        const bool pin = p.fixed[static_cast<size_t>(i)] || (singular && i == pin0);
         if (!pin) continue;
         id.emplace_back(i, i, 1.0);
         r[i] = singular ? 0.0 : p.fixed_value[i];
     }
-    if (singular) k.row(0) *= 0.0;
+    if (singular) k.row(pin0) *= 0.0;
     SparseRowMatrix d(n, n);
     d.setFromTriplets(id.begin(), id.end());
     k += d;
@@ -89,14 +93,14 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
     // The existence test above weighs the input by the heat capacities, which is the left null
     // vector of A only for a conservative discretisation. The positive scheme is not exactly
     // conservative, so a zero net input can still leave the discrete problem without a steady
-    // state; the solve then puts the whole drift into particle 0's dropped equation.
+    // state; the solve then puts the whole drift into the pinned particle's dropped equation.
     if (singular) {
         const double allowed = 1e3 * o.tol * (b.cwiseAbs().maxCoeff() + rho * t.cwiseAbs().maxCoeff());
-        if (std::abs(rate[0]) > allowed) {
+        if (std::abs(rate[pin0]) > allowed) {
             throw std::invalid_argument(
                 "no steady state of the discrete problem: every boundary is a prescribed flux, and although the net heat "
-                "input is zero, the scheme's discrete balance is not (a drift of " + fmt(rate[0]) +
-                " K/s remains at particle 0; the positive scheme is not exactly conservative on irregular clouds); "
+                "input is zero, the scheme's discrete balance is not (a drift of " + fmt(rate[pin0]) +
+                " K/s remains at particle " + std::to_string(o.pinned_label >= 0 ? o.pinned_label : pin0) + "; the positive scheme is not exactly conservative on irregular clouds); "
                 "step in time instead, or add a temperature or convection boundary");
         }
     }

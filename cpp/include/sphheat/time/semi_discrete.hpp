@@ -52,6 +52,10 @@ struct SemiDiscrete {
     std::shared_ptr<Forcing> forcing;
     /// Counts the changes of A made by the forcing (theta refactorises when it moves).
     unsigned long operator_version = 0;
+    /// Start vector of power iterations on this problem (spectral_radius_estimate(p, iterations));
+    /// empty: power_iteration_start(N). A solver working in an internal order sets it to the
+    /// cloud-order start mapped in, so that estimates do not depend on that order.
+    Eigen::VectorXd power_start;
 
     int size() const { return static_cast<int>(inv_rho_c.size()); }
 };

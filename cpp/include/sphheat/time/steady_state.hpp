@@ -22,6 +22,10 @@ struct SteadyOptions {
     /// max_i abs(T_new - T_old) <= nonlinear_tol max_i abs(T_new).
     double nonlinear_tol = 1e-9;
     int max_nonlinear_iterations = 100;     ///< linearisations solved before it is an error
+    /// All-flux problems: the particle whose equation is replaced by the level (an index of the
+    /// problem's order), and the number that messages give it (-1: the same index).
+    int pinned = 0;
+    int pinned_label = -1;
 };
 
 /// What the solve did.
