@@ -1,9 +1,10 @@
 """Heat balance of the paper's case N: unit flux into all six faces (area 24) of [-1, 1]^3.
 
-    python examples/heat_balance.py [--scheme positive] [--dx 0.2 0.1 0.05]
+    python examples/heat_balance.py [--scheme positive] [--support compact] [--dx 0.2 0.1 0.05]
 
 Prints the heat gained per unit time, (sum V T(t) - sum V T(0)) / t, against the 24 entering. The
-solver is the default one (uniform volumes dx^3); the heat is weighted with trapezoidal volumes, the
+solver is the default one (uniform volumes dx^3, compact supports; ``--support fixed`` takes the
+fixed 2h support of the positive scheme); the heat is weighted with trapezoidal volumes, the
 cube's true cell volumes (half cells on faces), which the uniform ones over-count at the walls.
 """
 
@@ -16,12 +17,13 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--scheme", default="positive", choices=["positive", "paper", "damped"])
     ap.add_argument("--dx", type=float, nargs="+", default=[0.2, 0.1, 0.05])
+    ap.add_argument("--support", default="compact", choices=["compact", "fixed"])
     ap.add_argument("--t-end", type=float, default=0.2)
     args = ap.parse_args(argv)
-    print(f"{'dx':>6} {'gain rate':>10} {'gap':>8}  ({args.scheme} scheme, t = {args.t_end}, want 24)")
+    print(f"{'dx':>6} {'gain rate':>10} {'gap':>8}  ({args.scheme} scheme, {args.support} support, t = {args.t_end}, want 24)")
     rows = []
     for dx in args.dx:
-        s = paper_solver("N", dx=dx, scheme=args.scheme)
+        s = paper_solver("N", dx=dx, scheme=args.scheme, support=args.support)
         v = paper_solver("N", dx=dx, volumes="trapezoid", scheme="paper").volumes
         h0 = v @ s.temperature
         s.advance(t_end=args.t_end, dt=1e-3)

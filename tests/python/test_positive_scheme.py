@@ -154,14 +154,19 @@ def test_paper_case_n_beats_paper_figures():
 
 def test_heat_balance_closes_as_dx_falls():
     """Case N, unit flux into all six faces of area 4: the heat gained, weighted by trapezoidal
-    volumes, should grow at rate 24. With the fixed 2h support the gap falls with dx: measured
-    1.745 / 0.498 at dx = 0.2 / 0.1 over t = 0.1 (examples/heat_balance.py)."""
+    volumes, should grow at rate 24 (examples/heat_balance.py, over t = 0.1). With the fixed 2h
+    support the gap falls with dx: measured 1.745 / 0.498 at dx = 0.2 / 0.1. With the default
+    compact supports it closes to round-off at both: measured 2.3e-12 / 1.4e-12."""
     import heat_balance  # examples/, on the path through conftest
-    gaps = [abs(rate - 24.0) for _, rate in heat_balance.main(["--dx", "0.2", "0.1", "--t-end", "0.1"])]
-    # With the default compact supports the balance closes to round-off at both dx (measured
-    # 1.2e-11 and 1.5e-11, so the gap no longer falls with dx); the bound is 1.5x the larger
-    # (the fixed 2h support's 1.745 / 0.498 are the figures above).
-    assert max(gaps) < 1.5 * 1.52e-11, gaps
+    args = ["--dx", "0.2", "0.1", "--t-end", "0.1"]
+    # Pinned to the fixed support: what falls with dx is its gap (the compact one is round-off).
+    fixed = [abs(rate - 24.0) for _, rate in heat_balance.main(args + ["--support", "fixed"])]
+    assert fixed[1] < 0.5 * fixed[0], fixed  # measured ratio 0.285
+    assert fixed[0] < 1.5 * 1.745 and fixed[1] < 1.5 * 0.498, fixed  # measured 1.745, 0.498; 1.5x
+    # The default (compact): measured 2.31e-12 and 1.42e-12 (the gap no longer falls with dx, it
+    # is round-off of sums near 24); the bound is 1.5x the larger.
+    gaps = [abs(rate - 24.0) for _, rate in heat_balance.main(args)]
+    assert max(gaps) < 1.5 * 2.31e-12, gaps
 
 
 def test_results_do_not_depend_on_threads():

@@ -177,9 +177,9 @@ def test_each_integrator_keeps_its_order_with_radiation(slab_reference, name, th
 T1, Q, ALPHA_C, T_CONV, T_RAD = 1200.0, 2e5, 15.0, 350.0, 300.0
 
 
-def steady_slab_solver(dx: float) -> sh.Solver:
+def steady_slab_solver(dx: float, support: str = "fixed") -> sh.Solver:
     """T = T1 on x-, convection and radiation on x+, a source Q; insulated elsewhere."""
-    s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 4 * dx, 4 * dx), dx=dx, support="fixed")
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(L, 4 * dx, 4 * dx), dx=dx, support=support)
     s.set_material(rho=RHO, c=C, conductivity=LAM)
     s.set_temperature("x-", T1)
     s.set_convection("x+", alpha=ALPHA_C, ambient=T_CONV)
@@ -188,21 +188,26 @@ def steady_slab_solver(dx: float) -> sh.Solver:
     return s
 
 
-@pytest.mark.parametrize("linear_solver,tol,bound", [("direct", 1e-10, 2.5e-11), ("bicgstab", 1e-12, 2.7e-8)])
-def test_steady_state_with_radiation_and_convection_is_the_exact_quadratic(linear_solver, tol, bound):
+# Measured errors (K) on branch trial after the compact default, 1 and 2 threads alike; bounds 1.5x.
+# The fixed support's direct figure was 1.6e-11 before the merges (round-off of a 1200 K field).
+@pytest.mark.parametrize("support,linear_solver,tol,bound", [
+    ("compact", "direct", 1e-10, 1.5 * 4.62e-11), ("compact", "bicgstab", 1e-12, 1.5 * 2.46e-8),
+    ("fixed", "direct", 1e-10, 1.5 * 1.15e-10), ("fixed", "bicgstab", 1e-12, 1.5 * 1.78e-8)])
+def test_steady_state_with_radiation_and_convection_is_the_exact_quadratic(support, linear_solver, tol, bound):
     """-lambda T_xx = Q, T(0) = T1, lambda T_x(L) = alpha (Tc - T_L) + eps sigma (Tr^4 - T_L^4): T is
     quadratic, g = T_x(0) the root of the face balance (brentq; T_L = 987.93 K). The positive
-    scheme is exact on quadratics, face rows included, so the steady field is the exact one to
-    the solves' tolerance: measured 1.6e-11 K (direct) and 1.8e-8 K (bicgstab at tol 1e-12, whose
+    scheme is exact on quadratics, face rows included, with either support, so the steady field
+    is the exact one to the solves' tolerance: measured 4.6e-11 K (compact, the default) and
+    1.2e-10 K (fixed) with direct solves, 2.5e-8 K and 1.8e-8 K with bicgstab at tol 1e-12 (whose
     relative residual is dominated by the fixed rows' 1200 K), after 6 Newton iterations from
     T = 300 K; bounds 1.5x."""
     g, exact = steady_slab(L, LAM, T1, Q, ALPHA_C, T_CONV, EPS, T_RAD)
-    s = steady_slab_solver(0.01)
+    s = steady_slab_solver(0.01, support)
     s.temperature = 300.0
     r = s.solve_steady(tol=tol, linear_solver=linear_solver)
     assert np.abs(s.temperature - exact(s.positions[:, 0])).max() <= bound
     assert 2 <= r["nonlinear_iterations"] <= 8  # measured 6
-    assert r["rate_residual"] <= 1e-9  # measured 1.3e-13 (direct), 5.8e-11 K/s
+    assert r["rate_residual"] <= 1e-9  # measured 1.8e-13 / 2.1e-13 (direct), 5.8e-11 / 9.8e-11 K/s (fixed / compact)
 
 
 def test_steady_state_is_the_long_time_limit_with_radiation():

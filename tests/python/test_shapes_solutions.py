@@ -106,8 +106,9 @@ def test_finite_cylinder_against_exact_solution(cylinder_errors, capsys):
         for dx, e in cylinder_errors.items():
             print(f"\ncylinder dx={dx:.4f}: " + ", ".join(f"t={t}: Re1 {100*a:.3f}% Re2 {100*b:.3f}%" for t, (a, b) in zip(TIMES, e)))
     fine = cylinder_errors[0.05]
-    # Measured at dx = 0.05: Re1 0.473 / 0.271 / 0.161 %, Re2 0.869 / 0.308 / 0.243 % (see
-    # docs/verification/geometry.md); bounds 1.5x.
+    # The default (compact) supports, measured at dx = 0.05: Re1 0.116 / 0.0564 / 0.0332 %, Re2
+    # 0.244 / 0.0746 / 0.0467 % (see docs/verification/geometry.md; the fixed 2h support gave
+    # Re1 0.473 / 0.271 / 0.161 %, Re2 0.869 / 0.308 / 0.243 %); bounds 1.5x.
     assert np.all(fine[:, 0] < 1.5 * np.array(MEASURED_RE1))
     assert np.all(fine[:, 1] < 1.5 * np.array(MEASURED_RE2))
 
@@ -120,9 +121,10 @@ def test_finite_cylinder_order_under_refinement(cylinder_errors):
     assert slope > MEASURED_SLOPE - 0.3, slope
 
 
-MEASURED_RE1 = (0.00473, 0.00271, 0.00161)
-MEASURED_RE2 = (0.00869, 0.00308, 0.00243)
-MEASURED_SLOPE = 1.93  # second order: Re1(t = 0.1) 0.614, 0.304, 0.161 %
+# Default (compact) supports, dt = stable_dt / 4, at dx = 0.05 (t = 0.01, 0.05, 0.1).
+MEASURED_RE1 = (0.001163, 0.000564, 0.000332)
+MEASURED_RE2 = (0.002436, 0.000746, 0.000467)
+MEASURED_SLOPE = 1.96  # second order: Re1(t = 0.1) 0.129, 0.0718, 0.0332 % (fixed 2h: 1.93)
 
 
 def l_bracket():
