@@ -147,18 +147,20 @@ def run_sphere(tmp_path, dx, level):
 
 def test_sphere_from_stl_converges_to_the_radial_series(tmp_path):
     """Icospheres (level 3, 4, 5: 1280, 5120, 20480 triangles) at dx = 0.2, 0.1, 0.05, positive
-    scheme, Bi = 1, dt = min(0.9 stable, 0.002). Measured Re1 at t = 0.2: 0.84 %, 0.16 %, 0.060 %
-    (slope 1.9); at t = 0.01 at
-    dx = 0.05: 0.21 % (the issue's external sphere cloud: 0.24 %)."""
+    scheme with the default (compact) supports, Bi = 1, dt = min(0.9 stable, 0.002). Measured Re1
+    at t = 0.2: 0.313 %, 0.120 %, 0.0284 % (slope 1.73); at t = 0.01 at dx = 0.05: 0.0487 % (the
+    issue's external sphere cloud: 0.24 %). The fixed 2h support gave 0.84 %, 0.16 %, 0.060 %
+    (slope 1.9) and 0.21 %."""
     res = {dx: run_sphere(tmp_path, dx, lev) for dx, lev in ((0.2, 3), (0.1, 4), (0.05, 5))}
     dxs = np.array(sorted(res))
     re1 = np.array([res[d][0.2][0] for d in dxs])
     slope = np.polyfit(np.log(dxs), np.log(re1), 1)[0]
-    assert slope > 1.5  # second order expected; measured 1.9
-    # 1.5x the measured values (0.060 %, 0.21 %, Re2 0.11 % at t = 0.2), so a regression fails
-    assert res[0.05][0.2][0] < 1.5 * 6.0e-4
-    assert res[0.05][0.01][0] < 1.5 * 2.1e-3
-    assert res[0.05][0.2][1] < 1.5 * 1.1e-3
+    assert slope > 1.5  # second order expected; measured 1.73 (compact), 1.9 (fixed 2h)
+    # 1.5x the measured values under the default (0.0284 %, 0.0487 %, Re2 0.0508 % at t = 0.2),
+    # so a regression fails
+    assert res[0.05][0.2][0] < 1.5 * 2.84e-4
+    assert res[0.05][0.01][0] < 1.5 * 4.87e-4
+    assert res[0.05][0.2][1] < 1.5 * 5.08e-4
 
 
 def test_sphere_cloud_quality(tmp_path):

@@ -220,11 +220,15 @@ def test_results_do_not_depend_on_the_thread_count(name, kw):
 
 @pytest.mark.parametrize("scheme", ["paper", "damped"])
 def test_integrators_converge_on_the_two_pass_schemes(scheme):
-    """The integrators run on the paper's operators too (assembled for theta). Against rk2 at
+    """The integrators run on the paper's operators too (assembled for theta); the support option
+    is the positive scheme's, so these figures hold under either (checked: the same A and
+    stable_dt with support="fixed" and the default). Against rk2 at
     dt / 8, halving dt divides each error by 2^order: measured log2 ratios at dx = 0.25, mixed
     faces: euler 1.04, rk2 and rkl2 (2 stages at this dt) 2.37, backward Euler 0.96,
     Crank-Nicolson 1.87; asserted within [order - 0.25, order + 0.5]."""
     s = cube("mixed", scheme, dx=0.25)
+    f = cube("mixed", scheme, dx=0.25, support="fixed")
+    assert f.stable_dt() == s.stable_dt() and (f.semi_discrete_operator()[0] != s.semi_discrete_operator()[0]).nnz == 0
     dt = 0.25 * s.stable_dt()
     ref = run(s, dt / 8, 0.2, integrator="rk2")
     for name, kw, order in [("euler", {}, 1), ("rk2", {}, 2), ("rkl2", {}, 2), ("theta", {}, 1),
@@ -236,12 +240,14 @@ def test_integrators_converge_on_the_two_pass_schemes(scheme):
 def test_adaptive_steps_meet_their_tolerance():
     """dt="auto" (step doubling): on case R at dx = 0.2 to t = 1, the error against the
     semi-discrete exact solution falls as rtol falls, the report counts accepted and rejected
-    steps. Measured (rkl2, atol 1e-8): rtol 1e-2 / 1e-3 / 1e-4 give errors 8.1e-3 / 2.8e-3 / 7.0e-4
-    in 12 / 22 / 45 steps; Crank-Nicolson at rtol 1e-3: 2.5e-3 in 18 steps. Bounds 1.5x."""
+    steps. Measured under the default (compact) supports (rkl2, atol 1e-8): rtol 1e-2 / 1e-3 /
+    1e-4 give errors 6.35e-3 / 2.15e-3 / 6.1e-4 in 11 / 21 / 42 steps; Crank-Nicolson at rtol
+    1e-3: 2.6e-3 in 19 steps (fixed 2h: 8.1e-3 / 2.8e-3 / 7.0e-4 in 12 / 22 / 45, 2.5e-3 in 18).
+    Bounds 1.5x."""
     s = cube("R", "positive", dx=0.2)
     ref = semi_discrete_exact(s, np.ones(s.n_particles), T_END)
     errs = []
-    for rtol, bound in [(1e-2, 8.1e-3), (1e-3, 2.8e-3), (1e-4, 7.0e-4)]:
+    for rtol, bound in [(1e-2, 6.35e-3), (1e-3, 2.15e-3), (1e-4, 6.1e-4)]:
         s.temperature = 1.0
         s.time = 0.0
         r = s.advance(T_END, "auto", integrator="rkl2", rtol=rtol, atol=1e-8)
@@ -252,18 +258,20 @@ def test_adaptive_steps_meet_their_tolerance():
     s.temperature = 1.0
     s.time = 0.0
     r = s.advance(T_END, "auto", integrator="theta", theta=0.5, rtol=1e-3, atol=1e-8)
-    assert np.abs(s.temperature - ref).max() / np.abs(ref).max() <= 1.5 * 2.5e-3
-    assert r["accepted"] <= 30
+    assert np.abs(s.temperature - ref).max() / np.abs(ref).max() <= 1.5 * 2.6e-3
+    assert r["accepted"] <= 1.5 * 19  # measured 19
 
 
-@pytest.mark.parametrize("theta, steps, factorisations, error", [(0.5, 23, 10, 1.80e-3), (1.0, 114, 11, 1.44e-2)],
+@pytest.mark.parametrize("theta, steps, factorisations, error", [(0.5, 25, 10, 1.22e-3), (1.0, 102, 12, 1.86e-2)],
                          ids=["crank_nicolson", "backward_euler"])
 def test_adaptive_theta_steps_lie_on_the_ladder_and_reuse_factorisations(theta, steps, factorisations, error):
     """dt="auto" with a factorising solver (sparse LU): the steps are rungs 2^(k/4) that grow by
     doublings, so the cached factorisations serve many steps. Case R, dx = 0.2, to t = 1, rtol
-    1e-3, atol 1e-8, measured: Crank-Nicolson 23 steps, 10 factorisations (a free controller with
-    a factorisation per new dt: 18 steps, 36); backward Euler 114 steps, 11 factorisations (71,
-    146); errors against the semi-discrete exact solution 1.80e-3 and 1.44e-2. Bounds 1.5x."""
+    1e-3, atol 1e-8, measured under the default (compact) supports: Crank-Nicolson 25 steps, 10
+    factorisations; backward Euler 102 steps, 12 factorisations; errors against the semi-discrete
+    exact solution 1.22e-3 and 1.86e-2. Bounds 1.5x. (The fixed 2h support: 23 steps, 10
+    factorisations, 1.80e-3; 114 steps, 11, 1.44e-2; a free controller with a factorisation per
+    new dt there: 18 steps, 36 and 71, 146.)"""
     s = cube("R", "positive", dx=0.2)
     ref = semi_discrete_exact(s, np.ones(s.n_particles), T_END)
     s.temperature = 1.0

@@ -418,7 +418,8 @@ def test_edge_rows_refuse_data_whose_slope_they_cannot_follow():
     state that depended on the initial field."""
     def box():
         # The fixed 2h support: its edge rows carry the mixed-moment terms that need the slope.
-        # The compact default's edge stencils at this dx have none, and these data are taken.
+        # The compact default's edge stencils at this dx have none, and these data are taken
+        # (test_compact_edge_rows_take_the_data_the_fixed_support_refuses).
         return sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25, threads=1, support="fixed")
 
     y = lambda s, p: s.positions[s.patch_particles(p)][:, 1]
@@ -442,6 +443,36 @@ def test_edge_rows_refuse_data_whose_slope_they_cannot_follow():
     s.set_convection("x+", alpha=[(0.0, 1.0), (1.0, 2.0)], ambient=1.0)
     s.advance(0.01, 1e-3)
     assert np.isfinite(s.temperature).all()
+
+
+def test_compact_edge_rows_take_the_data_the_fixed_support_refuses():
+    """The three combinations refused above under support="fixed" are taken by the compact default
+    at the same dx: its edge stencils carry no mixed-moment terms, so no slope of the face data
+    is needed. Each advances: the field stays finite and within the bounds of its initial and
+    ambient values (maximum principle of the positive scheme), and the flux heats."""
+    def box():
+        return sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25, threads=1)
+
+    y = lambda s, p: s.positions[s.patch_particles(p)][:, 1]
+    s = box()
+    s.temperature = 1.0
+    s.set_convection("x-", alpha=1.0 + y(s, "x-"), ambient=0.0)
+    s.advance(0.01, 1e-3)
+    assert np.isfinite(s.temperature).all()
+    assert s.temperature.min() >= 0.0 and s.temperature.max() <= 1.0
+    assert s.temperature.min() < 1.0  # heat left through x-
+    s = box()
+    s.temperature = 0.0
+    s.set_convection("x-", alpha=[(0.0, 1.0), (1.0, 2.0)], ambient=1.0 + y(s, "x-"))
+    s.advance(0.01, 1e-3)
+    assert np.isfinite(s.temperature).all() and s.temperature.max() > 0.0
+    assert s.temperature.min() >= 0.0 and s.temperature.max() <= 2.0  # ambient within [1, 2]
+    s = box()
+    s.temperature = 300.0
+    s.set_flux("x-", q=1.0 + y(s, "x-"))
+    s.set_radiation("x-", emissivity=0.5, ambient=300.0)
+    s.advance(0.01, 1e-3)
+    assert np.isfinite(s.temperature).all() and s.temperature.max() > 300.0  # the flux heats x-
 
 
 def test_per_patch_arrays_for_several_patches_are_refused():
