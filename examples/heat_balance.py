@@ -20,16 +20,19 @@ def main(argv=None):
     ap.add_argument("--support", default="compact", choices=["compact", "fixed"])
     ap.add_argument("--t-end", type=float, default=0.2)
     args = ap.parse_args(argv)
-    print(f"{'dx':>6} {'gain rate':>10} {'gap':>8}  ({args.scheme} scheme, {args.support} support, t = {args.t_end}, want 24)")
+    print(f"{'dx':>6} {'gain rate':>10} {'gap':>10}  ({args.scheme} scheme, {args.support} support, t = {args.t_end}, want 24)")
     rows = []
     for dx in args.dx:
         s = paper_solver("N", dx=dx, scheme=args.scheme, support=args.support)
         v = paper_solver("N", dx=dx, volumes="trapezoid", scheme="paper").volumes
         h0 = v @ s.temperature
-        s.advance(t_end=args.t_end, dt=1e-3)
+        # dt = 1e-3 is within the fixed support's Euler limit at every dx here; the compact one's
+        # limit is lower at dx = 0.05 (gershgorin_dt = 4.2e-4), so it takes its own there.
+        dt = 1e-3 if args.support == "fixed" else min(1e-3, s.gershgorin_dt())
+        s.advance(t_end=args.t_end, dt=dt)
         rate = (v @ s.temperature - h0) / args.t_end
         rows.append((dx, rate))
-        print(f"{dx:6g} {rate:10.4f} {abs(rate - 24):8.4f}")
+        print(f"{dx:6g} {rate:10.4f} {abs(rate - 24):10.3g}")
     return rows
 
 
