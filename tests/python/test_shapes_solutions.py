@@ -235,4 +235,7 @@ def test_l_bracket_steady_state_agrees_with_fem(fem, capsys):
     assert res[1][1] < 1.5 * MEASURED_FEM[1][1]
 
 
-MEASURED_FEM = ((0.00497, 0.01915), (0.00213, 0.00877))  # (Re1, max) at dx = 0.1, 0.05
+# (Re1, max) at dx = 0.1, 0.05 under the default (compact) supports; bounds 1.5x. The fixed 2h
+# support gave (0.00497, 0.01915), (0.00213, 0.00877): the difference includes the FEM mesh's
+# own error (h = 1/16), so the two supports' figures are not a ranking of their accuracy.
+MEASURED_FEM = ((0.00689, 0.01706), (0.00280, 0.00915))
