@@ -95,8 +95,9 @@ def ramp_error(dx: float) -> float:
     return np.abs(s.temperature - exact).max() / np.abs(exact).max()
 
 
-# Measured when the test was written (relative max error at t = 0.5).
-RAMP_ERRORS = {0.1: 1.085e-2, 0.05: 2.820e-3}
+# Measured under the default (compact) supports (relative max error at t = 0.5); bounds 1.5x.
+# The fixed 2h support gave 1.085e-2 and 2.820e-3 (rate 1.94).
+RAMP_ERRORS = {0.1: 3.569e-3, 0.05: 8.939e-4}
 
 
 def test_flux_rising_linearly_in_time():
@@ -108,7 +109,7 @@ def test_flux_rising_linearly_in_time():
     assert rate > RAMP_RATE - 0.3, rate
 
 
-RAMP_RATE = 1.94  # measured log2(1.085e-2 / 2.820e-3); asserted to -0.3
+RAMP_RATE = 2.00  # measured log2(3.569e-3 / 8.939e-4) = 1.997; asserted to -0.3
 
 
 # --- a flux varying along a face ---------------------------------------------------------------
