@@ -88,8 +88,8 @@ def ramp_error(dx: float) -> float:
     s = slab(dx)
     s.set_flux("x-", q=[(0.0, 0.0), (1.0, A_RATE)])
     s.temperature = 0.0
-    # Crank-Nicolson at dt = 5e-3, whose temporal error is far below the spatial one (measured: the
-    # error changes by < 1e-5 from dt = 1e-3).
+    # Crank-Nicolson at dt = 5e-3, whose temporal error is far below the spatial one (measured under
+    # the compact default: the error changes by 5.4e-7 from dt = 1e-3, at dx = 0.1 and 0.05).
     s.advance(T_RAMP, 5e-3, integrator="theta", theta=0.5)
     exact = ramp_exact(s.positions[:, 0], T_RAMP)
     return np.abs(s.temperature - exact).max() / np.abs(exact).max()
