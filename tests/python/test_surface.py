@@ -244,11 +244,11 @@ def test_finite_cylinder_series_is_exact():
     assert np.abs(dt - lap).max() < 1e-4
 
 
-def run_cylinder(tmp_path, dx, sides=128):
+def run_cylinder(tmp_path, dx, sides=128, support="compact"):
     a = 2 * np.pi * np.arange(sides) / sides
     path = tmp_path / f"cyl{sides}.stl"
     write_stl_ascii(path, {"cyl": extrude_profile(np.column_stack([np.cos(a), np.sin(a)]), -1.0, 1.0)})
-    s = sh.Solver.from_surface(str(path), dx)
+    s = sh.Solver.from_surface(str(path), dx, support=support)
     s.set_material(1.0, 1.0, 1.0)
     s.set_convection("all", 1.0, 0.0)
     s.temperature = np.ones(s.n_particles)
@@ -263,23 +263,29 @@ def run_cylinder(tmp_path, dx, sides=128):
 
 def test_finite_cylinder_from_stl_positive_scheme(tmp_path):
     """Radius 1, length 2 (a 128-gon prism), dx = 0.1, positive scheme, convection Bi = 1 on all
-    faces, against the product series. Measured: Re1 1.01 % (t = 0.01), 0.233 % (t = 0.2);
-    Re2 0.334 % at t = 0.2. Bounds 1.5x."""
+    faces, against the product series. Measured under the default (compact) supports: Re1
+    0.256 % (t = 0.01), 0.0632 % (t = 0.2); Re2 0.251 % at t = 0.2 (fixed 2h: 1.01 %, 0.233 %,
+    0.334 %). Bounds 1.5x."""
     s, out = run_cylinder(tmp_path, 0.1)
     count = np.bincount(np.asarray(s.boundary_membership[0]), minlength=s.n_particles)
     assert np.all(s.particle_class[count == 2] == int(sh.ParticleClass.type_ii))
-    assert out[0.01][0] < 1.5 * 1.01e-2
-    assert out[0.2][0] < 1.5 * 2.33e-3
-    assert out[0.2][1] < 1.5 * 3.34e-3
+    assert out[0.01][0] < 1.5 * 2.56e-3
+    assert out[0.2][0] < 1.5 * 6.32e-4
+    assert out[0.2][1] < 1.5 * 2.51e-3
 
 
+# Re1 at t = 0.2 for dx = 0.2, 0.1, 0.05 as measured per support, and the least-squares order.
+# Compact (the default): 0.171 %, 0.0632 %, 0.0240 %, order 1.42: smaller errors at every dx
+# than fixed, but a lower order over these three (not explained here; open). Fixed 2h: 1.26 %,
+# 0.233 %, 0.058 %, order 2.2. Bounds: the finest at 1.5x, the order 0.2 below the measured one.
 @pytest.mark.slow
-def test_finite_cylinder_from_stl_converges(tmp_path):
-    """dx = 0.2, 0.1, 0.05: Re1 at t = 0.2 measured 1.26 %, 0.233 %, 0.058 % (order 2.2)."""
-    re1 = [run_cylinder(tmp_path, dx)[1][0.2][0] for dx in (0.2, 0.1, 0.05)]
+@pytest.mark.parametrize("support, finest, order", [("compact", 2.40e-4, 1.42), ("fixed", 5.8e-4, 2.2)])
+def test_finite_cylinder_from_stl_converges(tmp_path, support, finest, order):
+    """dx = 0.2, 0.1, 0.05: Re1 at t = 0.2 falls with dx, at the order measured for each support."""
+    re1 = [run_cylinder(tmp_path, dx, support=support)[1][0.2][0] for dx in (0.2, 0.1, 0.05)]
     slope = np.polyfit(np.log([0.2, 0.1, 0.05]), np.log(re1), 1)[0]
-    assert slope > 1.7
-    assert re1[-1] < 1.5 * 5.8e-4
+    assert slope > order - 0.2, (slope, re1)
+    assert re1[-1] < 1.5 * finest, re1
 
 
 def test_thread_count_does_not_change_the_cloud(tmp_path):
