@@ -188,17 +188,18 @@ def steady_slab_solver(dx: float, support: str = "fixed") -> sh.Solver:
     return s
 
 
-# Measured errors (K) on branch trial after the compact default, 1 and 2 threads alike; bounds 1.5x.
-# The fixed support's direct figure was 1.6e-11 before the merges (round-off of a 1200 K field).
+# Measured errors (K), 1 and 2 threads alike; bounds 1.5x. The fixed support's direct figure was
+# 1.6e-11 on main and 1.15e-10 when the Newton solve stopped at its tolerance from the scaled-prior
+# start; with its polishing step it is 5.9e-12.
 @pytest.mark.parametrize("support,linear_solver,tol,bound", [
     ("compact", "direct", 1e-10, 1.5 * 4.62e-11), ("compact", "bicgstab", 1e-12, 1.5 * 2.46e-8),
-    ("fixed", "direct", 1e-10, 1.5 * 1.15e-10), ("fixed", "bicgstab", 1e-12, 1.5 * 1.78e-8)])
+    ("fixed", "direct", 1e-10, 1.5 * 5.9e-12), ("fixed", "bicgstab", 1e-12, 1.5 * 1.78e-8)])
 def test_steady_state_with_radiation_and_convection_is_the_exact_quadratic(support, linear_solver, tol, bound):
     """-lambda T_xx = Q, T(0) = T1, lambda T_x(L) = alpha (Tc - T_L) + eps sigma (Tr^4 - T_L^4): T is
     quadratic, g = T_x(0) the root of the face balance (brentq; T_L = 987.93 K). The positive
     scheme is exact on quadratics, face rows included, with either support, so the steady field
     is the exact one to the solves' tolerance: measured 4.6e-11 K (compact, the default) and
-    1.2e-10 K (fixed) with direct solves, 2.5e-8 K and 1.8e-8 K with bicgstab at tol 1e-12 (whose
+    5.9e-12 K (fixed) with direct solves, 2.5e-8 K and 1.8e-8 K with bicgstab at tol 1e-12 (whose
     relative residual is dominated by the fixed rows' 1200 K), after 6 Newton iterations from
     T = 300 K; bounds 1.5x."""
     g, exact = steady_slab(L, LAM, T1, Q, ALPHA_C, T_CONV, EPS, T_RAD)
