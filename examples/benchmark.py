@@ -18,9 +18,11 @@ Rows of the table:
 - ``numpy/scipy, compact`` and ``numpy/scipy, fixed``: the positive scheme written with NumPy/SciPy
   (examples/reference_scipy.py: KD-tree neighbours, batched Newton on the maximum-entropy dual, per
   radius level for compact supports, SciPy CSR steps), stepped at sphheat's dt; the speed ratio is
-  its total over sphheat's with the same supports, and the largest field difference is against
+  its total over sphheat's with the same supports, in wall time and in CPU seconds (process_time in
+  each child: sphheat runs 2 threads, NumPy/SciPy 1), and the largest field difference is against
   sphheat's final field. The first is the method as sphheat runs it (the issue's comparison).
-- ``scaling``: lattice cubes of growing N (set-up, step, peak RSS and bytes a particle).
+- ``scaling``: lattice cubes of growing N (set-up, step, peak RSS and bytes a particle), medians of
+  ``--repeats`` fresh processes like the other rows.
 
 The effective bytes of a step: the CSR matrix (8 B value + 4 B column a non-zero, 4 B a row
 offset) plus one read and one write of T and one read of the boundary term (8 B each a particle),
@@ -91,8 +93,10 @@ def child_sphheat(a: dict) -> dict:
     out = dict(n=s.n_particles, setup=setup, setup_cpu=setup_cpu, dt=dt, steps_to_end=n_steps)
     if a.get("full", True):
         t1 = time.perf_counter()
+        c1 = time.process_time()
         s.advance(T_END, dt)
         out["run"] = time.perf_counter() - t1
+        out["run_cpu"] = time.process_time() - c1
         re1, re2, _ = sh.error_measures(s.temperature, sh.exact.case_r(s.positions, T_END))
         out.update(re1=re1, re2=re2, field=s.temperature.tolist() if a.get("field") else None)
         if a.get("field"):
@@ -174,15 +178,19 @@ def child_scipy(a: dict) -> dict:
     del b
     t_box = time.perf_counter() - t0
     t0 = time.perf_counter()
+    c0 = time.process_time()
     a_mat, diag, info = reference_scipy.operator(x, vol, h, mp, mn, support=a["support"])
     setup = time.perf_counter() - t0
+    setup_cpu = time.process_time() - c0
     n_steps = int(np.ceil(T_END / a["dt"] - 1e-9))
     dt = T_END / n_steps
     t1 = time.perf_counter()
+    c1 = time.process_time()
     t = reference_scipy.run(a_mat, np.ones(x.shape[0]), dt, n_steps)
     run = time.perf_counter() - t1
+    run_cpu = time.process_time() - c1
     re1, re2, _ = sh.error_measures(t, sh.exact.case_r(x, T_END))
-    return dict(n=int(x.shape[0]), setup=setup, box=t_box, parts=info["timings"], levels=info["levels"], run=run,
+    return dict(n=int(x.shape[0]), setup=setup, setup_cpu=setup_cpu, run_cpu=run_cpu, box=t_box, parts=info["timings"], levels=info["levels"], run=run,
                 step=run / n_steps, dt=dt, steps_to_end=n_steps, re1=re1, re2=re2, nnz=info["nnz"],
                 gershgorin_dt=float(1.0 / np.abs(diag).max()), field=t.tolist(), support=info["support"].tolist(),
                 rss=rss_mb())
@@ -282,7 +290,7 @@ def main(argv=None) -> Table:
     triad = run_child("triad", n=1 << (22 if args.quick else 25), repeats=5 if args.quick else 10, threads=th)["triad"]
     common = dict(dx=args.dx, h_over_dx=args.h_over_dx, threads=th, scheme="positive", steps=args.steps,
                   repeats=args.repeats, dt=-1.0, support="compact")
-    keys = ["setup", "setup_cpu", "step", "run"]
+    keys = ["setup", "setup_cpu", "step", "run", "run_cpu"]
     coarse = 2.0 * args.dx
     rows = {}
     rows["sphheat"] = median_of("sphheat", args.repeats, keys, **common, field=True)
@@ -292,7 +300,7 @@ def main(argv=None) -> Table:
     if not args.no_compare:
         # The references step at sphheat's dt (its gershgorin_dt), so that the fields compare.
         for support, name in (("compact", "sphheat"), ("fixed", "sphheat, fixed")):
-            rows[f"numpy/scipy, {support}"] = median_of("scipy", args.repeats, ["setup", "step", "run"], dx=args.dx,
+            rows[f"numpy/scipy, {support}"] = median_of("scipy", args.repeats, ["setup", "setup_cpu", "step", "run", "run_cpu"], dx=args.dx,
                                                         h_over_dx=args.h_over_dx, dt=rows[name]["dt"], threads=1,
                                                         support=support)
         rows["scikit-fem"] = median_of("skfem", args.repeats, ["setup", "step", "run"], dx=args.dx, dt=1e-3, threads=th)
@@ -318,9 +326,15 @@ def main(argv=None) -> Table:
         sp["field_difference"] = diff
         differ = np.flatnonzero(np.abs(np.array(sp["support"]) - np.array(own["support"])) > 1e-12 * args.dx)
         sp["support_differs"] = differ.tolist()
+        # CPU seconds (all threads) beside the wall ratio: sphheat runs 2 threads, NumPy/SciPy 1.
+        own_cpu, sp_cpu = own["setup_cpu"] + own["run_cpu"], sp["setup_cpu"] + sp["run_cpu"]
+        sp["cpu_total"], sp["cpu_ratio"] = sp_cpu, sp_cpu / own_cpu
+        sp["wall_ratio"] = sp["total"] / own["total"]
         print(f"numpy/scipy against sphheat ({support} supports, same dt): largest field difference {diff:.2e} K at "
-              f"t = {T_END}, {differ.size} particles with another support; sphheat {sp['total'] / own['total']:.1f} "
-              f"times faster in total ({sp['setup'] / own['setup']:.1f} in set-up, {sp['step'] / own['step']:.2f} a step)")
+              f"t = {T_END}, {differ.size} particles with another support; sphheat {sp['wall_ratio']:.1f} "
+              f"times faster in total wall time ({sp['setup'] / own['setup']:.1f} in set-up, {sp['step'] / own['step']:.2f} "
+              f"a step) and {sp['cpu_ratio']:.1f} times fewer CPU seconds ({sp_cpu:.2f} s against {own_cpu:.2f} s; "
+              f"sphheat {th} threads, NumPy/SciPy 1)")
         parts = ", ".join(f"{k} {v:.3f} s" for k, v in sp["parts"].items())
         levels = "; ".join(f"{lv}: {solved:,} solved, {taken:,} taken" for lv, solved, taken in sp["levels"])
         print(f"  numpy/scipy {support} set-up: {parts}; step {1e3 * sp['step']:.3f} ms; supports tried ({levels})")
@@ -331,12 +345,14 @@ def main(argv=None) -> Table:
         r.pop("field", None)
         r.pop("support", None)
     scaling = []
-    print(f"scaling, lattice cubes, compact supports, h = {args.h_over_dx} dx, {th} threads (set-up, then {args.steps} steps x {args.repeats})")
+    print(f"scaling, lattice cubes, compact supports, h = {args.h_over_dx} dx, {th} threads (set-up, then {args.steps} steps x {args.repeats}; "
+          f"medians of {args.repeats} runs)")
     print(f"{'N':>10} {'set-up s':>9} {'cpu s':>7} {'us/particle':>11} {'step ms':>8} {'ns/particle':>11} {'peak MB':>8} "
           f"{'B/particle':>10}")
     for side in args.scaling:
-        r = run_child("sphheat", dx=2.0 / (side - 1), h_over_dx=args.h_over_dx, threads=th, scheme="positive", steps=args.steps,
-                      repeats=args.repeats, dt=-1.0, full=False, support="compact")
+        r = median_of("sphheat", args.repeats, ["setup", "setup_cpu", "step", "rss", "rss_over_base"], dx=2.0 / (side - 1),
+                      h_over_dx=args.h_over_dx, threads=th, scheme="positive", steps=args.steps, repeats=args.repeats,
+                      dt=-1.0, full=False, support="compact")
         r["bytes_per_particle"] = r["rss_over_base"] * 2**20 / r["n"]
         scaling.append(r)
         print(f"{r['n']:>10,} {r['setup']:9.3f} {r['setup_cpu']:7.3f} {1e6 * r['setup'] / r['n']:11.2f} {1e3 * r['step']:8.3f} "

@@ -9,8 +9,12 @@ allow (every particle's solve batched into array operations, no Python loop over
 - the moment problem: the maximum-entropy weights ``w_k = w0_k exp(phi_k . mu)`` with the
   Brookshaw prior ``w0 = 2 V_j (-W'(r)) / r s^2`` of the cubic spline, features ``r/s`` and the
   second moments over ``s^2``, one ghost per boundary membership (feature ``(n, 0)``, prior 1),
-  solved by Newton on the convex dual with the same backtracking, Armijo test, round-off acceptance
-  and stopping rules as the C++ (``tolerance`` 1e-11, ``accept`` 1e-6, 200 steps);
+  solved by Newton on the convex dual with the same start, backtracking, Armijo test, round-off
+  acceptance and stopping rules as the C++ (``tolerance`` 1e-11, ``accept`` 1e-6, 200 steps): the
+  start is the prior scaled to meet the trace of the second moments (``mu = (0, 0, 0, m, m, m, 0,
+  0, 0)``, where that lowers the dual and every feature is active), and a problem that does not
+  reach the tolerance from it (and was not found unbounded) is solved again from ``mu = 0``, the
+  smaller residual kept;
 - compact supports: trial radii ``1.2 x (nearest-neighbour distance) x 1.2^k`` below 2h (the
   stencil's h is the radius / 2), then the full 2h; a trial needs at least 6 points (neighbours
   plus ghosts), stops after 12 Newton steps or once the dual falls below -1e4 (infeasible), and is
@@ -89,7 +93,52 @@ def neighbour_table(x, radius):
     return nbr, d, r, count
 
 
+def scaled_prior_start(phi, w0, target, active):
+    """The C++ start (newton_from in positive_laplacian.cpp), batched: mu = (0, 0, 0, m, m, m, 0, 0, 0)
+    with m meeting the trace of the second-moment conditions, sum_k w0_k q_k exp(m q_k) = d_3 + d_4 + d_5
+    (q_k = the sum of features 3-5), from log(target / sum w0 q) / q_mean and two scalar Newton steps.
+    Only for problems with every feature active. Returns the starts (m, 9) and where they are
+    defined (the caller keeps one only where it lowers the dual)."""
+    q = phi[..., 3:6].sum(axis=-1)  # (m, k); zero for padding
+    trace = target[:, 3:6].sum(axis=1)
+    swq = (w0 * q).sum(axis=1)
+    swq2 = (w0 * q * q).sum(axis=1)
+    ok = active.all(axis=1) & (trace > 0.0) & (swq > 0.0) & (swq2 > 0.0)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        m = np.where(ok, np.log(np.where(ok, trace, 1.0) / np.where(ok, swq, 1.0)) / np.where(ok, swq2 / swq, 1.0), 0.0)
+        going = ok & np.isfinite(m)
+        for _ in range(2):
+            e = w0 * q * np.exp(np.minimum(m[:, None] * q, 700.0))
+            hval, dh = e.sum(axis=1), (e * q).sum(axis=1)
+            going &= dh > 0.0  # the C++ loop stops for good where dh <= 0
+            m = np.where(going, m - (hval - trace) / np.where(going, dh, 1.0), m)
+            going &= np.isfinite(m)
+    ok &= np.isfinite(m)
+    start = np.zeros((phi.shape[0], 9))
+    start[:, 3:6] = np.where(ok, m, 0.0)[:, None]
+    return start, ok
+
+
 def newton(phi, w0, target, active, max_iterations, unbounded=0.0):
+    """Newton as the C++ runs it (newton in positive_laplacian.cpp): from the scaled prior
+    (scaled_prior_start) where that lowers the dual, and again from mu = 0 for the problems whose
+    scaled start neither reached the tolerance nor was found unbounded, keeping the smaller residual.
+    Returns w, residual, iterations."""
+    w, res, its, dual, guessed = newton_from(phi, w0, target, active, max_iterations, unbounded, guess=True)
+    again = guessed & ~(res <= TOLERANCE)
+    if unbounded > 0.0:
+        again &= ~(dual < -unbounded)
+    idx = np.flatnonzero(again)
+    if idx.size:
+        w2, res2, its2, _, _ = newton_from(phi[idx], w0[idx], target[idx], active[idx], max_iterations, unbounded,
+                                           guess=False)
+        take = ~(res2 >= res[idx])  # as the C++: the mu = 0 solve unless its residual is no smaller
+        t = idx[take]
+        w[t], res[t], its[t] = w2[take], res2[take], its2[take]
+    return w, res, its
+
+
+def newton_from(phi, w0, target, active, max_iterations, unbounded=0.0, guess=True):
     """Batched Newton on the duals F(mu) = sum_k w_k(mu) - mu . d of m problems at once.
 
     phi (m, k, 9) features (zero for padding and for inactive features), w0 (m, k) priors (zero for
@@ -97,9 +146,12 @@ def newton(phi, w0, target, active, max_iterations, unbounded=0.0):
     (largest active gradient entry) is <= TOLERANCE, after `max_iterations` steps, when the line
     search cannot move, or (unbounded > 0) once F < -unbounded; its residual is the one computed
     before its last step, as there. The arrays of the problems still running are compressed only
-    when some stop (most stop together). Returns w, residual, iterations."""
+    when some stop (most stop together). With `guess`, each problem starts from its scaled prior
+    (scaled_prior_start) where that lowers the dual, else from mu = 0. Returns w, residual,
+    iterations, the final dual and whether the scaled start was used."""
     m = phi.shape[0]
     w_out = np.zeros_like(w0)
+    f_out = np.zeros(m)
     residual = np.full(m, np.inf)
     iterations = np.zeros(m, np.int64)
 
@@ -111,13 +163,20 @@ def newton(phi, w0, target, active, max_iterations, unbounded=0.0):
     ph, pht, w0_, d_, act = phi, phi.transpose(0, 2, 1).copy(), w0, target, active
     mu = np.zeros((m, 9))
     w, f = evaluate(mu, ph, w0_, d_)
+    guessed = np.zeros(m, bool)
+    if guess:
+        start, defined = scaled_prior_start(ph, w0_, d_, act)
+        with np.errstate(over="ignore", invalid="ignore"):
+            w_s, f_s = evaluate(start, ph, w0_, d_)
+        guessed = defined & np.isfinite(f_s) & (f_s < f)
+        mu[guessed], w[guessed], f[guessed] = start[guessed], w_s[guessed], f_s[guessed]
     for it in range(max_iterations + 1):
         g = np.matmul(pht, w[..., None])[..., 0] - d_
         res = np.abs(np.where(act, g, 0.0)).max(axis=1)
         residual[ids], iterations[ids] = res, it
         stop = ~(res > TOLERANCE) if it < max_iterations else np.ones(ids.size, bool)
         if stop.any():
-            w_out[ids[stop]] = w[stop]
+            w_out[ids[stop]], f_out[ids[stop]] = w[stop], f[stop]
             go = ~stop
             ids, ph, pht, w0_, d_, act, mu, w, f, g, res = (v[go] for v in (ids, ph, pht, w0_, d_, act, mu, w, f, g, res))
         if ids.size == 0:
@@ -155,12 +214,12 @@ def newton(phi, w0, target, active, max_iterations, unbounded=0.0):
         if unbounded > 0.0:
             stop |= f < -unbounded
         if stop.any():
-            w_out[ids[stop]] = w[stop]
+            w_out[ids[stop]], f_out[ids[stop]] = w[stop], f[stop]
             go = ~stop
             ids, ph, pht, w0_, d_, act, mu, w, f = (v[go] for v in (ids, ph, pht, w0_, d_, act, mu, w, f))
         if ids.size == 0:
             break
-    return w_out, residual, iterations
+    return w_out, residual, iterations, f_out, guessed
 
 
 class _Stencils:
