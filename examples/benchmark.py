@@ -333,7 +333,7 @@ def main(argv=None) -> Table:
         print(f"numpy/scipy against sphheat ({support} supports, same dt): largest field difference {diff:.2e} K at "
               f"t = {T_END}, {differ.size} particles with another support; sphheat {sp['wall_ratio']:.1f} "
               f"times faster in total wall time ({sp['setup'] / own['setup']:.1f} in set-up, {sp['step'] / own['step']:.2f} "
-              f"a step) and {sp['cpu_ratio']:.1f} times fewer CPU seconds ({sp_cpu:.2f} s against {own_cpu:.2f} s; "
+              f"a step) and {sp['cpu_ratio']:.1f} times fewer CPU seconds ({sp_cpu:.3f} s against {own_cpu:.3f} s; "
               f"sphheat {th} threads, NumPy/SciPy 1)")
         parts = ", ".join(f"{k} {v:.3f} s" for k, v in sp["parts"].items())
         levels = "; ".join(f"{lv}: {solved:,} solved, {taken:,} taken" for lv, solved, taken in sp["levels"])

@@ -42,10 +42,11 @@ def test_benchmark_quick_table(capsys):
     rows = table.sections["rows"]
     assert set(rows) == {"sphheat", "sphheat, jittered", "sphheat, dx = 0.4", "sphheat, fixed", "numpy/scipy, compact",
                          "numpy/scipy, fixed", "scikit-fem"}
-    # Measured at dx = 0.2: 1.33e-15 K (compact) and 2.55e-15 K (fixed), round-off of fields of
-    # order 1 (the scheme's own error is 0.1-0.4 %); bounds 1.5x the measured.
-    assert rows["numpy/scipy, compact"]["field_difference"] < 2.0e-15
-    assert rows["numpy/scipy, fixed"]["field_difference"] < 3.9e-15
+    # Measured at dx = 0.2, with the reference starting Newton from the scaled prior as the C++
+    # does: 5.55e-16 K (compact) and 2.33e-15 K (fixed), round-off of fields of order 1 (the
+    # scheme's own error is 0.1-0.4 %); bounds 1.5x the measured.
+    assert rows["numpy/scipy, compact"]["field_difference"] < 8.4e-16
+    assert rows["numpy/scipy, fixed"]["field_difference"] < 3.5e-15
     assert rows["numpy/scipy, compact"]["support_differs"] == [] and rows["numpy/scipy, fixed"]["support_differs"] == []
     assert rows["numpy/scipy, compact"]["nnz"] == rows["sphheat"]["nnz"]
     # Case R at dx = 0.2: measured Re1 0.106 % (sphheat, compact supports) and 0.34 % (scikit-fem,
@@ -58,8 +59,10 @@ def test_benchmark_quick_table(capsys):
 def test_scipy_reference_on_the_jittered_cube():
     """On the jittered cube, where compact supports grow (radius levels 0 to 4 and the full 2h at
     dx = 0.2), the NumPy/SciPy reference picks every particle's support as sphheat does and builds
-    the same operator: measured largest entry difference 1.56e-13 against entries up to 232
-    (round-off); bound 1.5x the measured."""
+    the same operator: measured largest entry difference 1.99e-13 against entries up to 232
+    (round-off), with the reference's Newton started from the scaled prior as in the C++ (1.56e-13
+    before, from mu = 0); the bound stays the former 2.4e-13 (1.2x the new measurement: not
+    widened)."""
     import numpy as np
     import reference_scipy
     import sphheat_core as sh
