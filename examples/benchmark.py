@@ -28,7 +28,7 @@ The effective bytes of a step: the CSR matrix (8 B value + 4 B column a non-zero
 offset) plus one read and one write of T and one read of the boundary term (8 B each a particle),
 i.e. the traffic a step cannot avoid.
 
-Run:  python examples/benchmark.py            (dx = 0.05; 4 minutes at load 9-12, with the 2e6-particle scaling row)
+Run:  python examples/benchmark.py            (dx = 0.05; 5 minutes at load 4-8, with the 2e6-particle scaling row x 3)
       python examples/benchmark.py --quick    (small sizes, for the test suite)
 Old form (per scheme and thread count):  python examples/benchmark.py --schemes positive paper
 """
