@@ -12,9 +12,10 @@ allow (every particle's solve batched into array operations, no Python loop over
   solved by Newton on the convex dual with the same start, backtracking, Armijo test, round-off
   acceptance and stopping rules as the C++ (``tolerance`` 1e-11, ``accept`` 1e-6, 200 steps): the
   start is the prior scaled to meet the trace of the second moments (``mu = (0, 0, 0, m, m, m, 0,
-  0, 0)``, where that lowers the dual and every feature is active), and a problem that does not
-  reach the tolerance from it (and was not found unbounded) is solved again from ``mu = 0``, the
-  smaller residual kept;
+  0, 0)``, where that lowers the dual and every feature is active), a problem that meets the
+  tolerance from it takes one polishing step more (unless below 1e-3 of it), and one that does
+  not reach the tolerance from it (and was not found unbounded) is solved again from ``mu = 0``,
+  the smaller residual kept (C++ of trial ``3b4f1b9``);
 - compact supports: trial radii ``1.2 x (nearest-neighbour distance) x 1.2^k`` below 2h (the
   stencil's h is the radius / 2), then the full 2h; a trial needs at least 6 points (neighbours
   plus ghosts), stops after 12 Newton steps or once the dual falls below -1e4 (infeasible), and is
@@ -132,7 +133,8 @@ def newton(phi, w0, target, active, max_iterations, unbounded=0.0):
     if idx.size:
         w2, res2, its2, _, _ = newton_from(phi[idx], w0[idx], target[idx], active[idx], max_iterations, unbounded,
                                            guess=False)
-        take = ~(res2 >= res[idx])  # as the C++: the mu = 0 solve unless its residual is no smaller
+        # As the C++: the zero start wins when it is closer, or when the scaled start ended on a NaN.
+        take = (res2 < res[idx]) | (np.isnan(res[idx]) & ~np.isnan(res2))
         t = idx[take]
         w[t], res[t], its[t] = w2[take], res2[take], its2[take]
     return w, res, its
@@ -170,15 +172,23 @@ def newton_from(phi, w0, target, active, max_iterations, unbounded=0.0, guess=Tr
             w_s, f_s = evaluate(start, ph, w0_, d_)
         guessed = defined & np.isfinite(f_s) & (f_s < f)
         mu[guessed], w[guessed], f[guessed] = start[guessed], w_s[guessed], f_s[guessed]
+    # From the scaled start a problem that meets the tolerance takes one more (polishing) step,
+    # unless it is already below 1e-3 of it, as in the C++.
+    gs, polished = guessed.copy(), np.zeros(m, bool)
     for it in range(max_iterations + 1):
         g = np.matmul(pht, w[..., None])[..., 0] - d_
         res = np.abs(np.where(act, g, 0.0)).max(axis=1)
         residual[ids], iterations[ids] = res, it
-        stop = ~(res > TOLERANCE) if it < max_iterations else np.ones(ids.size, bool)
+        converged = res <= TOLERANCE
+        stop = converged & (~gs | polished | (res <= 1e-3 * TOLERANCE))
+        if it >= max_iterations:
+            stop[:] = True
+        polished |= converged
         if stop.any():
             w_out[ids[stop]], f_out[ids[stop]] = w[stop], f[stop]
             go = ~stop
-            ids, ph, pht, w0_, d_, act, mu, w, f, g, res = (v[go] for v in (ids, ph, pht, w0_, d_, act, mu, w, f, g, res))
+            ids, ph, pht, w0_, d_, act, mu, w, f, g, res, gs, polished = (
+                v[go] for v in (ids, ph, pht, w0_, d_, act, mu, w, f, g, res, gs, polished))
         if ids.size == 0:
             break
         hess = np.matmul(pht * w[:, None, :], ph)
@@ -216,7 +226,8 @@ def newton_from(phi, w0, target, active, max_iterations, unbounded=0.0, guess=Tr
         if stop.any():
             w_out[ids[stop]], f_out[ids[stop]] = w[stop], f[stop]
             go = ~stop
-            ids, ph, pht, w0_, d_, act, mu, w, f = (v[go] for v in (ids, ph, pht, w0_, d_, act, mu, w, f))
+            ids, ph, pht, w0_, d_, act, mu, w, f, gs, polished = (
+                v[go] for v in (ids, ph, pht, w0_, d_, act, mu, w, f, gs, polished))
         if ids.size == 0:
             break
     return w_out, residual, iterations, f_out, guessed

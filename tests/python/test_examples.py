@@ -43,7 +43,7 @@ def test_benchmark_quick_table(capsys):
     assert set(rows) == {"sphheat", "sphheat, jittered", "sphheat, dx = 0.4", "sphheat, fixed", "numpy/scipy, compact",
                          "numpy/scipy, fixed", "scikit-fem"}
     # Measured at dx = 0.2, with the reference starting Newton from the scaled prior as the C++
-    # does: 5.55e-16 K (compact) and 2.33e-15 K (fixed), round-off of fields of order 1 (the
+    # does: 5.55e-16 K (compact) and 2.33e-15 K (fixed; 2.22e-15 with trial 3b4f1b9's polishing step), round-off of fields of order 1 (the
     # scheme's own error is 0.1-0.4 %); bounds 1.5x the measured.
     assert rows["numpy/scipy, compact"]["field_difference"] < 8.4e-16
     assert rows["numpy/scipy, fixed"]["field_difference"] < 3.5e-15
@@ -59,10 +59,12 @@ def test_benchmark_quick_table(capsys):
 def test_scipy_reference_on_the_jittered_cube():
     """On the jittered cube, where compact supports grow (radius levels 0 to 4 and the full 2h at
     dx = 0.2), the NumPy/SciPy reference picks every particle's support as sphheat does and builds
-    the same operator: measured largest entry difference 1.99e-13 against entries up to 232
-    (round-off), with the reference's Newton started from the scaled prior as in the C++ (1.56e-13
-    before, from mu = 0); the bound stays the former 2.4e-13 (1.2x the new measurement: not
-    widened)."""
+    the same operator: measured largest entry difference 3.69e-13 against entries up to 232
+    (round-off, 1.6e-15 relative), against the C++ of trial 3b4f1b9 (Newton from the scaled prior
+    with one polishing step) and the reference ported to it; bound 1.5x the measured. The bound was
+    2.4e-13 (1.5x 1.56e-13, both codes then starting from mu = 0): with the polishing step 2 of
+    1,331 particles take one Newton step more in the C++ than in the reference (7 against 6, a
+    round-off decision at 1e-3 of the tolerance), 99.85 % the same number."""
     import numpy as np
     import reference_scipy
     import sphheat_core as sh
@@ -75,7 +77,7 @@ def test_scipy_reference_on_the_jittered_cube():
     assert np.array_equal(s.positive_stencils()["support"] > 0, info["support"] > 0)
     assert np.abs(s.positive_stencils()["support"] - info["support"]).max() < 1e-12
     assert len(info["levels"]) >= 3  # the supports really grow here: several radius levels are taken
-    assert a.nnz == a_ref.nnz and abs(a - a_ref).max() < 2.4e-13 and np.abs(b).max() == 0.0
+    assert a.nnz == a_ref.nnz and abs(a - a_ref).max() < 5.5e-13 and np.abs(b).max() == 0.0
 
 
 def test_heat_balance_and_long_run_examples(tmp_path):
