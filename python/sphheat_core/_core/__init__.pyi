@@ -129,7 +129,8 @@ class Solver:
         a Morton curve over cells of side ``2h``, for locality: 1.5-3 times faster steps on an
         unordered cloud, see docs/performance.md). Either way every input and output (temperatures,
         material, boundary data, flux, classes, positions, neighbours, operators, stencils) is in the
-        cloud's order and messages use the cloud's particle numbers; results agree to round-off.
+        cloud's order and messages use the cloud's particle numbers; explicit results agree to round-off,
+        implicit and steady ones to the linear solver's tolerance.
     
     Raises
     ------
