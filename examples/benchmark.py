@@ -213,15 +213,20 @@ def child_triad(a: dict) -> dict:
     return dict(triad=_core.triad_bandwidth(n=a["n"], repeats=a["repeats"], threads=a["threads"]))
 
 
+PASSIVE = False  # set by --passive
+
 CHILDREN = dict(sphheat=child_sphheat, skfem=child_skfem, scipy=child_scipy, legacy=child_legacy, triad=child_triad)
 
 
 def run_child(kind: str, **a) -> dict:
     """Runs one measurement in a fresh interpreter with OMP_NUM_THREADS set to its thread count."""
-    # Passive waiting: on a machine shared with other jobs, spinning OpenMP threads that lose their
-    # core turn a 1 ms step into 20 ms (measured at load 10 on 2 cores); idle, it costs little.
+    # The OpenMP runtime's own wait policy (what a user gets) unless --passive: on a machine shared
+    # with other jobs, spinning threads that lose their core turn a 1 ms step into 20 ms (measured
+    # at load 10 on 2 cores), but on an idle one passive waiting costs a wake-up per parallel
+    # region: the jittered step took 1.41 ms passive against 0.77 ms (17 December, load 0.6).
     env = dict(os.environ, OMP_NUM_THREADS=str(a.get("threads", 2)), OPENBLAS_NUM_THREADS="1")
-    env.setdefault("OMP_WAIT_POLICY", "passive")
+    if PASSIVE:
+        env.setdefault("OMP_WAIT_POLICY", "passive")
     cmd = [sys.executable, os.path.abspath(__file__), "--child", kind, json.dumps(a)]
     out = subprocess.run(cmd, env=env, capture_output=True, text=True)
     if out.returncode != 0:
@@ -269,6 +274,8 @@ def main(argv=None) -> Table:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--scaling", type=int, nargs="*", default=None,
                     help="particles a side of the scaling cubes (default 22 41 81 127: 1.1e4 to 2.0e6 particles)")
+    ap.add_argument("--passive", action="store_true",
+                    help="OMP_WAIT_POLICY=passive in the children (for a machine shared with other jobs)")
     ap.add_argument("--quick", action="store_true", help="small sizes (dx = 0.2, scaling 0.2 and 0.1) for the tests")
     ap.add_argument("--no-compare", action="store_true", help="skip scikit-fem and the NumPy/SciPy implementations")
     ap.add_argument("--schemes", nargs="+", default=None, choices=["positive", "paper", "damped"],
@@ -276,6 +283,8 @@ def main(argv=None) -> Table:
     ap.add_argument("--threads", type=int, nargs="+", default=None,
                     help="old form: thread counts of the per-scheme rows (default 1 2)")
     args = ap.parse_args(argv)
+    global PASSIVE
+    PASSIVE = args.passive
     if args.schemes or args.threads:
         args.schemes = args.schemes or ["positive", "paper"]
         args.threads = args.threads or [1, 2]
@@ -309,7 +318,7 @@ def main(argv=None) -> Table:
     ref = rows["sphheat"]
     print(f"case R to t = {T_END}; sphheat positive scheme, supports at most 2h, h = {args.h_over_dx} dx ('compact': "
           f"smallest feasible per particle; 'fixed': 2h), dx = {args.dx} ({ref['n']:,} particles) unless named; "
-          f"{th} threads; medians of {args.repeats} runs; triad {triad:.1f} GB/s; load average at start {load:.1f}")
+          f"{th} threads; medians of {args.repeats} runs; triad {triad:.1f} GB/s; load average at start {load:.1f}; OpenMP wait policy {'passive' if PASSIVE else os.environ.get('OMP_WAIT_POLICY', 'the runtime default')}")
     print(f"{'code':<22} {'set-up s':>9} {'cpu s':>7} {'step ms':>8} {'steps':>6} {'total s':>8} {'Re1 %':>7} {'Re2 %':>7} "
           f"{'nnz/row':>7} {'GB/s':>6} {'% triad':>7} {'peak MB':>8} {'vs sphheat':>10}")
     for name, r in rows.items():
