@@ -3,6 +3,10 @@
 #include <cstdlib>
 #include <string>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace sphheat {
 
 int default_thread_count() {
@@ -18,6 +22,14 @@ int default_thread_count() {
 }
 
 int resolve_thread_count(int threads) { return threads > 0 ? threads : default_thread_count(); }
+
+int thread_index() {
+#ifdef _OPENMP
+    return omp_get_thread_num();
+#else
+    return 0;
+#endif
+}
 
 bool have_openmp() {
 #ifdef _OPENMP

@@ -47,3 +47,18 @@ def spectrum(s: sh.Solver):
     free = s.particle_class != int(sh.ParticleClass.dirichlet)
     ev = np.linalg.eigvals(a[free][:, free].toarray())
     return ev, np.abs(ev).max()
+
+
+def cube_stl(path) -> str:
+    """Writes the cube [-1, 1]^3 as a 12-triangle ASCII STL, outward, to path; returns the path."""
+    v = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    lines = ["solid cube"]
+    for a, b, c, d in quads:
+        for tri in ((a, b, c), (a, c, d)):
+            p = v[list(tri)]
+            n = np.cross(p[1] - p[0], p[2] - p[0])
+            lines += [f"facet normal {n[0]} {n[1]} {n[2]}", "outer loop"]
+            lines += [f"vertex {q[0]} {q[1]} {q[2]}" for q in p] + ["endloop", "endfacet"]
+    path.write_text("\n".join(lines + ["endsolid cube"]) + "\n")
+    return str(path)

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import cubes
 import sphheat_core as sh
 import sphheat_core._core as core
 
@@ -354,22 +355,6 @@ def keys_of(text: str) -> set[str]:
     return out
 
 
-def cube_stl(path: Path) -> None:
-    """The cube [-1, 1]^3 as a 12-triangle ASCII STL, outward."""
-    v = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
-    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
-    lines = ["solid cube"]
-    for a, b, c, d in quads:
-        for tri in ((a, b, c), (a, c, d)):
-            p = v[list(tri)]
-            n = np.cross(p[1] - p[0], p[2] - p[0])
-            lines.append(f"facet normal {n[0]} {n[1]} {n[2]}\nouter loop")
-            lines += [f"vertex {q[0]} {q[1]} {q[2]}" for q in p]
-            lines.append("endloop\nendfacet")
-    lines.append("endsolid cube")
-    path.write_text("\n".join(lines) + "\n")
-
-
 def check(case: Path) -> subprocess.CompletedProcess:
     return subprocess.run([SPHHEAT, "check", str(case)], capture_output=True, text=True)
 
@@ -382,7 +367,7 @@ def test_parser_accepts_every_listed_key_and_no_other(tmp_path):
     cases = {"box": BOX_CASE, "cloud": CLOUD_CASE, "shape": SHAPE_CASE, "sphere": SPHERE_CASE, "cylinder": CYLINDER_CASE,
              "surface": SURFACE_CASE}
     assert set().union(*(keys_of(c) for c in cases.values())) == listed
-    cube_stl(tmp_path / "cube.stl")
+    cubes.cube_stl(tmp_path / "cube.stl")
     for name in ("shape", "sphere", "cylinder", "surface"):
         case = tmp_path / f"{name}.toml"
         case.write_text(cases[name])

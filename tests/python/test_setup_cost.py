@@ -208,28 +208,13 @@ def test_case_r_converges_under_the_default_support():
     assert 1.8 < order < 2.1, (re1, order)
 
 
-def _cube_stl(path):
-    """The cube [-1, 1]^3 as a 12-triangle ASCII STL, outward."""
-    v = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
-    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
-    lines = ["solid cube"]
-    for a, b, c, d in quads:
-        for tri in ((a, b, c), (a, c, d)):
-            p = v[list(tri)]
-            n = np.cross(p[1] - p[0], p[2] - p[0])
-            lines += [f"facet normal {n[0]} {n[1]} {n[2]}", "outer loop"]
-            lines += [f"vertex {q[0]} {q[1]} {q[2]}" for q in p] + ["endloop", "endfacet"]
-    path.write_text("\n".join(lines + ["endsolid cube"]) + "\n")
-    return str(path)
-
-
 def test_every_constructor_takes_support_and_defaults_to_compact(tmp_path):
     """Solver, box, from_shape, sphere, cylinder and from_surface accept support= "compact" (the
     default) or "fixed"; another name is a ValueError that lists both. The stencils differ: the
     fixed support puts every stencil on 2h, the compact one stays inside it."""
     box = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.5)
     p, k, n = box.boundary_membership
-    stl = _cube_stl(tmp_path / "cube.stl")
+    stl = cubes.cube_stl(tmp_path / "cube.stl")
     makers = {
         "Solver": lambda **kw: sh.Solver(box.positions, box.volumes, box.h, p, k, n, box.patch_names, **kw),
         "box": lambda **kw: sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.5, **kw),

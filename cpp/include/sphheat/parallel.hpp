@@ -12,6 +12,10 @@ int default_thread_count();
 /// \returns `threads` when positive, else default_thread_count().
 int resolve_thread_count(int threads);
 
+/// \returns the calling thread's number in its OpenMP team (0 outside a parallel region or
+/// without OpenMP).
+int thread_index();
+
 /// \returns true when the library was built with OpenMP.
 bool have_openmp();
 

@@ -16,14 +16,6 @@ namespace sphheat {
 
 namespace {
 
-int thread_index() {
-#ifdef _OPENMP
-    return omp_get_thread_num();
-#else
-    return 0;
-#endif
-}
-
 void check_radius(double radius) {
     if (!(radius > 0.0) || !std::isfinite(radius)) {
         std::ostringstream s;
