@@ -122,6 +122,19 @@ int for_rows(const SemiDiscrete& p, Body&& body) {
     return first;
 }
 
+// The rate of a free row i from its matrix sum: (A y)_i + b_i + Q_i / (rho c)_i, summed as
+// apply_rate does. Fixed rows are the kernels' own business.
+struct FreeRate {
+    const double* db;
+    const double* q;
+    const double* irc;
+    explicit FreeRate(const SemiDiscrete& p) : db(p.direct_b.data()), q(p.source.data()), irc(p.inv_rho_c.data()) {}
+    template <class Rows>
+    double operator()(const Rows& rows, int i, const double* y) const {
+        return rows.rate_sum(i, y) + (db[i] + q[i] * irc[i]);
+    }
+};
+
 }  // namespace
 
 int fused_euler(const SemiDiscrete& p, const Eigen::VectorXd& y, Eigen::VectorXd& out, double dt) {
@@ -129,16 +142,14 @@ int fused_euler(const SemiDiscrete& p, const Eigen::VectorXd& y, Eigen::VectorXd
     const double* yv = y.data();
     const char* fixed = p.fixed.data();
     const double* fv = p.fixed_value.data();
-    const double* db = p.direct_b.data();
-    const double* q = p.source.data();
-    const double* irc = p.inv_rho_c.data();
+    const FreeRate rate(p);
     double* o = out.data();
     const int bad = for_rows(p, [&](const auto& rows, int i) {
         double v;
         if (fixed[i]) {
             v = fv[i];
         } else {
-            const double r = rows.rate_sum(i, yv) + (db[i] + q[i] * irc[i]);
+            const double r = rate(rows, i, yv);
             v = yv[i] + dt * r;
         }
         o[i] = v;
@@ -151,13 +162,11 @@ void fused_rate_update(const SemiDiscrete& p, const Eigen::VectorXd& y, Eigen::V
     const int n = p.size();
     const double* yv = y.data();
     const char* fixed = p.fixed.data();
-    const double* db = p.direct_b.data();
-    const double* q = p.source.data();
-    const double* irc = p.inv_rho_c.data();
+    const FreeRate rate(p);
     double* kv = k.data();
     double* zv = z.data();
     for_rows(p, [&](const auto& rows, int i) {
-        const double r = fixed[i] ? 0.0 : rows.rate_sum(i, yv) + (db[i] + q[i] * irc[i]);
+        const double r = fixed[i] ? 0.0 : rate(rows, i, yv);
         kv[i] = r;
         zv[i] = yv[i] + c * r;
         return n;
@@ -171,15 +180,13 @@ void fused_heun_finish(const SemiDiscrete& p, const Eigen::VectorXd& y, const Ei
     const double* k1v = k1.data();
     const char* fixed = p.fixed.data();
     const double* fv = p.fixed_value.data();
-    const double* db = p.direct_b.data();
-    const double* q = p.source.data();
-    const double* irc = p.inv_rho_c.data();
+    const FreeRate rate(p);
     double* tv = t.data();
     for_rows(p, [&](const auto& rows, int i) {
         if (fixed[i]) {
             tv[i] = fv[i];
         } else {
-            const double k2 = rows.rate_sum(i, yv) + (db[i] + q[i] * irc[i]);
+            const double k2 = rate(rows, i, yv);
             tv[i] = tv[i] + 0.5 * dt * (k1v[i] + k2);
         }
         return n;
@@ -193,12 +200,10 @@ void fused_rkl2_stage(const SemiDiscrete& p, const Eigen::VectorXd& y1, Eigen::V
     const double* y0v = y0.data();
     const double* f0v = f0.data();
     const char* fixed = p.fixed.data();
-    const double* db = p.direct_b.data();
-    const double* q = p.source.data();
-    const double* irc = p.inv_rho_c.data();
+    const FreeRate rate(p);
     double* y2v = y2.data();
     for_rows(p, [&](const auto& rows, int i) {
-        const double f = fixed[i] ? 0.0 : rows.rate_sum(i, y1v) + (db[i] + q[i] * irc[i]);
+        const double f = fixed[i] ? 0.0 : rate(rows, i, y1v);
         // The expression of the two-pass stage, term for term.
         y2v[i] = mu * y1v[i] + nu * y2v[i] + (1.0 - mu - nu) * y0v[i] + mut * dt * f + gat * dt * f0v[i];
         return n;
