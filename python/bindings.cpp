@@ -271,7 +271,7 @@ PYBIND11_MODULE(_core, m) {
              py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
              py::arg("scheme") = "positive", py::arg("damping") = 0.005, py::arg("support") = "compact",
              py::arg("storage") = "float64", py::arg("order") = "given", doc::solver_init)
-        .def_static("box", [](const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx, double h_over_dx,
+        .def_static("box", [](const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx, std::optional<double> h_over_dx,
                               const std::string& kernel, const std::string& type_ii, int threads, const std::string& volumes,
                               const std::string& scheme, double damping, const std::string& support,
                               const std::string& storage, const std::string& order) {
@@ -282,11 +282,11 @@ PYBIND11_MODULE(_core, m) {
                         py::gil_scoped_release release;
                         return Solver::box(lower, upper, dx, h_over_dx, o, v);
                     },
-                    py::arg("lower"), py::arg("upper"), py::arg("dx"), py::arg("h_over_dx") = 1.5,
+                    py::arg("lower"), py::arg("upper"), py::arg("dx"), py::arg("h_over_dx") = py::none(),
                     py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
                     py::arg("volumes") = "uniform", py::arg("scheme") = "positive", py::arg("damping") = 0.005,
                     py::arg("support") = "compact", py::arg("storage") = "float64", py::arg("order") = "given", doc::box)
-        .def_static("from_shape", [](const ShapeHolder& shape, double dx, double h_over_dx, const std::string& kernel,
+        .def_static("from_shape", [](const ShapeHolder& shape, double dx, std::optional<double> h_over_dx, const std::string& kernel,
                                      const std::string& type_ii, int threads, const std::string& scheme, double damping,
                                      double interior_depth, const std::string& support, const std::string& order) {
                         SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping,
@@ -297,15 +297,15 @@ PYBIND11_MODULE(_core, m) {
                         py::gil_scoped_release release;
                         return Solver::from_shape(*shape, dx, h_over_dx, o, c);
                     },
-                    py::arg("shape"), py::arg("dx"), py::arg("h_over_dx") = 1.5, py::arg("kernel") = "cubic_spline",
+                    py::arg("shape"), py::arg("dx"), py::arg("h_over_dx") = py::none(), py::arg("kernel") = "cubic_spline",
                     py::arg("type_ii") = "known", py::arg("threads") = 0, py::arg("scheme") = "positive", py::arg("damping") = 0.005,
                     py::arg("interior_depth") = 0.5, py::arg("support") = "compact", py::arg("order") = "given",
                     "Solver on the particle cloud of a shape (see Shape.cloud).\n\nParameters\n----------\nshape : sphheat_core.shapes.Shape\n"
-                    "dx : float\n    particle spacing (length).\nh_over_dx : float\n    smoothing length over dx.\n"
+                    "dx : float\n    particle spacing (length).\nh_over_dx : float, optional\n    smoothing length over dx; default (None) 1.0 for the positive scheme on compact supports, else 1.5 (as in ``Solver.box``).\n"
                     "interior_depth : float\n    interior particles keep at least this times dx from the surface.\n"
                     "support, order : str\n    As in ``Solver`` (defaults ``\"compact\"``, ``\"given\"``).\n\n"
                     "Returns\n-------\nSolver\n\nRaises\n------\nValueError\n    as Shape.cloud, or for a bad option.")
-        .def_static("sphere", [](const Eigen::Vector3d& centre, double radius, double dx, double h_over_dx, const std::string& kernel,
+        .def_static("sphere", [](const Eigen::Vector3d& centre, double radius, double dx, std::optional<double> h_over_dx, const std::string& kernel,
                                  const std::string& type_ii, int threads, const std::string& scheme, double damping,
                                  const std::string& support, const std::string& order) {
                         SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping,
@@ -314,15 +314,15 @@ PYBIND11_MODULE(_core, m) {
                         py::gil_scoped_release release;
                         return Solver::sphere(centre, radius, dx, h_over_dx, o);
                     },
-                    py::arg("center"), py::arg("radius"), py::arg("dx"), py::arg("h_over_dx") = 1.5, py::arg("kernel") = "cubic_spline",
+                    py::arg("center"), py::arg("radius"), py::arg("dx"), py::arg("h_over_dx") = py::none(), py::arg("kernel") = "cubic_spline",
                     py::arg("type_ii") = "known", py::arg("threads") = 0, py::arg("scheme") = "positive", py::arg("damping") = 0.005,
                     py::arg("support") = "compact", py::arg("order") = "given",
                     "Solver on a sphere (patch 'surface').\n\nParameters\n----------\ncenter : (3,) array (length)\n"
-                    "radius, dx : float (length)\nh_over_dx : float\n"
+                    "radius, dx : float (length)\nh_over_dx : float, optional\n    As in ``Solver.box`` (default 1.0 compact, 1.5 fixed).\n"
                     "support, order : str\n    As in ``Solver`` (defaults ``\"compact\"``, ``\"given\"``).\n\nReturns\n-------\nSolver\n\n"
                     "Raises\n------\nValueError\n    for a non-positive radius, dx larger than the sphere, or a bad option.")
         .def_static("cylinder", [](const Eigen::Vector3d& centre, double radius, double length, double dx, const Eigen::Vector3d& axis,
-                                   double h_over_dx, const std::string& kernel, const std::string& type_ii, int threads,
+                                   std::optional<double> h_over_dx, const std::string& kernel, const std::string& type_ii, int threads,
                                    const std::string& scheme, double damping, const std::string& support, const std::string& order) {
                         SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping,
                                         support_from_string(support)};
@@ -331,11 +331,11 @@ PYBIND11_MODULE(_core, m) {
                         return Solver::cylinder(centre, radius, length, dx, axis, h_over_dx, o);
                     },
                     py::arg("center"), py::arg("radius"), py::arg("length"), py::arg("dx"), py::arg("axis") = Eigen::Vector3d(0, 0, 1),
-                    py::arg("h_over_dx") = 1.5, py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
+                    py::arg("h_over_dx") = py::none(), py::arg("kernel") = "cubic_spline", py::arg("type_ii") = "known", py::arg("threads") = 0,
                     py::arg("scheme") = "positive", py::arg("damping") = 0.005, py::arg("support") = "compact", py::arg("order") = "given",
                     "Solver on a cylinder (patches 'side', 'bottom', 'top'; rims are type II).\n\nParameters\n----------\n"
                     "center : (3,) array\n    midpoint of the axis (length).\nradius, length, dx : float (length)\naxis : (3,) array\n"
-                    "h_over_dx : float\nsupport, order : str\n    As in ``Solver`` (defaults ``\"compact\"``, ``\"given\"``).\n\n"
+                    "h_over_dx : float, optional\n    As in ``Solver.box`` (default 1.0 compact, 1.5 fixed).\nsupport, order : str\n    As in ``Solver`` (defaults ``\"compact\"``, ``\"given\"``).\n\n"
                     "Returns\n-------\nSolver\n\nRaises\n------\nValueError\n    for bad dimensions, dx larger than the part, or a bad option.")
         .def("override_class", [](Solver& s, const std::vector<int>& particles, const std::string& cls) {
                  s.override_class(particles, class_from(cls));
@@ -353,7 +353,7 @@ PYBIND11_MODULE(_core, m) {
              }, py::arg("dx") = 0.0, py::arg("volume") = 0.0,
              "Counts per feature kind and patch, the volume check against `volume` (if > 0) and the smallest spacing (over dx if "
              "dx > 0).\n\nParameters\n----------\ndx : float (length)\nvolume : float (length^3)\n\nReturns\n-------\ndict (see Shape.cloud)")
-        .def_static("from_surface", [](const std::string& path, double dx, double feature_angle, double h_over_dx, double scale,
+        .def_static("from_surface", [](const std::string& path, double dx, double feature_angle, std::optional<double> h_over_dx, double scale,
                                        double clearance, const std::string& kernel, const std::string& type_ii, int threads,
                                        const std::string& scheme, double damping, const std::string& support, const std::string& order) {
                         SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping,
@@ -369,14 +369,14 @@ PYBIND11_MODULE(_core, m) {
                         emit_warnings(report);
                         return std::move(*s);
                     },
-                    py::arg("path"), py::arg("dx"), py::arg("feature_angle") = 30.0, py::arg("h_over_dx") = 1.5,
+                    py::arg("path"), py::arg("dx"), py::arg("feature_angle") = 30.0, py::arg("h_over_dx") = py::none(),
                     py::arg("scale") = 1.0, py::arg("clearance") = 0.5, py::arg("kernel") = "cubic_spline",
                     py::arg("type_ii") = "known", py::arg("threads") = 0, py::arg("scheme") = "positive",
                     py::arg("damping") = 0.005, py::arg("support") = "compact", py::arg("order") = "given",
                     "Solver on the particle cloud of a closed STL/OBJ surface (see ``surface_cloud`` for the cloud,\n"
                     "its patches and report, and for the errors and warnings); h = h_over_dx dx.\n\n"
                     "Parameters\n----------\npath, dx, feature_angle, scale, clearance\n    As in ``surface_cloud``.\n"
-                    "h_over_dx : float\n    Smoothing length over dx.\nkernel, type_ii, threads, scheme, damping, support, order\n    As in ``Solver``.\n\n"
+                    "h_over_dx : float, optional\n    Smoothing length over dx; as in ``Solver.box`` (default 1.0 compact, 1.5 fixed).\nkernel, type_ii, threads, scheme, damping, support, order\n    As in ``Solver``.\n\n"
                     "Returns\n-------\nSolver\n\nRaises\n------\nValueError\n    As ``surface_cloud``, or the solver's own checks.")
         .def("set_material", [](Solver& s, const ArrayIn& rho, const ArrayIn& c, const ArrayIn& conductivity) {
                  const int n = s.n_particles();

@@ -357,7 +357,12 @@ lower, upper : array_like, shape (3,)
 dx : float
     Lattice spacing, m (> 0).
 h_over_dx : float, optional
-    Smoothing length in units of ``dx`` (default 1.5, the paper's).
+    Smoothing length in units of ``dx``. The default (None) depends on the support: 1.0 for
+    the positive scheme on ``support="compact"``, whose stencils grow up to ``2h`` only where
+    they must, so that h merely caps them (at h = dx they equal those of h = 1.5 dx on the
+    lattice, the jittered cube and the sphere, and the set-up is about 3 times cheaper); 1.5,
+    the paper's, for ``support="fixed"`` and the paper and damped schemes. A given value is
+    always used.
 kernel, type_ii, threads, scheme, damping, support, storage, order
     As for the general constructor ``Solver(...)``.
 volumes : str, optional
@@ -372,15 +377,17 @@ Solver
 Raises
 ------
 ValueError
-    When ``dx <= 0``, an edge is not a whole multiple of ``dx``, ``upper <= lower``, or an option
-    name is unknown.
+    When ``dx <= 0``, ``h_over_dx`` is given and not finite and positive, an edge is not a whole
+    multiple of ``dx``, ``upper <= lower``, or an option name is unknown.
 
 Examples
 --------
 >>> import sphheat_core as sh
 >>> s = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.2)
 >>> s.n_particles, s.h
-(1331, 0.30000000000000004)
+(1331, 0.2)
+>>> sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.2, support="fixed").h
+0.30000000000000004
 )doc";
 
 constexpr const char* set_material = R"doc(Sets the material.

@@ -3,7 +3,7 @@
 //   sphheat run CASE.toml [--out DIR | --resume DIR] [--threads N] [--quiet]
 //   sphheat check CASE.toml [--threads N]
 //   sphheat keys [--markdown]
-//   sphheat paper R|N [--dx 0.05] [--dt 0.001] [--t-end 0.2] [--h-over-dx 1.5]
+//   sphheat paper R|N [--dx 0.05] [--dt 0.001] [--t-end 0.2] [--h-over-dx 1.0 compact, 1.5 fixed]
 //                     [--type-ii known|all] [--volumes uniform|trapezoid] [--threads N]
 //
 // Prints Re1 and Re2 (paper eq. 17) against the exact solution and the temperatures at the
@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,9 +50,11 @@ void usage(std::FILE* out) {
         "statistics and the explicit stability limit, and runs nothing.\n"
         "paper: runs the paper's cube [-1,1]^3 (rho = c = lambda = 1, T0 = 1): case R, convection\n"
         "alpha = 1, Ta = 0 on all faces; case N, flux q = 1 into all faces. Defaults are the\n"
-        "paper's: dx 0.05, dt 0.001, t_end 0.2, h = 1.5 dx, type II neighbours 'known',\n"
+        "paper's: dx 0.05, dt 0.001, t_end 0.2, type II neighbours 'known',\n"
         "uniform particle volumes dx^3; without --dt, the positive scheme steps at\n"
         "min(0.001, gershgorin_dt) (compact supports, the default, need about dx^2/6).\n"
+        "--h-over-dx defaults to 1.0 with compact supports (h only caps their growth, at 2h) and\n"
+        "to 1.5, the paper's, with --support fixed or the paper and damped schemes.\n"
         "keys: lists every case-file key the parser accepts (key, type, unit, default, meaning),\n"
         "tab-separated, or as a Markdown table with --markdown.\n",
         out);
@@ -74,7 +77,8 @@ int run_paper(int argc, char** argv) {
     if (argc < 3) throw std::invalid_argument("paper: name the case, R or N");
     const std::string which = argv[2];
     if (which != "R" && which != "N") throw std::invalid_argument("paper: unknown case '" + which + "'; choose R or N");
-    double dx = 0.05, dt = 1e-3, t_end = 0.2, h_over_dx = 1.5;
+    double dx = 0.05, dt = 1e-3, t_end = 0.2;
+    std::optional<double> h_over_dx;  // empty: sphheat::default_h_over_dx(scheme, support)
     bool dt_given = false;
     sphheat::SolverOptions options;
     sphheat::BoxVolumes volumes = sphheat::BoxVolumes::uniform;

@@ -134,34 +134,47 @@ std::vector<int> Solver::patch_particles(const std::string& name) const {
     return out;
 }
 
-Solver Solver::box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx, double h_over_dx,
-                   SolverOptions options, BoxVolumes volumes) {
-    if (!(h_over_dx > 0.0) || !std::isfinite(h_over_dx)) throw std::invalid_argument("h_over_dx = " + fmt(h_over_dx) + " must be finite and positive");
-    return Solver(make_box(lower, upper, dx, volumes), h_over_dx * dx, std::move(options));
+double default_h_over_dx(Scheme scheme, Support support) {
+    return scheme == Scheme::positive && support == Support::compact ? 1.0 : 1.5;
 }
 
-Solver Solver::from_surface(const std::string& path, double dx, double h_over_dx, SolverOptions options,
+double resolve_h_over_dx(std::optional<double> h_over_dx, const SolverOptions& options) {
+    if (!h_over_dx) return default_h_over_dx(options.scheme, options.support);
+    if (!(*h_over_dx > 0.0) || !std::isfinite(*h_over_dx))
+        throw std::invalid_argument("h_over_dx = " + fmt(*h_over_dx) + " must be finite and positive");
+    return *h_over_dx;
+}
+
+Solver Solver::box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx, std::optional<double> h_over_dx,
+                   SolverOptions options, BoxVolumes volumes) {
+    const double h = resolve_h_over_dx(h_over_dx, options) * dx;
+    return Solver(make_box(lower, upper, dx, volumes), h, std::move(options));
+}
+
+Solver Solver::from_surface(const std::string& path, double dx, std::optional<double> h_over_dx, SolverOptions options,
                             const SurfaceCloudOptions& surface, CloudReport* report) {
-    if (!(h_over_dx > 0.0) || !std::isfinite(h_over_dx)) throw std::invalid_argument("h_over_dx = " + fmt(h_over_dx) + " must be finite and positive");
+    const double h_ratio = resolve_h_over_dx(h_over_dx, options);
     SurfaceCloudOptions o = surface;
     if (o.threads == 0) o.threads = options.threads;
-    return Solver(read_surface_cloud(path, dx, o, report), h_over_dx * dx, std::move(options));
+    return Solver(read_surface_cloud(path, dx, o, report), h_ratio * dx, std::move(options));
 }
 
 
-Solver Solver::from_shape(const Shape& shape, double dx, double h_over_dx, SolverOptions options, const CloudOptions& cloud) {
-    if (!(h_over_dx > 0.0) || !std::isfinite(h_over_dx)) throw std::invalid_argument("h_over_dx = " + fmt(h_over_dx) + " must be finite and positive");
+Solver Solver::from_shape(const Shape& shape, double dx, std::optional<double> h_over_dx, SolverOptions options,
+                          const CloudOptions& cloud) {
+    const double h_ratio = resolve_h_over_dx(h_over_dx, options);
     CloudOptions c = cloud;
     if (c.threads == 0) c.threads = options.threads;
-    return Solver(make_cloud(shape, dx, c).particles, h_over_dx * dx, std::move(options));
+    return Solver(make_cloud(shape, dx, c).particles, h_ratio * dx, std::move(options));
 }
 
-Solver Solver::sphere(const Eigen::Vector3d& centre, double radius, double dx, double h_over_dx, SolverOptions options) {
+Solver Solver::sphere(const Eigen::Vector3d& centre, double radius, double dx, std::optional<double> h_over_dx,
+                      SolverOptions options) {
     return from_shape(*make_sphere(centre, radius), dx, h_over_dx, std::move(options));
 }
 
 Solver Solver::cylinder(const Eigen::Vector3d& centre, double radius, double length, double dx, const Eigen::Vector3d& axis,
-                        double h_over_dx, SolverOptions options) {
+                        std::optional<double> h_over_dx, SolverOptions options) {
     return from_shape(*make_cylinder(centre, radius, length, axis), dx, h_over_dx, std::move(options));
 }
 

@@ -10,7 +10,7 @@ from ._core import Solver
 PROBES = {"A": (0.0, 0.0, 0.0), "B": (0.5, 0.5, 0.5), "C": (1.0, 1.0, 1.0)}
 
 
-def paper_solver(case: str, dx: float = 0.05, h_over_dx: float = 1.5, type_ii: str = "known",
+def paper_solver(case: str, dx: float = 0.05, h_over_dx: float | None = None, type_ii: str = "known",
                  threads: int = 0, volumes: str = "uniform", scheme: str = "positive",
                  damping: float = 0.005, support: str = "compact") -> Solver:
     """Build the paper's cube ``[-1, 1]^3`` with ``rho = c = lambda = 1`` and ``T(0) = 1``.
@@ -23,7 +23,9 @@ def paper_solver(case: str, dx: float = 0.05, h_over_dx: float = 1.5, type_ii: s
     dx
         Lattice spacing; the paper's is 0.05 (68,921 particles).
     h_over_dx
-        Smoothing length in units of ``dx`` (the paper's 1.5).
+        Smoothing length in units of ``dx``; None (the default) takes ``Solver.box``'s default:
+        1.0 for the positive scheme on compact supports, the paper's 1.5 for ``"fixed"`` supports
+        and the paper and damped schemes.
     type_ii
         Neighbours of edge and corner particles: ``"known"`` (the paper's) or ``"all"``.
     threads

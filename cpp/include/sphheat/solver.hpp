@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,19 @@ struct SolverOptions {
     ParticleOrdering order = ParticleOrdering::given;
 };
 
+/// The smoothing length, in units of dx, that the constructors (box, from_shape, sphere, cylinder,
+/// from_surface), the Python bindings, paper_solver, the case file and `sphheat paper` take when
+/// none is given: 1.0 for the positive scheme on compact supports, 1.5 otherwise (the fixed
+/// support and the paper and damped schemes: the paper's value). Compact supports grow each
+/// stencil up to 2h only where the moment problem needs it, so h merely caps that growth: at
+/// h = dx the stencils are those of h = 1.5 dx on the lattice, the jittered cube and the sphere,
+/// and the neighbour search over 2 dx costs far less (docs/performance.md, "Compact supports").
+/// The one place this default is stated.
+double default_h_over_dx(Scheme scheme, Support support);
+/// \returns h_over_dx if given, else default_h_over_dx(options.scheme, options.support).
+/// \throws std::invalid_argument for a given h_over_dx that is not finite and positive.
+double resolve_h_over_dx(std::optional<double> h_over_dx, const SolverOptions& options);
+
 /// Transient heat conduction rho c dT/dt = div(Lambda grad T) + Q on a particle cloud with the
 /// symmetric particle method and the paper's boundary treatment.
 ///
@@ -104,21 +118,24 @@ public:
     /// (true on flat faces, convex and 90-degree concave edges), naming the particle and patch.
     Solver(ParticleSet particles, double h, SolverOptions options = {});
 
-    /// \returns a solver on make_box(lower, upper, dx, volumes) with h = h_over_dx * dx.
+    /// \returns a solver on make_box(lower, upper, dx, volumes) with h = h_over_dx * dx. In every
+    /// constructor below an empty h_over_dx means default_h_over_dx(options.scheme,
+    /// options.support); a given value is always honoured.
     static Solver box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper, double dx,
-                      double h_over_dx = 1.5, SolverOptions options = {},
+                      std::optional<double> h_over_dx = std::nullopt, SolverOptions options = {},
                       BoxVolumes volumes = BoxVolumes::uniform);
 
     /// \returns a solver on make_cloud(shape, dx) with h = h_over_dx * dx.
-    static Solver from_shape(const Shape& shape, double dx, double h_over_dx = 1.5, SolverOptions options = {},
+    static Solver from_shape(const Shape& shape, double dx, std::optional<double> h_over_dx = std::nullopt, SolverOptions options = {},
                              const CloudOptions& cloud = {});
     /// \returns a solver on the sphere of `radius` about `centre` (make_sphere; patch "surface").
-    static Solver sphere(const Eigen::Vector3d& centre, double radius, double dx, double h_over_dx = 1.5,
-                         SolverOptions options = {});
+    static Solver sphere(const Eigen::Vector3d& centre, double radius, double dx,
+                         std::optional<double> h_over_dx = std::nullopt, SolverOptions options = {});
     /// \returns a solver on the cylinder make_cylinder(centre, radius, length, axis) (patches
     /// "side", "bottom", "top").
     static Solver cylinder(const Eigen::Vector3d& centre, double radius, double length, double dx,
-                           const Eigen::Vector3d& axis = Eigen::Vector3d::UnitZ(), double h_over_dx = 1.5,
+                           const Eigen::Vector3d& axis = Eigen::Vector3d::UnitZ(),
+                           std::optional<double> h_over_dx = std::nullopt,
                            SolverOptions options = {});
 
     // --- classification -------------------------------------------------------------------------
@@ -135,7 +152,7 @@ public:
     /// read_surface_cloud) at spacing dx, with h = h_over_dx * dx. Patches are the file's groups
     /// split at sharp edges; `report`, when given, receives the cloud's summary and warnings.
     /// \throws std::invalid_argument for a bad file, surface or spacing (see make_surface_cloud).
-    static Solver from_surface(const std::string& path, double dx, double h_over_dx = 1.5, SolverOptions options = {},
+    static Solver from_surface(const std::string& path, double dx, std::optional<double> h_over_dx = std::nullopt, SolverOptions options = {},
                                const SurfaceCloudOptions& surface = {}, CloudReport* report = nullptr);
 
     // --- material and sources -------------------------------------------------------------------

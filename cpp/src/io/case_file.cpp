@@ -53,7 +53,8 @@ const std::vector<CaseKey>& case_file_keys() {
         {"geometry.parts.NAME.prefix", "string", "-", "\"NAME.\"", "put in front of the part's patch names"},
         {"geometry.parts.NAME.names", "table of strings", "-", "none", "new names of some of the part's patches, `old = \"new\"`"},
         {"method.h", "number", "m", "h_over_dx * dx (box); required (particles)", "smoothing length"},
-        {"method.h_over_dx", "number", "-", "1.5", "h in units of dx (box)"},
+        {"method.h_over_dx", "number", "-", "1.0 (compact), 1.5 (fixed)",
+         "h in units of dx (box, shapes, surfaces); 1.5 also for the paper and damped schemes (default_h_over_dx)"},
         {"method.type_ii", "\"known\" or \"all\"", "-", "\"known\"", "neighbours of type II (edge and corner) particles"},
         {"method.scheme", "\"positive\", \"paper\" or \"damped\"", "-", "\"positive\"", "the discretisation"},
         {"method.damping", "number", "-", "0.005", "beta of the damped scheme"},
@@ -483,7 +484,7 @@ CaseFile parse_case_file(const std::string& path) {
     {
         TableReader m(path, subtable(root, path, "method", false), "method");
         cf.h = m.positive("h", 0.0);
-        cf.h_over_dx = m.positive("h_over_dx", 1.5);
+        if (m.has("h_over_dx")) cf.h_over_dx = m.positive("h_over_dx", 0.0);
         if (cf.geometry == "particles" && cf.h == 0.0) m.fail(nullptr, "h", "required for geometry type \"particles\"");
         const std::string t = m.string("type_ii", "known");
         if (t != "known" && t != "all") m.fail(m.get("type_ii"), "type_ii", "expected \"known\" or \"all\", found \"" + t + "\"");

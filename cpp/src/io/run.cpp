@@ -409,11 +409,11 @@ Solver build_solver(const CaseFile& cf, int threads, CloudReport* cloud) {
     std::unique_ptr<Solver> s;
     try {
         if (cf.geometry == "box") {
-            const double h = cf.h > 0.0 ? cf.h : cf.h_over_dx * cf.dx;
+            const double h = cf.h > 0.0 ? cf.h : resolve_h_over_dx(cf.h_over_dx, o) * cf.dx;
             s = std::make_unique<Solver>(make_box(cf.lower, cf.upper, cf.dx, cf.volumes), h, o);
             if (cloud) *cloud = report_cloud(s->particles(), cf.dx, (cf.upper - cf.lower).prod());
         } else if (cf.shape) {
-            const double h = cf.h > 0.0 ? cf.h : cf.h_over_dx * cf.dx;
+            const double h = cf.h > 0.0 ? cf.h : resolve_h_over_dx(cf.h_over_dx, o) * cf.dx;
             CloudOptions co;
             co.interior_depth = cf.interior_depth;
             co.threads = threads;
@@ -426,7 +426,7 @@ Solver build_solver(const CaseFile& cf, int threads, CloudReport* cloud) {
             so.scale = cf.surface_scale;
             CloudReport local;
             CloudReport& rep = cloud ? *cloud : local;
-            const double h_over_dx = cf.h > 0.0 ? cf.h / cf.dx : cf.h_over_dx;
+            const std::optional<double> h_over_dx = cf.h > 0.0 ? std::optional<double>(cf.h / cf.dx) : cf.h_over_dx;
             s = std::make_unique<Solver>(Solver::from_surface(resolve(cf, cf.surface_file), cf.dx, h_over_dx, o, so, &rep));
             for (const auto& w : rep.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
         } else {

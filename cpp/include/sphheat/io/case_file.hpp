@@ -2,6 +2,7 @@
 /// \file case_file.hpp
 /// The TOML case file of the `sphheat` command: what to solve, how, and what to write.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,7 +47,7 @@ struct CaseFile {
     double surface_scale = 1.0;  ///< multiplies the surface file's coordinates (geometry = "surface")
     // [method]
     double h = 0.0;          ///< smoothing length, or 0 to use h_over_dx * dx
-    double h_over_dx = 1.5;
+    std::optional<double> h_over_dx;  ///< empty: default_h_over_dx(scheme, support) (solver.hpp)
     TypeIINeighbours type_ii = TypeIINeighbours::known;
     std::string scheme = "positive";  ///< "positive", "paper" or "damped"
     double damping = 0.005;        ///< beta of the damped scheme
