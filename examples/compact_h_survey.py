@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 import sphheat_core as sh
-import sphheat_core.shapes as S
+from sphheat_core import shapes as S
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))

@@ -502,7 +502,17 @@ void Solver::prepare_positive() {
     const Points div_lambda = plain_axis_derivatives(ctx, material_.conductivity, options_.threads);
     PositiveLaplacianOptions po;
     po.compact = options_.support == Support::compact;
-    positive_ = positive_laplacian(ctx, material_.conductivity, div_lambda, p.fixed, ghost, options_.threads, po);
+    try {
+        positive_ = positive_laplacian(ctx, material_.conductivity, div_lambda, p.fixed, ghost, options_.threads, po);
+    } catch (const std::invalid_argument& e) {
+        if (!po.compact) throw;
+        // Compact supports grow at most to 2h, and the constructors' default h is only dx
+        // (default_h_over_dx): say so, since the user may not have chosen h.
+        throw std::invalid_argument(std::string(e.what()) + " (compact supports grow at most to 2h = " +
+                                    fmt(kernel_->support_factor() * h_) +
+                                    "; the constructors' default h_over_dx is 1.0 under compact supports, and a "
+                                    "strongly irregular cloud may need h_over_dx = 1.5)");
+    }
     // The diagonal is -sum_j w_ij (taken in the assembly) plus the boundary terms (one routine,
     // shared with the forcing that re-evaluates them when the data vary).
     PositiveBoundaryTerms terms = positive_boundary_terms(particles_, positive_, p.fixed, c0, c1);

@@ -107,6 +107,32 @@ TEST(Solver, StableDtIsTwoOverTheSpectralRadius) {
     EXPECT_NO_THROW(s.step(0.99 * dt));
 }
 
+// The default smoothing length: h = dx under the positive scheme's compact supports, the paper's
+// 1.5 dx under fixed supports and the paper and damped schemes; a given h_over_dx always wins.
+TEST(Solver, DefaultSmoothingLengthFollowsTheSupport) {
+    EXPECT_EQ(default_h_over_dx(Scheme::positive, Support::compact), 1.0);
+    EXPECT_EQ(default_h_over_dx(Scheme::positive, Support::fixed), 1.5);
+    EXPECT_EQ(default_h_over_dx(Scheme::paper, Support::compact), 1.5);
+    EXPECT_EQ(default_h_over_dx(Scheme::damped, Support::compact), 1.5);
+    SolverOptions compact, fixed, paper;
+    compact.threads = fixed.threads = paper.threads = 1;
+    fixed.support = Support::fixed;
+    paper.scheme = Scheme::paper;
+    const double dx = 0.25;
+    EXPECT_DOUBLE_EQ(Solver::box({-1, -1, -1}, {1, 1, 1}, dx).h(), 1.0 * dx);
+    EXPECT_DOUBLE_EQ(Solver::box({-1, -1, -1}, {1, 1, 1}, dx, std::nullopt, fixed).h(), 1.5 * dx);
+    EXPECT_DOUBLE_EQ(Solver::box({-1, -1, -1}, {1, 1, 1}, dx, std::nullopt, paper).h(), 1.5 * dx);
+    EXPECT_DOUBLE_EQ(Solver::box({-1, -1, -1}, {1, 1, 1}, dx, 1.25, compact).h(), 1.25 * dx);
+    EXPECT_DOUBLE_EQ(Solver::box({-1, -1, -1}, {1, 1, 1}, dx, 1.25, fixed).h(), 1.25 * dx);
+    EXPECT_DOUBLE_EQ(Solver::sphere({0, 0, 0}, 1.0, dx).h(), 1.0 * dx);
+    EXPECT_DOUBLE_EQ(Solver::sphere({0, 0, 0}, 1.0, dx, std::nullopt, fixed).h(), 1.5 * dx);
+    EXPECT_DOUBLE_EQ(Solver::cylinder({0, 0, 0}, 1.0, 2.0, dx).h(), 1.0 * dx);
+    EXPECT_DOUBLE_EQ(Solver::cylinder({0, 0, 0}, 1.0, 2.0, dx, Eigen::Vector3d::UnitZ(), std::nullopt, fixed).h(), 1.5 * dx);
+    EXPECT_DOUBLE_EQ(Solver::cylinder({0, 0, 0}, 1.0, 2.0, dx, Eigen::Vector3d::UnitZ(), 2.0, fixed).h(), 2.0 * dx);
+    EXPECT_TRUE(has(error_of([] { Solver::box({-1, -1, -1}, {1, 1, 1}, 0.25, NAN); }), "h_over_dx = nan"));
+    EXPECT_TRUE(has(error_of([] { Solver::sphere({0, 0, 0}, 1.0, 0.25, -1.0); }), "h_over_dx = -1"));
+}
+
 TEST(Errors, BadParametersAreNamed) {
     EXPECT_TRUE(has(error_of([] { Solver::box({-1, -1, -1}, {1, 1, 1}, 0.3); }), "not a whole multiple of dx"));
     EXPECT_TRUE(has(error_of([] { Solver::box({-1, -1, -1}, {1, 1, 1}, -0.25); }), "dx = -0.25"));

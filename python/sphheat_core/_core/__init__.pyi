@@ -149,7 +149,7 @@ class Solver:
     125
     """
     @staticmethod
-    def box(lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, volumes: str = 'uniform', scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact', storage: str = 'float64', order: str = 'given') -> Solver:
+    def box(lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex | None = None, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, volumes: str = 'uniform', scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact', storage: str = 'float64', order: str = 'given') -> Solver:
         """
         A solver on a box lattice.
         
@@ -163,7 +163,12 @@ class Solver:
         dx : float
             Lattice spacing, m (> 0).
         h_over_dx : float, optional
-            Smoothing length in units of ``dx`` (default 1.5, the paper's).
+            Smoothing length in units of ``dx``. The default (None) depends on the support: 1.0 for
+            the positive scheme on ``support="compact"``, whose stencils grow up to ``2h`` only where
+            they must, so that h merely caps them (at h = dx they equal those of h = 1.5 dx on the
+            lattice, the jittered cube and the sphere, and the set-up is about 3 times cheaper); 1.5,
+            the paper's, for ``support="fixed"`` and the paper and damped schemes. A given value is
+            always used.
         kernel, type_ii, threads, scheme, damping, support, storage, order
             As for the general constructor ``Solver(...)``.
         volumes : str, optional
@@ -178,18 +183,20 @@ class Solver:
         Raises
         ------
         ValueError
-            When ``dx <= 0``, an edge is not a whole multiple of ``dx``, ``upper <= lower``, or an option
-            name is unknown.
+            When ``dx <= 0``, ``h_over_dx`` is given and not finite and positive, an edge is not a whole
+            multiple of ``dx``, ``upper <= lower``, or an option name is unknown.
         
         Examples
         --------
         >>> import sphheat_core as sh
         >>> s = sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.2)
         >>> s.n_particles, s.h
-        (1331, 0.30000000000000004)
+        (1331, 0.2)
+        >>> sh.Solver.box(lower=(-1, -1, -1), upper=(1, 1, 1), dx=0.2, support="fixed").h
+        0.30000000000000004
         """
     @staticmethod
-    def cylinder(center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex, length: typing.SupportsFloat | typing.SupportsIndex, dx: typing.SupportsFloat | typing.SupportsIndex, axis: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact', order: str = 'given') -> Solver:
+    def cylinder(center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex, length: typing.SupportsFloat | typing.SupportsIndex, dx: typing.SupportsFloat | typing.SupportsIndex, axis: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., h_over_dx: typing.SupportsFloat | typing.SupportsIndex | None = None, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact', order: str = 'given') -> Solver:
         """
         Solver on a cylinder (patches 'side', 'bottom', 'top'; rims are type II).
         
@@ -199,7 +206,8 @@ class Solver:
             midpoint of the axis (length).
         radius, length, dx : float (length)
         axis : (3,) array
-        h_over_dx : float
+        h_over_dx : float, optional
+            As in ``Solver.box`` (default 1.0 compact, 1.5 fixed).
         support, order : str
             As in ``Solver`` (defaults ``"compact"``, ``"given"``).
         
@@ -213,7 +221,7 @@ class Solver:
             for bad dimensions, dx larger than the part, or a bad option.
         """
     @staticmethod
-    def from_shape(shape: shapes.Shape, dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, interior_depth: typing.SupportsFloat | typing.SupportsIndex = 0.5, support: str = 'compact', order: str = 'given') -> Solver:
+    def from_shape(shape: shapes.Shape, dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex | None = None, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, interior_depth: typing.SupportsFloat | typing.SupportsIndex = 0.5, support: str = 'compact', order: str = 'given') -> Solver:
         """
         Solver on the particle cloud of a shape (see Shape.cloud).
         
@@ -222,8 +230,8 @@ class Solver:
         shape : sphheat_core.shapes.Shape
         dx : float
             particle spacing (length).
-        h_over_dx : float
-            smoothing length over dx.
+        h_over_dx : float, optional
+            smoothing length over dx; default (None) 1.0 for the positive scheme on compact supports, else 1.5 (as in ``Solver.box``).
         interior_depth : float
             interior particles keep at least this times dx from the surface.
         support, order : str
@@ -239,7 +247,7 @@ class Solver:
             as Shape.cloud, or for a bad option.
         """
     @staticmethod
-    def from_surface(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact', order: str = 'given') -> Solver:
+    def from_surface(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, h_over_dx: typing.SupportsFloat | typing.SupportsIndex | None = None, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact', order: str = 'given') -> Solver:
         """
         Solver on the particle cloud of a closed STL/OBJ surface (see ``surface_cloud`` for the cloud,
         its patches and report, and for the errors and warnings); h = h_over_dx dx.
@@ -248,8 +256,8 @@ class Solver:
         ----------
         path, dx, feature_angle, scale, clearance
             As in ``surface_cloud``.
-        h_over_dx : float
-            Smoothing length over dx.
+        h_over_dx : float, optional
+            Smoothing length over dx; as in ``Solver.box`` (default 1.0 compact, 1.5 fixed).
         kernel, type_ii, threads, scheme, damping, support, order
             As in ``Solver``.
         
@@ -263,7 +271,7 @@ class Solver:
             As ``surface_cloud``, or the solver's own checks.
         """
     @staticmethod
-    def sphere(center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex, dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex = 1.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact', order: str = 'given') -> Solver:
+    def sphere(center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex, dx: typing.SupportsFloat | typing.SupportsIndex, h_over_dx: typing.SupportsFloat | typing.SupportsIndex | None = None, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact', order: str = 'given') -> Solver:
         """
         Solver on a sphere (patch 'surface').
         
@@ -271,7 +279,8 @@ class Solver:
         ----------
         center : (3,) array (length)
         radius, dx : float (length)
-        h_over_dx : float
+        h_over_dx : float, optional
+            As in ``Solver.box`` (default 1.0 compact, 1.5 fixed).
         support, order : str
             As in ``Solver`` (defaults ``"compact"``, ``"given"``).
         
