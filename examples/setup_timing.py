@@ -1,7 +1,8 @@
 """Set-up cost of case R on the lattice cube: construction plus the first gershgorin_dt() (the
 stencils, A, b and the limit), for compact and fixed supports at h = 1.0 and 1.5 dx, 1 and 2
 threads. Medians of --repeats runs in this process; wall and CPU seconds (the process's CPU time
-over all threads, steadier than wall time on a shared machine).
+over all threads, steadier than wall time on a shared machine). Rows marked "default" are each
+support's default h_over_dx (1.0 compact, 1.5 fixed).
 
     python examples/setup_timing.py --dx 0.05 --repeats 3
     python examples/setup_timing.py --paper-rss   # peak RSS of scheme="paper" at dx = 0.05, h = 1.5 dx
@@ -25,6 +26,10 @@ def one(dx, support, h_over_dx, threads):
     w2, c2 = time.perf_counter(), time.process_time()
     return s.n_particles, w1 - w0, w2 - w1, w2 - w0, c2 - c0, g
 
+
+# Solver.box's h_over_dx when none is given, per support (positive scheme), read off a small box.
+DEFAULT_H = {sup: sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.5, support=sup).h / 0.5
+             for sup in ("compact", "fixed")}
 
 PAPER_RSS = """
 import resource, sphheat_core as sh
@@ -64,7 +69,8 @@ def main(argv=None):
                 runs = sorted((one(a.dx, support, h, threads) for _ in range(a.repeats)), key=lambda r: r[3])
                 n, c, p, t, cpu, g = runs[len(runs) // 2]
                 cpu = sorted(r[4] for r in runs)[len(runs) // 2]
-                print(f"{support:>8} {h:>5.1f} {threads:>7} {n:>9,} {c:>11.3f} {p:>9.3f} {t:>8.3f} {cpu:>7.3f}  {g!r}")
+                default = "  default" if h == DEFAULT_H[support] else ""
+                print(f"{support:>8} {h:>5.1f} {threads:>7} {n:>9,} {c:>11.3f} {p:>9.3f} {t:>8.3f} {cpu:>7.3f}  {g!r}{default}")
                 rows.append((support, h, threads, n, c, p, t, cpu, g))
     return rows
 

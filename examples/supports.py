@@ -101,8 +101,8 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--dx", type=float, default=0.05)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--bodies", nargs="+", default=["lattice", "jittered", "sphere"])
-    ap.add_argument("--configs", nargs="+", default=["compact:1.5", "fixed:1.0", "fixed:1.5"],
-                    help="support:h_over_dx pairs")
+    ap.add_argument("--configs", nargs="+", default=["compact:1.0", "fixed:1.0", "fixed:1.5"],
+                    help="support:h_over_dx pairs (the defaults are compact:1.0 and fixed:1.5)")
     args = ap.parse_args(argv)
     rows = []
     print(f"dx = {args.dx}, {args.threads} threads, to t = {T_END} at dt = gershgorin_dt")
