@@ -269,7 +269,8 @@ def main(argv=None) -> Table:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--dx", type=float, default=0.05)
     ap.add_argument("--h-over-dx", type=float, default=1.0,
-                    help="smoothing length (largest support 2h) in units of dx")
+                    help="smoothing length (largest support 2h) in units of dx; 1.0 is the solver's default under "
+                         "compact supports, and the fixed rows take the same value (their own default is 1.5)")
     ap.add_argument("--steps", type=int, default=50, help="steps a repeat for the step time")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--scaling", type=int, nargs="*", default=None,
