@@ -20,11 +20,36 @@ std::string fmt(double v) { return format_number(v, 6); }
 // A 1 = 0 to this fraction of the Gershgorin bound means no row loses heat to a fixed or
 // convective boundary: rows then sum to zero up to round-off (measured ~1e-15 relative).
 constexpr double singular_rows = 1e-10;
-// |P| below this fraction of sum C |b| is a zero net input: opposite fluxes on a symmetric cloud
+// |z^T b| below this fraction of z^T |b| is a zero net input: opposite fluxes on a symmetric cloud
 // cancel to round-off, while a real imbalance is a finite fraction.
 constexpr double zero_input = 1e-9;
 
 }  // namespace
+
+Eigen::VectorXd conserved_heat_capacities(const SparseRowMatrix& a, const Eigen::VectorXd& heat_capacity,
+                                          const SteadyOptions& o) {
+    const int n = static_cast<int>(a.rows());
+    const int p = o.pinned;
+    // K = A with row p replaced by e_p^T is regular (it is the steady solve's matrix). For z with
+    // A^T z = 0: K^T z = z_p (e_p - a_p), a_p = A^T e_p; so z = z_p K^-T (e_p - a_p).
+    SparseRowMatrix k = a;
+    k.row(p) *= 0.0;
+    std::vector<Eigen::Triplet<double>> id{{p, p, 1.0}};
+    SparseRowMatrix d(n, n);
+    d.setFromTriplets(id.begin(), id.end());
+    k += d;
+    k.prune(0.0);
+    const SparseRowMatrix kt = k.transpose();
+    Eigen::VectorXd r = -a.transpose() * Eigen::VectorXd::Unit(n, p);
+    r[p] += 1.0;
+    LinearSolver solver(o.linear_solver, o.tol, o.max_iterations);
+    solver.factorise(kt, "steady state (the conserved heat capacities)");
+    Eigen::VectorXd z = heat_capacity;  // BiCGSTAB's start: exact for a symmetric scheme
+    z /= heat_capacity[p];
+    solver.solve(r, z, "steady state (the conserved heat capacities)");
+    z *= heat_capacity.sum() / z.sum();
+    return z;
+}
 
 SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_capacity, const SteadyOptions& o,
                           Eigen::VectorXd& t) {
@@ -38,15 +63,21 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
     for (int i = 0; i < n; ++i) any_fixed = any_fixed || p.fixed[static_cast<size_t>(i)];
     const double rho = gershgorin_radius(a);
     const bool singular = !any_fixed && (a * Eigen::VectorXd::Ones(n)).cwiseAbs().maxCoeff() <= singular_rows * rho;
+    if (singular && (o.pinned < 0 || o.pinned >= n))
+        throw std::invalid_argument("steady state: the pinned particle " + std::to_string(o.pinned) + " is not one of the " + std::to_string(n));
     SteadyReport rep;
     if (singular) {
-        const double input = heat_capacity.dot(b);
-        const double scale = heat_capacity.dot(b.cwiseAbs());
+        // The heat the scheme conserves is z^T T with z^T A = 0, not C^T T: its stencils are
+        // not symmetric. By the Fredholm alternative a steady state exists iff z^T b = 0.
+        const Eigen::VectorXd z = conserved_heat_capacities(a, heat_capacity, o);
+        const double input = z.dot(b);
+        const double scale = z.dot(b.cwiseAbs());
         if (std::abs(input) > zero_input * scale) {
             throw std::invalid_argument(
-                "no steady state exists: every boundary is a prescribed flux and the net heat input is " + fmt(input) +
-                " W (sum of boundary fluxes and sources), so the mean temperature rises by " + fmt(input / heat_capacity.sum()) +
-                " K/s for ever; balance the inputs or add a temperature or convection boundary");
+                "no steady state exists: every boundary is a prescribed flux and the mean temperature rises by " +
+                fmt(input / heat_capacity.sum()) + " K/s for ever (a net heat input of " + fmt(input) +
+                " W into the particles' heat capacity of " + fmt(heat_capacity.sum()) +
+                " J/K, in the scheme's own heat balance); balance the inputs or add a temperature or convection boundary");
         }
         if (!o.has_reference) {
             throw std::invalid_argument(
@@ -62,8 +93,6 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
     // K T = r: A's rows at free particles, identity rows (A's are zero) at fixed ones; for the
     // singular case the pinned particle's equation (o.pinned, particle 0 by default) is replaced by
     // T = 0 and the level set afterwards.
-    if (singular && (o.pinned < 0 || o.pinned >= n))
-        throw std::invalid_argument("steady state: the pinned particle " + std::to_string(o.pinned) + " is not one of the " + std::to_string(n));
     const int pin0 = o.pinned;
     SparseRowMatrix k = a;
     Eigen::VectorXd r = -b;

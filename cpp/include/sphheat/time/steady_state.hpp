@@ -37,13 +37,22 @@ struct SteadyReport {
     int nonlinear_iterations = 0;  ///< linearisations solved (0 for a linear problem)
 };
 
+/// The heat capacities that the scheme conserves when A 1 = 0 (every boundary a prescribed flux):
+/// the left null vector z of A (z^T A = 0; positive, and unique up to scale for a connected
+/// cloud), scaled so that sum z = sum heat_capacity (J/K, N values). Then d/dt z^T T = z^T b
+/// exactly: for a positive scheme z differs from heat_capacity, its stencils not being symmetric.
+/// Solved with options.linear_solver and options.tol, the equation of particle options.pinned
+/// replaced (as in the steady solve). \throws std::runtime_error when the solve does not converge.
+Eigen::VectorXd conserved_heat_capacities(const SparseRowMatrix& a, const Eigen::VectorXd& heat_capacity,
+                                          const SteadyOptions& options);
+
 /// Solves A T = -b into `t` (N values; its input is the iterative solver's start).
 ///
 /// When no particle is fixed and A 1 = 0 (every boundary a prescribed flux, no convection), A is
-/// singular: with a net heat input P = sum_i C_i b_i != 0 (C_i = V_i rho_i c_i, the heat
-/// capacities, N values) no steady state exists; with P = 0 the level is undetermined and is set
+/// singular: with a net heat input P = sum_i z_i b_i != 0 (z the conserved heat capacities above,
+/// from C_i = V_i rho_i c_i, N values) no steady state exists; with P = 0 the level is undetermined and is set
 /// by options.reference (the equation of particle 0 is dropped, then T shifted to the level).
-/// \throws std::invalid_argument for those two cases (the first naming P in W), or for a reference
+/// \throws std::invalid_argument for those two cases (the first naming P in W and P / sum C in K/s), or for a reference
 /// given to a problem whose level the boundary data fix; std::runtime_error when the solve does
 /// not converge.
 SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_capacity, const SteadyOptions& options,
