@@ -63,13 +63,23 @@ def test_steady_state_is_the_long_time_limit_of_stepping():
 
 def test_steady_all_flux_cases():
     """All-flux problems: a net input has no steady state; zero net input needs a reference level
-    and then gives the exact linear profile (q = 1 in at x-, out at x+: T' = -1). The fixed 2h
-    support: 1.99 W is its discrete net input (the compact default's is 2.88 W at this dx, for
-    1 W through the face; see the report of branch compactdefault)."""
-    s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.2, support="fixed")
-    s.set_flux("x-", 1.0)
-    with pytest.raises(ValueError, match=r"no steady state exists: .* net heat input is 1\.99.* W"):
-        s.solve_steady()
+    and then gives the exact linear profile (q = 1 in at x-, out at x+: T' = -1). The message
+    gives the scheme's own net input (the left null vector of A, scaled to the particles' heat
+    capacity): 1 W through the face of the unit cube is q = 1 = n . grad u for u = (x - 1)^2 / 2,
+    so every quadratic-exact stencil, compact or fixed, makes the mean rise at exactly 1 K/s
+    (tests/python/test_flux_balance.py); the box's uniform volumes hold 1.728 J/K (216 x 0.2^3),
+    hence 1.728 W (the old V.b figures were 2.88 W compact, 1.99 W fixed; they weighed the rates
+    by the particle volumes, which the scheme does not conserve)."""
+    for support in ("compact", "fixed"):
+        s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.2, support=support)
+        s.set_flux("x-", 1.0)
+        with pytest.raises(ValueError, match=r"no steady state exists: .* rises by 1 K/s .* net heat input of 1\.728 W "
+                                             r"into the particles' heat capacity of 1\.728 J/K"):
+            s.solve_steady()
+    t = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.2, volumes="trapezoid")
+    t.set_flux("x-", 1.0)
+    with pytest.raises(ValueError, match=r"rises by 1 K/s .* net heat input of 1 W into .* 1 J/K"):
+        t.solve_steady()
     s.set_flux("x+", -1.0)
     with pytest.raises(ValueError, match="steady temperature level is undetermined"):
         s.solve_steady()
