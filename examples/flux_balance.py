@@ -28,6 +28,12 @@ and prints, per support and dx:
   (K/s, want 1);
 * ``|y - trap|``: the largest difference between ``y`` and the trapezoidal volumes (both summing
   to 1), relative to ``dx^3``.
+
+With ``--heat-sink DX_MM ...`` it also takes the heat sink of examples/heat_sink (24 W through the
+base, every other face insulated here) and prints the scheme's base area and the rate at which
+its mean temperature rises, both against the true ones (1200 mm^2; 24 W / (rho c V) =
+0.8230 K/s): the flux on the base alone is not the normal derivative of a quadratic, so there
+the discrete measure is not exact.
 """
 
 from __future__ import annotations
@@ -86,11 +92,43 @@ def box_face_figures(dx: float, support: str, h_over_dx: float = 1.5) -> dict:
     }
 
 
+def heat_sink_figures(dx_mm: float, support: str, h_over_dx: float = 1.5) -> dict:
+    """The heat sink (examples/heat_sink/make_heat_sink.py, in mm) with q = 2e4 W/m^2 on the base
+    (24 W) and every other face insulated: the scheme's base area and mean-rise rate against the
+    true ones, and the ratio y / V of the conserved to the particle volumes in the base plate
+    (z < 5 mm) and in the fins (z > 5 mm)."""
+    import tempfile
+    from pathlib import Path
+
+    from heat_sink import make_heat_sink
+
+    with tempfile.TemporaryDirectory() as tmp:
+        stl = make_heat_sink.write(Path(tmp) / "heat_sink.stl")
+        s = sh.Solver.from_surface(str(stl), dx_mm * 1e-3, scale=1e-3, feature_angle=30, support=support,
+                                   h_over_dx=h_over_dx)
+    rho, c, k, q = 2700.0, 900.0, 200.0, 2.0e4
+    s.set_material(rho, c, k)
+    s.set_flux(["base"], q)
+    _, b = s.semi_discrete_operator()
+    y = conserved_volumes(s)
+    a, patch = membership_areas(s, y)
+    base = list(s.patch_names).index("base")
+    z = s.positions[:, 2]
+    true_rate = q * 1.2e-3 / (rho * c * 1.2e-5)
+    return {"dx_mm": dx_mm, "support": support, "n": s.n_particles, "volume_mm3": 1e9 * s.volumes.sum(),
+            "base_area_mm2": 1e6 * float(a[patch == base].sum()),
+            "rate_ratio": float(y @ b / y.sum() / true_rate),
+            "v_rate_ratio": float(s.volumes @ b / s.volumes.sum() / true_rate),
+            "y_over_v_plate": float(y[z < 5e-3 - 1e-9].sum() / s.volumes[z < 5e-3 - 1e-9].sum()),
+            "y_over_v_fins": float(y[z > 5e-3 + 1e-9].sum() / s.volumes[z > 5e-3 + 1e-9].sum())}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--dx", type=float, nargs="+", default=[0.2, 0.1, 0.05])
     ap.add_argument("--h-over-dx", type=float, default=1.5)
     ap.add_argument("--support", nargs="+", default=["compact", "fixed"])
+    ap.add_argument("--heat-sink", type=float, nargs="*", default=[], metavar="DX_MM")
     args = ap.parse_args(argv)
     print(f"unit cube, q = 1 W/m^2 on x- (1 W), h = {args.h_over_dx} dx")
     print(f"{'support':>8} {'dx':>6} {'N':>6} {'V.b W':>8} {'y.b W':>18} {'drift K/s':>18} {'|y-trap|/dx^3':>14} {'area x-':>18}")
@@ -101,6 +139,16 @@ def main(argv=None):
             rows.append(r)
             print(f"{support:>8} {dx:6g} {r['n']:6d} {r['v_dot_b']:8.4f} {r['y_dot_b']:18.15f} {r['drift']:18.15f} "
                   f"{r['y_vs_trap']:14.3g} {r['area_x-']:18.15f}")
+    if args.heat_sink:
+        print("heat sink, 24 W through the base (1200 mm^2), other faces insulated; true rise 0.8230 K/s")
+        print(f"{'support':>8} {'dx mm':>6} {'N':>7} {'base area mm^2':>15} {'rise/true':>10} {'V.b/true':>9} "
+              f"{'y/V plate':>10} {'y/V fins':>9}")
+    for dx_mm in args.heat_sink:
+        for support in args.support:
+            r = heat_sink_figures(dx_mm, support, args.h_over_dx)
+            rows.append(r)
+            print(f"{support:>8} {dx_mm:6g} {r['n']:7d} {r['base_area_mm2']:15.2f} {r['rate_ratio']:10.5f} "
+                  f"{r['v_rate_ratio']:9.5f} {r['y_over_v_plate']:10.4f} {r['y_over_v_fins']:9.4f}")
     return rows
 
 

@@ -12,11 +12,14 @@ weight is ``beta = 2 k / dx``, so ``sum V_i b_i`` with the box's uniform volumes
 ``2 dx^2 q`` per face particle: ``2 (1 + dx)^2`` W for 1 W through a unit face.
 """
 
+import tempfile
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import sphheat_core as sh
-from flux_balance import box_face_figures, conserved_volumes, membership_areas  # examples/
+from flux_balance import box_face_figures, conserved_volumes, heat_sink_figures  # examples/
 
 
 @pytest.mark.parametrize("dx", [0.2, 0.1])
@@ -42,7 +45,7 @@ def test_fixed_support_box_face_still_gets_its_area():
 
 
 def test_conserved_volumes_are_what_stepping_conserves():
-    """Stepping checks y independently: on the jittered-free sphere (a curved body, dx = 0.2)
+    """Stepping checks y independently: on the sphere (a curved body, dx = 0.2)
     under a unit flux, forward Euler changes sum y rho c T by exactly dt sum y rho c b per step
     (relative 1e-12, measured 2e-15), while the particle volumes' sum drifts away from it."""
     s = sh.Solver.sphere(center=(0, 0, 0), radius=1.0, dx=0.2)
@@ -57,3 +60,35 @@ def test_conserved_volumes_are_what_stepping_conserves():
     assert gained == pytest.approx(20 * dt * (y @ b), rel=1e-12)
     v_gained = s.volumes @ (s.temperature - t0)
     assert abs(v_gained - 20 * dt * (y @ b)) > 1e-6 * abs(gained)
+
+
+def test_heat_sink_base_flux_is_not_conserved_exactly():
+    """The heat sink (examples/heat_sink, dx = 1 mm), 24 W through the base, all else insulated:
+    a flux on the base alone is not the normal derivative of a quadratic, so the discrete
+    measure errs. Measured: the scheme's mean temperature rises at 1.10861 (compact) and 0.94651
+    (fixed) times the true 24 W / (rho c V); the conserved volumes y are 1.1086 V in the plate
+    and 0.8914 V in the fins under compact (the asymmetric concave-edge rows at the fin roots,
+    docs/verification/heat-balance.md). These are the scheme's figures, not error bounds: the
+    window of 1e-3 around them flags any change to the concave-edge stencils (a fix included),
+    after which the figures are to be re-measured. Stepping checks y independently: backward
+    Euler to t = 40 s (20 slowest decay times) leaves every particle rising at y's rate
+    (measured min = max = 1.10861 to 5 digits; bound 1e-4)."""
+    compact = heat_sink_figures(1.0, "compact")
+    fixed = heat_sink_figures(1.0, "fixed")
+    assert compact["n"] == 16926
+    assert abs(compact["rate_ratio"] - 1.10861) < 1e-3
+    assert abs(fixed["rate_ratio"] - 0.94651) < 1e-3
+    assert abs(compact["y_over_v_plate"] - 1.1086) < 1e-3 and abs(compact["y_over_v_fins"] - 0.8914) < 1e-3
+    assert compact["v_rate_ratio"] == pytest.approx(1.0, abs=1e-9)  # the cloud's V beta / k is the base area
+
+    from heat_sink import make_heat_sink
+
+    stl = make_heat_sink.write(Path(tempfile.mkdtemp()) / "heat_sink.stl")
+    s = sh.Solver.from_surface(str(stl), 1e-3, scale=1e-3, feature_angle=30)
+    s.set_material(2700.0, 900.0, 200.0)
+    s.set_flux(["base"], 2.0e4)
+    s.temperature = 20.0
+    s.advance(40.0, 0.5, integrator="theta", tol=1e-12)
+    a, b = s.semi_discrete_operator()
+    rate = (a @ s.temperature + b) / (24.0 / (2700.0 * 900.0 * 1.2e-5))
+    assert np.abs(rate - compact["rate_ratio"]).max() < 1e-4

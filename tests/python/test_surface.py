@@ -274,15 +274,20 @@ def test_finite_cylinder_from_stl_positive_scheme(tmp_path):
     assert out[0.2][1] < 1.5 * 2.51e-3
 
 
-# Re1 at t = 0.2 for dx = 0.2, 0.1, 0.05 as measured per support, and the least-squares order.
-# Compact (the default): 0.171 %, 0.0632 %, 0.0240 %, order 1.42: smaller errors at every dx
-# than fixed, but a lower order over these three (not explained here; open). Fixed 2h: 1.26 %,
-# 0.233 %, 0.058 %, order 2.2. Bounds: the finest at 1.5x, the order 0.2 below the measured one.
+# Re1 at t = 0.2 for dx = 0.2, 0.1, 0.05 as measured per support and polygon, and the
+# least-squares order. The exact series is for the circular cylinder; the STL is a prism on an
+# inscribed polygon, whose cross-section is pi (1 - (2 pi / sides)^2 / 6): 4.0e-4 short with 128
+# sides, 6.3e-6 with 1024. That geometry error does not fall with dx, and compact's errors reach
+# it first. 128 sides: compact 0.171 %, 0.0632 %, 0.0240 %, order 1.42; fixed 2h 1.26 %, 0.233 %,
+# 0.058 %, order 2.2. 1024 sides: compact 0.178 %, 0.0450 %, 0.0111 %, order 2.00 (steps 1.99,
+# 2.02); fixed 1.27 %, 0.244 %, 0.0517 %, order 2.31. So compact's 1.42 is the polygon, not the
+# scheme. Bounds: the finest at 1.5x, the order 0.2 below the measured one.
 @pytest.mark.slow
-@pytest.mark.parametrize("support, finest, order", [("compact", 2.40e-4, 1.42), ("fixed", 5.8e-4, 2.2)])
-def test_finite_cylinder_from_stl_converges(tmp_path, support, finest, order):
+@pytest.mark.parametrize("support, sides, finest, order", [("compact", 128, 2.40e-4, 1.42), ("fixed", 128, 5.8e-4, 2.2),
+                                                           ("compact", 1024, 1.11e-4, 2.00), ("fixed", 1024, 5.17e-4, 2.31)])
+def test_finite_cylinder_from_stl_converges(tmp_path, support, sides, finest, order):
     """dx = 0.2, 0.1, 0.05: Re1 at t = 0.2 falls with dx, at the order measured for each support."""
-    re1 = [run_cylinder(tmp_path, dx, support=support)[1][0.2][0] for dx in (0.2, 0.1, 0.05)]
+    re1 = [run_cylinder(tmp_path, dx, sides=sides, support=support)[1][0.2][0] for dx in (0.2, 0.1, 0.05)]
     slope = np.polyfit(np.log([0.2, 0.1, 0.05]), np.log(re1), 1)[0]
     assert slope > order - 0.2, (slope, re1)
     assert re1[-1] < 1.5 * finest, re1
