@@ -1,5 +1,5 @@
 """Where an imposed flux goes in the positive scheme (examples/flux_balance.py, docs/verification/
-heat-balance.md, "The scheme's own balance").
+heat-balance.md, "Where an imposed flux goes").
 
 Truths used. The rate is ``(rho c)_i dT_i/dt = sum_j w_ij (T_j - T_i) + sum_m beta_m kappa_m``;
 the heat it conserves is ``sum_i y_i (rho c)_i T_i`` with ``y^T L = 0`` (``L`` the conduction
@@ -92,3 +92,11 @@ def test_heat_sink_base_flux_is_not_conserved_exactly():
     a, b = s.semi_discrete_operator()
     rate = (a @ s.temperature + b) / (24.0 / (2700.0 * 900.0 * 1.2e-5))
     assert np.abs(rate - compact["rate_ratio"]).max() < 1e-4
+
+
+def test_flux_balance_example_runs():
+    """The example's command prints its table; one row checked (compact, dx = 0.25: 2 (1.25)^2 W)."""
+    import flux_balance
+
+    rows = flux_balance.main(["--dx", "0.25", "--support", "compact"])
+    assert rows[0]["v_dot_b"] == pytest.approx(3.125, rel=1e-13) and abs(rows[0]["drift"] - 1) < 1e-12
