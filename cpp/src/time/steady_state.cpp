@@ -1,6 +1,7 @@
 #include "sphheat/time/steady_state.hpp"
 #include "sphheat/geometry/particles.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -42,7 +43,9 @@ Eigen::VectorXd conserved_heat_capacities(const SparseRowMatrix& a, const Eigen:
     const SparseRowMatrix kt = k.transpose();
     Eigen::VectorXd r = -a.transpose() * Eigen::VectorXd::Unit(n, p);
     r[p] += 1.0;
-    LinearSolver solver(o.linear_solver, o.tol, o.max_iterations);
+    // z decides whether a steady state exists (|z^T b| <= zero_input z^T |b|), so it is solved
+    // to well below that threshold whatever the steady tolerance.
+    LinearSolver solver(o.linear_solver, std::min(o.tol, 1e-11), o.max_iterations);
     solver.factorise(kt, "steady state (the conserved heat capacities)");
     Eigen::VectorXd z = heat_capacity;  // BiCGSTAB's start: exact for a symmetric scheme
     z /= heat_capacity[p];

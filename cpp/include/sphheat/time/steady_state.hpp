@@ -41,7 +41,7 @@ struct SteadyReport {
 /// the left null vector z of A (z^T A = 0; positive, and unique up to scale for a connected
 /// cloud), scaled so that sum z = sum heat_capacity (J/K, N values). Then d/dt z^T T = z^T b
 /// exactly: for a positive scheme z differs from heat_capacity, its stencils not being symmetric.
-/// Solved with options.linear_solver and options.tol, the equation of particle options.pinned
+/// Solved with options.linear_solver to min(options.tol, 1e-11), the equation of particle options.pinned
 /// replaced (as in the steady solve). \throws std::runtime_error when the solve does not converge.
 Eigen::VectorXd conserved_heat_capacities(const SparseRowMatrix& a, const Eigen::VectorXd& heat_capacity,
                                           const SteadyOptions& options);
