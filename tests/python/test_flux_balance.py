@@ -12,6 +12,7 @@ weight is ``beta = 2 k / dx``, so ``sum V_i b_i`` with the box's uniform volumes
 ``2 dx^2 q`` per face particle: ``2 (1 + dx)^2`` W for 1 W through a unit face.
 """
 
+import re
 import tempfile
 from pathlib import Path
 
@@ -72,7 +73,8 @@ def test_heat_sink_base_flux_is_not_conserved_exactly():
     window of 1e-3 around them flags any change to the concave-edge stencils (a fix included),
     after which the figures are to be re-measured. Stepping checks y independently: backward
     Euler to t = 40 s (20 slowest decay times) leaves every particle rising at y's rate
-    (measured min = max = 1.10861 to 5 digits; bound 1e-4)."""
+    (measured min = max = 1.10861 to 5 digits; bound 1e-4), and so does the steady solver's
+    message, from its own (C++) null vector."""
     compact = heat_sink_figures(1.0, "compact")
     fixed = heat_sink_figures(1.0, "fixed")
     assert compact["n"] == 16926
@@ -88,6 +90,12 @@ def test_heat_sink_base_flux_is_not_conserved_exactly():
     s.set_material(2700.0, 900.0, 200.0)
     s.set_flux(["base"], 2.0e4)
     s.temperature = 20.0
+    # The steady solver's existence test uses the same balance, solved in C++ (its message prints
+    # 6 digits): it must name the rate that the SciPy null vector gives.
+    with pytest.raises(ValueError, match="no steady state exists") as e:
+        s.solve_steady()
+    said = float(re.search(r"rises by ([0-9.e+-]+) K/s", str(e.value)).group(1))
+    assert said == pytest.approx(compact["rate_ratio"] * 24.0 / (2700.0 * 900.0 * 1.2e-5), rel=2e-6)
     s.advance(40.0, 0.5, integrator="theta", tol=1e-12)
     a, b = s.semi_discrete_operator()
     rate = (a @ s.temperature + b) / (24.0 / (2700.0 * 900.0 * 1.2e-5))
