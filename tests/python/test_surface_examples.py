@@ -13,7 +13,9 @@ def test_heat_sink_keeps_the_heat_that_entered(tmp_path):
     (the lumped model's loss, an upper bound as the fins are cooler than the mean) of the
     24 W x 0.5 s that entered, so the mean rise is close to q A t / (rho c V) = 0.4115 K.
     Measured: 2.5 % short (without convection 2.7 % at t = 1 s, against 0.2 % on the plain base
-    plate: heat is lost where the fins meet the base); the bound is 1.5x the measured deficit."""
+    plate: heat is lost where the fins meet the base; in the scheme's own balance the base's flux
+    enters at 0.9465 of its true rate under this fixed support, 1.1086 under compact, see
+    tests/python/test_flux_balance.py); the bound is 1.5x the measured deficit."""
     r = run_heat_sink.run(dx_mm=1.0, t_end=0.5, out_dir=tmp_path, picture=False)
     assert r["particles"] == 16926
     deficit = 1 - r["mean_rise"] / r["adiabatic_rise"]
