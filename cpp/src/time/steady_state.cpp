@@ -122,10 +122,9 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
     for (int i = 0; i < n; ++i)
         if (p.fixed[static_cast<size_t>(i)]) rate[i] = 0.0;
     rep.rate_residual = rate.cwiseAbs().maxCoeff();
-    // The existence test above weighs the input by the heat capacities, which is the left null
-    // vector of A only for a conservative discretisation. The positive scheme is not exactly
-    // conservative, so a zero net input can still leave the discrete problem without a steady
-    // state; the solve then puts the whole drift into the pinned particle's dropped equation.
+    // The existence test above weighs the input by the conserved heat capacities z (z^T A = 0),
+    // so a zero input there is the exact solvability condition; this check remains for a z solved
+    // too loosely, where the solve would put the drift into the pinned particle's dropped equation.
     if (singular) {
         const double allowed = 1e3 * o.tol * (b.cwiseAbs().maxCoeff() + rho * t.cwiseAbs().maxCoeff());
         if (std::abs(rate[pin0]) > allowed) {
