@@ -393,7 +393,13 @@ def test_rkl2_stage_count_does_not_depend_on_the_order():
 def test_all_flux_steady_solve_pins_the_clouds_particle_zero():
     """An all-flux steady solve drops one particle's equation; it is the cloud's particle 0 in
     either order, so the result and its message are the same (review: drifts of -0.284 and
-    -0.376 K/s were reported for one problem)."""
+    -0.376 K/s were reported for one problem). The source has zero input weighed by the particle
+    volumes but not by the heat the scheme conserves (the left null vector y of its matrix), so
+    the existence test now refuses it, naming the scheme's mean rise: 1.57367e-4 K/s in both
+    orders, equal to y . b / sum y from SciPy's null vector (examples/flux_balance.py) to the
+    message's 6 digits."""
+    from flux_balance import conserved_volumes
+
     msgs = []
     for order in ("given", "morton"):
         s = sh.Solver.sphere(center=(0, 0, 0), radius=1.0, dx=0.2, order=order)
@@ -401,9 +407,11 @@ def test_all_flux_steady_solve_pins_the_clouds_particle_zero():
         q = x[:, 0] - np.average(x[:, 0], weights=s.volumes)
         s.set_source(q)
         s.set_flux("all", 0.0)
-        with pytest.raises(ValueError) as e:
+        with pytest.raises(ValueError, match="no steady state exists") as e:
             s.solve_steady(reference=0.0)
         msgs.append(str(e.value))
-    assert "remains at particle 0" in msgs[0]
-    drift = [float(m.split("a drift of ")[1].split(" K/s")[0]) for m in msgs]
-    assert abs(drift[0] - drift[1]) <= 1e-9 * abs(drift[0])
+        _, b = s.semi_discrete_operator()
+        y = conserved_volumes(s)
+        said = float(msgs[-1].split("rises by ")[1].split(" K/s")[0])
+        assert said == pytest.approx(y @ b / y.sum(), rel=5e-6)
+    assert msgs[0] == msgs[1]
