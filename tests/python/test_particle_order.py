@@ -415,3 +415,4 @@ def test_all_flux_steady_solve_pins_the_clouds_particle_zero():
         said = float(msgs[-1].split("rises by ")[1].split(" K/s")[0])
         assert said == pytest.approx(y @ b / y.sum(), rel=5e-6)
     assert msgs[0] == msgs[1]
+    assert "the inputs balance when weighed by the particle volumes" in msgs[0]

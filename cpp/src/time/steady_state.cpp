@@ -76,11 +76,19 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
         const double input = z.dot(b);
         const double scale = z.dot(b.cwiseAbs());
         if (std::abs(input) > zero_input * scale) {
+            // Inputs balanced by the particle volumes but not by z: the user's data balance, the
+            // scheme's discrete balance (its consistency error) does not.
+            const bool balanced_by_volume =
+                std::abs(heat_capacity.dot(b)) <= zero_input * heat_capacity.dot(b.cwiseAbs());
             throw std::invalid_argument(
                 "no steady state exists: every boundary is a prescribed flux and the mean temperature rises by " +
                 fmt(input / heat_capacity.sum()) + " K/s for ever (a net heat input of " + fmt(input) +
-                " W into the particles' heat capacity of " + fmt(heat_capacity.sum()) +
-                " J/K, in the scheme's own heat balance); balance the inputs or add a temperature or convection boundary");
+                " W into the particles' heat capacity of " + fmt(heat_capacity.sum()) + " J/K, in the scheme's own heat balance); " +
+                (balanced_by_volume
+                     ? std::string("the inputs balance when weighed by the particle volumes, but the positive scheme does not "
+                                   "conserve those exactly on this cloud; step in time instead, or add a temperature or "
+                                   "convection boundary")
+                     : std::string("balance the inputs or add a temperature or convection boundary")));
         }
         if (!o.has_reference) {
             throw std::invalid_argument(
