@@ -69,35 +69,43 @@ int split(const int* outer, int n, int k, int nt) {
 }
 
 // The rate of row i, (A y + b)_i, read in double (the arithmetic of apply_direct) or from the
-// float copy (differences against y_i, accumulated in double).
+// float copy (differences against y_i, accumulated in double). Each row is one serial chain of
+// additions in the order of its non-zeros: that order is what makes the fused kernels equal
+// apply_direct (and SciPy's CSR product) bit for bit, and the results independent of the thread
+// count. The kernels copy these structs into locals of the row loop, so that the compiler keeps
+// the pointers in registers instead of reloading them after every store (they did when a lambda
+// reached them through references).
 struct DoubleRows {
-    const int* outer;
-    const int* inner;
-    const double* v;
-    double rate_sum(int i, const double* y) const {
+    const int* __restrict outer;
+    const int* __restrict inner;
+    const double* __restrict v;
+    double rate_sum(int i, const double* __restrict y) const {
+        const int e = outer[i + 1];
         double s = 0.0;
-        for (int k = outer[i]; k < outer[i + 1]; ++k) s += v[k] * y[inner[k]];
+        for (int k = outer[i]; k < e; ++k) s += v[k] * y[inner[k]];
         return s;
     }
 };
 
 struct FloatRows {
-    const int* outer;
-    const int* inner;
-    const float* v;
-    const double* row_sum;
-    double rate_sum(int i, const double* y) const {
+    const int* __restrict outer;
+    const int* __restrict inner;
+    const float* __restrict v;
+    const double* __restrict row_sum;
+    double rate_sum(int i, const double* __restrict y) const {
         const double yi = y[i];
+        const int e = outer[i + 1];
         double s = row_sum[i] * yi;
-        for (int k = outer[i]; k < outer[i + 1]; ++k) s += static_cast<double>(v[k]) * (y[inner[k]] - yi);
+        for (int k = outer[i]; k < e; ++k) s += static_cast<double>(v[k]) * (y[inner[k]] - yi);
         return s;
     }
 };
 
-// Runs body(rows, i) over every row, rows split by weight between the threads of one parallel
-// region; body returns a row index to report (or n), reduced by min (exact on integers).
-template <class Body>
-int for_rows(const SemiDiscrete& p, Body&& body) {
+// Runs rows(r, lo, hi) once per thread of one parallel region, on the thread's range [lo, hi) of
+// rows (split by weight), with r the DoubleRows or FloatRows of p; `rows` returns a row index to
+// report (or n), reduced by min (exact on integers).
+template <class Range>
+int for_row_ranges(const SemiDiscrete& p, const Range& rows) {
     const int n = p.size();
     const int* outer = p.direct.outerIndexPtr();
     const int threads = resolve_thread_count(p.threads);
@@ -113,11 +121,7 @@ int for_rows(const SemiDiscrete& p, Body&& body) {
         id = omp_get_thread_num();
 #endif
         const int lo = split(outer, n, id, nt), hi = split(outer, n, id + 1, nt);
-        if (use_float) {
-            for (int i = lo; i < hi; ++i) first = std::min(first, body(fr, i));
-        } else {
-            for (int i = lo; i < hi; ++i) first = std::min(first, body(dr, i));
-        }
+        first = use_float ? rows(fr, lo, hi) : rows(dr, lo, hi);
     }
     return first;
 }
@@ -125,89 +129,153 @@ int for_rows(const SemiDiscrete& p, Body&& body) {
 // The rate of a free row i from its matrix sum: (A y)_i + b_i + Q_i / (rho c)_i, summed as
 // apply_rate does. Fixed rows are the kernels' own business.
 struct FreeRate {
-    const double* db;
-    const double* q;
-    const double* irc;
+    const double* __restrict db;
+    const double* __restrict q;
+    const double* __restrict irc;
     explicit FreeRate(const SemiDiscrete& p) : db(p.direct_b.data()), q(p.source.data()), irc(p.inv_rho_c.data()) {}
     template <class Rows>
-    double operator()(const Rows& rows, int i, const double* y) const {
+    double operator()(const Rows& rows, int i, const double* __restrict y) const {
         return rows.rate_sum(i, y) + (db[i] + q[i] * irc[i]);
     }
 };
 
+// The arguments of each kernel, copied by value into its row loop.
+struct EulerArgs {
+    const double* y;
+    const char* fixed;
+    const double* fv;
+    double* out;
+    double dt;
+    int n;
+};
+
+template <class Rows>
+int euler_rows(const Rows rows, const FreeRate rate, const EulerArgs a, int lo, int hi) {
+    const double* __restrict y = a.y;
+    const char* __restrict fixed = a.fixed;
+    const double* __restrict fv = a.fv;
+    double* __restrict o = a.out;
+    const double dt = a.dt;
+    // One flag for the range, not a min per row: the first non-finite row is looked up only when
+    // there is one.
+    bool finite = true;
+    for (int i = lo; i < hi; ++i) {
+        const double v = fixed[i] ? fv[i] : y[i] + dt * rate(rows, i, y);
+        o[i] = v;
+        finite &= std::isfinite(v);
+    }
+    if (finite) return a.n;
+    for (int i = lo; i < hi; ++i)
+        if (!std::isfinite(o[i])) return i;
+    return a.n;
+}
+
+struct RateUpdateArgs {
+    const double* y;
+    const char* fixed;
+    double* k;
+    double* z;
+    double c;
+    int n;
+};
+
+template <class Rows>
+int rate_update_rows(const Rows rows, const FreeRate rate, const RateUpdateArgs a, int lo, int hi) {
+    const double* __restrict y = a.y;
+    const char* __restrict fixed = a.fixed;
+    double* __restrict kv = a.k;
+    double* __restrict zv = a.z;
+    const double c = a.c;
+    for (int i = lo; i < hi; ++i) {
+        const double r = fixed[i] ? 0.0 : rate(rows, i, y);
+        kv[i] = r;
+        zv[i] = y[i] + c * r;
+    }
+    return a.n;
+}
+
+struct HeunArgs {
+    const double* y;
+    const double* k1;
+    const char* fixed;
+    const double* fv;
+    double* t;
+    double dt;
+    int n;
+};
+
+template <class Rows>
+int heun_rows(const Rows rows, const FreeRate rate, const HeunArgs a, int lo, int hi) {
+    const double* __restrict y = a.y;
+    const double* __restrict k1 = a.k1;
+    const char* __restrict fixed = a.fixed;
+    const double* __restrict fv = a.fv;
+    double* __restrict tv = a.t;
+    const double dt = a.dt;
+    for (int i = lo; i < hi; ++i) {
+        if (fixed[i]) {
+            tv[i] = fv[i];
+        } else {
+            const double k2 = rate(rows, i, y);
+            tv[i] = tv[i] + 0.5 * dt * (k1[i] + k2);
+        }
+    }
+    return a.n;
+}
+
+struct Rkl2Args {
+    const double* y1;
+    const double* y0;
+    const double* f0;
+    const char* fixed;
+    double* y2;
+    double mu, nu, mut, gat, dt;
+    int n;
+};
+
+template <class Rows>
+int rkl2_rows(const Rows rows, const FreeRate rate, const Rkl2Args a, int lo, int hi) {
+    const double* __restrict y1 = a.y1;
+    const double* __restrict y0 = a.y0;
+    const double* __restrict f0 = a.f0;
+    const char* __restrict fixed = a.fixed;
+    double* __restrict y2 = a.y2;
+    const double mu = a.mu, nu = a.nu, mut = a.mut, gat = a.gat, dt = a.dt;
+    for (int i = lo; i < hi; ++i) {
+        const double f = fixed[i] ? 0.0 : rate(rows, i, y1);
+        // The expression of the two-pass stage, term for term.
+        y2[i] = mu * y1[i] + nu * y2[i] + (1.0 - mu - nu) * y0[i] + mut * dt * f + gat * dt * f0[i];
+    }
+    return a.n;
+}
+
 }  // namespace
 
 int fused_euler(const SemiDiscrete& p, const Eigen::VectorXd& y, Eigen::VectorXd& out, double dt) {
-    const int n = p.size();
-    const double* yv = y.data();
-    const char* fixed = p.fixed.data();
-    const double* fv = p.fixed_value.data();
     const FreeRate rate(p);
-    double* o = out.data();
-    const int bad = for_rows(p, [&](const auto& rows, int i) {
-        double v;
-        if (fixed[i]) {
-            v = fv[i];
-        } else {
-            const double r = rate(rows, i, yv);
-            v = yv[i] + dt * r;
-        }
-        o[i] = v;
-        return std::isfinite(v) ? n : i;
-    });
-    return bad < n ? bad : -1;
+    const EulerArgs a{y.data(), p.fixed.data(), p.fixed_value.data(), out.data(), dt, p.size()};
+    const int bad = for_row_ranges(p, [rate, a](const auto rows, int lo, int hi) { return euler_rows(rows, rate, a, lo, hi); });
+    return bad < p.size() ? bad : -1;
 }
 
 void fused_rate_update(const SemiDiscrete& p, const Eigen::VectorXd& y, Eigen::VectorXd& k, double c, Eigen::VectorXd& z) {
-    const int n = p.size();
-    const double* yv = y.data();
-    const char* fixed = p.fixed.data();
     const FreeRate rate(p);
-    double* kv = k.data();
-    double* zv = z.data();
-    for_rows(p, [&](const auto& rows, int i) {
-        const double r = fixed[i] ? 0.0 : rate(rows, i, yv);
-        kv[i] = r;
-        zv[i] = yv[i] + c * r;
-        return n;
-    });
+    const RateUpdateArgs a{y.data(), p.fixed.data(), k.data(), z.data(), c, p.size()};
+    for_row_ranges(p, [rate, a](const auto rows, int lo, int hi) { return rate_update_rows(rows, rate, a, lo, hi); });
 }
 
 void fused_heun_finish(const SemiDiscrete& p, const Eigen::VectorXd& y, const Eigen::VectorXd& k1, double dt,
                        Eigen::VectorXd& t) {
-    const int n = p.size();
-    const double* yv = y.data();
-    const double* k1v = k1.data();
-    const char* fixed = p.fixed.data();
-    const double* fv = p.fixed_value.data();
     const FreeRate rate(p);
-    double* tv = t.data();
-    for_rows(p, [&](const auto& rows, int i) {
-        if (fixed[i]) {
-            tv[i] = fv[i];
-        } else {
-            const double k2 = rate(rows, i, yv);
-            tv[i] = tv[i] + 0.5 * dt * (k1v[i] + k2);
-        }
-        return n;
-    });
+    const HeunArgs a{y.data(), k1.data(), p.fixed.data(), p.fixed_value.data(), t.data(), dt, p.size()};
+    for_row_ranges(p, [rate, a](const auto rows, int lo, int hi) { return heun_rows(rows, rate, a, lo, hi); });
 }
 
 void fused_rkl2_stage(const SemiDiscrete& p, const Eigen::VectorXd& y1, Eigen::VectorXd& y2, const Eigen::VectorXd& y0,
                       const Eigen::VectorXd& f0, double mu, double nu, double mut, double gat, double dt) {
-    const int n = p.size();
-    const double* y1v = y1.data();
-    const double* y0v = y0.data();
-    const double* f0v = f0.data();
-    const char* fixed = p.fixed.data();
     const FreeRate rate(p);
-    double* y2v = y2.data();
-    for_rows(p, [&](const auto& rows, int i) {
-        const double f = fixed[i] ? 0.0 : rate(rows, i, y1v);
-        // The expression of the two-pass stage, term for term.
-        y2v[i] = mu * y1v[i] + nu * y2v[i] + (1.0 - mu - nu) * y0v[i] + mut * dt * f + gat * dt * f0v[i];
-        return n;
-    });
+    const Rkl2Args a{y1.data(), y0.data(), f0.data(), p.fixed.data(), y2.data(), mu, nu, mut, gat, dt, p.size()};
+    for_row_ranges(p, [rate, a](const auto rows, int lo, int hi) { return rkl2_rows(rows, rate, a, lo, hi); });
 }
 
 }  // namespace sphheat
