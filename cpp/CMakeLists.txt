@@ -16,7 +16,6 @@ add_library(sphheat STATIC
   src/physics/material.cpp
   src/parallel.cpp
   src/bandwidth.cpp
-  src/huge_pages.cpp
   src/discretisation/neighbours.cpp
   src/physics/datum.cpp
   src/physics/boundary_conditions.cpp

@@ -195,8 +195,7 @@ def fresh(args, specs) -> dict:
         c = [1e3 * r["cpu"] for r in v]
         huge = statistics.median(r["huge_kb"] for r in v) / 1024.0
         print(f"{sp['body']:9} {sp['storage']:8} {sp['threads']:3d} {'yes' if thp else 'no':>4} {statistics.median(w):9.3f} "
-              f"{min(w):7.3f} {max(w):7.3f} {statistics.median(c):7.3f} {huge:7.1f}  " + " ".join(f"{x:.2f}" for x in w) +
-              "  (cpu: " + " ".join(f"{x:.2f}" for x in c) + ")")
+              f"{min(w):7.3f} {max(w):7.3f} {statistics.median(c):7.3f} {huge:7.1f}  " + " ".join(f"{x:.2f}" for x in w))
         out.append(dict(spec=sp, thp=thp, walls=w, cpus=c, huge_mb=huge))
     return dict(fresh=out, load=load)
 

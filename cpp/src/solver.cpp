@@ -453,7 +453,6 @@ void Solver::prepare() {
     // The explicit step's float32 copy of A (step_kernel.hpp); the forcing keeps it in step.
     if (options_.storage == Storage::float32) store_float_values(p);
     else clear_float_values(p);
-    advise_step_huge_pages(p);  // the step streams A every step: huge pages (step_kernel.hpp)
     stable_dt_ = -1.0;
     limits_at_ = Eigen::VectorXd();
     gershgorin_dt_ = options_.scheme == Scheme::positive ? sphheat::gershgorin_dt(p.direct, p.fixed) : -1.0;

@@ -6,12 +6,10 @@
 // copy: the diagonal lives in the double row sums, a forcing that changes a diagonal refreshes
 // it, and a float32 step stays within a bound of the float64 step set from the rounding.
 #include <cmath>
-#include <cstdlib>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "sphheat/huge_pages.hpp"
 #include "sphheat/physics/datum.hpp"
 #include "sphheat/solver.hpp"
 #include "sphheat/time/forcing.hpp"
@@ -210,33 +208,4 @@ TEST(StepKernel, FloatStepStaysNearTheDoubleStep) {
         EXPECT_LE(worst, 1.0);
         EXPECT_GT(largest, 0.0);  // the float copy is really used
     }
-}
-
-// Huge pages (huge_pages.hpp): the call moves no value, covers only whole 2 MB blocks inside the
-// array, and SPHHEAT_HUGE_PAGES=0 turns it off. Whether Linux grants the pages is not asserted
-// (it depends on the kernel and on free memory); the result is either 0 or such blocks.
-TEST(StepKernel, HugePagesKeepTheValues) {
-    const std::size_t n = std::size_t{3} << 20;  // 24 MB of doubles
-    std::vector<double> v(n);
-    for (std::size_t i = 0; i < n; ++i) v[i] = std::sin(static_cast<double>(i));
-    const std::vector<double> copy = v;
-    const std::size_t done = advise_huge_pages(v.data(), n * sizeof(double));
-    EXPECT_EQ(done % (std::size_t{2} << 20), 0u);
-    EXPECT_LE(done, n * sizeof(double));
-    EXPECT_TRUE(v == copy);
-    EXPECT_EQ(advise_huge_pages(v.data(), (std::size_t{2} << 20) - 1), 0u);  // no whole block inside
-    setenv("SPHHEAT_HUGE_PAGES", "0", 1);
-    EXPECT_EQ(advise_huge_pages(v.data(), n * sizeof(double)), 0u);
-    unsetenv("SPHHEAT_HUGE_PAGES");
-    // On a solver's matrix: A's values and the step's result unchanged.
-    Solver s = cube(Support::compact);
-    SemiDiscrete p = s.semi_discrete();
-    const SparseRowMatrix a = p.direct;
-    const Eigen::VectorXd y = field(s);
-    Eigen::VectorXd before(p.size()), after(p.size());
-    fused_euler(p, y, before, 1e-3);
-    advise_step_huge_pages(p);
-    fused_euler(p, y, after, 1e-3);
-    expect_bits(after, before);
-    EXPECT_EQ((SparseRowMatrix(p.direct - a)).norm(), 0.0);
 }

@@ -8,7 +8,6 @@
 #include <omp.h>
 #endif
 
-#include "sphheat/huge_pages.hpp"
 #include "sphheat/parallel.hpp"
 
 namespace sphheat {
@@ -48,15 +47,6 @@ void refresh_float_row(SemiDiscrete& p, int i) {
         p.direct_f[static_cast<size_t>(k)] = inner[k] == i ? 0.0f : static_cast<float>(v[k]);
     }
     p.direct_row_sum[i] = s;
-}
-
-std::size_t advise_step_huge_pages(const SemiDiscrete& p) {
-    if (!has_fused_kernel(p)) return 0;
-    const auto nnz = static_cast<std::size_t>(p.direct.nonZeros());
-    std::size_t done = advise_huge_pages(p.direct.valuePtr(), nnz * sizeof(double));
-    done += advise_huge_pages(p.direct.innerIndexPtr(), nnz * sizeof(int));
-    if (!p.direct_f.empty()) done += advise_huge_pages(p.direct_f.data(), p.direct_f.size() * sizeof(float));
-    return done;
 }
 
 namespace {

@@ -14,7 +14,6 @@
 /// row sum of A in double: a constant field sees exactly its double-precision rate, and the
 /// float rounding (relative 6e-8) touches only the differences.
 
-#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -48,12 +47,6 @@ void clear_float_values(SemiDiscrete& p);
 
 /// Recomputes the float copy of row i after its diagonal changed (forcing); no-op without a copy.
 void refresh_float_row(SemiDiscrete& p, int i);
-
-/// Puts the arrays the explicit step streams (A's values and columns, and the float copy when
-/// there is one) on transparent huge pages where Linux allows it (huge_pages.hpp). Changes no
-/// value; call it after A or its float copy is (re)built.
-/// \returns the bytes now on huge pages.
-std::size_t advise_step_huge_pages(const SemiDiscrete& p);
 
 /// Forward Euler in one pass: out_i = y_i + dt (sum_j a_ij y_j + b_i) at free rows, fixed_value
 /// at fixed rows, b = direct_b + Q / (rho c). `out` must not alias `y`.
