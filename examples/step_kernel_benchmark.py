@@ -32,9 +32,10 @@ and 1 against 2 threads.
 ``--fresh K`` instead starts K fresh processes per configuration, one after another and
 alternating between configurations, each of which builds its solver, steps 20 steps, times
 7 x ``--steps`` steps and reports the median and its ``AnonHugePages``: the process-to-process
-spread. ``--thp`` adds, for each configuration, processes run with
-``GLIBC_TUNABLES=glibc.malloc.hugetlb=1`` (malloc then asks for transparent huge pages on the
-large blocks it maps; THP is ``madvise`` on this machine, so without it there are none).
+spread. ``--thp`` runs each configuration two ways: ``4 KB`` (as a user's process runs: THP is
+``madvise`` on this machine and nothing asks for huge pages) and ``malloc``
+(``GLIBC_TUNABLES=glibc.malloc.hugetlb=1``: malloc asks for transparent huge pages on every large
+block it maps, A and the vectors included).
 
 Run:  python examples/step_kernel_benchmark.py [--old SITE_DIR] [--dx 0.05] [--rounds 9] [--threads 1 2]
       [--bodies lattice jittered] [--storages float64 float32] [--skip-check]
@@ -137,9 +138,9 @@ def child(spec: dict) -> None:
 
 
 class Child:
-    def __init__(self, spec: dict, old: str | None, thp: bool = False):
+    def __init__(self, spec: dict, old: str | None, pages: str = "4 KB"):
         env = dict(os.environ, OMP_WAIT_POLICY="passive")
-        if thp:
+        if pages == "malloc":
             env["GLIBC_TUNABLES"] = "glibc.malloc.hugetlb=1"
         if spec["storage"] == "old":
             env["PYTHONPATH"] = old + os.pathsep + env.get("PYTHONPATH", "")
@@ -172,31 +173,32 @@ def step_bytes(n, nnz, storage):
 
 def fresh(args, specs) -> dict:
     """K fresh processes a configuration, alternating: the process-to-process spread."""
-    modes = [False, True] if args.thp else [False]
-    runs = {(i, thp): [] for i in range(len(specs)) for thp in modes}
+    modes = ["4 KB", "malloc"] if args.thp else ["4 KB"]
+    runs = {(i, mode): [] for i in range(len(specs)) for mode in modes}
     load = os.getloadavg()[0]
     for _ in range(args.fresh):
         for i, sp in enumerate(specs):
-            for thp in modes:
-                c = Child(sp, args.old, thp)
+            for mode in modes:
+                c = Child(sp, args.old, mode)
                 r = c.ask(dict(do="fresh", steps=args.steps))
                 r["load"] = os.getloadavg()[0]
                 c.close()
-                runs[(i, thp)].append(r)
+                runs[(i, mode)].append(r)
     print(f"process-to-process spread: {args.fresh} fresh processes a configuration, each the median of 7 x "
           f"{args.steps} Euler steps after 20; dx = {args.dx:g}; load average {load:.1f} at the start, "
           f"{min(r['load'] for v in runs.values() for r in v):.1f}-{max(r['load'] for v in runs.values() for r in v):.1f} between processes")
-    print(f"{'body':9} {'storage':8} {'thr':>3} {'THP':>4} {'median ms':>9} {'min ms':>7} {'max ms':>7} {'cpu med':>7} "
+    print(f"{'body':9} {'storage':8} {'thr':>3} {'pages':>7} {'median ms':>9} {'min ms':>7} {'max ms':>7} {'cpu med':>7} "
           f"{'huge MB':>7}  every process (ms)")
     out = []
-    for (i, thp), v in runs.items():
+    for (i, mode), v in runs.items():
         sp = specs[i]
         w = [1e3 * r["wall"] for r in v]
         c = [1e3 * r["cpu"] for r in v]
         huge = statistics.median(r["huge_kb"] for r in v) / 1024.0
-        print(f"{sp['body']:9} {sp['storage']:8} {sp['threads']:3d} {'yes' if thp else 'no':>4} {statistics.median(w):9.3f} "
-              f"{min(w):7.3f} {max(w):7.3f} {statistics.median(c):7.3f} {huge:7.1f}  " + " ".join(f"{x:.2f}" for x in w))
-        out.append(dict(spec=sp, thp=thp, walls=w, cpus=c, huge_mb=huge))
+        print(f"{sp['body']:9} {sp['storage']:8} {sp['threads']:3d} {mode:>7} {statistics.median(w):9.3f} "
+              f"{min(w):7.3f} {max(w):7.3f} {statistics.median(c):7.3f} {huge:7.1f}  " + " ".join(f"{x:.2f}" for x in w) +
+              "  (cpu: " + " ".join(f"{x:.2f}" for x in c) + ")")
+        out.append(dict(spec=sp, pages=mode, walls=w, cpus=c, huge_mb=huge))
     return dict(fresh=out, load=load)
 
 
@@ -212,7 +214,8 @@ def main(argv=None) -> dict:
     ap.add_argument("--triad-n", type=int, default=1 << 24, help="elements of each DRAM triad array")
     ap.add_argument("--skip-check", action="store_true", help="time only (no comparison of the fields)")
     ap.add_argument("--fresh", type=int, default=0, help="K fresh processes a configuration instead of rounds")
-    ap.add_argument("--thp", action="store_true", help="with --fresh: also with malloc's transparent huge pages")
+    ap.add_argument("--thp", action="store_true",
+                    help="with --fresh: processes on 4 KB pages and with malloc's transparent huge pages")
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
