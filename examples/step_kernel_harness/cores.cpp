@@ -1,5 +1,6 @@
 // Are the two vCPUs separate cores? A one-chain addsd loop (4-cycle latency: rate x 4 = clock) and a
-// 16-chain one (two add ports), on 1 and on 2 threads at once, per thread-CPU-second.
+// 16-chain one (kept in memory by the asm barrier: a load, add and store each, about 1 a cycle, bound by
+// the core itself), on 1 and on 2 threads at once, per thread-CPU-second: SMT siblings would slow each other.
 // Build: g++ -O2 -fopenmp -o cores cores.cpp; run: ./cores 200000000
 #include <omp.h>
 #include <cstdio>
