@@ -87,7 +87,22 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
     const int n = particles_.size();
     neighbours_ = find_neighbours(particles_.positions(), kernel_->support_factor() * h_, options_.threads);
     const Points& x = particles_.positions();
+    // The checks below name the first particle that fails (in the solver's order); they are found
+    // in parallel (1.8e6 pairs at dx = 0.05), then that particle's message is made as before.
+    const double close2 = (coincidence * h_) * (coincidence * h_);
+    int first_bad = n;
+#pragma omp parallel for schedule(static) reduction(min : first_bad) num_threads(options_.threads)
     for (int i = 0; i < n; ++i) {
+        bool bad = neighbours_.count(i) == 0;
+        for (int p = neighbours_.offsets[static_cast<size_t>(i)]; p < neighbours_.offsets[static_cast<size_t>(i) + 1] && !bad; ++p) {
+            const int j = neighbours_.indices[static_cast<size_t>(p)];
+            // The squared distance with a margin against the norm test's rounding (the message
+            // below applies the test itself).
+            bad = j > i && (x.row(j) - x.row(i)).squaredNorm() < 1.0001 * close2;
+        }
+        if (bad && i < first_bad) first_bad = i;
+    }
+    for (int i = first_bad; i < n; ++i) {
         if (neighbours_.count(i) == 0) {
             throw std::invalid_argument(describe_particle(particles_, i) + " has no neighbour within 2h = " +
                                         fmt(kernel_->support_factor() * h_) + "; increase h or check the particle spacing");

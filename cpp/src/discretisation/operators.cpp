@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 
+#include "sphheat/discretisation/cubic_spline.hpp"
 #include "sphheat/parallel.hpp"
 
 namespace sphheat {
@@ -300,13 +301,17 @@ void check_plain_stencils(const StencilContext& ctx, int threads) {
     const Eigen::VectorXd& vol = ctx.particles.volumes();
     const auto& nb = ctx.neighbours;
     FirstError err;
+    // The cubic spline (the only kernel so far) inline: one virtual call a pair was a third of this
+    // check (perf, issue 9). Same arithmetic, same matrices.
+    const bool cubic = dynamic_cast<const CubicSplineKernel*>(&ctx.kernel) != nullptr;
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
     for (int i = 0; i < n; ++i) {
         Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
         for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p) {
             const int j = nb.indices[static_cast<size_t>(p)];
             const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
-            m.noalias() += ctx.kernel.value(r.norm(), ctx.h) * vol[j] * r * r.transpose();
+            const double d = r.norm();
+            m.noalias() += (cubic ? cubic_spline_value(d, ctx.h) : ctx.kernel.value(d, ctx.h)) * vol[j] * r * r.transpose();
         }
         // The Cholesky diagonal settles the well-conditioned majority cheaply (its squared ratio
         // estimates the reciprocal condition); the eigenvalues decide the rest.

@@ -139,7 +139,13 @@ Solve newton_from(const std::vector<Vec9>& phi, const std::vector<double>& w0, c
     };
     thread_local std::vector<double> trial;  // work space, kept between calls (no allocation per particle)
     trial.resize(k);
-    double f = evaluate(mu, w);
+    // F(0) = sum_j w0_j: exp(0) = 1 exactly, so the weights at mu = 0 are the prior itself (the
+    // bits evaluate(0) gives, without k calls of exp).
+    double f = 0.0;
+    for (size_t j = 0; j < k; ++j) {
+        w[j] = w0[j];
+        f += w[j];
+    }
     bool guessed = false;
     if (guess && active == 9) {
         // A start on the line mu = (0, 0, 0, m, m, m, 0, 0, 0), which scales each weight by
