@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "sphheat/discretisation/neighbours.hpp"
+#include "sphheat/geometry/box.hpp"
 
 using sphheat::find_neighbours;
 using sphheat::find_neighbours_brute_force;
@@ -73,4 +74,40 @@ TEST(Neighbours, SinglePointAndBadRadius) {
 TEST(Neighbours, IndependentOfThreadCount) {
     const Points x = random_cloud(2000, 1.0, 11);
     expect_same(find_neighbours(x, 0.15, 1), find_neighbours(x, 0.15, 2));
+}
+
+// A lattice has pairs at exactly the search radius (2h = 2 dx, 3 dx): whether each is in depends on
+// the rounding of its squared distance, which the cell search must take as brute force does. The
+// candidates are gathered per cell, so 1, 2 and 3 threads (other cell schedules) must agree too.
+TEST(Neighbours, EqualsBruteForceOnLatticesAtTheRadius) {
+    for (const double dx : {0.1, 0.125, 0.25}) {
+        const sphheat::ParticleSet box =
+            sphheat::make_box(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1), dx, sphheat::BoxVolumes::uniform);
+        for (const double radius : {2.0 * dx, 3.0 * dx, 4.0 * dx}) {
+            const auto oracle = find_neighbours_brute_force(box.positions(), radius);
+            for (const int threads : {1, 2, 3}) expect_same(find_neighbours(box.positions(), radius, threads), oracle);
+        }
+    }
+}
+
+// Only the flagged particles get lists, the same as brute force gives them; the others none.
+TEST(Neighbours, QueryListsEqualBruteForce) {
+    const Points x = random_cloud(1500, 1.0, 5);
+    std::vector<char> query(static_cast<size_t>(x.rows()), 0);
+    for (size_t i = 0; i < query.size(); i += 3) query[i] = 1;
+    const auto oracle = find_neighbours_brute_force(x, 0.2);
+    for (const int threads : {1, 2}) {
+        const auto nb = sphheat::find_neighbours_of(x, query, 0.2, threads);
+        for (int i = 0; i < static_cast<int>(x.rows()); ++i) {
+            if (!query[static_cast<size_t>(i)]) {
+                EXPECT_EQ(nb.count(i), 0) << "particle " << i;
+                continue;
+            }
+            const std::vector<int> got(nb.indices.begin() + nb.offsets[static_cast<size_t>(i)],
+                                       nb.indices.begin() + nb.offsets[static_cast<size_t>(i) + 1]);
+            const std::vector<int> want(oracle.indices.begin() + oracle.offsets[static_cast<size_t>(i)],
+                                        oracle.indices.begin() + oracle.offsets[static_cast<size_t>(i) + 1]);
+            ASSERT_EQ(got, want) << "particle " << i << ", " << threads << " threads";
+        }
+    }
 }
