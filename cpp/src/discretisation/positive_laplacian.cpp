@@ -206,12 +206,20 @@ Solve newton_from(const std::vector<Vec9>& phi, const std::vector<double>& w0, c
         if (converged) polished = true;
         // The Hessian only when a step follows (not at the converged point). Only the lower
         // triangle: the factorisation reads no other (half the work of the full outer products).
+        // A product with a zero feature adds a signed zero, which leaves every sum as it is (each
+        // entry starts at +0), so only the non-zero features are visited: on a lattice a
+        // neighbour has 2 of 9 (r_a / s and its square), a ghost 1 to 3. Where a weight is not
+        // finite the full loop runs, to give the NaN the products with zeros would.
         Mat9 hess = Mat9::Zero();
         for (size_t j = 0; j < k; ++j) {
             const Vec9& f = phi[j];
-            for (int c = 0; c < 9; ++c) {
+            int nz[9], m = 0;
+            for (int c = 0; c < 9; ++c)
+                if (f[c] != 0.0 || !std::isfinite(w[j]) || !std::isfinite(f[c])) nz[m++] = c;
+            for (int a = 0; a < m; ++a) {
+                const int c = nz[a];
                 const double wf = w[j] * f[c];
-                for (int r = c; r < 9; ++r) hess(r, c) += wf * f[r];
+                for (int b = a; b < m; ++b) hess(nz[b], c) += wf * f[nz[b]];
             }
         }
         for (int a = active; a < 9; ++a) hess(a, a) = 1.0;
