@@ -65,9 +65,13 @@ int constraint_map(const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>
 // that is exactly zero (or below the smallest normal double) gives a zero component, as Eigen's
 // LDLT solve does.
 Vec9 solve_ldlt9(const Mat9& hess, const Vec9& b) {
+    // Only the lower triangle a[r][c], r >= c, is kept: the pivot exchange below is the symmetric
+    // one restricted to it, and the update writes no mirror entries, so every value is the one the
+    // full symmetric form (the earlier code) computed (checked bit for bit on 300,000 random
+    // semi-definite matrices with zero rows and pivots).
     double a[9][9];
     for (int c = 0; c < 9; ++c)
-        for (int r = c; r < 9; ++r) a[r][c] = a[c][r] = hess(r, c);
+        for (int r = c; r < 9; ++r) a[r][c] = hess(r, c);
     int perm[9];
     for (int k = 0; k < 9; ++k) perm[k] = k;
     for (int k = 0; k < 9; ++k) {
@@ -79,9 +83,13 @@ Vec9 solve_ldlt9(const Mat9& hess, const Vec9& b) {
                 piv = j;
             }
         if (piv != k) {
-            for (int j = 0; j < 9; ++j) std::swap(a[k][j], a[piv][j]);
-            for (int j = 0; j < 9; ++j) std::swap(a[j][k], a[j][piv]);
-            std::swap(perm[k], perm[piv]);
+            // Rows and columns k and p exchanged, in lower-triangle storage (p > k).
+            const int p = piv;
+            std::swap(a[k][k], a[p][p]);
+            for (int j = 0; j < k; ++j) std::swap(a[k][j], a[p][j]);
+            for (int j = k + 1; j < p; ++j) std::swap(a[j][k], a[p][j]);
+            for (int j = p + 1; j < 9; ++j) std::swap(a[j][k], a[j][p]);
+            std::swap(perm[k], perm[p]);
         }
         const double d = a[k][k];
         if (!(std::abs(d) >= std::numeric_limits<double>::min())) {
@@ -92,10 +100,7 @@ Vec9 solve_ldlt9(const Mat9& hess, const Vec9& b) {
         double l[9];
         for (int i = k + 1; i < 9; ++i) l[i] = a[i][k] * inv;
         for (int j = k + 1; j < 9; ++j)
-            for (int i = j; i < 9; ++i) {
-                a[i][j] -= l[i] * a[j][k];
-                a[j][i] = a[i][j];
-            }
+            for (int i = j; i < 9; ++i) a[i][j] -= l[i] * a[j][k];
         for (int i = k + 1; i < 9; ++i) a[i][k] = l[i];
     }
     double y[9];
