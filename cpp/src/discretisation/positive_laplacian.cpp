@@ -214,13 +214,14 @@ Solve newton_from(const std::vector<Vec9>& phi, const std::vector<double>& w0, c
         // A product with a zero feature adds a signed zero, which leaves every sum as it is (each
         // entry starts at +0), so only the non-zero features are visited: on a lattice a
         // neighbour has 2 of 9 (r_a / s and its square), a ghost 1 to 3. Where a weight is not
-        // finite the full loop runs, to give the NaN the products with zeros would.
+        // finite, or so large that w f could overflow (features are O(1)), the full loop runs, to
+        // give the NaN that inf * 0 would.
         Mat9 hess = Mat9::Zero();
         for (size_t j = 0; j < k; ++j) {
             const Vec9& f = phi[j];
             int nz[9], m = 0;
             for (int c = 0; c < 9; ++c)
-                if (f[c] != 0.0 || !std::isfinite(w[j]) || !std::isfinite(f[c])) nz[m++] = c;
+                if (f[c] != 0.0 || !(std::abs(w[j]) < 1e300) || !std::isfinite(f[c])) nz[m++] = c;
             for (int a = 0; a < m; ++a) {
                 const int c = nz[a];
                 const double wf = w[j] * f[c];
