@@ -2,6 +2,7 @@
 // branch, loop and formula lives in C++; lambdas here only convert arrays and return values.
 
 #include <memory>
+#include <optional>
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -9,7 +10,6 @@
 #include <pybind11/stl.h>
 
 #include "sphheat/bandwidth.hpp"
-#include <optional>
 
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/geometry/cloud.hpp"

@@ -507,11 +507,12 @@ void Solver::prepare_positive() {
     } catch (const std::invalid_argument& e) {
         if (!po.compact) throw;
         // Compact supports grow at most to 2h, and the constructors' default h is only dx
-        // (default_h_over_dx): say so, since the user may not have chosen h.
+        // (default_h_over_dx). The Solver does not know whether h was chosen or defaulted, so the
+        // hint is phrased to be true either way.
         throw std::invalid_argument(std::string(e.what()) + " (compact supports grow at most to 2h = " +
-                                    fmt(kernel_->support_factor() * h_) +
-                                    "; the constructors' default h_over_dx is 1.0 under compact supports, and a "
-                                    "strongly irregular cloud may need h_over_dx = 1.5)");
+                                    fmt(kernel_->support_factor() * h_) + " at h = " + fmt(h_) +
+                                    "; a strongly irregular cloud may need a larger h, e.g. h_over_dx = 1.5; "
+                                    "when h_over_dx is not given it is 1.0 under compact supports)");
     }
     // The diagonal is -sum_j w_ij (taken in the assembly) plus the boundary terms (one routine,
     // shared with the forcing that re-evaluates them when the data vary).

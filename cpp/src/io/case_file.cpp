@@ -52,7 +52,7 @@ const std::vector<CaseKey>& case_file_keys() {
         {"geometry.parts.NAME.axis", "[x, y, z]", "-", "[0, 0, 1]", "cylinder part axis (normalised)"},
         {"geometry.parts.NAME.prefix", "string", "-", "\"NAME.\"", "put in front of the part's patch names"},
         {"geometry.parts.NAME.names", "table of strings", "-", "none", "new names of some of the part's patches, `old = \"new\"`"},
-        {"method.h", "number", "m", "h_over_dx * dx (box); required (particles)", "smoothing length"},
+        {"method.h", "number", "m", "h_over_dx * dx (box, shapes, surfaces); required (particles)", "smoothing length"},
         {"method.h_over_dx", "number", "-", "1.0 (compact), 1.5 (fixed)",
          "h in units of dx (box, shapes, surfaces); 1.5 also for the paper and damped schemes (default_h_over_dx)"},
         {"method.type_ii", "\"known\" or \"all\"", "-", "\"known\"", "neighbours of type II (edge and corner) particles"},

@@ -66,6 +66,16 @@ RestartPoint read_restart_point(const std::string& path, long n_particles) {
     } catch (const std::exception&) {
         throw std::invalid_argument(path + ": unreadable restart state (" + (*step)[0] + ", " + (*time)[0] + ", " + (*hash)[0] + ")");
     }
+    if (const auto* h = v.field_value(kRestartH); h && h->size() == 1) {
+        try {
+            size_t used = 0;
+            r.h = std::stod((*h)[0], &used);
+            if (used != (*h)[0].size() || !(r.h > 0.0) || !std::isfinite(r.h)) throw std::invalid_argument("h");
+        } catch (const std::exception&) {
+            throw std::invalid_argument(path + ": unreadable smoothing length " + kRestartH + " (" + (*h)[0] + ")");
+        }
+        r.has_h = true;
+    }
     const auto* next_dt = v.field_value(kRestartNextDt);
     const auto* rejected = v.field_value(kRestartRejected);
     if (next_dt && rejected && next_dt->size() == 1 && rejected->size() == 1) {

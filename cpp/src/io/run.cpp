@@ -615,7 +615,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         const long rejected = adaptive ? rejected_before + s.adaptive_report().rejected : 0;
         char name[64];
         std::snprintf(name, sizeof name, "fields_%06ld.vtu", step);
-        files.write((out / name).string(), std::function<std::string()>([&cf, &cls, &geometry, hash, data, step, t, adaptive, next_dt, rejected] {
+        files.write((out / name).string(), std::function<std::string()>([&cf, &cls, &geometry, hash, h = s.h(), data, step, t, adaptive, next_dt, rejected] {
                         VtuFields f;
                         f.scalars.emplace_back("T", &data->temperature);
                         f.keep_double.push_back("T");  // a restart reads it back exactly
@@ -629,6 +629,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
                         f.field_values.emplace_back(kRestartStep, "Int64", std::to_string(step));
                         f.field_values.emplace_back(kRestartTime, "Float64", fmt(t));
                         f.field_values.emplace_back(kRestartCaseHash, "UInt64", std::to_string(hash));
+                        f.field_values.emplace_back(kRestartH, "Float64", fmt(h));
                         if (adaptive) {
                             f.field_values.emplace_back(kRestartNextDt, "Float64", fmt(next_dt));
                             f.field_values.emplace_back(kRestartRejected, "Int64", std::to_string(rejected));
@@ -713,6 +714,16 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
                                             " has hash " + case_hash_hex(hash) +
                                             " (FNV-1a 64 of its bytes); restore that case file, or start a fresh run without --resume");
             }
+            // The same case file gives another h when the default h_over_dx changed between versions.
+            if (!rp.has_h)
+                throw std::invalid_argument(cf.path + ": --resume " + out_dir + ": " + file + " does not store the smoothing length (field data " +
+                                            kRestartH + "; written by an sphheat before it did), so the run's h = " + fmt(s.h()) +
+                                            " cannot be checked against it; start a fresh run without --resume");
+            if (rp.h != s.h())
+                throw std::invalid_argument(cf.path + ": --resume " + out_dir + ": " + file + " was written with smoothing length h = " +
+                                            fmt(rp.h) + ", this run has h = " + fmt(s.h()) +
+                                            " (the default h_over_dx changed between versions); resume with the sphheat that started the run, "
+                                            "or start a fresh run without --resume");
             try {
                 probes_csv = keep_csv_rows(read_text(probes_path), static_cast<size_t>(rp.step) + 1, probes_path);
             } catch (const std::invalid_argument& e) {

@@ -21,6 +21,9 @@ std::string case_hash_hex(std::uint64_t hash);
 inline constexpr const char* kRestartStep = "sphheat_step";        ///< Int64: steps taken
 inline constexpr const char* kRestartTime = "sphheat_time";        ///< Float64, 17 digits: time
 inline constexpr const char* kRestartCaseHash = "sphheat_case_hash";  ///< UInt64: case_hash
+/// Float64, 17 digits: the run's smoothing length h (its default changed between versions, so the
+/// case-file hash alone does not fix it). Field files written before it existed lack it.
+inline constexpr const char* kRestartH = "sphheat_h";
 /// Adaptive runs (time.dt = "auto") only: the controller's state after the step.
 inline constexpr const char* kRestartNextDt = "sphheat_next_dt";    ///< Float64, 17 digits: the dt tried next (0: default)
 inline constexpr const char* kRestartRejected = "sphheat_rejected"; ///< Int64: steps rejected so far
@@ -31,6 +34,8 @@ struct RestartPoint {
     long step = 0;                  ///< steps taken
     double time = 0.0;              ///< simulated time (exact: written with 17 digits)
     std::uint64_t case_hash = 0;    ///< hash of the case file that wrote it
+    bool has_h = false;             ///< h was in the file (sphheat versions that store it)
+    double h = 0.0;                 ///< the smoothing length of the run that wrote it (exact)
     bool has_adaptive_state = false; ///< next_dt and rejected were in the file
     double next_dt = 0.0;           ///< adaptive runs: the dt the controller tries next (exact)
     long rejected = 0;              ///< adaptive runs: steps rejected so far
