@@ -1,7 +1,8 @@
 """The paper's benchmark: a cube cooling by convection (case R) and heated by flux (case N).
 
 Solves ``rho c dT/dt = div(lambda grad T)`` on the cube ``[-1, 1]^3`` with ``rho = c = lambda = 1``,
-``Q = 0`` and ``T(0) = 1``, on the paper's lattice (``dx = 0.05``, 68,921 particles, ``h = 1.5 dx``,
+``Q = 0`` and ``T(0) = 1``, on the paper's lattice (``dx = 0.05``, 68,921 particles, ``h = 1.5 dx`` for the paper's
+scheme; ``h = dx`` by default for the positive scheme with compact supports,
 forward Euler with ``dt = 0.001`` to ``t = 0.2``):
 
 - case R: convection ``lambda dT/dn = alpha (Ta - T)``, ``alpha = 1``, ``Ta = 0`` on every face;

@@ -197,7 +197,12 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--json", metavar="PATH", help="write the rows as JSON")
     args = ap.parse_args(argv)
 
-    print(f"Rightmost eigenvalues of A in dT/dt = A T + b ({args.scheme} scheme, cube [-1,1]^3, h = 1.5 dx)")
+    # h follows the scheme's default (1.0 dx for positive with compact supports, 1.5 dx otherwise):
+    # read it from a coarse solver of the same scheme rather than assuming it.
+    s = sh.paper_solver(args.cases[0], dx=0.5, scheme=args.scheme)
+    h_over_dx = s.h / 0.5
+    del s
+    print(f"Rightmost eigenvalues of A in dT/dt = A T + b ({args.scheme} scheme, cube [-1,1]^3, h = {h_over_dx:g} dx)")
     print(f"exact rightmost: case R {exact_rightmost('R'):+.4f} (-3 mu_1^2, mu_1 tan mu_1 = 1), "
           f"case N {exact_rightmost('N'):+.4f} (constant mode)")
     print("#Re>0: eigenvalues with Re > 1e-9 rho(A) (dense; '>=m' for ARPACK: m of the k returned); "

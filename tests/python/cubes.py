@@ -29,7 +29,13 @@ def cube(bc: str, scheme: str, dx: float = 0.2, jitter: float = 0.0, seed: int =
          **options) -> sh.Solver:
     """The box lattice with its conditions set; with jitter > 0 every coordinate that is not on a
     face moves by a uniform amount in [-jitter dx, jitter dx] (fixed seed), so face particles stay
-    on their faces and move within them."""
+    on their faces and move within them.
+
+    h_over_dx stays 1.5 here rather than following default_h_over_dx (1.0 for the positive scheme
+    on compact supports): the general constructor takes h as given, whatever the scheme, and the
+    cube tests (jittered clouds at 0.2-0.45 dx, the paper and damped schemes, spectra, figures
+    measured at 1.5) verify fixed figures on the same cloud and h for every scheme. Pass
+    h_over_dx=1.0 to test the positive scheme at its default."""
     b = sh.Solver.box(**BOX, dx=dx, h_over_dx=h_over_dx)
     p, patch, normal = b.boundary_membership
     x = b.positions.copy()

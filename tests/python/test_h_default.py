@@ -60,8 +60,10 @@ def test_bad_h_over_dx_is_an_error_naming_it(tmp_path, bad):
 
 
 def test_compact_stencils_at_the_default_h_equal_those_of_1_5_on_the_lattice():
-    """On the lattice every compact stencil is the 7-point one (h_i = 0.6 dx), far inside 2 dx: the
-    default changes nothing there but the neighbour search."""
+    """On the lattice, for uniform conductivity, every compact stencil is the 7-point one
+    (h_i = 0.6 dx), far inside 2 dx: the default changes nothing there but the neighbour search.
+    (A varying conductivity enters through div lambda, a kernel sum at h, so its weights differ:
+    docs/performance.md, "The default h".)"""
     a = sh.Solver.box(**BOX, dx=0.2)
     b = sh.Solver.box(**BOX, dx=0.2, h_over_dx=1.5)
     for s in (a, b):
@@ -84,12 +86,17 @@ def test_a_cloud_too_irregular_for_2_dx_names_the_cap_and_the_default():
     step[np.abs(np.abs(x) - 1.0) < 1e-12] = 0.0
     s = sh.Solver(x + step, b.volumes, b.h, p, patch, normal, b.patch_names)
     s.set_convection("all", alpha=1.0, ambient=0.0)
-    with pytest.raises(ValueError, match=r"particle 686 .*no non-negative .*compact supports grow at most to 2h = 0\.5"
-                                         r".*default h_over_dx is 1\.0 .*h_over_dx = 1\.5"):
+    with pytest.raises(ValueError, match=r"particle 686 .*no non-negative .*compact supports grow at most to 2h = 0\.5 "
+                                         r"at h = 0\.25; .*may need a larger h, e\.g\. h_over_dx = 1\.5; "
+                                         r"when h_over_dx is not given it is 1\.0 under compact supports\)"):
         s.positive_stencils()
     t = sh.Solver(x + step, b.volumes, 1.1 * 0.25, p, patch, normal, b.patch_names)
     t.set_convection("all", alpha=1.0, ambient=0.0)
-    assert t.positive_stencils()["support"].max() / 0.25 < 1.1
+    # h_i <= 1.1 dx by construction; measured: the largest is 1.0848 dx (the same at h = 1.5 dx),
+    # so no stencil needs the cap. Asserted to 1e-3 dx.
+    support = t.positive_stencils()["support"] / 0.25
+    assert abs(support.max() - 1.0848) < 1e-3, support.max()
+    assert (support < 1.1 - 1e-9).all()
 
 
 CASE = """\
@@ -105,9 +112,33 @@ dt = 0.001
 """
 
 
-def check_h(tmp_path, method):
+SHAPE_GEOMETRY = """\
+[geometry]
+type = "shape"
+dx = 0.25
+csg = "plate"
+
+[geometry.parts.plate]
+kind = "box"
+lower = [-1.0, -1.0, -0.5]
+upper = [1.0, 1.0, 0.5]
+"""
+
+SURFACE_GEOMETRY = """\
+[geometry]
+type = "surface"
+file = "cube.stl"
+dx = 0.25
+"""
+
+
+def check_h(tmp_path, method, geometry=None):
     path = tmp_path / "case.toml"
-    path.write_text(CASE.format(method=method))
+    text = CASE.format(method=method)
+    if geometry is not None:  # the shape and surface paths of run.cpp instead of the box
+        text = geometry + text[text.index("dx = 0.25\n") + len("dx = 0.25\n"):]
+        write_stl_ascii(tmp_path / "cube.stl", {"cube": box_triangles([-1, -1, -1], [1, 1, 1])})
+    path.write_text(text)
     r = subprocess.run([SPHHEAT, "run", str(path), "--out", str(tmp_path / "out")], capture_output=True, text=True,
                        timeout=600)
     assert r.returncode == 0, r.stderr
@@ -123,6 +154,10 @@ def test_case_file_default_h_follows_the_support(tmp_path):
     assert check_h(tmp_path, '[method]\nsupport = "fixed"\nh_over_dx = 1.2\n') == pytest.approx(0.3)
     assert check_h(tmp_path, '[method]\nh_over_dx = 2.0\n') == pytest.approx(0.5)
     assert check_h(tmp_path, '[method]\nh = 0.3\n') == pytest.approx(0.3)
+    for geometry in (SHAPE_GEOMETRY, SURFACE_GEOMETRY):
+        assert check_h(tmp_path, "", geometry) == pytest.approx(0.25), geometry
+        assert check_h(tmp_path, '[method]\nsupport = "fixed"\n', geometry) == pytest.approx(0.375), geometry
+        assert check_h(tmp_path, '[method]\nh_over_dx = 1.2\n', geometry) == pytest.approx(0.3), geometry
     path = tmp_path / "bad.toml"
     path.write_text(CASE.format(method="[method]\nh_over_dx = -1.0\n"))
     r = subprocess.run([SPHHEAT, "check", str(path)], capture_output=True, text=True, timeout=600)

@@ -1,6 +1,6 @@
 """`sphheat run CASE --resume DIR`: a run stopped at any step (SIGTERM, or killed hard after a
 field output) and resumed ends equal, bit for bit, to the uninterrupted run: the last field file,
-probes.csv, errors.csv and series.pvd. A changed case file is refused naming both hashes; a missing
+probes.csv, errors.csv and series.pvd. A changed case file, or a field file of another h, is refused naming both values; a missing
 or empty folder is refused clearly."""
 
 import json
@@ -182,6 +182,36 @@ def test_changed_case_file_is_refused_naming_both_hashes(tmp_path, full_runs):
     assert m, r.stderr
     assert m.group(1) == old and m.group(2) != old
     assert {p.name: p.read_bytes() for p in part.iterdir()} == before
+
+
+H_FIELD = re.compile(rb'(<DataArray type="Float64" Name="sphheat_h" NumberOfTuples="1" format="ascii">)([^<]*)(</DataArray>\n?)')
+
+
+def test_field_files_store_h_and_another_h_is_refused(tmp_path, full_runs):
+    """The field files store the run's smoothing length (run.json's h, 17 digits): the case file
+    alone does not fix h, since the default h_over_dx changed between versions. A field file
+    written at another h (as by an sphheat with the old default 1.5 dx) is refused naming both
+    values, and one without the stored h (an sphheat before it) is refused too; the folder is
+    left untouched."""
+    out = full_runs["euler"] / "out"
+    h = json.loads((out / "run.json").read_text())["h"]
+    assert h == 0.25  # dx = 0.25, positive scheme with compact supports: h_over_dx 1.0 by default
+    for f in out.glob("fields_*.vtu"):
+        m = H_FIELD.search(f.read_bytes())
+        assert m and float(m.group(2)) == h, f.name
+    case = full_runs["euler"] / "case.toml"
+    for edit, pattern in [(lambda m: m.group(1) + b"0.375" + m.group(3),
+                           r"fields_000150\.vtu was written with smoothing length h = 0\.375, this run has h = 0\.25 "),
+                          (lambda m: b"", r"fields_000150\.vtu does not store the smoothing length \(field data sphheat_h")]:
+        part = tmp_path / f"out{len(pattern)}"
+        shutil.copytree(out, part)
+        for f in part.glob("fields_*.vtu"):
+            f.write_bytes(H_FIELD.sub(edit, f.read_bytes()))
+        before = {p.name: p.read_bytes() for p in part.iterdir()}
+        r = run_cli("run", case, "--resume", part, "--quiet")
+        assert r.returncode == 1 and re.search(pattern, r.stderr), r.stderr
+        assert "start a fresh run without --resume" in r.stderr
+        assert {p.name: p.read_bytes() for p in part.iterdir()} == before
 
 
 def test_missing_or_empty_folder_is_refused(tmp_path, full_runs):

@@ -76,10 +76,13 @@ struct SolverOptions {
 /// from_surface), the Python bindings, paper_solver, the case file and `sphheat paper` take when
 /// none is given: 1.0 for the positive scheme on compact supports, 1.5 otherwise (the fixed
 /// support and the paper and damped schemes: the paper's value). Compact supports grow each
-/// stencil up to 2h only where the moment problem needs it, so h merely caps that growth: at
-/// h = dx the lattice's stencils are those of h = 1.5 dx, under 1 % of a jittered or curved
-/// cloud's are capped at 2 dx (same errors to the digits measured), and the neighbour search
-/// over 2 dx costs far less (docs/performance.md, "The default h: dx under compact supports").
+/// stencil up to 2h only where the moment problem needs it, so h merely caps that growth: for
+/// uniform conductivity the lattice's stencils at h = dx are those of h = 1.5 dx (a varying one
+/// enters through div lambda, a kernel sum at h), at most 1.8 % of a jittered or curved cloud's
+/// are capped at 2 dx (errors equal to the digits measured or moved in the last one), and the
+/// neighbour search over 2 dx costs far less. Other outputs take h too (flux() at Dirichlet
+/// particles, probes, the face-slope fit): docs/performance.md, "The default h: dx under
+/// compact supports".
 /// The one place this default is stated.
 double default_h_over_dx(Scheme scheme, Support support);
 /// \returns h_over_dx if given, else default_h_over_dx(options.scheme, options.support).
