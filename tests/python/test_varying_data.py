@@ -130,11 +130,14 @@ def cosine_exact(x: np.ndarray) -> np.ndarray:
     return Q0 / k * np.sinh(k * (L - x[:, 0])) / np.cosh(k * L) * np.cos(k * x[:, 1])
 
 
-# Relative max errors of solve_steady measured when the test was written. They fall as dx^1.3
-# only: the residual A T_exact + b is largest (about 0.1, falling as dx^0.7) one layer in from
-# the flux face on the insulated z faces, so the positive scheme's one-sided stencils near a
-# Neumann face set this order (the Dirichlet version of the problem converges as dx^2.5).
-COSINE_ERRORS = {0.1: 5.633e-3, 0.05: 2.290e-3}
+# Relative max errors of solve_steady under the default compact supports (re-measured; the same
+# at h = dx and 1.5 dx, python examples/h_default_effects.py): they fall as dx^1.96. The figures
+# listed before, 5.633e-3 and 2.290e-3 (dx^1.30), were those of the fixed 2h support at
+# h = 1.5 dx, the default when the test was written; they went stale when compact became the
+# default (the bound 1.5x 5.633e-3 still held 8.135e-3 by 4 %). With the fixed support the
+# residual A T_exact + b is largest (about 0.1, falling as dx^0.7) one layer in from the flux
+# face on the insulated z faces: its one-sided stencils near a Neumann face set that order.
+COSINE_ERRORS = {0.1: 8.135e-3, 0.05: 2.086e-3}
 
 
 def test_flux_varying_along_a_face_steady():
@@ -149,7 +152,7 @@ def test_flux_varying_along_a_face_steady():
     assert rate > COSINE_RATE - 0.3, rate
 
 
-COSINE_RATE = 1.30  # measured log2(5.633e-3 / 2.290e-3); asserted to -0.3
+COSINE_RATE = 1.96  # measured log2(8.135e-3 / 2.086e-3); asserted to -0.3
 
 
 def test_flux_varying_along_a_face_long_time_limit():
