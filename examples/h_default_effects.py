@@ -17,8 +17,11 @@ h = 1.5 dx (positive scheme, compact supports), each against an exact solution d
 3. the steady cosine-flux face of tests/python/test_varying_data.py (COSINE_ERRORS) at both h
    and both supports.
 
-Probes (the probe interpolation radius is 2h) are measured through the CLI: see
-docs/performance.md, "The default h".
+4. probes (interpolation over the particles within 2h of the point): `sphheat run` of case R
+   (paper_r exact, dx = 0.2, euler, dt = 1e-3 to t = 0.05) with 40 probes at random points of
+   the cube (seed 3), method.h_over_dx = 1.0 and 1.5; max abs(pk_interp - pk_exact) and
+   abs(pk_nearest - pk_exact) in the last row. On the lattice at uniform conductivity T is the
+   same at both h, so the difference is the interpolation's alone.
 
 Run:  python examples/h_default_effects.py [--dx 0.1 0.05]
 """
@@ -26,6 +29,10 @@ Run:  python examples/h_default_effects.py [--dx 0.1 0.05]
 from __future__ import annotations
 
 import argparse
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
 
 import numpy as np
 
@@ -101,10 +108,54 @@ def cosine_face(dx, h_over_dx, support):
     return np.abs(s.temperature - exact).max() / np.abs(exact).max()
 
 
+PROBE_CASE = """\
+[geometry]
+type = "box"
+lower = [-1.0, -1.0, -1.0]
+upper = [1.0, 1.0, 1.0]
+dx = 0.2
+
+[method]
+h_over_dx = {h}
+
+[[boundary]]
+patches = "all"
+kind = "convection"
+alpha = 1.0
+ambient = 0.0
+
+[initial]
+temperature = 1.0
+
+[time]
+t_end = 0.05
+dt = 0.001
+
+[output]
+every = 1000
+probes = [{probes}]
+exact = "paper_r"
+"""
+
+
+def probes(h_over_dx, n=40, seed=3):
+    pts = np.random.default_rng(seed).uniform(-1.0, 1.0, (n, 3))
+    with tempfile.TemporaryDirectory() as tmp:
+        case = Path(tmp) / "case.toml"
+        case.write_text(PROBE_CASE.format(h=h_over_dx, probes=", ".join(f"[{x:.6f}, {y:.6f}, {z:.6f}]" for x, y, z in pts)))
+        subprocess.run([shutil.which("sphheat"), "run", str(case), "--out", str(Path(tmp) / "out"), "--quiet"], check=True)
+        lines = [line for line in (Path(tmp) / "out" / "probes.csv").read_text().splitlines() if line and line[0] != "#"]
+    head = lines[0].split(",")
+    last = dict(zip(head, map(float, lines[-1].split(","))))
+    interp = np.array([last[f"p{k}_interp"] - last[f"p{k}_exact"] for k in range(n)])
+    nearest = np.array([last[f"p{k}_nearest"] - last[f"p{k}_exact"] for k in range(n)])
+    return np.abs(interp).max(), np.abs(interp).mean(), np.abs(nearest).max(), last["t"]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dx", type=float, nargs="+", default=[0.1, 0.05])
-    ap.add_argument("--skip", nargs="*", default=[], choices=["slab", "cube", "flux", "cosine"])
+    ap.add_argument("--skip", nargs="*", default=[], choices=["slab", "cube", "flux", "cosine", "probes"])
     a = ap.parse_args()
     hs = (1.0, 1.5)
     for name, f in (("slab", slab_variable), ("cube", cube_variable)):
@@ -127,6 +178,13 @@ def main():
                 e = [cosine_face(dx, h, support) for dx in (0.1, 0.05)]
                 print(f"cosine face, {support}, h = {h:g} dx: dx 0.1 {e[0]:.4e}, dx 0.05 {e[1]:.4e}, "
                       f"order {np.log2(e[0] / e[1]):.2f}", flush=True)
+
+
+    if "probes" not in a.skip:
+        for h in hs:
+            worst, mean, near, t = probes(h)
+            print(f"probes, case R dx 0.2, t = {t:g}, h = {h:g} dx: interpolated max {worst:.3e}, mean {mean:.3e}; "
+                  f"nearest particle max {near:.3e}", flush=True)
 
 
 if __name__ == "__main__":
