@@ -165,9 +165,10 @@ class Solver:
         h_over_dx : float, optional
             Smoothing length in units of ``dx``. The default (None) depends on the support: 1.0 for
             the positive scheme on ``support="compact"``, whose stencils grow up to ``2h`` only where
-            they must, so that h merely caps them (at h = dx the lattice's stencils equal those of
-            h = 1.5 dx; on jittered and curved clouds under 1 % of them are capped at ``2 dx``, with the
-            same errors to the digits measured; the set-up takes 2-3 times less CPU); 1.5, the paper's,
+            they must, so that h merely caps them (for uniform conductivity the lattice's stencils at
+            h = dx equal those of h = 1.5 dx; on jittered and curved clouds at most 1.8 % of them are
+            capped at ``2 dx``, with errors equal to the digits measured or moved in the last one; the
+            set-up takes 2-3 times less CPU; ``flux()`` and probes also depend on h); 1.5, the paper's,
             for ``support="fixed"`` and the paper and damped schemes. A given value is always used;
             a cloud too irregular for ``2 dx`` needs a larger one (the error says so).
         kernel, type_ii, threads, scheme, damping, support, storage, order
