@@ -467,6 +467,7 @@ PYBIND11_MODULE(_core, m) {
                  d["residual"] = r.residual;
                  d["rate_residual"] = r.rate_residual;
                  d["level_fixed"] = r.level_fixed;
+                 d["drift_ratio"] = r.drift_ratio;
                  d["nonlinear_iterations"] = r.nonlinear_iterations;
                  return d;
              },

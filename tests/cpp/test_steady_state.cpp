@@ -3,6 +3,8 @@
 // z_1 a = z_2 b and z_2 c = z_3 d, so z is proportional to (b / a, 1, c / d).
 #include <gtest/gtest.h>
 
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "sphheat/time/steady_state.hpp"
@@ -46,11 +48,58 @@ TEST(ConservedHeatCapacities, LeftNullVectorOfAGeneralMatrix) {
                                {2.0, 0.5, 0.5, -3.0}});
     Eigen::VectorXd cap(4);
     cap << 1.0, 2.0, 3.0, 4.0;
+    for (const char* method : {"direct", "bicgstab", "bicgstab_ilut"}) {
+        sphheat::SteadyOptions o;
+        o.linear_solver = method;
+        o.pinned = 2;
+        const Eigen::VectorXd z = sphheat::conserved_heat_capacities(m, cap, o);
+        // Round-off of a 4 x 4 solve (the transposed solve is held to 1e-11 relative residual).
+        EXPECT_NEAR(z.sum(), 10.0, 1e-12) << method;
+        EXPECT_GT(z.minCoeff(), 0.0) << method;  // Perron-Frobenius
+        EXPECT_LT((m.transpose() * z).cwiseAbs().maxCoeff(), 1e-10) << method;
+    }
+}
+
+TEST(ConservedHeatCapacities, RefusesBadInputsByName) {
+    const auto m = from_dense({{-1.0, 1.0}, {2.0, -2.0}});
     sphheat::SteadyOptions o;
     o.linear_solver = "direct";
-    o.pinned = 2;
-    const Eigen::VectorXd z = sphheat::conserved_heat_capacities(m, cap, o);
-    EXPECT_NEAR(z.sum(), 10.0, 1e-12);
-    EXPECT_GT(z.minCoeff(), 0.0);  // Perron-Frobenius
-    EXPECT_LT((m.transpose() * z).cwiseAbs().maxCoeff(), 1e-12);
+    auto message = [&](const Eigen::VectorXd& cap, int pinned) {
+        o.pinned = pinned;
+        try {
+            sphheat::conserved_heat_capacities(m, cap, o);
+        } catch (const std::invalid_argument& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    EXPECT_NE(message(Eigen::VectorXd::Ones(3), 0).find("heat_capacity has 3 values"), std::string::npos);
+    EXPECT_NE(message(Eigen::VectorXd::Ones(2), 2).find("pinned particle 2 is not one of the 2"), std::string::npos);
+    EXPECT_NE(message(Eigen::VectorXd::Ones(2), -1).find("pinned particle -1"), std::string::npos);
+    EXPECT_NE(message(Eigen::Vector2d(0.0, 1.0), 0).find("heat_capacity[0]"), std::string::npos);
+    const sphheat::SparseRowMatrix rect(2, 3);
+    EXPECT_THROW(sphheat::conserved_heat_capacities(rect, Eigen::VectorXd::Ones(2), o), std::invalid_argument);
+}
+
+TEST(ConservedHeatCapacities, NotOneConnectedBodyIsAClearError) {
+    sphheat::SteadyOptions o;
+    o.linear_solver = "direct";
+    // Two separate pairs: K (row 0 pinned) is singular, the factorisation fails.
+    const auto two = from_dense({{-1.0, 1.0, 0.0, 0.0}, {1.0, -1.0, 0.0, 0.0}, {0.0, 0.0, -1.0, 1.0}, {0.0, 0.0, 1.0, -1.0}});
+    try {
+        sphheat::conserved_heat_capacities(two, Eigen::VectorXd::Ones(4), o);
+        ADD_FAILURE() << "no error";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("not one connected body"), std::string::npos) << e.what();
+    }
+    // One-way exchange: 0 gains from 1 but never gives back, so the graph is connected but not
+    // strongly; z (1 row, no column flow into 1) is zero at particle 1: not positive.
+    const auto one_way = from_dense({{-1.0, 1.0, 0.0}, {0.0, -1.0, 1.0}, {0.0, 1.0, -1.0}});
+    o.pinned = 1;
+    try {
+        sphheat::conserved_heat_capacities(one_way, Eigen::VectorXd::Ones(3), o);
+        ADD_FAILURE() << "no error";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("not one connected body"), std::string::npos) << e.what();
+    }
 }

@@ -36,11 +36,13 @@ def test_compact_lattice_conserves_the_trapezoidal_heat(dx):
 
 def test_fixed_support_box_face_still_gets_its_area():
     """The fixed 2h support is not symmetric under any volumes (y differs from the trapezoidal
-    ones by 0.5 dx^3, measured), yet the box theorem holds: x- carries 1 m^2 to 5e-15, and the mean
-    temperature rises at 1 K/s (measured 4e-15; bound 1e-13, the solve's round-off on 216
-    particles). Its uniform-volume figure is 1.9917 W (measured, no closed form)."""
+    ones by 0.5 dx^3, measured), yet the box theorem holds: x- carries 1 m^2 (measured error
+    5.3e-15) and the mean temperature rises at 1 K/s (measured error 3.8e-15). Both are round-off
+    of the sparse solve on 216 particles: bound 2e-14, about 4x the measured (round-off moves
+    with the build's instruction choice, so a few times rather than 1.5x). Its uniform-volume
+    figure is 1.9917 W (measured 1.99172, no closed form)."""
     r = box_face_figures(0.2, "fixed")
-    assert abs(r["area_x-"] - 1.0) < 1e-13 and abs(r["drift"] - 1.0) < 1e-13
+    assert abs(r["area_x-"] - 1.0) < 2e-14 and abs(r["drift"] - 1.0) < 2e-14
     assert 0.3 < r["y_vs_trap"] < 0.75  # measured 0.500
     assert r["v_dot_b"] == pytest.approx(1.9917, abs=1e-4)
 
@@ -48,7 +50,9 @@ def test_fixed_support_box_face_still_gets_its_area():
 def test_conserved_volumes_are_what_stepping_conserves():
     """Stepping checks y independently: on the sphere (a curved body, dx = 0.2)
     under a unit flux, forward Euler changes sum y rho c T by exactly dt sum y rho c b per step
-    (relative 1e-12, measured 2e-15), while the particle volumes' sum drifts away from it."""
+    (measured relative 9.1e-16 over 20 steps: round-off, bound 5e-15, about 5x), while the particle
+    volumes' sum drifts away from it (measured 3.43e-3 of the gain: the scheme's consistency error,
+    a deterministic figure, asserted to 1 %)."""
     s = sh.Solver.sphere(center=(0, 0, 0), radius=1.0, dx=0.2)
     s.set_flux("all", 1.0)
     s.temperature = 1.0 + s.positions[:, 0] ** 2
@@ -58,9 +62,9 @@ def test_conserved_volumes_are_what_stepping_conserves():
     dt = 0.5 * s.gershgorin_dt()
     s.advance(20 * dt, dt)
     gained = y @ (s.temperature - t0)
-    assert gained == pytest.approx(20 * dt * (y @ b), rel=1e-12)
+    assert abs(gained - 20 * dt * (y @ b)) < 5e-15 * abs(gained)
     v_gained = s.volumes @ (s.temperature - t0)
-    assert abs(v_gained - 20 * dt * (y @ b)) > 1e-6 * abs(gained)
+    assert abs(v_gained - 20 * dt * (y @ b)) / abs(gained) == pytest.approx(3.43e-3, rel=1e-2)
 
 
 def test_heat_sink_base_flux_is_not_conserved_exactly():

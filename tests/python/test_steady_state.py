@@ -64,21 +64,22 @@ def test_steady_state_is_the_long_time_limit_of_stepping():
 def test_steady_all_flux_cases():
     """All-flux problems: a net input has no steady state; zero net input needs a reference level
     and then gives the exact linear profile (q = 1 in at x-, out at x+: T' = -1). The message
-    gives the scheme's own net input (the left null vector of A, scaled to the particles' heat
-    capacity): 1 W through the face of the unit cube is q = 1 = n . grad u for u = (x - 1)^2 / 2,
-    so every quadratic-exact stencil, compact or fixed, makes the mean rise at exactly 1 K/s
-    (tests/python/test_flux_balance.py); the box's uniform volumes hold 1.728 J/K (216 x 0.2^3),
-    hence 1.728 W (the old V.b figures were 2.88 W compact, 1.99 W fixed; they weighed the rates
-    by the particle volumes, which the scheme does not conserve)."""
+    leads with the scheme's own mean rise (z^T b / sum z, z the left null vector of A): 1 W
+    through the face of the unit cube is q = 1 = n . grad u for u = (x - 1)^2 / 2, so every
+    quadratic-exact stencil, compact or fixed, makes the mean rise at exactly 1 K/s
+    (tests/python/test_flux_balance.py), whatever the particle volumes (uniform or trapezoidal).
+    It no longer quotes a W figure scaled by sum V rho c: the uniform volumes hold 1.728 J/K
+    (216 x 0.2^3) for a 1 m^3 body, 72.8 % too much."""
     for support in ("compact", "fixed"):
         s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.2, support=support)
         s.set_flux("x-", 1.0)
-        with pytest.raises(ValueError, match=r"no steady state exists: .* rises by 1 K/s .* net heat input of 1\.728 W "
-                                             r"into the particles' heat capacity of 1\.728 J/K"):
+        with pytest.raises(ValueError, match=r"no steady state exists: .* mean temperature rises by 1 K/s for ever "
+                                             r"\(weighted by the heat capacities the scheme conserves") as e:
             s.solve_steady()
+        assert " W into" not in str(e.value) and "J/K" not in str(e.value)
     t = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.2, volumes="trapezoid")
     t.set_flux("x-", 1.0)
-    with pytest.raises(ValueError, match=r"rises by 1 K/s .* net heat input of 1 W into .* 1 J/K"):
+    with pytest.raises(ValueError, match=r"rises by 1 K/s for ever"):
         t.solve_steady()
     s.set_flux("x+", -1.0)
     with pytest.raises(ValueError, match="steady temperature level is undetermined"):
@@ -183,3 +184,35 @@ def test_integrators_example_runs(capsys):
     rows = integrators.main(["--dx", "0.25", "--t-end", "0.2", "--min-dt", "0.02"])
     assert len(rows) == 2 * len(integrators.INTEGRATORS)
     assert "| t_end | target Re1 |" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("support", ["compact", "fixed"])
+@pytest.mark.parametrize("dx", [0.2, 0.1])
+def test_all_flux_existence_is_decided_from_the_solve(dx, support):
+    """Existence of an all-flux steady state is decided after the solve, from the drift left at
+    the pinned particle against what the other rows' residuals can carry there (drift_ratio,
+    cpp/src/time/steady_state.cpp; refused above 100). Balanced (q = 1 in at x-, out at x+): the
+    answer is 1 - x + const; the ratio stays far below 100 with both solvers, the loose tol
+    included. Unbalanced by 1 % (x+ takes 0.99): refused at every tol, naming the mean rise
+    0.01 K/s (the box theorem: every quadratic-exact stencil; 6 printed digits)."""
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=dx, support=support)
+    x = s.positions[:, 0]
+    s.set_flux("x-", 1.0)
+    s.set_flux("x+", -1.0)
+    ratios = {}
+    for solver, tol in (("direct", 1e-10), ("bicgstab", 1e-10), ("bicgstab", 1e-4)):
+        s.temperature = 0.0
+        r = s.solve_steady(reference=0.5, linear_solver=solver, tol=tol)
+        ratios[solver, tol] = r["drift_ratio"]
+        assert r["level_fixed"]
+        if tol == 1e-10:
+            assert np.abs(s.temperature - (1.0 - x)).max() <= 1e-7
+    print(dx, support, ratios)
+    assert max(ratios.values()) < 10.0  # MEASURED
+    s.set_flux("x+", -0.99)
+    for solver, tol in (("direct", 1e-10), ("bicgstab", 1e-10), ("bicgstab", 1e-4)):
+        s.temperature = 0.0
+        with pytest.raises(ValueError, match=r"no steady state exists: .* rises by ([0-9.e+-]+) K/s") as e:
+            s.solve_steady(reference=0.5, linear_solver=solver, tol=tol)
+        said = float(re.search(r"rises by ([0-9.e+-]+) K/s", str(e.value)).group(1))
+        assert said == pytest.approx(0.01, rel=1e-5)

@@ -110,4 +110,50 @@ SolveReport LinearSolver::solve(const Eigen::VectorXd& r, Eigen::VectorXd& x, co
     return rep;
 }
 
+SolveReport LinearSolver::solve_transposed(const Eigen::VectorXd& r, Eigen::VectorXd& x, const std::string& what,
+                                           double tol) const {
+    SolveReport rep;
+    const double rn = r.norm();
+    if (rn == 0.0) {
+        x.setZero();
+        return rep;
+    }
+    const SparseRowMatrix kt = impl_->k.transpose();
+    bool ok = true;
+    if (method_ == "direct") {
+        x = impl_->lu.transpose().solve(r);
+        rep.iterations = 1;
+        ok = impl_->lu.info() == Eigen::Success;
+    } else if (method_ == "bicgstab_ilut") {
+        Eigen::BiCGSTAB<SparseRowMatrix, Eigen::IncompleteLUT<double, int>> s;
+        s.preconditioner().setDroptol(ilut_droptol);
+        s.preconditioner().setFillfactor(ilut_fill);
+        s.setTolerance(tol);
+        s.setMaxIterations(max_iterations_);
+        s.compute(kt);
+        ok = s.info() == Eigen::Success;
+        if (ok) {
+            x = s.solveWithGuess(r, x);
+            rep.iterations = static_cast<int>(s.iterations());
+            ok = s.info() == Eigen::Success;
+        }
+    } else {
+        Eigen::BiCGSTAB<SparseRowMatrix, Eigen::DiagonalPreconditioner<double>> s;
+        s.setTolerance(tol);
+        s.setMaxIterations(max_iterations_);
+        s.compute(kt);
+        x = s.solveWithGuess(r, x);
+        rep.iterations = static_cast<int>(s.iterations());
+        ok = s.info() == Eigen::Success;
+    }
+    rep.residual = (kt * x - r).norm() / rn;
+    if (!ok || !(rep.residual <= tol) || !x.allFinite()) {
+        throw std::runtime_error(what + ": the transposed solve reached relative residual " + fmt(rep.residual) + " after " +
+                                 std::to_string(rep.iterations) + " iterations (it needs " + fmt(tol) + ", whatever the "
+                                 "solver's tol; max_iterations " + std::to_string(max_iterations_) +
+                                 "); raise max_iterations or use linear_solver 'direct'");
+    }
+    return rep;
+}
+
 }  // namespace sphheat

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -21,37 +22,75 @@ std::string fmt(double v) { return format_number(v, 6); }
 // A 1 = 0 to this fraction of the Gershgorin bound means no row loses heat to a fixed or
 // convective boundary: rows then sum to zero up to round-off (measured ~1e-15 relative).
 constexpr double singular_rows = 1e-10;
-// |z^T b| below this fraction of z^T |b| is a zero net input: opposite fluxes on a symmetric cloud
-// cancel to round-off, while a real imbalance is a finite fraction.
+// |C^T b| below this fraction of C^T |b| means the inputs balance when weighed by the particle
+// heat capacities (exact data, no solve involved): only the refusal's advice depends on it.
 constexpr double zero_input = 1e-9;
+// Existence (see solve_steady): a drift at the pinned particle larger than this many times what
+// the other rows' residuals can carry there is a real net input. On a box the conserved heat
+// capacities z are the trapezoidal volumes (z_i / C_i from 1/8 at a corner to 1 inside), so a
+// balanced problem stays below 8x; the measured ratios are in tests/python/test_flux_balance.py.
+constexpr double drift_margin = 1e2;
+// The relative residual the conserved heat capacities are solved to (whatever the steady tol:
+// they give the refusal's figures, printed to 6 digits, and the public function's result).
+constexpr double z_tol = 1e-11;
+
+// A with row p replaced by e_p^T (regular for a strongly connected all-flux cloud).
+SparseRowMatrix pin_row(const SparseRowMatrix& a, int p) {
+    SparseRowMatrix k = a;
+    k.row(p) *= 0.0;
+    std::vector<Eigen::Triplet<double>> id{{p, p, 1.0}};
+    SparseRowMatrix d(k.rows(), k.cols());
+    d.setFromTriplets(id.begin(), id.end());
+    k += d;
+    k.prune(0.0);
+    return k;
+}
+
+const char* not_connected =
+    "the cloud is not one connected body (its directed stencil graph is not strongly connected: some particles "
+    "do not exchange heat both ways with the rest, so each part has its own level)";
+
+// z from K = pin_row(A, p), factorised in `solver`: for z with A^T z = 0, K^T z = z_p (e_p - a_p),
+// a_p = A^T e_p; so z = z_p K^-T (e_p - a_p). Scaled so that sum z = sum C.
+Eigen::VectorXd null_vector(const LinearSolver& solver, const SparseRowMatrix& a, const Eigen::VectorXd& heat_capacity,
+                            int p) {
+    const int n = static_cast<int>(a.rows());
+    Eigen::VectorXd r = -(a.transpose() * Eigen::VectorXd::Unit(n, p));
+    r[p] += 1.0;
+    Eigen::VectorXd z = heat_capacity / heat_capacity[p];  // BiCGSTAB's start: exact for a symmetric scheme
+    solver.solve_transposed(r, z, "the conserved heat capacities (the left null vector of the all-flux rate matrix)", z_tol);
+    if (!(z.minCoeff() > 1e-12 * z.cwiseAbs().maxCoeff()))
+        throw std::invalid_argument(std::string("the conserved heat capacities are not all positive (min ") + fmt(z.minCoeff()) +
+                                    " against max " + fmt(z.maxCoeff()) + "): " + not_connected);
+    z *= heat_capacity.sum() / z.sum();
+    return z;
+}
 
 }  // namespace
 
 Eigen::VectorXd conserved_heat_capacities(const SparseRowMatrix& a, const Eigen::VectorXd& heat_capacity,
                                           const SteadyOptions& o) {
     const int n = static_cast<int>(a.rows());
-    const int p = o.pinned;
-    // K = A with row p replaced by e_p^T is regular (it is the steady solve's matrix). For z with
-    // A^T z = 0: K^T z = z_p (e_p - a_p), a_p = A^T e_p; so z = z_p K^-T (e_p - a_p).
-    SparseRowMatrix k = a;
-    k.row(p) *= 0.0;
-    std::vector<Eigen::Triplet<double>> id{{p, p, 1.0}};
-    SparseRowMatrix d(n, n);
-    d.setFromTriplets(id.begin(), id.end());
-    k += d;
-    k.prune(0.0);
-    const SparseRowMatrix kt = k.transpose();
-    Eigen::VectorXd r = -a.transpose() * Eigen::VectorXd::Unit(n, p);
-    r[p] += 1.0;
-    // z decides whether a steady state exists (|z^T b| <= zero_input z^T |b|), so it is solved
-    // to well below that threshold whatever the steady tolerance.
-    LinearSolver solver(o.linear_solver, std::min(o.tol, 1e-11), o.max_iterations);
-    solver.factorise(kt, "steady state (the conserved heat capacities)");
-    Eigen::VectorXd z = heat_capacity;  // BiCGSTAB's start: exact for a symmetric scheme
-    z /= heat_capacity[p];
-    solver.solve(r, z, "steady state (the conserved heat capacities)");
-    z *= heat_capacity.sum() / z.sum();
-    return z;
+    const std::string w = "conserved_heat_capacities: ";
+    if (a.cols() != n || n < 1)
+        throw std::invalid_argument(w + "the rate matrix is " + std::to_string(n) + " x " + std::to_string(a.cols()) +
+                                    "; it must be square and not empty");
+    if (heat_capacity.size() != n)
+        throw std::invalid_argument(w + "heat_capacity has " + std::to_string(heat_capacity.size()) +
+                                    " values; the rate matrix has " + std::to_string(n) + " rows");
+    if (o.pinned < 0 || o.pinned >= n)
+        throw std::invalid_argument(w + "the pinned particle " + std::to_string(o.pinned) + " is not one of the " +
+                                    std::to_string(n));
+    if (!(std::isfinite(heat_capacity[o.pinned]) && heat_capacity[o.pinned] != 0.0))
+        throw std::invalid_argument(w + "heat_capacity[" + std::to_string(o.pinned) + "] (the pinned particle's) is " +
+                                    fmt(heat_capacity[o.pinned]) + "; it must be finite and non-zero");
+    LinearSolver solver(o.linear_solver, z_tol, o.max_iterations);
+    try {
+        solver.factorise(pin_row(a, o.pinned), "the conserved heat capacities");
+    } catch (const std::runtime_error& e) {
+        throw std::invalid_argument(std::string(e.what()) + ": " + not_connected);
+    }
+    return null_vector(solver, a, heat_capacity, o.pinned);
 }
 
 SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_capacity, const SteadyOptions& o,
@@ -69,34 +108,7 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
     if (singular && (o.pinned < 0 || o.pinned >= n))
         throw std::invalid_argument("steady state: the pinned particle " + std::to_string(o.pinned) + " is not one of the " + std::to_string(n));
     SteadyReport rep;
-    if (singular) {
-        // The heat the scheme conserves is z^T T with z^T A = 0, not C^T T: its stencils are
-        // not symmetric. By the Fredholm alternative a steady state exists iff z^T b = 0.
-        const Eigen::VectorXd z = conserved_heat_capacities(a, heat_capacity, o);
-        const double input = z.dot(b);
-        const double scale = z.dot(b.cwiseAbs());
-        if (std::abs(input) > zero_input * scale) {
-            // Inputs balanced by the particle volumes but not by z: the user's data balance, the
-            // scheme's discrete balance (its consistency error) does not.
-            const bool balanced_by_volume =
-                std::abs(heat_capacity.dot(b)) <= zero_input * heat_capacity.dot(b.cwiseAbs());
-            throw std::invalid_argument(
-                "no steady state exists: every boundary is a prescribed flux and the mean temperature rises by " +
-                fmt(input / heat_capacity.sum()) + " K/s for ever (a net heat input of " + fmt(input) +
-                " W into the particles' heat capacity of " + fmt(heat_capacity.sum()) + " J/K, in the scheme's own heat balance); " +
-                (balanced_by_volume
-                     ? std::string("the inputs balance when weighed by the particle volumes, but the positive scheme does not "
-                                   "conserve those exactly on this cloud; step in time instead, or add a temperature or "
-                                   "convection boundary")
-                     : std::string("balance the inputs or add a temperature or convection boundary")));
-        }
-        if (!o.has_reference) {
-            throw std::invalid_argument(
-                "the steady temperature level is undetermined: every boundary is a prescribed flux with zero net heat "
-                "input, so T + any constant is also steady; give a reference level (the heat-weighted mean temperature)");
-        }
-        rep.level_fixed = true;
-    } else if (o.has_reference) {
+    if (!singular && o.has_reference) {
         throw std::invalid_argument(
             "a reference level was given, but the temperature or convection boundaries already fix the steady level; "
             "drop the reference");
@@ -120,28 +132,70 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
     k += d;
     k.prune(0.0);
     LinearSolver solver(o.linear_solver, o.tol, o.max_iterations);
-    solver.factorise(k, "steady state");
     if (t.size() != n) t = Eigen::VectorXd::Zero(n);
-    const SolveReport s = solver.solve(r, t, "steady state");
-    if (singular) t.array() += o.reference - heat_capacity.dot(t) / heat_capacity.sum();
+    SolveReport s;
+    try {
+        solver.factorise(k, "steady state");
+        s = solver.solve(r, t, "steady state");
+    } catch (const std::runtime_error& e) {
+        // With every boundary a flux, K is regular iff the stencil graph is strongly connected.
+        if (singular) throw std::runtime_error(std::string(e.what()) + "; with every boundary a prescribed flux, a failed "
+                                               "factorisation also means that " + not_connected);
+        throw;
+    }
+    const double reference = o.has_reference ? o.reference : 0.0;
+    if (singular) t.array() += reference - heat_capacity.dot(t) / heat_capacity.sum();
     rep.iterations = s.iterations;
     rep.residual = s.residual;
     Eigen::VectorXd rate = a * t + b;
     for (int i = 0; i < n; ++i)
         if (p.fixed[static_cast<size_t>(i)]) rate[i] = 0.0;
     rep.rate_residual = rate.cwiseAbs().maxCoeff();
-    // The existence test above weighs the input by the conserved heat capacities z (z^T A = 0),
-    // so a zero input there is the exact solvability condition; this check remains for a z solved
-    // too loosely, where the solve would put the drift into the pinned particle's dropped equation.
     if (singular) {
-        const double allowed = 1e3 * o.tol * (b.cwiseAbs().maxCoeff() + rho * t.cwiseAbs().maxCoeff());
-        if (std::abs(rate[pin0]) > allowed) {
-            throw std::invalid_argument(
-                "no steady state of the discrete problem: every boundary is a prescribed flux, and although the net heat "
-                "input is zero, the scheme's discrete balance is not (a drift of " + fmt(rate[pin0]) +
-                " K/s remains at particle " + std::to_string(o.pinned_label >= 0 ? o.pinned_label : pin0) + "; the positive scheme is not exactly conservative on irregular clouds); "
-                "step in time instead, or add a temperature or convection boundary");
+        // Existence (Fredholm: a steady state exists iff z^T b = 0, z^T A = 0, z > 0 the heat
+        // capacities the scheme conserves, not C: its stencils are not symmetric). It is decided
+        // here, from the solve, not from z: the rows i != p of K T = r say rate_i = (A T + b)_i = 0
+        // to the solve's residual, so z^T b = z^T rate = z_p rate_p + sum_{i != p} z_i rate_i
+        // exactly. A net input therefore collects at the pinned particle, C_p rate_p ~ z^T b,
+        // whatever the tolerance, while for z^T b = 0 it can only be what the other rows leave,
+        // at most max(z_i / C_i) / (z_p / C_p) sum_{i != p} C_i abs(rate_i). A threshold on
+        // z^T b / z^T abs(b) would instead sit near z's own accuracy (1e-11 and worse on big
+        // clouds, growing with K's condition number); z is solved only to word a refusal.
+        double held = 0.0;
+        for (int i = 0; i < n; ++i)
+            if (i != pin0) held += std::abs(heat_capacity[i] * rate[i]);
+        const double eps = std::numeric_limits<double>::epsilon();
+        const double floor = 16.0 * eps * heat_capacity.cwiseAbs().sum() * (b.cwiseAbs().maxCoeff() + rho * t.cwiseAbs().maxCoeff());
+        rep.drift_ratio = std::abs(heat_capacity[pin0] * rate[pin0]) / (held + floor);
+        if (rep.drift_ratio > drift_margin) {
+            const bool balanced_by_volume =
+                std::abs(heat_capacity.dot(b)) <= zero_input * heat_capacity.dot(b.cwiseAbs());
+            const std::string advice =
+                balanced_by_volume
+                    ? std::string("the inputs balance when weighed by the particle volumes, but the positive scheme does not "
+                                  "conserve those exactly on this cloud; step in time instead, or add a temperature or "
+                                  "convection boundary")
+                    : std::string("balance the inputs or add a temperature or convection boundary");
+            std::string figures;
+            try {
+                const Eigen::VectorXd z = null_vector(solver, a, heat_capacity, pin0);
+                figures = "the mean temperature rises by " + fmt(z.dot(b) / z.sum()) +
+                          " K/s for ever (weighted by the heat capacities the scheme conserves; times the body's heat "
+                          "capacity, this is the net heat input in W)";
+            } catch (const std::exception& e) {
+                figures = "the net input collects as a drift of " + fmt(rate[pin0]) + " K/s at particle " +
+                          std::to_string(o.pinned_label >= 0 ? o.pinned_label : pin0) +
+                          " (the mean rise is not given: " + e.what() + ")";
+            }
+            throw std::invalid_argument("no steady state exists: every boundary is a prescribed flux and " + figures + "; " +
+                                        advice);
         }
+        if (!o.has_reference) {
+            throw std::invalid_argument(
+                "the steady temperature level is undetermined: every boundary is a prescribed flux with zero net heat "
+                "input, so T + any constant is also steady; give a reference level (the heat-weighted mean temperature)");
+        }
+        rep.level_fixed = true;
     }
     return rep;
 }

@@ -37,6 +37,13 @@ public:
     /// \throws std::runtime_error naming `what`, the iterations and the residual when the
     /// tolerance is not reached.
     SolveReport solve(const Eigen::VectorXd& r, Eigen::VectorXd& x, const std::string& what) const;
+    /// Solves K^T x = r to relative residual `tol`, starting BiCGSTAB from the given x: the direct
+    /// solver reuses K's factorisation (SparseLU's transpose view); the iterative ones run BiCGSTAB
+    /// on K^T with their preconditioner built afresh for K^T (diagonal: no cost; ILUT: a second
+    /// incomplete factorisation).
+    /// \throws std::runtime_error naming `what`, the iterations and the residual when `tol` is not
+    /// reached (the advice then names max_iterations and 'direct', not the solver's tol).
+    SolveReport solve_transposed(const Eigen::VectorXd& r, Eigen::VectorXd& x, const std::string& what, double tol) const;
 
 private:
     struct Impl;

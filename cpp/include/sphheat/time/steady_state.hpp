@@ -34,6 +34,9 @@ struct SteadyReport {
     double residual = 0.0;      ///< relative residual of the linear solve
     double rate_residual = 0.0; ///< max_i |(A T + b)_i| at the solution (K/s), over all particles
     bool level_fixed = false;   ///< true for an all-flux problem solved at the reference level
+    /// All-flux problems: C_p abs(rate_p) at the pinned particle over sum_{i != p} C_i abs(rate_i)
+    /// (plus a round-off floor); above 100 it is a net heat input and the solve refuses (0 otherwise).
+    double drift_ratio = 0.0;
     int nonlinear_iterations = 0;  ///< linearisations solved (0 for a linear problem)
 };
 
@@ -41,8 +44,12 @@ struct SteadyReport {
 /// the left null vector z of A (z^T A = 0; positive, and unique up to scale for a connected
 /// cloud), scaled so that sum z = sum heat_capacity (J/K, N values). Then d/dt z^T T = z^T b
 /// exactly: for a positive scheme z differs from heat_capacity, its stencils not being symmetric.
-/// Solved with options.linear_solver to min(options.tol, 1e-11), the equation of particle options.pinned
-/// replaced (as in the steady solve). \throws std::runtime_error when the solve does not converge.
+/// Solved (transposed, K^T) with options.linear_solver to a relative residual of 1e-11 whatever options.tol,
+/// the equation of particle options.pinned replaced (as in the steady solve).
+/// \throws std::invalid_argument for a non-square `a`, a heat_capacity of the wrong size, options.pinned
+/// out of range or heat_capacity[pinned] zero or not finite, and when K's factorisation fails or z is not
+/// positive (the cloud is not one connected body: its directed stencil graph is not strongly connected);
+/// std::runtime_error when the iterative solve does not converge.
 Eigen::VectorXd conserved_heat_capacities(const SparseRowMatrix& a, const Eigen::VectorXd& heat_capacity,
                                           const SteadyOptions& options);
 
@@ -51,8 +58,10 @@ Eigen::VectorXd conserved_heat_capacities(const SparseRowMatrix& a, const Eigen:
 /// When no particle is fixed and A 1 = 0 (every boundary a prescribed flux, no convection), A is
 /// singular: with a net heat input P = sum_i z_i b_i != 0 (z the conserved heat capacities above,
 /// from C_i = V_i rho_i c_i, N values) no steady state exists; with P = 0 the level is undetermined and is set
-/// by options.reference (the equation of particle 0 is dropped, then T shifted to the level).
-/// \throws std::invalid_argument for those two cases (the first naming P in W and P / sum C in K/s), or for a reference
+/// by options.reference (the equation of particle options.pinned is dropped, then T shifted so that its
+/// C-weighted mean is the reference). Existence is decided after that solve from the drift left at the
+/// pinned particle (SteadyReport::drift_ratio); z is solved only to word a refusal.
+/// \throws std::invalid_argument for those two cases (the first naming the z-weighted mean rise z^T b / sum z in K/s), or for a reference
 /// given to a problem whose level the boundary data fix; std::runtime_error when the solve does
 /// not converge.
 SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_capacity, const SteadyOptions& options,
