@@ -919,8 +919,8 @@ dict
     iterations, residual (relative, of the last linear solve), rate_residual (``max abs(A T + b)`` in
     K/s at the answer, over all particles; with radiation that of the nonlinear rate), level_fixed
     (True when `reference` set the level), drift_ratio (all-flux problems: the drift left at the
-    pinned particle over what the other rows' residuals can carry there; above 100 is a net heat
-    input, 0 otherwise) and nonlinear_iterations (0 without radiation).
+    pinned particle over what the other rows' residuals can carry there: at most 1 when the input
+    balances, above 10 a refusal; 0 for other problems) and nonlinear_iterations (0 without radiation).
 
 Raises
 ------

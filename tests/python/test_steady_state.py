@@ -191,9 +191,9 @@ def test_integrators_example_runs(capsys):
 def test_all_flux_existence_is_decided_from_the_solve(dx, support):
     """Existence of an all-flux steady state is decided after the solve, from the drift left at
     the pinned particle against what the other rows' residuals can carry there (drift_ratio,
-    cpp/src/time/steady_state.cpp; refused above 100). Balanced (q = 1 in at x-, out at x+): the
-    answer is 1 - x + const; the ratio stays far below 100 with both solvers, the loose tol
-    included. Unbalanced by 1 % (x+ takes 0.99): refused at every tol, naming the mean rise
+    cpp/src/time/steady_state.cpp; at most 1 when balanced, refused above 10). Balanced (q = 1 in
+    at x-, out at x+): the answer is 1 - x + const, and the ratio stays at or below 1 with both
+    solvers, the loose tol included. Unbalanced by 1 % (x+ takes 0.99): refused at every tol, naming the mean rise
     0.01 K/s (the box theorem: every quadratic-exact stencil; 6 printed digits)."""
     s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=dx, support=support)
     x = s.positions[:, 0]

@@ -25,11 +25,14 @@ constexpr double singular_rows = 1e-10;
 // |C^T b| below this fraction of C^T |b| means the inputs balance when weighed by the particle
 // heat capacities (exact data, no solve involved): only the refusal's advice depends on it.
 constexpr double zero_input = 1e-9;
-// Existence (see solve_steady): a drift at the pinned particle larger than this many times what
-// the other rows' residuals can carry there is a real net input. On a box the conserved heat
-// capacities z are the trapezoidal volumes (z_i / C_i from 1/8 at a corner to 1 inside), so a
-// balanced problem stays below 8x; the measured ratios are in tests/python/test_flux_balance.py.
-constexpr double drift_margin = 1e2;
+// Existence (see solve_steady): z_p abs(rate_p) over sum_{i != p} z_i abs(rate_i) is at most 1
+// for a balanced problem (an identity; z's own error moves it by ~1e-11 relative), and a net
+// input above 10x what the other rows' residuals carry is a refusal. The z-free figure with C
+// for z decides alone only when it is <= 1 (then z is not solved) or when z's solve fails (then
+// with 100: on a box z_i / C_i runs from 1/8 at a corner to 1 inside, so a balanced problem
+// stays below 8x).
+constexpr double drift_margin = 10.0;
+constexpr double drift_margin_without_z = 1e2;
 // The relative residual the conserved heat capacities are solved to (whatever the steady tol:
 // they give the refusal's figures, printed to 6 digits, and the public function's result).
 constexpr double z_tol = 1e-11;
@@ -158,16 +161,39 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
         // to the solve's residual, so z^T b = z^T rate = z_p rate_p + sum_{i != p} z_i rate_i
         // exactly. A net input therefore collects at the pinned particle, C_p rate_p ~ z^T b,
         // whatever the tolerance, while for z^T b = 0 it can only be what the other rows leave,
-        // at most max(z_i / C_i) / (z_p / C_p) sum_{i != p} C_i abs(rate_i). A threshold on
-        // z^T b / z^T abs(b) would instead sit near z's own accuracy (1e-11 and worse on big
-        // clouds, growing with K's condition number); z is solved only to word a refusal.
-        double held = 0.0;
-        for (int i = 0; i < n; ++i)
-            if (i != pin0) held += std::abs(heat_capacity[i] * rate[i]);
+        // at most sum_{i != p} z_i abs(rate_i) / z_p (C for z: within max(z_i / C_i) / (z_p / C_p)).
+        // A threshold on z^T b / z^T abs(b) would instead sit near z's own accuracy (1e-11 and
+        // worse on big clouds, growing with K's condition number): here z only weighs residuals.
+        // No z solve when the C-weighted ratio is <= 1 (b = 0, or a balanced problem whose drift
+        // sits in the noise).
         const double eps = std::numeric_limits<double>::epsilon();
         const double floor = 16.0 * eps * heat_capacity.cwiseAbs().sum() * (b.cwiseAbs().maxCoeff() + rho * t.cwiseAbs().maxCoeff());
-        rep.drift_ratio = std::abs(heat_capacity[pin0] * rate[pin0]) / (held + floor);
-        if (rep.drift_ratio > drift_margin) {
+        auto drift_ratio = [&](const Eigen::VectorXd& w) {
+            double held = 0.0;
+            for (int i = 0; i < n; ++i)
+                if (i != pin0) held += std::abs(w[i] * rate[i]);
+            return std::abs(w[pin0] * rate[pin0]) / (held + floor);
+        };
+        rep.drift_ratio = drift_ratio(heat_capacity);
+        bool refuse = false;
+        std::string figures;
+        if (rep.drift_ratio > 1.0) {
+            try {
+                const Eigen::VectorXd z = null_vector(solver, a, heat_capacity, pin0);
+                rep.drift_ratio = drift_ratio(z);
+                refuse = rep.drift_ratio > drift_margin;
+                figures = "the mean temperature rises by " + fmt(z.dot(b) / z.sum()) +
+                          " K/s for ever (weighted by the heat capacities the scheme conserves; times the body's heat "
+                          "capacity, this is the net heat input in W)";
+            } catch (const std::runtime_error& e) {  // BiCGSTAB on K^T did not converge (a z not positive,
+                                                     // std::invalid_argument, is not one body: it propagates)
+                refuse = rep.drift_ratio > drift_margin_without_z;
+                figures = "the net input collects as a drift of " + fmt(rate[pin0]) + " K/s at particle " +
+                          std::to_string(o.pinned_label >= 0 ? o.pinned_label : pin0) +
+                          " (the mean rise is not given: " + e.what() + ")";
+            }
+        }
+        if (refuse) {
             const bool balanced_by_volume =
                 std::abs(heat_capacity.dot(b)) <= zero_input * heat_capacity.dot(b.cwiseAbs());
             const std::string advice =
@@ -176,17 +202,6 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
                                   "conserve those exactly on this cloud; step in time instead, or add a temperature or "
                                   "convection boundary")
                     : std::string("balance the inputs or add a temperature or convection boundary");
-            std::string figures;
-            try {
-                const Eigen::VectorXd z = null_vector(solver, a, heat_capacity, pin0);
-                figures = "the mean temperature rises by " + fmt(z.dot(b) / z.sum()) +
-                          " K/s for ever (weighted by the heat capacities the scheme conserves; times the body's heat "
-                          "capacity, this is the net heat input in W)";
-            } catch (const std::exception& e) {
-                figures = "the net input collects as a drift of " + fmt(rate[pin0]) + " K/s at particle " +
-                          std::to_string(o.pinned_label >= 0 ? o.pinned_label : pin0) +
-                          " (the mean rise is not given: " + e.what() + ")";
-            }
             throw std::invalid_argument("no steady state exists: every boundary is a prescribed flux and " + figures + "; " +
                                         advice);
         }

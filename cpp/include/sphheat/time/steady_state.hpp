@@ -34,8 +34,10 @@ struct SteadyReport {
     double residual = 0.0;      ///< relative residual of the linear solve
     double rate_residual = 0.0; ///< max_i |(A T + b)_i| at the solution (K/s), over all particles
     bool level_fixed = false;   ///< true for an all-flux problem solved at the reference level
-    /// All-flux problems: C_p abs(rate_p) at the pinned particle over sum_{i != p} C_i abs(rate_i)
-    /// (plus a round-off floor); above 100 it is a net heat input and the solve refuses (0 otherwise).
+    /// All-flux problems: z_p abs(rate_p) at the pinned particle over sum_{i != p} z_i abs(rate_i)
+    /// (plus a round-off floor; at most 1 when balanced), z the conserved heat capacities; above 10
+    /// the solve refuses. With C for z when that is <= 1 (z is then not solved) or z's solve failed
+    /// (refused above 100). 0 for other problems.
     double drift_ratio = 0.0;
     int nonlinear_iterations = 0;  ///< linearisations solved (0 for a linear problem)
 };
@@ -60,7 +62,7 @@ Eigen::VectorXd conserved_heat_capacities(const SparseRowMatrix& a, const Eigen:
 /// from C_i = V_i rho_i c_i, N values) no steady state exists; with P = 0 the level is undetermined and is set
 /// by options.reference (the equation of particle options.pinned is dropped, then T shifted so that its
 /// C-weighted mean is the reference). Existence is decided after that solve from the drift left at the
-/// pinned particle (SteadyReport::drift_ratio); z is solved only to word a refusal.
+/// pinned particle (SteadyReport::drift_ratio); z is solved only when that drift is above the noise.
 /// \throws std::invalid_argument for those two cases (the first naming the z-weighted mean rise z^T b / sum z in K/s), or for a reference
 /// given to a problem whose level the boundary data fix; std::runtime_error when the solve does
 /// not converge.
