@@ -207,8 +207,9 @@ def test_all_flux_existence_is_decided_from_the_solve(dx, support):
         assert r["level_fixed"]
         if tol == 1e-10:
             assert np.abs(s.temperature - (1.0 - x)).max() <= 1e-7
-    print(dx, support, ratios)
-    assert max(ratios.values()) < 10.0  # MEASURED
+    # The identity bound is 1 (z only weighs residuals); measured: direct 0.004-0.016, BiCGSTAB
+    # 0.82-0.997 (it leaves residuals comparable to the pinned drift, so z is solved and decides).
+    assert max(ratios.values()) <= 1.0 + 1e-6
     s.set_flux("x+", -0.99)
     for solver, tol in (("direct", 1e-10), ("bicgstab", 1e-10), ("bicgstab", 1e-4)):
         s.temperature = 0.0

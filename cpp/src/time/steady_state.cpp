@@ -139,12 +139,19 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
     SolveReport s;
     try {
         solver.factorise(k, "steady state");
-        s = solver.solve(r, t, "steady state");
     } catch (const std::runtime_error& e) {
         // With every boundary a flux, K is regular iff the stencil graph is strongly connected.
-        if (singular) throw std::runtime_error(std::string(e.what()) + "; with every boundary a prescribed flux, a failed "
-                                               "factorisation also means that " + not_connected);
+        if (singular) throw std::invalid_argument(std::string(e.what()) + "; with every boundary a prescribed flux, this means that " + not_connected);
         throw;
+    }
+    // An all-flux solve that misses tol still decides existence from its iterate (a net input
+    // makes BiCGSTAB stagnate near tol: the refusal is then the useful message).
+    std::string unconverged;
+    try {
+        s = solver.solve(r, t, "steady state");
+    } catch (const std::runtime_error& e) {
+        if (!singular || !t.allFinite()) throw;
+        unconverged = e.what();
     }
     const double reference = o.has_reference ? o.reference : 0.0;
     if (singular) t.array() += reference - heat_capacity.dot(t) / heat_capacity.sum();
@@ -205,6 +212,7 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
             throw std::invalid_argument("no steady state exists: every boundary is a prescribed flux and " + figures + "; " +
                                         advice);
         }
+        if (!unconverged.empty()) throw std::runtime_error(unconverged);
         if (!o.has_reference) {
             throw std::invalid_argument(
                 "the steady temperature level is undetermined: every boundary is a prescribed flux with zero net heat "

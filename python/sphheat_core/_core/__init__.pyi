@@ -796,7 +796,8 @@ class Solver:
             Relative residual the sparse solve must reach, in (0, 1).
         reference : float, optional
             Only when every boundary is a prescribed flux with zero net input (the level is then free):
-            the heat-weighted mean temperature sum(V rho c T) / sum(V rho c) of the answer, in K.
+            the heat-weighted mean temperature sum(V rho c T) / sum(V rho c) of the answer, in K (the
+            scheme itself conserves a slightly different weighting, its left null vector).
         linear_solver : str
             'bicgstab' (BiCGSTAB, diagonal preconditioner, starting from the current temperatures),
             'bicgstab_ilut' (BiCGSTAB with incomplete LU) or 'direct' (sparse LU).
@@ -813,14 +814,17 @@ class Solver:
         dict
             iterations, residual (relative, of the last linear solve), rate_residual (``max abs(A T + b)`` in
             K/s at the answer, over all particles; with radiation that of the nonlinear rate), level_fixed
-            (True when `reference` set the level) and nonlinear_iterations (0 without radiation).
+            (True when `reference` set the level), drift_ratio (all-flux problems: the drift left at the
+            pinned particle over what the other rows' residuals can carry there: at most 1 when the input
+            balances, above 10 a refusal; 0 for other problems) and nonlinear_iterations (0 without radiation).
         
         Raises
         ------
         ValueError
-            No steady state exists (all boundaries flux, net heat input; the message names it in W), the
-            level is undetermined (all flux, zero net input, no `reference`), or `reference` is given
-            where the boundaries fix the level.
+            No steady state exists (all boundaries flux, net heat input; the message names the mean rise
+            in K/s, decided from the solve's drift at the pinned particle), the level is undetermined (all
+            flux, zero net input, no `reference`), or `reference` is given where the boundaries fix the
+            level.
         RuntimeError
             The solve did not reach `tol`, or the radiation iteration `nonlinear_tol`.
         """
