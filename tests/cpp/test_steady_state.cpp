@@ -53,10 +53,12 @@ TEST(ConservedHeatCapacities, LeftNullVectorOfAGeneralMatrix) {
         o.linear_solver = method;
         o.pinned = 2;
         const Eigen::VectorXd z = sphheat::conserved_heat_capacities(m, cap, o);
-        // Round-off of a 4 x 4 solve (the transposed solve is held to 1e-11 relative residual).
-        EXPECT_NEAR(z.sum(), 10.0, 1e-12) << method;
+        // Round-off of a 4 x 4 solve. Measured max abs(A^T z): direct 8.9e-16, bicgstab 6.4e-15,
+        // bicgstab_ilut 6.2e-15; abs(sum z - 10) <= 1.8e-15. Bounds 3e-14 and 1e-14: about 5x
+        // (round-off figures, not 1.5x).
+        EXPECT_NEAR(z.sum(), 10.0, 1e-14) << method;
         EXPECT_GT(z.minCoeff(), 0.0) << method;  // Perron-Frobenius
-        EXPECT_LT((m.transpose() * z).cwiseAbs().maxCoeff(), 1e-10) << method;
+        EXPECT_LT((m.transpose() * z).cwiseAbs().maxCoeff(), 3e-14) << method;
     }
 }
 
