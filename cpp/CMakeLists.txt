@@ -57,6 +57,13 @@ if(OpenMP_CXX_FOUND)
   target_link_libraries(sphheat PUBLIC OpenMP::OpenMP_CXX)
 endif()
 target_compile_options(sphheat PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wno-unknown-pragmas>)
+# No fused multiply-adds: every "same bits" claim (fused step vs two-pass step, thread counts,
+# neighbour distances d0*d0 + d1*d1 + d2*d2 at the exact radius, stencil skips) assumes each a*b + c
+# rounds twice. GCC's -std=c++17 (CXX_EXTENSIONS OFF) already implies this and x86-64 without
+# -march has no FMA, so nothing changes today; the flag keeps it so under -march=native, Clang
+# (whose default is 'on') or gnu++17. PUBLIC: the module, the app and the tests compile the
+# header-inline kernels (cubic_spline.hpp, step kernels' callers) with the same rule.
+target_compile_options(sphheat PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 target_compile_definitions(sphheat PUBLIC SPHHEAT_VERSION="${PROJECT_VERSION}")
 
 # Case files and output writers: the executable's library (the Python module does not need it).
