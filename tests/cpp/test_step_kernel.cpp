@@ -6,6 +6,8 @@
 // copy: the diagonal lives in the double row sums, a forcing that changes a diagonal refreshes
 // it, and a float32 step stays within a bound of the float64 step set from the rounding.
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -129,23 +131,65 @@ TEST(StepKernel, ThreadCountsGiveTheSameBits) {
 }
 
 TEST(StepKernel, ReportsTheFirstNonFiniteRow) {
-    Solver s = cube(Support::fixed);
-    const SemiDiscrete& p = s.semi_discrete();
-    Eigen::VectorXd y = field(s);
-    const int bad = p.size() / 2 + 3;
-    y[bad] = std::nan("");
-    const Eigen::VectorXd r = rate(p, y);
-    int expected = -1;
-    for (int i = 0; i < p.size() && expected < 0; ++i)
-        if (!p.fixed[static_cast<size_t>(i)] && !std::isfinite(y[i] + r[i])) expected = i;
-    ASSERT_GE(expected, 0);
-    ASSERT_LT(expected, bad);  // a neighbour before the NaN itself
-    Eigen::VectorXd out(p.size());
-    for (int threads : {1, 2}) {
-        SemiDiscrete q = p;
-        q.threads = threads;
-        EXPECT_EQ(fused_euler(q, y, out, 1e-3), expected);
+    // float64 and float32 storage, 1 to 3 threads (with 2 or 3 threads one thread finds the row
+    // and the others report none: the min reduction must pick it).
+    for (Storage storage : {Storage::float64, Storage::float32}) {
+        Solver s = cube(Support::fixed, storage);
+        const SemiDiscrete& p = s.semi_discrete();
+        ASSERT_EQ(p.direct_f.empty(), storage == Storage::float64);
+        Eigen::VectorXd y = field(s);
+        const int bad = p.size() / 2 + 3;
+        y[bad] = std::nan("");
+        // The rows a NaN at `bad` reaches: free rows whose pattern holds `bad` (0 * NaN is NaN in
+        // both storages: the float path's row sum times y_i and its diagonal term 0 * (y_i - y_i)).
+        const int* outer = p.direct.outerIndexPtr();
+        const int* inner = p.direct.innerIndexPtr();
+        int expected = -1;
+        for (int i = 0; i < p.size() && expected < 0; ++i) {
+            if (p.fixed[static_cast<size_t>(i)]) continue;
+            if (i == bad) expected = i;
+            for (int k = outer[i]; k < outer[i + 1]; ++k)
+                if (inner[k] == bad) expected = i;
+        }
+        // The same row from the two-pass rate.
+        const Eigen::VectorXd r = rate(p, y);
+        int from_rate = -1;
+        for (int i = 0; i < p.size() && from_rate < 0; ++i)
+            if (!p.fixed[static_cast<size_t>(i)] && !std::isfinite(y[i] + r[i])) from_rate = i;
+        ASSERT_EQ(expected, from_rate);
+        ASSERT_GE(expected, 0);
+        ASSERT_LT(expected, bad);  // a neighbour before the NaN itself
+        Eigen::VectorXd out(p.size());
+        for (int threads : {1, 2, 3}) {
+            SemiDiscrete q = p;
+            q.threads = threads;
+            EXPECT_EQ(fused_euler(q, y, out, 1e-3), expected) << to_string(storage) << ", " << threads << " threads";
+        }
     }
+}
+
+TEST(StepKernel, RefusesOutputsThatShareStorage) {
+    Solver s = cube(Support::fixed);
+    SemiDiscrete p = s.semi_discrete();
+    Eigen::VectorXd y = field(s), k(p.size()), z(p.size()), t = field(s, 0.5);
+    EXPECT_THROW(fused_euler(p, y, y, 1e-3), std::invalid_argument);
+    EXPECT_THROW(fused_euler(p, y, p.fixed_value, 1e-3), std::invalid_argument);
+    EXPECT_THROW(fused_rate_update(p, y, y, 1e-3, z), std::invalid_argument);
+    EXPECT_THROW(fused_rate_update(p, y, k, 1e-3, y), std::invalid_argument);
+    EXPECT_THROW(fused_rate_update(p, y, k, 1e-3, k), std::invalid_argument);
+    EXPECT_THROW(fused_heun_finish(p, y, k, 1e-3, y), std::invalid_argument);
+    EXPECT_THROW(fused_heun_finish(p, y, k, 1e-3, k), std::invalid_argument);
+    EXPECT_THROW(fused_rkl2_stage(p, y, y, t, k, 1, 0, 0, 0, 1e-3), std::invalid_argument);
+    EXPECT_THROW(fused_rkl2_stage(p, y, t, t, k, 1, 0, 0, 0, 1e-3), std::invalid_argument);
+    EXPECT_THROW(fused_rkl2_stage(p, y, k, t, k, 1, 0, 0, 0, 1e-3), std::invalid_argument);
+    try {
+        fused_heun_finish(p, y, k, 1e-3, k);
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("'t' shares storage with 'k1'"), std::string::npos) << e.what();
+    }
+    // Read-only inputs may share storage.
+    EXPECT_NO_THROW(fused_heun_finish(p, y, y, 1e-3, t));
+    EXPECT_NO_THROW(fused_rkl2_stage(p, y, t, y, y, 1, 0, 0, 0, 1e-3));
 }
 
 TEST(StepKernel, FloatCopyKeepsTheDiagonalInDouble) {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
+#include <utility>
 #include <stdexcept>
 
 #ifdef _OPENMP
@@ -249,9 +251,35 @@ int rkl2_rows(const Rows rows, const FreeRate rate, const Rkl2Args a, int lo, in
     return a.n;
 }
 
+// The aliasing contract of step_kernel.hpp, checked once per call: `out` (named `name`) must not
+// share storage with `inputs` (named in `inputs_names`, in order) nor with p's arrays.
+void require_own_storage(const char* kernel, const SemiDiscrete& p, const double* out, const char* name,
+                         std::initializer_list<const double*> inputs, std::initializer_list<const char*> input_names) {
+    if (out == nullptr) return;  // nothing to write (n = 0)
+    auto fail = [&](const char* other) {
+        throw std::invalid_argument(std::string(kernel) + ": output '" + name + "' shares storage with '" + other +
+                                    "'; the fused kernels need outputs of their own (step_kernel.hpp)");
+    };
+    auto in = inputs.begin();
+    for (const char* other : input_names) {
+        if (*in == out) fail(other);
+        ++in;
+    }
+    const std::pair<const double*, const char*> own[] = {
+        {p.direct.valuePtr(), "p.direct"}, {p.direct_row_sum.data(), "p.direct_row_sum"},
+        {p.direct_b.data(), "p.direct_b"}, {p.source.data(), "p.source"},
+        {p.inv_rho_c.data(), "p.inv_rho_c"}, {p.fixed_value.data(), "p.fixed_value"}};
+    for (const auto& [ptr, other] : own)
+        if (ptr == out) fail(other);
+    // direct_f is float: compare addresses as bytes.
+    if (!p.direct_f.empty() && static_cast<const void*>(p.direct_f.data()) == static_cast<const void*>(out))
+        fail("p.direct_f");
+}
+
 }  // namespace
 
 int fused_euler(const SemiDiscrete& p, const Eigen::VectorXd& y, Eigen::VectorXd& out, double dt) {
+    require_own_storage("fused_euler", p, out.data(), "out", {y.data()}, {"y"});
     const FreeRate rate(p);
     const EulerArgs a{y.data(), p.fixed.data(), p.fixed_value.data(), out.data(), dt, p.size()};
     const int bad = for_row_ranges(p, [rate, a](const auto rows, int lo, int hi) { return euler_rows(rows, rate, a, lo, hi); });
@@ -259,6 +287,8 @@ int fused_euler(const SemiDiscrete& p, const Eigen::VectorXd& y, Eigen::VectorXd
 }
 
 void fused_rate_update(const SemiDiscrete& p, const Eigen::VectorXd& y, Eigen::VectorXd& k, double c, Eigen::VectorXd& z) {
+    require_own_storage("fused_rate_update", p, k.data(), "k", {y.data(), z.data()}, {"y", "z"});
+    require_own_storage("fused_rate_update", p, z.data(), "z", {y.data()}, {"y"});
     const FreeRate rate(p);
     const RateUpdateArgs a{y.data(), p.fixed.data(), k.data(), z.data(), c, p.size()};
     for_row_ranges(p, [rate, a](const auto rows, int lo, int hi) { return rate_update_rows(rows, rate, a, lo, hi); });
@@ -266,6 +296,7 @@ void fused_rate_update(const SemiDiscrete& p, const Eigen::VectorXd& y, Eigen::V
 
 void fused_heun_finish(const SemiDiscrete& p, const Eigen::VectorXd& y, const Eigen::VectorXd& k1, double dt,
                        Eigen::VectorXd& t) {
+    require_own_storage("fused_heun_finish", p, t.data(), "t", {y.data(), k1.data()}, {"y", "k1"});
     const FreeRate rate(p);
     const HeunArgs a{y.data(), k1.data(), p.fixed.data(), p.fixed_value.data(), t.data(), dt, p.size()};
     for_row_ranges(p, [rate, a](const auto rows, int lo, int hi) { return heun_rows(rows, rate, a, lo, hi); });
@@ -273,6 +304,7 @@ void fused_heun_finish(const SemiDiscrete& p, const Eigen::VectorXd& y, const Ei
 
 void fused_rkl2_stage(const SemiDiscrete& p, const Eigen::VectorXd& y1, Eigen::VectorXd& y2, const Eigen::VectorXd& y0,
                       const Eigen::VectorXd& f0, double mu, double nu, double mut, double gat, double dt) {
+    require_own_storage("fused_rkl2_stage", p, y2.data(), "y2", {y1.data(), y0.data(), f0.data()}, {"y1", "y0", "f0"});
     const FreeRate rate(p);
     const Rkl2Args a{y1.data(), y0.data(), f0.data(), p.fixed.data(), y2.data(), mu, nu, mut, gat, dt, p.size()};
     for_row_ranges(p, [rate, a](const auto rows, int lo, int hi) { return rkl2_rows(rows, rate, a, lo, hi); });
