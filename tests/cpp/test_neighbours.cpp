@@ -2,6 +2,7 @@
 // below the radius), on random clouds with fixed seeds and on degenerate inputs.
 #include <random>
 #include <stdexcept>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -90,24 +91,63 @@ TEST(Neighbours, EqualsBruteForceOnLatticesAtTheRadius) {
     }
 }
 
+// Degenerate grids: a flat lattice (one layer, dims[2] = 1) and a 1-D line (dims[1] = dims[2] = 1),
+// radii a whole number of spacings, so that many pairs lie at exactly the radius.
+TEST(Neighbours, EqualsBruteForceOnFlatLatticesAndLinesAtTheRadius) {
+    for (const double dx : {0.1, 0.125}) {
+        const int m = 17;
+        Points flat(m * m, 3), line(4 * m, 3);
+        for (int i = 0; i < m; ++i)
+            for (int j = 0; j < m; ++j) flat.row(i * m + j) << -1.0 + i * dx, 0.5 + j * dx, 0.25;
+        for (int i = 0; i < 4 * m; ++i) line.row(i) << 0.25 + i * dx, -0.7, 2.0;
+        for (const Points* x : {&flat, &line}) {
+            for (const double radius : {1.0 * dx, 2.0 * dx, 3.0 * dx}) {
+                const auto oracle = find_neighbours_brute_force(*x, radius);
+                if (dx == 0.125) {
+                    // Binary spacings: the distance to the k-th neighbour along a row is exactly
+                    // k dx, so pairs at the radius exist and are excluded (strict <).
+                    int at_radius = 0;
+                    for (Eigen::Index i = 0; i < x->rows(); ++i)
+                        for (Eigen::Index j = 0; j < x->rows(); ++j)
+                            at_radius += (x->row(j) - x->row(i)).squaredNorm() == radius * radius;
+                    ASSERT_GT(at_radius, 0);
+                }
+                for (const int threads : {1, 2, 3}) {
+                    SCOPED_TRACE((x == &flat ? "flat, dx " : "line, dx ") + std::to_string(dx) + ", radius " +
+                                 std::to_string(radius) + ", " + std::to_string(threads) + " threads");
+                    expect_same(find_neighbours(*x, radius, threads), oracle);
+                }
+            }
+        }
+    }
+}
+
 // Only the flagged particles get lists, the same as brute force gives them; the others none.
 TEST(Neighbours, QueryListsEqualBruteForce) {
     const Points x = random_cloud(1500, 1.0, 5);
-    std::vector<char> query(static_cast<size_t>(x.rows()), 0);
-    for (size_t i = 0; i < query.size(); i += 3) query[i] = 1;
+    // Every third particle (nearly every cell has a queried member), then only the particles of
+    // one corner (most cells have none and are skipped before their candidates are gathered).
+    std::vector<char> every_third(static_cast<size_t>(x.rows()), 0), corner(static_cast<size_t>(x.rows()), 0);
+    for (size_t i = 0; i < every_third.size(); i += 3) every_third[i] = 1;
+    int in_corner = 0;
+    for (Eigen::Index i = 0; i < x.rows(); ++i) in_corner += corner[static_cast<size_t>(i)] = (x.row(i).array() < -0.6).all();
+    ASSERT_GT(in_corner, 0);
     const auto oracle = find_neighbours_brute_force(x, 0.2);
-    for (const int threads : {1, 2}) {
-        const auto nb = sphheat::find_neighbours_of(x, query, 0.2, threads);
-        for (int i = 0; i < static_cast<int>(x.rows()); ++i) {
-            if (!query[static_cast<size_t>(i)]) {
-                EXPECT_EQ(nb.count(i), 0) << "particle " << i;
-                continue;
+    for (const std::vector<char>* flags : {&every_third, &corner}) {
+        for (const int threads : {1, 2}) {
+            const std::vector<char>& query = *flags;
+            const auto nb = sphheat::find_neighbours_of(x, query, 0.2, threads);
+            for (int i = 0; i < static_cast<int>(x.rows()); ++i) {
+                if (!query[static_cast<size_t>(i)]) {
+                    EXPECT_EQ(nb.count(i), 0) << "particle " << i;
+                    continue;
+                }
+                const std::vector<int> got(nb.indices.begin() + nb.offsets[static_cast<size_t>(i)],
+                                           nb.indices.begin() + nb.offsets[static_cast<size_t>(i) + 1]);
+                const std::vector<int> want(oracle.indices.begin() + oracle.offsets[static_cast<size_t>(i)],
+                                            oracle.indices.begin() + oracle.offsets[static_cast<size_t>(i) + 1]);
+                ASSERT_EQ(got, want) << "particle " << i << ", " << threads << " threads";
             }
-            const std::vector<int> got(nb.indices.begin() + nb.offsets[static_cast<size_t>(i)],
-                                       nb.indices.begin() + nb.offsets[static_cast<size_t>(i) + 1]);
-            const std::vector<int> want(oracle.indices.begin() + oracle.offsets[static_cast<size_t>(i)],
-                                        oracle.indices.begin() + oracle.offsets[static_cast<size_t>(i) + 1]);
-            ASSERT_EQ(got, want) << "particle " << i << ", " << threads << " threads";
         }
     }
 }

@@ -103,6 +103,13 @@ NeighbourList search(const Points& x, double radius, int threads, const std::vec
         for (long long cell = 0; cell < n_cells; ++cell) {
             const int first = cell_start[static_cast<size_t>(cell)], last = cell_start[static_cast<size_t>(cell) + 1];
             if (first == last) continue;
+            // A partial search (find_neighbours_of) skips a cell none of whose particles is
+            // queried before gathering its candidates.
+            if (query) {
+                bool any = false;
+                for (int p = first; p < last && !any; ++p) any = (*query)[static_cast<size_t>(cell_members[static_cast<size_t>(p)])] != 0;
+                if (!any) continue;
+            }
             const int c0 = static_cast<int>(cell % dims[0]), c1 = static_cast<int>((cell / dims[0]) % dims[1]),
                       c2 = static_cast<int>(cell / (static_cast<long long>(dims[0]) * dims[1]));
             qx.clear();
