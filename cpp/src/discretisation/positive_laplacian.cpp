@@ -145,10 +145,12 @@ Solve newton_from(const std::vector<Vec9>& phi, const std::vector<double>& w0, c
     thread_local std::vector<double> trial;  // work space, kept between calls (no allocation per particle)
     trial.resize(k);
     // F(0) = sum_j w0_j: exp(0) = 1 exactly, so the weights at mu = 0 are the prior itself (the
-    // bits evaluate(0) gives, without k calls of exp).
-    double f = 0.0;
+    // bits evaluate(0) gives, without k calls of exp). Where a feature is not finite, phi_j . 0 is
+    // NaN and evaluate(0) gives a NaN weight: that row takes evaluate's own formula, and F starts
+    // at evaluate's -0 . d (NaN for a non-finite d), so NaN propagates as it did from evaluate(0).
+    double f = -mu.dot(d);
     for (size_t j = 0; j < k; ++j) {
-        w[j] = w0[j];
+        w[j] = phi[j].allFinite() ? w0[j] : w0[j] * std::exp(std::min(phi[j].dot(mu), 700.0));
         f += w[j];
     }
     bool guessed = false;
@@ -215,13 +217,15 @@ Solve newton_from(const std::vector<Vec9>& phi, const std::vector<double>& w0, c
         // entry starts at +0), so only the non-zero features are visited: on a lattice a
         // neighbour has 2 of 9 (r_a / s and its square), a ghost 1 to 3. Where a weight is not
         // finite, or so large that w f could overflow (features are O(1)), the full loop runs, to
-        // give the NaN that inf * 0 would.
+        // give the NaN that inf * 0 would; so it does for the whole row where any feature is not
+        // finite (an inf feature times a zero one is NaN in the full loop).
         Mat9 hess = Mat9::Zero();
         for (size_t j = 0; j < k; ++j) {
             const Vec9& f = phi[j];
             int nz[9], m = 0;
+            const bool full = !(std::abs(w[j]) < 1e300) || !f.allFinite();
             for (int c = 0; c < 9; ++c)
-                if (f[c] != 0.0 || !(std::abs(w[j]) < 1e300) || !std::isfinite(f[c])) nz[m++] = c;
+                if (full || f[c] != 0.0) nz[m++] = c;
             for (int a = 0; a < m; ++a) {
                 const int c = nz[a];
                 const double wf = w[j] * f[c];
