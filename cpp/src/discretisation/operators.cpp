@@ -121,15 +121,8 @@ double rcond_of(const Eigen::Matrix<double, K, K>& m) {
 // M_i^{-1} of the plain gradient (eqs. 3-4), M_i = sum_j W_ij V_j x_ji x_ji^T; records a degenerate
 // stencil and returns false.
 bool plain_moment_inverse(const StencilContext& ctx, int i, Eigen::Matrix3d& minv, FirstError& err) {
-    const Points& x = ctx.particles.positions();
-    const Eigen::VectorXd& vol = ctx.particles.volumes();
     const auto& nb = ctx.neighbours;
-    Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
-    for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p) {
-        const int j = nb.indices[static_cast<size_t>(p)];
-        const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
-        m.noalias() += ctx.kernel.value(r.norm(), ctx.h) * vol[j] * r * r.transpose();
-    }
+    const Eigen::Matrix3d m = plain_moment_matrix(ctx, i);
     const double rc = rcond_of<3>(m);
     if (!(rc >= min_rcond)) {
         err.record(i, degenerate(ctx, i, "gradient moment matrix M", rc, nb.count(i)));
@@ -294,25 +287,31 @@ VectorOperator plain_gradient(const StencilContext& ctx, int threads) {
     return to_operator(rows, n);
 }
 
-void check_plain_stencils(const StencilContext& ctx, int threads) {
-    threads = resolve_thread_count(threads);
-    const int n = ctx.particles.size();
+Eigen::Matrix3d plain_moment_matrix(const StencilContext& ctx, int i) {
     const Points& x = ctx.particles.positions();
     const Eigen::VectorXd& vol = ctx.particles.volumes();
     const auto& nb = ctx.neighbours;
-    FirstError err;
-    // The cubic spline (the only kernel so far) inline: one virtual call a pair was a third of this
-    // check (perf, issue 9). Same arithmetic, same matrices.
+    // The cubic spline (the only kernel so far) inline: one virtual call a pair was a third of
+    // check_plain_stencils (perf, issue 9). Same arithmetic, same matrices.
     const bool cubic = dynamic_cast<const CubicSplineKernel*>(&ctx.kernel) != nullptr;
+    Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+    for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p) {
+        const int j = nb.indices[static_cast<size_t>(p)];
+        const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
+        const double d = r.norm();
+        m.noalias() += (cubic ? cubic_spline_value(d, ctx.h) : ctx.kernel.value(d, ctx.h)) * vol[j] * r * r.transpose();
+    }
+    return m;
+}
+
+void check_plain_stencils(const StencilContext& ctx, int threads) {
+    threads = resolve_thread_count(threads);
+    const int n = ctx.particles.size();
+    const auto& nb = ctx.neighbours;
+    FirstError err;
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
     for (int i = 0; i < n; ++i) {
-        Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
-        for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p) {
-            const int j = nb.indices[static_cast<size_t>(p)];
-            const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
-            const double d = r.norm();
-            m.noalias() += (cubic ? cubic_spline_value(d, ctx.h) : ctx.kernel.value(d, ctx.h)) * vol[j] * r * r.transpose();
-        }
+        const Eigen::Matrix3d m = plain_moment_matrix(ctx, i);
         // The Cholesky diagonal settles the well-conditioned majority cheaply (its squared ratio
         // estimates the reciprocal condition); the eigenvalues decide the rest.
         const Eigen::LLT<Eigen::Matrix3d> llt(m);

@@ -38,8 +38,6 @@ StencilGradientFit factor_stencil_gradient(const StencilContext& ctx, const Spar
         throw std::invalid_argument("factor_stencil_gradient: weights (N x N, compressed) and ghost normals (M x 3) do not "
                                     "match the particles");
     const Points& x = particles.positions();
-    const Eigen::VectorXd& vol = particles.volumes();
-    const NeighbourList& nb = ctx.neighbours;
     const int* outer = weights.outerIndexPtr();
     const int* inner = weights.innerIndexPtr();
     const double* val = weights.valuePtr();
@@ -59,11 +57,7 @@ StencilGradientFit factor_stencil_gradient(const StencilContext& ctx, const Spar
                 m.noalias() += val[k] * r * r.transpose();
             }
         } else {
-            for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p) {
-                const int j = nb.indices[static_cast<size_t>(p)];
-                const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
-                m.noalias() += ctx.kernel.value(r.norm(), ctx.h) * vol[j] * r * r.transpose();
-            }
+            m = plain_moment_matrix(ctx, i);
             fit.plain[static_cast<size_t>(i)] = 1;
         }
         // The acceptance test of stencil_gradient, unchanged.

@@ -6,12 +6,14 @@
 
 namespace sphheat {
 
+/// pi, for the cubic spline's normalisation 3 / (2 pi h^3).
+inline constexpr double cubic_spline_pi = 3.14159265358979323846;
+
 /// \returns W(d, h) of the cubic spline (eq. 2 of the paper), 3/(2 pi h^3) * {2/3 - xi^2 + xi^3/2
 /// on [0,1); (2-xi)^3/6 on [1,2); 0 beyond}, xi = d/h.
 inline double cubic_spline_value(double d, double h) {
-    constexpr double pi = 3.14159265358979323846;
     const double xi = d / h;
-    const double norm = 3.0 / (2.0 * pi * h * h * h);
+    const double norm = 3.0 / (2.0 * cubic_spline_pi * h * h * h);
     if (xi < 1.0) return norm * (2.0 / 3.0 - xi * xi + 0.5 * xi * xi * xi);
     if (xi < 2.0) {
         const double r = 2.0 - xi;
@@ -22,9 +24,8 @@ inline double cubic_spline_value(double d, double h) {
 
 /// \returns dW/dd of the cubic spline at distance d.
 inline double cubic_spline_derivative(double d, double h) {
-    constexpr double pi = 3.14159265358979323846;
     const double xi = d / h;
-    const double norm = 3.0 / (2.0 * pi * h * h * h * h);
+    const double norm = 3.0 / (2.0 * cubic_spline_pi * h * h * h * h);
     if (xi < 1.0) return norm * (-2.0 * xi + 1.5 * xi * xi);
     if (xi < 2.0) {
         const double r = 2.0 - xi;

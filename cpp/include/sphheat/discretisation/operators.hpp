@@ -56,6 +56,12 @@ VectorOperator plain_gradient(const StencilContext& ctx, int threads = 0);
 /// \throws std::invalid_argument as plain_gradient does, naming the first degenerate particle.
 void check_plain_stencils(const StencilContext& ctx, int threads = 0);
 
+/// \returns the plain gradient's moment matrix M_i = sum_j W_ij V_j x_ji x_ji^T (eqs. 3-4) over
+/// i's neighbours in list order: the one sum plain_gradient, check_plain_stencils and the stencil
+/// gradient's fallback rows share. The cubic spline's W inline (no virtual call a pair; the same
+/// bits as CubicSplineKernel::value), any other kernel through Kernel::value.
+Eigen::Matrix3d plain_moment_matrix(const StencilContext& ctx, int i);
+
 /// \returns row i = (d f_0/dx, d f_1/dy, d f_2/dz) at particle i for an N x 3 field f, by the plain
 /// gradient of eqs. 3-4 evaluated matrix-free (no operator is stored); zero, without a stencil,
 /// for a uniform f. Used for div Lambda of the positive scheme. Parallel over rows;
