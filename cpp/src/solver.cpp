@@ -89,16 +89,18 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
     const Points& x = particles_.positions();
     // The checks below name the first particle that fails (in the solver's order); they are found
     // in parallel (1.8e6 pairs at dx = 0.05), then that particle's message is made as before.
-    const double close2 = (coincidence * h_) * (coincidence * h_);
+    // One predicate for the parallel search and the message: the distance itself (a squared test
+    // against (c h)^2 with a margin would miss coincident pairs once (c h)^2 underflows to 0, for
+    // h below about 1e-146; the sqrt costs about 2 ms for the 1.8e6 pairs, estimated, not measured).
+    const double close = coincidence * h_;
+    auto coincide = [&x, close](int i, int j) { return j > i && (x.row(j) - x.row(i)).norm() < close; };
     int first_bad = n;
 #pragma omp parallel for schedule(static) reduction(min : first_bad) num_threads(options_.threads)
     for (int i = 0; i < n; ++i) {
         bool bad = neighbours_.count(i) == 0;
         for (int p = neighbours_.offsets[static_cast<size_t>(i)]; p < neighbours_.offsets[static_cast<size_t>(i) + 1] && !bad; ++p) {
             const int j = neighbours_.indices[static_cast<size_t>(p)];
-            // The squared distance with a margin against the norm test's rounding (the message
-            // below applies the test itself).
-            bad = j > i && (x.row(j) - x.row(i)).squaredNorm() < 1.0001 * close2;
+            bad = coincide(i, j);
         }
         if (bad && i < first_bad) first_bad = i;
     }
@@ -109,7 +111,7 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
         }
         for (int p = neighbours_.offsets[static_cast<size_t>(i)]; p < neighbours_.offsets[static_cast<size_t>(i) + 1]; ++p) {
             const int j = neighbours_.indices[static_cast<size_t>(p)];
-            if (j > i && (x.row(j) - x.row(i)).norm() < coincidence * h_) {
+            if (coincide(i, j)) {
                 throw std::invalid_argument("particles " + std::to_string(particles_.source_index(i)) + " and " +
                                             std::to_string(particles_.source_index(j)) +
                                             " coincide at " + format_point(x.row(i).transpose()) +
