@@ -14,7 +14,8 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# 3.4: SparseLU's transpose() view (the steady solver's conserved heat capacities)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP COMPONENTS CXX)
 find_package(Threads REQUIRED)
 

@@ -95,7 +95,7 @@ TEST(ConservedHeatCapacities, NotOneConnectedBodyIsAClearError) {
         EXPECT_NE(std::string(e.what()).find("not one connected body"), std::string::npos) << e.what();
     }
     // One-way exchange: 0 gains from 1 but never gives back, so the graph is connected but not
-    // strongly; z (1 row, no column flow into 1) is zero at particle 1: not positive.
+    // strongly; column 0 of z^T A = 0 reads -z_0 = 0, so z is zero at particle 0: not positive.
     const auto one_way = from_dense({{-1.0, 1.0, 0.0}, {0.0, -1.0, 1.0}, {0.0, 1.0, -1.0}});
     o.pinned = 1;
     try {

@@ -217,3 +217,33 @@ def test_all_flux_existence_is_decided_from_the_solve(dx, support):
             s.solve_steady(reference=0.5, linear_solver=solver, tol=tol)
         said = float(re.search(r"rises by ([0-9.e+-]+) K/s", str(e.value)).group(1))
         assert said == pytest.approx(0.01, rel=1e-5)
+
+
+@pytest.mark.parametrize("imbalance", [1e-8, 1e-2])
+def test_all_flux_existence_does_not_depend_on_the_reference_level(imbalance):
+    """Review: the drift test once used the field after its shift to the reference level, where
+    A 1 = 0 holds only to round-off, so a level of 300 K let through an imbalance that level 0
+    refused. It now uses the solve's own answer: the decision is the same at reference 0, 300 and
+    1e4, and a balanced problem's field is the same up to the shift."""
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.2)
+    s.set_flux("x-", 1.0)
+    s.set_flux("x+", -(1.0 - imbalance))
+    outcomes = []
+    for reference in (0.0, 300.0, 1e4):
+        s.temperature = 0.0
+        try:
+            r = s.solve_steady(reference=reference, linear_solver="direct")
+            outcomes.append(("solved", r["drift_ratio"], s.temperature - reference))
+        except ValueError as e:
+            assert "no steady state exists" in str(e)
+            outcomes.append(("refused", None, None))
+    assert len({o[0] for o in outcomes}) == 1, outcomes
+    assert outcomes[0][0] == "refused"  # both imbalances are far above the direct solve's noise
+    s.set_flux("x+", -1.0)
+    fields = []
+    for reference in (0.0, 300.0):
+        s.temperature = 0.0
+        s.solve_steady(reference=reference, linear_solver="direct")
+        fields.append(s.temperature - reference)
+    # Round-off of a 300 K level: 300 * 2.2e-16 = 7e-14; asserted at 1e-11.
+    assert np.abs(fields[0] - fields[1]).max() <= 1e-11

@@ -151,7 +151,8 @@ SolveReport LinearSolver::solve_transposed(const Eigen::VectorXd& r, Eigen::Vect
         throw std::runtime_error(what + ": the transposed solve reached relative residual " + fmt(rep.residual) + " after " +
                                  std::to_string(rep.iterations) + " iterations (it needs " + fmt(tol) + ", whatever the "
                                  "solver's tol; max_iterations " + std::to_string(max_iterations_) +
-                                 "); raise max_iterations or use linear_solver 'direct'");
+                                 (method_ == "direct" ? std::string("); the factorisation is too ill-conditioned for it")
+                                                      : std::string("); raise max_iterations or use linear_solver 'direct'")));
     }
     return rep;
 }

@@ -153,8 +153,9 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
         if (!singular || !t.allFinite()) throw;
         unconverged = e.what();
     }
-    const double reference = o.has_reference ? o.reference : 0.0;
-    if (singular) t.array() += reference - heat_capacity.dot(t) / heat_capacity.sum();
+    // The rates, the floor and the existence test below use the solve's own answer (T_p = 0), not
+    // the field shifted to the reference level: A 1 = 0 only to round-off, so a shift by a large
+    // level (300 K) would raise the floor and let a larger imbalance pass than at level 0.
     rep.iterations = s.iterations;
     rep.residual = s.residual;
     Eigen::VectorXd rate = a * t + b;
@@ -218,6 +219,7 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
                 "the steady temperature level is undetermined: every boundary is a prescribed flux with zero net heat "
                 "input, so T + any constant is also steady; give a reference level (the heat-weighted mean temperature)");
         }
+        t.array() += o.reference - heat_capacity.dot(t) / heat_capacity.sum();
         rep.level_fixed = true;
     }
     return rep;
