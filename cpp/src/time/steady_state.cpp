@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "sphheat/time/integrator.hpp"
 #include "sphheat/time/stability.hpp"
@@ -37,17 +38,25 @@ constexpr double drift_margin_without_z = 1e2;
 // they give the refusal's figures, printed to 6 digits, and the public function's result).
 constexpr double z_tol = 1e-11;
 
-// A with row p replaced by e_p^T (regular for a strongly connected all-flux cloud).
-SparseRowMatrix pin_row(const SparseRowMatrix& a, int p) {
+// A with each row in `rows` replaced by the identity's: fixed particles (whose rows of A are
+// zero) and, for an all-flux cloud, the pinned one.
+SparseRowMatrix identity_rows(const SparseRowMatrix& a, const std::vector<int>& rows) {
     SparseRowMatrix k = a;
-    k.row(p) *= 0.0;
-    std::vector<Eigen::Triplet<double>> id{{p, p, 1.0}};
+    std::vector<Eigen::Triplet<double>> id;
+    id.reserve(rows.size());
+    for (int i : rows) {
+        k.row(i) *= 0.0;
+        id.emplace_back(i, i, 1.0);
+    }
     SparseRowMatrix d(k.rows(), k.cols());
     d.setFromTriplets(id.begin(), id.end());
     k += d;
     k.prune(0.0);
     return k;
 }
+
+// A with row p replaced by e_p^T (regular for a strongly connected all-flux cloud).
+SparseRowMatrix pin_row(const SparseRowMatrix& a, int p) { return identity_rows(a, {p}); }
 
 const char* not_connected =
     "the cloud is not one connected body (its directed stencil graph is not strongly connected: some particles "
@@ -120,20 +129,17 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
     // singular case the pinned particle's equation (o.pinned, particle 0 by default) is replaced by
     // T = 0 and the level set afterwards.
     const int pin0 = o.pinned;
-    SparseRowMatrix k = a;
     Eigen::VectorXd r = -b;
-    std::vector<Eigen::Triplet<double>> id;
+    std::vector<int> pins;
     for (int i = 0; i < n; ++i) {
         const bool pin = p.fixed[static_cast<size_t>(i)] || (singular && i == pin0);
         if (!pin) continue;
-        id.emplace_back(i, i, 1.0);
+        pins.push_back(i);
         r[i] = singular ? 0.0 : p.fixed_value[i];
     }
-    if (singular) k.row(pin0) *= 0.0;
-    SparseRowMatrix d(n, n);
-    d.setFromTriplets(id.begin(), id.end());
-    k += d;
-    k.prune(0.0);
+    // For an all-flux cloud (no fixed particle) this is pin_row(a, pin0), the K whose
+    // factorisation null_vector reuses below.
+    const SparseRowMatrix k = identity_rows(a, pins);
     LinearSolver solver(o.linear_solver, o.tol, o.max_iterations);
     if (t.size() != n) t = Eigen::VectorXd::Zero(n);
     SolveReport s;
