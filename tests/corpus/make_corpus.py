@@ -9,7 +9,7 @@ is zero. The broken files each carry the reason they must be refused for (or the
 Usage: python make_corpus.py [--out /work/corpus] [--only NAME ...] [--manifest tests/corpus/manifest.json]
 Writes the part files, manifest.json and README.md into --out. Deterministic: the same files on every run.
 Each manifest entry gives the part's name, kernel, features, unit and the scale to read it with, its files, the
-primary file the tests use, two spacings dx (in metres, after scale) aimed at about 4,500 and 18,000 particles
+primary file the tests use, two spacings dx (in metres, after scale) aimed at about 3,500 and 13,000 particles
 (dx^3 = V / N), the tessellated surface's area and volume (m^2, m^3), and the expected outcome.
 """
 import argparse
@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-N_LOW, N_HIGH = 4500, 18000  # target particle counts of the two spacings (dx^3 = V / N)
+N_LOW, N_HIGH = 3500, 13000  # target particle counts of the two spacings (dx^3 = V / N)
 SEG = 40                      # circular segments of manifold cylinders
 
 
@@ -250,7 +250,7 @@ def _():
 
 @part("plain_rod", "manifold", "mm", "plain rod: cylinder 8 mm across, 80 mm long")
 def _():
-    return mf_single(cyl(4, 80, seg=48))
+    return mf_single(cyl(4, 80, (0, 0, -40), seg=48))
 
 
 @part("plate_through_holes", "manifold", "mm", "plate 4 thick with through holes 2, 3, 4, 5 and 6 dx across", dx=1.0e-3)
@@ -317,7 +317,7 @@ def _():
 
 @part("pencil_tip", "manifold", "mm", "rod with a conical tip tapering to a point", may_warn=WARN_DROP)
 def _():
-    return mf_single(cyl(5, 40, seg=48) + cyl(5, 16, (0, 0, 40), r2=0.0, seg=48))
+    return mf_single(cyl(5, 40, (0, 0, -28), seg=48) + cyl(5, 16, (0, 0, 12), r2=0.0, seg=48))
 
 
 @part("knife_wedge", "manifold", "mm", "block tapering to a knife edge (a wedge)", may_warn=WARN_DROP)
@@ -647,29 +647,42 @@ def _(occ):
 # ----------------------------------------------------------------------------------------------------------------
 # Exporters (CAD-like: per-facet or per-chunk corners, noise, float32, -0.0)
 
-def noisy_corners(V, F, rng, L, chunk=None):
-    """Corner coordinates (m, 3, 3) written per facet (chunk None) or per chunk of `chunk` triangles with a
-    vertex list of its own (OBJ), each copy moved by a relative noise log-uniform in [1e-16, 1e-9] of L,
-    and exact zeros written as -0.0 half the time (no noise on them)."""
+def perturb(P, Z, rng, L, float32):
+    """CAD-like copies of the points P (k, 3) whose exact coordinates are Z. Doubles: moved by a relative noise
+    log-uniform in [1e-16, 1e-9] of L (the bounding-box diagonal). Float32: rounded, then a third of the copies
+    one ulp up in one coordinate (doubles that differed by such noise round to neighbouring floats), where that
+    ulp is below 1e-7 L (the weld tolerance the issue states). Exact zeros become -0.0 half the time."""
+    if float32:
+        Q = P.astype(np.float32)
+        axis = rng.integers(0, 3, len(Q))
+        rows = np.where(rng.random(len(Q)) < 1 / 3)[0]
+        q = Q[rows, axis[rows]]
+        nq = np.nextafter(q, np.float32(np.inf))
+        ok = (nq.astype(float) - q.astype(float)) < 1e-7 * L
+        Q[rows[ok], axis[rows[ok]]] = nq[ok]
+        Q = Q.astype(float)
+        keep = Z == 0.0
+        Q[keep] = np.where(rng.random(keep.sum()) < 0.5, -0.0, Q[keep])
+        return Q
+    eps = 10.0 ** rng.uniform(-16, -9, size=(len(P), 1))
+    Q = P + eps * L * rng.uniform(-1, 1, size=P.shape)
+    zero = Z == 0.0
+    Q[zero] = np.where(rng.random(zero.sum()) < 0.5, -0.0, 0.0)
+    return Q
+
+
+def noisy_corners(V, F, rng, L, chunk=None, float32=False):
+    """Corner coordinates (m, 3, 3) written per facet (chunk None), or a vertex list and faces written per
+    chunk of `chunk` triangles with a vertex list of its own (OBJ), each copy perturbed as `perturb` says."""
     m = len(F)
     if chunk is None:
-        P = V[F].copy()                               # (m, 3, 3)
-        eps = 10.0 ** rng.uniform(-16, -9, size=(m, 3, 1))
-        P = P + eps * L * rng.uniform(-1, 1, size=P.shape)
-        zero = V[F] == 0.0
-        P[zero] = np.where(rng.random(zero.sum()) < 0.5, -0.0, 0.0)
-        return P, None
-    verts, faces = [], []
+        P = V[F].reshape(-1, 3)
+        return perturb(P, P, rng, L, float32).reshape(m, 3, 3), None
+    verts, faces, base = [], [], 0
     for s in range(0, m, chunk):
-        Fc = F[s:s + chunk]
-        used, inv = np.unique(Fc, return_inverse=True)
-        P = V[used].copy()
-        eps = 10.0 ** rng.uniform(-16, -9, size=(len(used), 1))
-        P = P + eps * L * rng.uniform(-1, 1, size=P.shape)
-        zero = V[used] == 0.0
-        P[zero] = np.where(rng.random(zero.sum()) < 0.5, -0.0, 0.0)
-        base = sum(len(v) for v in verts)
-        verts.append(P); faces.append(inv.reshape(-1, 3) + base)
+        used, inv = np.unique(F[s:s + chunk], return_inverse=True)
+        verts.append(perturb(V[used], V[used], rng, L, float32)); faces.append(inv.reshape(-1, 3) + base)
+        base += len(used)
     return np.concatenate(verts), np.concatenate(faces)
 
 
@@ -696,7 +709,6 @@ def fmt(x):
 def write_stl_ascii(path, P, groups, names, float32=False):
     """One `solid NAME` block per group (bodies), doubles at full precision or float32 values."""
     if float32:
-        P = P.astype(np.float32).astype(float)
         f9 = lambda x: "%.9g" % x if x != 0 or math.copysign(1, x) > 0 else "-0"
     else:
         f9 = fmt
@@ -715,7 +727,7 @@ def write_stl_ascii(path, P, groups, names, float32=False):
 
 def write_obj(path, Vw, Fw, groups, names, normals=True):
     lines = ["# OBJ written by sphheat tests/corpus/make_corpus.py (per-chunk vertex lists, as CAD exporters write faces)\n"]
-    lines += ["v %s %s %s\n" % tuple(("%.12g" % v) if (v != 0 or math.copysign(1, v) > 0) else "-0" for v in p) for p in Vw]
+    lines += ["v %s %s %s\n" % tuple(repr(float(v)) for v in p) for p in Vw]
     if normals:
         nn = facet_normals(Vw[Fw])
         lines += ["vn %.6f %.6f %.6f\n" % tuple(v) for v in nn]
@@ -737,14 +749,15 @@ def write_all(out, name, bodies, rng, formats=("stl", "ascii.stl", "obj")):
     L = float(np.linalg.norm(np.ptp(V, axis=0)))
     files = {}
     if "stl" in formats:
-        P, _ = noisy_corners(V, F, rng, L)
+        P, _ = noisy_corners(V, F, rng, L, float32=True)
         write_stl_binary(out / f"{name}.stl", P); files["stl"] = f"{name}.stl"
     if "ascii.stl" in formats:
-        P, _ = noisy_corners(V, F, rng, L)
-        write_stl_ascii(out / f"{name}.ascii.stl", P, groups, names, float32=bool(rng.random() < 0.5))
+        f32 = bool(rng.random() < 0.5)
+        P, _ = noisy_corners(V, F, rng, L, float32=f32)
+        write_stl_ascii(out / f"{name}.ascii.stl", P, groups, names, float32=f32)
         files["ascii.stl"] = f"{name}.ascii.stl"
     if "obj" in formats:
-        Vw, Fw = noisy_corners(V, F, rng, L, chunk=int(rng.integers(40, 200)))
+        Vw, Fw = noisy_corners(V, F, rng, L, chunk=max(4, min(int(rng.integers(40, 200)), min(len(b[1]) for b in bodies) // 3)))
         write_obj(out / f"{name}.obj", Vw, Fw, groups, names, normals=bool(rng.random() < 0.5))
         files["obj"] = f"{name}.obj"
     return files
@@ -766,7 +779,7 @@ def broken_files(out, rng):
     L = float(np.linalg.norm(np.ptp(Vb, axis=0)))
 
     def stl(name, V, F, features, expect, **kw):
-        P, _ = noisy_corners(V, F, rng, L)
+        P, _ = noisy_corners(V, F, rng, L, float32=True)
         write_stl_binary(out / f"{name}.stl", P, **kw)
         rows.append(dict(name=name, kernel="numpy", unit="mm", features=features, files={"stl": f"{name}.stl"},
                          primary=f"{name}.stl", expect=list(expect), broken=True, bodies=1, V=V, F=F))
@@ -855,10 +868,12 @@ def generate(out, only=None):
                          broken=False))
     if gm is not None:
         gm.finalize()
-    if not only:
+    if not only or any(n not in PARTS for n in only):
         rng = np.random.default_rng(17)
         for r in broken_files(out, rng):
             V, F = r.pop("V"), r.pop("F")
+            if only and r["name"] not in only:
+                continue
             r.update(scale=1e-3, n_triangles=int(len(F)), area=area(V, F) * 1e-6, volume=abs(signed_volume(V, F)) * 1e-9,
                      may_warn="")
             r["dx"] = spacings(r["volume"], None)
