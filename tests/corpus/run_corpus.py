@@ -33,25 +33,24 @@ def exact(X):
     return T, g
 
 
-def patch_errors(s):
-    """The D and R patch-test errors on a built solver (it is left with convection on every patch)."""
+def patch_error(s, kind):
+    """The patch-test error on a built solver: kind "D" (T prescribed on every patch) or "R" (convection with the
+    per-particle ambient that makes T exact)."""
     T, g = exact(np.asarray(s.positions))
     s.set_material(rho=1.0, c=1.0, conductivity=1.0)
-    s.set_temperature("all", value=T)
+    if kind == "D":
+        s.set_temperature("all", value=T)
+    else:
+        part, patch, normal = (np.asarray(a) for a in s.boundary_membership)
+        for j, name in enumerate(s.patch_names):
+            sel = np.where(patch == j)[0]
+            where = {int(i): m for i, m in zip(part[sel], sel)}
+            idx = np.asarray(s.patch_particles(name))
+            n = normal[[where[int(i)] for i in idx]]
+            s.set_convection(name, alpha=1.0, ambient=T[idx] + np.einsum("ij,ij->i", g[idx], n))
     s.temperature = np.zeros(s.n_particles)
     s.solve_steady(linear_solver="direct")
-    ed = np.abs(np.asarray(s.temperature) - T).max() / np.abs(T).max()
-    part, patch, normal = (np.asarray(a) for a in s.boundary_membership)
-    for j, name in enumerate(s.patch_names):
-        sel = np.where(patch == j)[0]
-        where = {int(i): m for i, m in zip(part[sel], sel)}
-        idx = np.asarray(s.patch_particles(name))
-        n = normal[[where[int(i)] for i in idx]]
-        s.set_convection(name, alpha=1.0, ambient=T[idx] + np.einsum("ij,ij->i", g[idx], n))
-    s.temperature = np.zeros(s.n_particles)
-    s.solve_steady(linear_solver="direct")
-    er = np.abs(np.asarray(s.temperature) - T).max() / np.abs(T).max()
-    return ed, er
+    return np.abs(np.asarray(s.temperature) - T).max() / np.abs(T).max()
 
 
 def balance_error(s, area):
@@ -78,14 +77,12 @@ def run_case(sh, path, p, dx):
         row["build_s"] = time.time() - t0
         row["error"] = str(e)
         return row
-    try:
-        row["D"], row["R"] = patch_errors(s)
-    except Exception as e:  # a solve that fails is a result of the table, not a crash of it
-        row["error"] = f"patch test: {type(e).__name__}: {e}"
-    try:
-        row["balance"] = balance_error(s, p["area"])
-    except Exception as e:
-        row.setdefault("error", f"heat balance: {type(e).__name__}: {e}")
+    for key, fn in (("D", lambda: patch_error(s, "D")), ("R", lambda: patch_error(s, "R")),
+                    ("balance", lambda: balance_error(s, p["area"]))):
+        try:
+            row[key] = fn()
+        except Exception as e:  # a solve that fails is a result of the table, not a crash of it
+            row[key + "_error"] = f"{type(e).__name__}: {e}"
     return row
 
 
@@ -108,6 +105,9 @@ def table(rows):
         f = lambda key: f"{r[key]:.1e}" if key in r else ""
         outcome = ("error: " + short(r["error"])) if "error" in r else (
             "warns: " + short("; ".join(r["warnings"])) if r.get("warnings") else "builds")
+        for key in ("D", "R", "balance"):
+            if key + "_error" in r:
+                outcome += f"; {key}: " + short(r[key + "_error"], 110)
         out.append(f"| {r['part']} | {r['features']} | {r['file']} | {r['dx']:.3g} | {r.get('n', '')} | {f('D')} | "
                    f"{f('R')} | {f('balance')} | {r['build_s']:.2f} | {r['expected']} | {outcome} |")
     return "\n".join(out) + "\n"
@@ -153,7 +153,7 @@ def main(argv=None):
             rows.append(r)
             print(f"{p['name']:28s} dx={r['dx']:.3g} N={r.get('n', '-')} D={r.get('D', float('nan')):.1e} "
                   f"R={r.get('R', float('nan')):.1e} bal={r.get('balance', float('nan')):.1e} {r['build_s']:.2f}s "
-                  f"{short(r.get('error', ''), 110)}", file=sys.stderr, flush=True)
+                  f"{short(r.get('error', '') or r.get('D_error', '') or r.get('R_error', ''), 110)}", file=sys.stderr, flush=True)
     text = table(rows)
     print(text)
     if a.out:

@@ -37,6 +37,7 @@ CORPUS_SRC = Path(__file__).resolve().parents[1] / "corpus"
 sys.path.insert(0, str(CORPUS_SRC))
 import make_corpus  # noqa: E402  (tests/corpus)
 import meshcheck  # noqa: E402
+from known_failures import KNOWN_FAILURES  # noqa: E402  (test, part, spacing index) -> cause
 
 MANIFEST = json.loads((CORPUS_SRC / "manifest.json").read_text())
 PARTS = {p["name"]: p for p in MANIFEST["parts"]}
@@ -48,9 +49,6 @@ SUBSET = ["cube_octant_removed", "plain_rod", "hex_nut", "sphere_minus_cube", "t
           "occ_filleted_box", "occ_bushing_chamfered", "pencil_tip", "box_with_cavity", "two_boxes_apart",
           "plate_pegs_interference"]
 BROKEN = [n for n, p in PARTS.items() if p["broken"]]
-
-# (test, part, spacing index) -> cause, for the cases that fail on today's main (see the module docstring).
-KNOWN_FAILURES = {}
 
 
 def _cases(test, parts=None, spacings=(0, 1)):
@@ -67,10 +65,12 @@ def _cases(test, parts=None, spacings=(0, 1)):
 
 
 @pytest.fixture(scope="session")
-def corpus(request):
-    """The generated corpus directory, in pytest's cache, regenerated when make_corpus.py changes."""
+def corpus(request, tmp_path_factory):
+    """The generated corpus directory, in pytest's cache (.pytest_cache/d/sphheat-corpus/KEY), regenerated when
+    make_corpus.py changes; in a temporary directory when the cache is off (-p no:cacheprovider)."""
     key = hashlib.sha256((CORPUS_SRC / "make_corpus.py").read_bytes()).hexdigest()[:16]
-    out = Path(request.config.cache.mkdir("sphheat-corpus")) / key
+    cache = getattr(request.config, "cache", None)
+    out = (Path(cache.mkdir("sphheat-corpus")) if cache else tmp_path_factory.mktemp("corpus")) / key
     if not (out / "manifest.json").exists():
         make_corpus.generate(out)
     return out
@@ -168,7 +168,8 @@ def test_cloud_builds_or_names_the_reason(corpus, built, name, k):
     s, msgs, err = built(corpus, name, k)
     if kind == "error":
         assert err is not None, f"{name} built; expected an error matching /{rx}/"
-        assert re.search(rx, str(err), re.I), f"wrong reason: {err}"
+        reason = str(err).replace(_path(corpus, name), "FILE")  # the file's name must not supply the reason
+        assert re.search(rx, reason, re.I), f"wrong reason: {err}"
         return
     assert err is None, f"{name} at dx = {p['dx'][k]:g}: {err}"
     assert s.n_particles > 0
