@@ -49,8 +49,28 @@ def read_obj(path):
     return V[F], np.asarray(G)
 
 
+def read_ply(path):
+    data = Path(path).read_bytes()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    head = data[:end].decode().split("\n")
+    nv = int(next(l for l in head if l.startswith("element vertex")).split()[-1])
+    nf = int(next(l for l in head if l.startswith("element face")).split()[-1])
+    V = np.frombuffer(data, "<f4", 3 * nv, end).reshape(-1, 3).astype(float)
+    F = np.frombuffer(data, dtype=[("n", "u1"), ("v", "<i4", 3)], count=nf, offset=end + 12 * nv)["v"]
+    return V[F], np.zeros(nf, int)
+
+
+def read_off(path):
+    w = Path(path).read_text().split()
+    nv, nf = int(w[1]), int(w[2])
+    V = np.asarray(w[4:4 + 3 * nv], float).reshape(-1, 3)
+    F = np.asarray(w[4 + 3 * nv:4 + 3 * nv + 4 * nf], int).reshape(-1, 4)[:, 1:]
+    return V[F], np.zeros(nf, int)
+
+
 def read(path):
-    return read_obj(path) if str(path).endswith(".obj") else read_stl(path)
+    ext = str(path).rsplit(".", 1)[-1]
+    return {"obj": read_obj, "ply": read_ply, "off": read_off}.get(ext, read_stl)(path)
 
 
 def weld(corners, rel=1e-7):

@@ -180,6 +180,19 @@ def test_cloud_builds_or_names_the_reason(corpus, built, name, k):
     assert not extra, f"unexpected warnings: {extra}"
 
 
+@pytest.mark.parametrize("name,fmt", [pytest.param(n, f, marks=[pytest.mark.xfail(strict=True, reason=KNOWN_FAILURES[
+    (f"build_{f}", n, 0)])] if (f"build_{f}", n, 0) in KNOWN_FAILURES else [], id=f"{n}-{f}")
+    for n, p in PARTS.items() for f in p["files"] if f in ("ply", "off")])
+def test_ply_and_off_files_build(corpus, name, fmt):
+    """PLY and OFF (issue 17's reading list): the part's .ply / .off copy builds at dx1 like its primary file,
+    with no warning beyond those the manifest allows."""
+    p = PARTS[name]
+    s, msgs = _build(_path(corpus, name, fmt), p, p["dx"][0])
+    assert s.n_particles > 0
+    allowed = "|".join(x for x in (p["expect"][1] if p["expect"][0] == "warns" else "", p["may_warn"]) if x)
+    assert all(allowed and re.search(allowed, m, re.I) for m in msgs), msgs
+
+
 def _exact(X):
     """The issues' harmonic quadratic and its gradient, in coordinates centred on the cloud, scaled by its half-extent."""
     c = X.mean(axis=0)
