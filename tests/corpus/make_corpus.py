@@ -803,11 +803,11 @@ def broken_files(out, rng):
     Vb, Fb = box_mesh((0, 0, 0), (20, 12, 8))
     L = float(np.linalg.norm(np.ptp(Vb, axis=0)))
 
-    def stl(name, V, F, features, expect, **kw):
+    def stl(name, V, F, features, expect, may_warn="", **kw):
         P, _ = noisy_corners(V, F, rng, L, float32=True)
         write_stl_binary(out / f"{name}.stl", P, **kw)
         rows.append(dict(name=name, kernel="numpy", unit="mm", features=features, files={"stl": f"{name}.stl"},
-                         primary=f"{name}.stl", expect=list(expect), broken=True, bodies=1, V=V, F=F))
+                         primary=f"{name}.stl", expect=list(expect), broken=True, bodies=1, V=V, F=F, may_warn=may_warn))
 
     sub = M().Manifold.cube((20, 12, 8)).refine(3)
     Vs, Fs = mf_mesh(sub)
@@ -827,7 +827,7 @@ def broken_files(out, rng):
     stl("broken_one_flipped", Vs, Ff, "box with one triangle wound the wrong way", ("error", r"inconsistent|wound|orientation"))
     stl("inward_wound", Vs, Fs[:, ::-1], "box wound inward everywhere (every normal points in)",
         ("warns", r"inward|flip"))
-    stl("trailing_bytes", Vs, Fs, "binary STL followed by 37 trailing bytes", ("builds", ""), trailing=b"\x00" * 17 + b"exporter trailer\n\x00\x00\x00")
+    stl("trailing_bytes", Vs, Fs, "binary STL followed by 37 trailing bytes", ("builds", ""), may_warn="trailing|bytes", trailing=b"\x00" * 17 + b"exporter trailer\n\x00\x00\x00")
     stl("header_solid", Vs, Fs, "binary STL whose 80-byte header begins with 'solid'", ("builds", ""),
         header=b"solid part exported by a CAD system (binary)")
     # zero-area (repeated corner; collinear corners on an edge) and duplicate triangles
@@ -837,7 +837,7 @@ def broken_files(out, rng):
     extra = np.array([[e0[0], e0[0], e0[1]], [e0[0], len(Vs), e0[1]]])
     Fz = np.concatenate([Fs, extra, Fs[[3, 7, 11]]])
     stl("degenerate_and_duplicate", Vz, Fz, "box with 2 zero-area triangles (a repeated corner; three collinear corners) and 3 duplicated triangles",
-        ("builds", ""))
+        ("builds", ""), may_warn="zero-area|degenerate|duplicate|dropp")
     return rows
 
 
@@ -899,8 +899,7 @@ def generate(out, only=None):
             V, F = r.pop("V"), r.pop("F")
             if only and r["name"] not in only:
                 continue
-            r.update(scale=1e-3, n_triangles=int(len(F)), area=area(V, F) * 1e-6, volume=abs(signed_volume(V, F)) * 1e-9,
-                     may_warn="")
+            r.update(scale=1e-3, n_triangles=int(len(F)), area=area(V, F) * 1e-6, volume=abs(signed_volume(V, F)) * 1e-9)
             r["dx"] = spacings(r["volume"], None)
             rows.append(r)
     for r in rows:
