@@ -23,6 +23,7 @@ failure once fixed and the mark is removed.
 """
 import hashlib
 import json
+import os
 import re
 import sys
 import warnings
@@ -67,7 +68,10 @@ def _cases(test, parts=None, spacings=(0, 1)):
 @pytest.fixture(scope="session")
 def corpus(request, tmp_path_factory):
     """The generated corpus directory, in pytest's cache (.pytest_cache/d/sphheat-corpus/KEY), regenerated when
-    make_corpus.py changes; in a temporary directory when the cache is off (-p no:cacheprovider)."""
+    make_corpus.py changes; in a temporary directory when the cache is off (-p no:cacheprovider); or the
+    directory SPHHEAT_CORPUS_DIR names."""
+    if os.environ.get("SPHHEAT_CORPUS_DIR"):  # a corpus generated beforehand (make_corpus.py --out DIR)
+        return Path(os.environ["SPHHEAT_CORPUS_DIR"])
     key = hashlib.sha256((CORPUS_SRC / "make_corpus.py").read_bytes()).hexdigest()[:16]
     cache = getattr(request.config, "cache", None)
     out = (Path(cache.mkdir("sphheat-corpus")) if cache else tmp_path_factory.mktemp("corpus")) / key
