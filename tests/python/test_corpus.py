@@ -76,6 +76,8 @@ def corpus(request, tmp_path_factory):
     cache = getattr(request.config, "cache", None)
     out = (Path(cache.mkdir("sphheat-corpus")) if cache else tmp_path_factory.mktemp("corpus")) / key
     if not (out / "manifest.json").exists():
+        pytest.importorskip("manifold3d")  # the test extra has both
+        pytest.importorskip("gmsh")
         make_corpus.generate(out)
     return out
 
