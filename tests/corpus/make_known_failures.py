@@ -18,6 +18,7 @@ TESTS = {"test_cloud_builds_or_names_the_reason": "build", "test_patch_test_diri
 
 
 def classify(msg):
+    msg = re.sub(r"\S+\.(?:obj|stl|ply|off)(?::\d+)?: ", "", msg)  # the file's path is not the cause
     rules = [(r"points into the solid", "issue 17: orientation check misfires ('the normal ... points into the solid')"),
              (r"too thin", "issue 17: 'the part is too thin for dx'"),
              (r"no non-negative Laplacian", "issue 18: 'no non-negative Laplacian stencil'"),
