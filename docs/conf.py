@@ -17,7 +17,7 @@ import sphheat_core  # noqa: E402
 
 DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent
-sys.path.insert(0, str(DOCS / "_ext"))  # the gallery's image scraper
+sys.path.insert(0, str(DOCS / "_ext"))  # the gallery's image scraper, KaTeX, the API name list
 sys.path.insert(0, str(ROOT / "examples"))  # the example scripts the gallery runs
 
 project = "sphheat"
@@ -29,7 +29,7 @@ extensions = [
     "myst_parser",
     "sphinx.ext.autodoc",
     "sphinx.ext.napoleon",
-    "sphinx.ext.mathjax",
+    "katex_offline",  # math rendered by KaTeX shipped with the pages (no network needed)
     "sphinx_gallery.gen_gallery",
 ]
 
@@ -39,6 +39,7 @@ exclude_patterns = ["_build", "_ext", "examples", "gallery/*.md5", "gallery/*.py
 myst_enable_extensions = ["dollarmath", "colon_fence"]
 myst_heading_anchors = 3
 nitpicky = False
+html_math_renderer = "katex"
 
 html_theme = "alabaster"
 html_title = f"sphheat {release}"
@@ -51,6 +52,19 @@ autodoc_default_options = {"members": True, "undoc-members": True, "member-order
 napoleon_numpy_docstring = True
 napoleon_google_docstring = False
 napoleon_use_rtype = False
+
+# The API reference lists every public name of the module (docs/_ext/api_names.py).
+import api_names  # noqa: E402
+
+
+def _complete_api_page(app, docname, source):
+    if docname == "api":
+        source[0] = api_names.complete(source[0])
+
+
+def setup(app):
+    app.connect("source-read", _complete_api_page)
+
 
 # Examples gallery: each docs/examples/plot_*.py runs one script of examples/ at a small size and
 # shows the figures it writes (collected by png_scraper.py from the folder it names).
