@@ -2,6 +2,8 @@
 
     python examples/long_runs.py --dx 0.05 --t-end 2 --dt 1e-3 --schemes positive paper
     python examples/long_runs.py --dx 0.025 --t-end 0.5 --dt 2.5e-4 --schemes positive paper
+    python examples/long_runs.py --dx 0.05 --t-end 2 --dt 0 --schemes positive   (dt 0: each scheme's own
+        provable step, gershgorin_dt() for the positive scheme, stable_dt() for the others)
 
 Prints one row per sample time and writes ``long_runs_dx<dx>.csv`` (and a figure with --plot).
 A scheme whose temperatures stop being finite is reported from that time on as 'blown up'.
@@ -24,6 +26,8 @@ def run(scheme: str, dx: float, dt: float, t_end: float, samples: int) -> list[t
     t0 = time.perf_counter()
     s = paper_solver("R", dx=dx, scheme=scheme)
     stable = s.stable_dt()
+    if dt <= 0:
+        dt = s.gershgorin_dt() if scheme == "positive" else stable
     print(f"# {scheme}: {s.n_particles} particles, dx {dx}, dt {dt} (stable limit {stable:.4g}), "
           f"set-up {time.perf_counter() - t0:.1f} s", flush=True)
     rows = []

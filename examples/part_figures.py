@@ -2,7 +2,9 @@
 
 * ``heat_sink``: the finned aluminium heat sink of examples/heat_sink (STL in mm): 24 W enter
   through the base (q = 2e4 W/m^2 on 40 x 30 mm), every other face is cooled by convection
-  (alpha = 100 W/m^2 K, 20 C). k = 200 W/m K.
+  (alpha = 100 W/m^2 K, 20 C). k = 200 W/m K. With the fixed 2h support, as its case file
+  heat_sink.toml (on this part's concave fin roots it keeps the heat balance better than the
+  default compact supports: the script prints the check).
 * ``plate``: a CSG part, a steel plate 80 x 50 x 10 mm with two bores (``Box - Cylinder -
   Cylinder``); hot oil at 120 C flows in the left bore (convection alpha = 500 W/m^2 K), the right
   bore is held at 20 C (a cooled pin), the outside is cooled by air (alpha = 10, 20 C). k = 45.
@@ -10,8 +12,8 @@
   file; 5 W enter through the foot's end face (a 20 x 5 mm pad), the top of the upright is held at
   20 C, the rest is insulated. k = 200.
 
-Each is solved with ``solve_steady(linear_solver="direct")`` on the default (positive scheme,
-compact supports) and drawn with matplotlib from ``s.positions`` and ``s.temperature``: the
+Each is solved with ``solve_steady`` (BiCGSTAB, sparse LU if it stagnates) on the defaults
+(positive scheme, compact supports; the heat sink: fixed supports) and drawn with matplotlib from ``s.positions`` and ``s.temperature``: the
 boundary particles in 3-D, and a section through the part.
 
 Run:  python examples/part_figures.py                      (all three, dx as below; ~1 min)
@@ -36,16 +38,19 @@ from heat_sink.surface_tools import extrude_profile, write_obj  # noqa: E402
 import sphheat_core as sh  # noqa: E402
 
 DX_MM = {"heat_sink": 1.0, "plate": 2.0, "bracket": 1.0}
+HEAT_SINK_SUPPORT = "fixed"
 
 
 def heat_sink(dx_mm: float, folder: Path) -> tuple[sh.Solver, dict]:
     stl = make_heat_sink.write(folder / "heat_sink.stl")
-    s = sh.Solver.from_surface(str(stl), dx=dx_mm * 1e-3, scale=1e-3)
+    s = sh.Solver.from_surface(str(stl), dx=dx_mm * 1e-3, scale=1e-3, support=HEAT_SINK_SUPPORT)
     s.set_material(rho=2700.0, c=900.0, conductivity=200.0)
     s.set_flux("base", q=2.0e4)
     s.set_convection([p for p in s.patch_names if p.startswith("fins")], alpha=100.0, ambient=20.0)
+    # The energy balance at steady state: the 24 W that enter leave by convection, so the convective
+    # faces (8300 mm^2) must average 24 / (100 * 8.3e-3) = 28.9 K above ambient, area-weighted.
     return s, {"title": "heat sink: 24 W in through the base, convection elsewhere", "section": (1, 0.015),
-               "unit": "°C"}
+               "unit": "°C", "check": ("fins", 24.0 / (100.0 * 8.3e-3))}
 
 
 def plate(dx_mm: float, folder: Path) -> tuple[sh.Solver, dict]:
@@ -100,7 +105,8 @@ def draw(s: sh.Solver, info: dict, path: Path) -> None:
     b = boundary
     sc = ax.scatter(x[b, 0], x[b, 1], x[b, 2], c=T[b], s=2, cmap="inferno", vmin=T.min(), vmax=T.max(),
                     depthshade=False)
-    ax.set_box_aspect(np.ptp(x, axis=0))
+    extent = np.ptp(x, axis=0)
+    ax.set_box_aspect(np.maximum(extent, 0.25 * extent.max()))  # a thin plate stays readable
     ax.set_xlabel("x (mm)", fontsize=8)
     ax.set_ylabel("y (mm)", fontsize=8)
     ax.set_zlabel("z (mm)", fontsize=8)
@@ -131,7 +137,10 @@ def run(name: str, dx_mm: float, out: Path) -> dict:
         t0 = time.perf_counter()
         s, info = PARTS[name](dx_mm, Path(tmp))
         t1 = time.perf_counter()
-        rep = s.solve_steady(linear_solver="direct")
+        try:  # BiCGSTAB first (cheap), sparse LU when it stagnates
+            rep = s.solve_steady(linear_solver="bicgstab")
+        except RuntimeError:
+            rep = s.solve_steady(linear_solver="direct")
         t2 = time.perf_counter()
     info["dx"] = dx_mm * 1e-3
     png = out / f"{name}_field.png"
@@ -140,6 +149,12 @@ def run(name: str, dx_mm: float, out: Path) -> dict:
            "setup_s": t1 - t0, "steady_s": t2 - t1, "T_min": float(s.temperature.min()),
            "T_mean": float(s.temperature.mean()), "T_max": float(s.temperature.max()), "residual": rep["residual"],
            "png": str(png)}
+    if "check" in info:
+        group, need = info["check"]
+        idx = np.unique(np.concatenate([s.patch_particles(p) for p in s.patch_names if p.startswith(group)]))
+        row["surface_excess"] = float(s.temperature[idx].mean() - 20.0)
+        print(f"{name}: the {group} particles average {row['surface_excess']:.2f} K above ambient; the energy "
+              f"balance needs {need:.2f} K (area-weighted)")
     print(f"{name}: dx = {dx_mm:g} mm, {row['particles']} particles, {row['patches']} patches, set-up "
           f"{row['setup_s']:.2f} s, steady {row['steady_s']:.2f} s, T {row['T_min']:.2f} .. {row['T_max']:.2f} "
           f"(mean {row['T_mean']:.2f}), residual {row['residual']:.1e} -> {png}")
@@ -147,11 +162,14 @@ def run(name: str, dx_mm: float, out: Path) -> dict:
 
 
 def main(argv=None) -> list[dict]:
+    global HEAT_SINK_SUPPORT
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--parts", nargs="+", default=list(PARTS), choices=list(PARTS))
     ap.add_argument("--dx-mm", type=float, default=None, help="particle spacing in mm (default per part)")
     ap.add_argument("--out", default="part_figures")
+    ap.add_argument("--heat-sink-support", default=HEAT_SINK_SUPPORT, choices=["compact", "fixed"])
     args = ap.parse_args(argv)
+    HEAT_SINK_SUPPORT = args.heat_sink_support
     return [run(p, args.dx_mm or DX_MM[p], Path(args.out)) for p in args.parts]
 
 

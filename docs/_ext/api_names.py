@@ -43,7 +43,7 @@ def public_names() -> list[str]:
 def documented(text: str) -> set[str]:
     """The names a page documents: the targets of its auto* directives, and the members of the
     modules it documents with ``automodule`` and ``:members:``."""
-    names = set(re.findall(r"^\.\. auto\w+:: ([\w.]+)", text, flags=re.M))
+    names = set(re.findall(r"^\.\. (?:auto\w+|py:\w+):: ([\w.]+)", text, flags=re.M))
     for module in re.findall(r"^\.\. automodule:: ([\w.]+)\n(?:   .*\n)*?   :members:", text, flags=re.M):
         obj = resolve(module)
         names.update(f"{module}.{n}" for n in _public(obj))
@@ -64,13 +64,15 @@ def directive(name: str) -> str:
         return f".. autoclass:: {name}\n   :members:\n   :undoc-members:\n"
     if callable(obj):
         return f".. autofunction:: {name}\n"
-    return f".. autodata:: {name}\n   :annotation: = {obj!r}\n"
+    return f".. py:data:: {name}\n   :value: {obj!r}\n"  # autodata would show the type's docstring
 
 
 def missing(text: str) -> list[str]:
-    """The public names the page does not document."""
+    """The public names the page does not document, under that name or another for the same
+    object (``sphheat_core.PROBES`` is ``sphheat_core.paper.PROBES``)."""
     have = documented(text)
-    return [n for n in public_names() if n not in have]
+    same = {id(resolve(n)) for n in have if not isinstance(resolve(n), (int, float, str))}
+    return [n for n in public_names() if n not in have and id(resolve(n)) not in same]
 
 
 def complete(text: str) -> str:
