@@ -45,7 +45,8 @@ html_theme = "alabaster"
 html_title = f"sphheat {release}"
 html_static_path: list[str] = []
 html_theme_options = {"description": "meshless particle solver for transient heat conduction",
-                      "fixed_sidebar": False}
+                      "fixed_sidebar": False, "page_width": "1160px", "sidebar_width": "230px"}
+highlight_language = "none"  # unlabelled blocks are shell commands and program output
 
 # API reference: the binding's docstrings are numpydoc; napoleon turns them into fields.
 autodoc_default_options = {"members": True, "undoc-members": True, "member-order": "bysource"}

@@ -100,7 +100,7 @@ def draw(s: sh.Solver, info: dict, path: Path) -> None:
 
     x, T = 1e3 * s.positions, s.temperature  # mm
     boundary = np.unique(s.boundary_membership[0])
-    fig = plt.figure(figsize=(9.0, 3.6))
+    fig = plt.figure(figsize=(8.0, 3.3))
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     b = boundary
     sc = ax.scatter(x[b, 0], x[b, 1], x[b, 2], c=T[b], s=2, cmap="inferno", vmin=T.min(), vmax=T.max(),
@@ -126,7 +126,7 @@ def draw(s: sh.Solver, info: dict, path: Path) -> None:
     cb.set_label(f"T ({info['unit']})", fontsize=8)
     fig.suptitle(f"{info['title']} (dx = {1e3 * info['dx']:g} mm, {s.n_particles:,} particles)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
