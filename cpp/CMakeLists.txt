@@ -8,6 +8,7 @@ add_library(sphheat STATIC
   src/geometry/csg.cpp
   src/geometry/cloud.cpp
   src/geometry/surface_mesh.cpp
+  src/geometry/bvh.cpp
   src/geometry/mesh_features.cpp
   src/geometry/surface_sampling.cpp
   src/geometry/surface_fill.cpp

@@ -89,6 +89,12 @@ py::dict report_dict(const CloudReport& r) {
     d["boundary_volume_scale"] = r.boundary_volume_scale;
     d["n_triangles"] = r.n_triangles;
     d["n_feature_edges"] = r.n_feature_edges;
+    d["n_zero_area_dropped"] = r.n_zero_area_dropped;
+    d["n_duplicate_dropped"] = r.n_duplicate_dropped;
+    d["n_welded"] = r.n_welded;
+    d["n_shells"] = r.n_shells;
+    d["n_bodies"] = r.n_bodies;
+    d["overlap_volume"] = r.overlap_volume;
     d["warnings"] = r.warnings;
     py::dict stages;
     for (const auto& [name, sec] : r.stage_seconds) stages[py::str(name)] = sec;
@@ -103,8 +109,11 @@ void emit_warnings(const CloudReport& r) {
         if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1) != 0) throw py::error_already_set();
 }
 
-SurfaceCloudOptions surface_options(double feature_angle, double scale, double clearance, int threads) {
+SurfaceCloudOptions surface_options(double feature_angle, double scale, double clearance, int threads, double weld_tolerance = 1e-7,
+                                    const std::string& bodies = "union") {
     SurfaceCloudOptions o;
+    o.weld_tolerance = weld_tolerance;
+    o.bodies = bodies;
     o.feature_angle = feature_angle;
     o.scale = scale;
     o.clearance = clearance;
@@ -144,12 +153,14 @@ PYBIND11_MODULE(_core, m) {
               return py::make_tuple(e.re1, e.re2, e.re2_at);
           }, py::arg("computed"), py::arg("exact"), doc::error_measures);
 
-    m.def("surface_cloud", [](const std::string& path, double dx, double feature_angle, double scale, double clearance, int threads) {
+    m.def("surface_cloud", [](const std::string& path, double dx, double feature_angle, double scale, double clearance, int threads,
+                              double weld_tolerance, const std::string& bodies) {
               CloudReport report;
               std::unique_ptr<ParticleSet> set;
               {
                   py::gil_scoped_release release;
-                  set = std::make_unique<ParticleSet>(read_surface_cloud(path, dx, surface_options(feature_angle, scale, clearance, threads), &report));
+                  set = std::make_unique<ParticleSet>(
+                      read_surface_cloud(path, dx, surface_options(feature_angle, scale, clearance, threads, weld_tolerance, bodies), &report));
               }
               emit_warnings(report);
               py::dict d;
@@ -159,11 +170,13 @@ PYBIND11_MODULE(_core, m) {
               d["boundary_particle"] = set->member_particle();
               d["boundary_patch"] = set->member_patch();
               d["boundary_normal"] = set->member_normal();
+              d["body_ids"] = set->body_ids();
+              d["body_names"] = set->body_names();
               d["report"] = report_dict(report);
               return d;
           },
           py::arg("path"), py::arg("dx"), py::arg("feature_angle") = 30.0, py::arg("scale") = 1.0, py::arg("clearance") = 0.5,
-          py::arg("threads") = 0, doc::surface_cloud);
+          py::arg("threads") = 0, py::kw_only(), py::arg("weld_tolerance") = 1e-7, py::arg("bodies") = "union", doc::surface_cloud);
 
     py::module_ ex = m.def_submodule("exact", doc::exact_module);
     ex.def("convection_roots", &exact::convection_roots, py::arg("biot"), py::arg("count"), doc::convection_roots);
@@ -355,7 +368,8 @@ PYBIND11_MODULE(_core, m) {
              "dx > 0).\n\nParameters\n----------\ndx : float (length)\nvolume : float (length^3)\n\nReturns\n-------\ndict (see Shape.cloud)")
         .def_static("from_surface", [](const std::string& path, double dx, double feature_angle, std::optional<double> h_over_dx, double scale,
                                        double clearance, const std::string& kernel, const std::string& type_ii, int threads,
-                                       const std::string& scheme, double damping, const std::string& support, const std::string& order) {
+                                       const std::string& scheme, double damping, const std::string& support, const std::string& order,
+                                       double weld_tolerance, const std::string& bodies) {
                         SolverOptions o{kernel, type_ii_neighbours_from_string(type_ii), threads, scheme_from_string(scheme), damping,
                                         support_from_string(support)};
                         o.order = particle_ordering_from_string(order);
@@ -364,7 +378,9 @@ PYBIND11_MODULE(_core, m) {
                         {
                             py::gil_scoped_release release;
                             s = std::make_unique<Solver>(Solver::from_surface(path, dx, h_over_dx, o,
-                                                                              surface_options(feature_angle, scale, clearance, threads), &report));
+                                                                              surface_options(feature_angle, scale, clearance, threads,
+                                                                                              weld_tolerance, bodies),
+                                                                              &report));
                         }
                         emit_warnings(report);
                         return std::move(*s);
@@ -372,10 +388,11 @@ PYBIND11_MODULE(_core, m) {
                     py::arg("path"), py::arg("dx"), py::arg("feature_angle") = 30.0, py::arg("h_over_dx") = py::none(),
                     py::arg("scale") = 1.0, py::arg("clearance") = 0.5, py::arg("kernel") = "cubic_spline",
                     py::arg("type_ii") = "known", py::arg("threads") = 0, py::arg("scheme") = "positive",
-                    py::arg("damping") = 0.005, py::arg("support") = "compact", py::arg("order") = "given",
+                    py::arg("damping") = 0.005, py::arg("support") = "compact", py::arg("order") = "given", py::kw_only(),
+                    py::arg("weld_tolerance") = 1e-7, py::arg("bodies") = "union",
                     "Solver on the particle cloud of a closed STL/OBJ surface (see ``surface_cloud`` for the cloud,\n"
                     "its patches and report, and for the errors and warnings); h = h_over_dx dx.\n\n"
-                    "Parameters\n----------\npath, dx, feature_angle, scale, clearance\n    As in ``surface_cloud``.\n"
+                    "Parameters\n----------\npath, dx, feature_angle, scale, clearance, weld_tolerance, bodies\n    As in ``surface_cloud``.\n"
                     "h_over_dx : float, optional\n    Smoothing length over dx; as in ``Solver.box`` (default 1.0 compact, 1.5 fixed).\nkernel, type_ii, threads, scheme, damping, support, order\n    As in ``Solver``.\n\n"
                     "Returns\n-------\nSolver\n\nRaises\n------\nValueError\n    As ``surface_cloud``, or the solver's own checks.")
         .def("set_material", [](Solver& s, const ArrayIn& rho, const ArrayIn& c, const ArrayIn& conductivity) {
@@ -505,6 +522,11 @@ PYBIND11_MODULE(_core, m) {
         .def_property_readonly("positions", [](const Solver& s) { return s.particles().positions(); }, doc::positions)
         .def_property_readonly("volumes", [](const Solver& s) { return s.particles().volumes(); }, doc::volumes)
         .def_property_readonly("patch_names", [](const Solver& s) { return s.particles().patch_names(); }, doc::patch_names)
+        .def_property_readonly("body_ids", [](const Solver& s) {
+                                   const std::vector<int> b = s.particles().body_ids();
+                                   return Eigen::Map<const Eigen::VectorXi>(b.data(), static_cast<Eigen::Index>(b.size())).eval();
+                               }, doc::body_ids)
+        .def_property_readonly("body_names", [](const Solver& s) { return s.particles().body_names(); }, doc::body_names)
         .def_property_readonly("rho", [](const Solver& s) { return s.material().rho; }, doc::rho)
         .def_property_readonly("c", [](const Solver& s) { return s.material().c; }, doc::c)
         .def_property_readonly("conductivity", [](const Solver& s) { return s.material().conductivity; }, doc::conductivity)

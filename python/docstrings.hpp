@@ -933,12 +933,13 @@ ValueError
 RuntimeError
     The solve did not reach `tol`, or the radiation iteration `nonlinear_tol`.)doc";
 
-constexpr const char* surface_cloud = R"doc(Particle cloud of the solid bounded by a closed triangle surface.
+constexpr const char* surface_cloud = R"doc(Particle cloud of the solids bounded by a closed triangle surface.
 
 Parameters
 ----------
 path : str
-    ``.stl`` (binary or ASCII; each ``solid NAME`` block is a group) or ``.obj`` (``g``/``o`` groups).
+    ``.stl`` (binary or ASCII; each ``solid NAME`` block is a group), ``.obj`` (``g``/``o``
+    groups), ``.ply`` (ASCII or binary) or ``.off``; polygons are split into triangles.
 dx : float
     Particle spacing, in the file's length unit times ``scale``.
 feature_angle : float
@@ -949,28 +950,45 @@ clearance : float
     Interior lattice points keep ``clearance * dx`` from the surface.
 threads : int
     Threads of the interior fill (0: default); the cloud does not depend on it.
+weld_tolerance : float, keyword-only
+    Vertices closer than this times the bounding-box diagonal are merged (default 1e-7; 0:
+    bit-equal vertices only).
+bodies : {'union', 'keep'}, keyword-only
+    Shells that intersect or touch are united into one body (``'union'``), or each stays a body
+    of its own (``'keep'``; the overlap goes to the body of lower id).
 
 Returns
 -------
 dict
     ``positions`` (N, 3), ``volumes`` (N,) summing to the enclosed volume, ``patch_names`` (P,),
     ``boundary_particle`` (M,), ``boundary_patch`` (M,), ``boundary_normal`` (M, 3) outward unit
-    normals (the general ``Solver`` constructor's arguments), and ``report``: a dict with
+    normals (the general ``Solver`` constructor's arguments), ``body_ids`` (N,) and
+    ``body_names`` (B,): disjoint shells are separate bodies (patch names then begin with
+    ``bodyK.``), a shell inside another is a cavity of its body. ``report``: a dict with
     ``n_per_patch``, ``n_interior``, ``n_face``, ``n_edge``, ``n_corner``, ``volume``,
     ``exact_volume``, ``volume_error``, ``min_spacing_over_dx``, ``boundary_volume_scale``,
-    ``n_triangles``, ``n_feature_edges``, ``warnings``, ``stage_seconds`` and ``text``.
+    ``n_triangles``, ``n_feature_edges``, ``n_welded``, ``n_zero_area_dropped``,
+    ``n_duplicate_dropped``, ``n_shells``, ``n_bodies``, ``overlap_volume`` (length^3),
+    ``warnings``, ``stage_seconds`` and ``text``.
 
 Raises
 ------
 ValueError
-    Unreadable or malformed file (file and line named), an open, non-manifold or inconsistently
-    wound surface (count of bad edges and one position), zero volume, dx larger than the part, or
-    a part too thin for dx (the two particles named).
+    Unreadable, malformed or truncated file (file and line or record named), an open,
+    non-manifold or inconsistently wound surface (count of bad edges, up to three with their
+    positions and triangles), a shell that intersects itself (two crossing triangles named),
+    zero volume, dx larger than the part, a part too thin for dx or two bodies closer than
+    0.3 dx (the two particles named), or an unknown ``bodies``.
 
 Warns
 -----
 UserWarning
-    A surface wound inward is flipped to face outward.)doc";
+    A shell wound the wrong way is flipped (outward for a solid, inward for a cavity); shells
+    that intersect or touch are united (or kept apart), with the overlap volume.)doc";
+
+constexpr const char* body_ids = R"doc((N,) int array: the body of each particle (index into ``body_names``; all 0 for one solid).)doc";
+
+constexpr const char* body_names = R"doc(list of str: the names of the bodies, ``body1``, ``body2``, ... (one for a single solid).)doc";
 
 constexpr const char* triad_bandwidth = R"doc(Memory bandwidth of the STREAM triad ``a = b + s c`` (median of ``repeats`` passes).
 

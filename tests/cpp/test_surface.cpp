@@ -4,9 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <random>
+#include <set>
 #include <stdexcept>
 
+#include "sphheat/geometry/bvh.hpp"
 #include "sphheat/geometry/mesh_features.hpp"
 #include "sphheat/geometry/surface_cloud.hpp"
 #include "sphheat/geometry/surface_fill.hpp"
@@ -85,4 +88,135 @@ TEST(Surface, OpenAndInwardSurfaces) {
     check_and_orient(inward, warnings);
     ASSERT_EQ(warnings.size(), 1u);
     EXPECT_NEAR(signed_volume(inward), 1.0, 1e-14);
+}
+
+namespace {
+
+// Corners of several cubes [lo_k, hi_k]^3, one after the other; `flip` winds cube k inward.
+SurfaceMesh cubes_mesh(const std::vector<std::array<double, 2>>& cubes, const std::vector<bool>& flip = {}) {
+    Points all(static_cast<Eigen::Index>(36 * cubes.size()), 3);
+    for (size_t k = 0; k < cubes.size(); ++k) {
+        Points c = cube_corners(cubes[k][0], cubes[k][1]);
+        if (k < flip.size() && flip[k])
+            for (int t = 0; t < 12; ++t) c.row(3 * t + 1).swap(c.row(3 * t + 2));
+        all.middleRows(static_cast<Eigen::Index>(36 * k), 36) = c;
+    }
+    return make_surface_mesh(all, std::vector<int>(12 * cubes.size(), 0), {"surface"}, "cubes");
+}
+
+}  // namespace
+
+TEST(Surface, WeldMergesWithinTheToleranceOnly) {
+    // Each corner of a unit cube moved by a different offset; 8 vertices survive when the offsets
+    // are below the tolerance (1e-7 of the diagonal sqrt(3)), 36 distinct points when above.
+    for (const double offset : {1e-12, 1e-3}) {
+        Points c = cube_corners(0.0, 1.0);
+        for (Eigen::Index r = 0; r < c.rows(); ++r) c(r, 0) += offset * static_cast<double>(r % 3);
+        const SurfaceMesh m = make_surface_mesh(c, std::vector<int>(12, 0), {"cube"}, "cube");
+        if (offset < 1e-7) {
+            EXPECT_EQ(m.vertices.rows(), 8);
+            EXPECT_EQ(m.n_triangles(), 12);
+            EXPECT_GT(m.n_welded, 0);
+        } else {
+            EXPECT_GT(m.vertices.rows(), 8);
+            std::vector<std::string> w;
+            EXPECT_THROW(check_and_orient(const_cast<SurfaceMesh&>(m), w), std::invalid_argument);
+        }
+    }
+}
+
+TEST(Surface, RepeatedAndZeroAreaTrianglesAreCounted) {
+    Points c = cube_corners(0.0, 1.0);
+    Points more(36 + 6, 3);
+    more.topRows(36) = c;
+    more.middleRows(36, 3) = c.topRows(3);                            // a repeat, same sense
+    more.row(39) = c.row(0), more.row(40) = c.row(0), more.row(41) = c.row(1);  // zero area
+    const SurfaceMesh m = make_surface_mesh(more, std::vector<int>(14, 0), {"cube"}, "cube");
+    EXPECT_EQ(m.n_triangles(), 12);
+    EXPECT_EQ(m.n_duplicate_dropped, 1);
+    EXPECT_EQ(m.n_zero_area_dropped, 1);
+}
+
+TEST(Surface, TriangleIntersectionCases) {
+    const Eigen::Vector3d a0(0, 0, 0), a1(1, 0, 0), a2(0, 1, 0);
+    // Pierces the first triangle.
+    EXPECT_TRUE(triangles_intersect(a0, a1, a2, {0.2, 0.2, -1}, {0.2, 0.2, 1}, {0.3, 0.25, 1}));
+    // Above it, no contact.
+    EXPECT_FALSE(triangles_intersect(a0, a1, a2, {0.2, 0.2, 0.1}, {0.2, 0.3, 1}, {0.3, 0.25, 1}));
+    // Beside it in its plane, and overlapping in its plane.
+    EXPECT_FALSE(triangles_intersect(a0, a1, a2, {1, 1, 0}, {2, 1, 0}, {1, 2, 0}));
+    EXPECT_TRUE(triangles_intersect(a0, a1, a2, {0.1, 0.1, 0}, {2, 0.1, 0}, {0.1, 2, 0}));
+    // Crossing like two links of a chain: neither's vertices on the other, sides pierce.
+    EXPECT_TRUE(triangles_intersect(a0, a1, a2, {0.25, -0.5, -0.5}, {0.25, 0.5, 0.5}, {0.25, -0.5, 0.5}));
+}
+
+TEST(Surface, NestedCubeIsACavityAndDisjointCubesAreBodies) {
+    std::vector<std::string> w;
+    // Outer [0, 3], inner [1, 2] written outward: the inner one is a cavity and gets flipped.
+    SurfaceMesh nested = cubes_mesh({{0.0, 3.0}, {1.0, 2.0}});
+    MeshShells s;
+    check_and_orient(nested, w, &s);
+    ASSERT_EQ(s.volume.size(), 2u);
+    EXPECT_EQ(s.depth[0], 0);
+    EXPECT_EQ(s.depth[1], 1);
+    EXPECT_EQ(s.parent[1], 0);
+    EXPECT_EQ(s.n_bodies, 1);
+    EXPECT_NEAR(signed_volume(nested), 27.0 - 1.0, 1e-12);  // exact: 3^3 - 1^3
+    ASSERT_EQ(w.size(), 1u);
+    EXPECT_NE(w[0].find("cavity"), std::string::npos);
+    // Two cubes apart, one wound inward: two bodies, the second flipped.
+    w.clear();
+    SurfaceMesh apart = cubes_mesh({{0.0, 1.0}, {2.0, 3.0}}, {false, true});
+    check_and_orient(apart, w, &s);
+    EXPECT_EQ(s.n_bodies, 2);
+    EXPECT_TRUE(s.overlapping.empty());
+    EXPECT_NEAR(signed_volume(apart), 2.0, 1e-12);
+    ASSERT_EQ(w.size(), 1u);
+    // Two overlapping cubes: one body, recorded as overlapping; two with "keep".
+    SurfaceMesh over = cubes_mesh({{0.0, 1.0}, {0.5, 1.5}});
+    check_and_orient(over, w, &s);
+    EXPECT_EQ(s.n_bodies, 1);
+    ASSERT_EQ(s.overlapping.size(), 1u);
+    SurfaceMesh over_keep = cubes_mesh({{0.0, 1.0}, {0.5, 1.5}});
+    check_and_orient(over_keep, w, &s, true);
+    EXPECT_EQ(s.n_bodies, 2);
+}
+
+TEST(Surface, SelfIntersectingShellIsRefused) {
+    // A cube whose top face is pushed through its bottom: vertex 7 of the cube (1, 1, 1) moved to
+    // (0.9, 0.9, -0.5), below the bottom face z = 0. The surface is still closed and manifold.
+    Points c = cube_corners(0.0, 1.0);
+    for (Eigen::Index r = 0; r < c.rows(); ++r)
+        if (c(r, 0) == 1.0 && c(r, 1) == 1.0 && c(r, 2) == 1.0) c.row(r) << 0.9, 0.9, -0.5;
+    SurfaceMesh m = make_surface_mesh(c, std::vector<int>(12, 0), {"cube"}, "dented");
+    std::vector<std::string> w;
+    try {
+        check_and_orient(m, w);
+        FAIL() << "expected the self-intersection error";
+    } catch (const std::invalid_argument& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("intersects itself"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("triangle "), std::string::npos) << msg;
+    }
+}
+
+TEST(Surface, BvhPairsMatchBruteForce) {
+    // Pairs of overlapping triangle boxes from the tree against all pairs, on 3 cubes.
+    const SurfaceMesh m = cubes_mesh({{0.0, 1.0}, {0.5, 1.5}, {3.0, 4.0}});
+    const TriangleBvh tree(m);
+    std::set<std::pair<int, int>> got, want;
+    tree.overlapping_pairs(0.0, [&](int s, int t) { got.insert({s, t}); });
+    for (int s = 0; s < m.n_triangles(); ++s)
+        for (int t = s + 1; t < m.n_triangles(); ++t) {
+            Eigen::Vector3d slo = m.vertices.row(m.triangles(s, 0)).transpose(), shi = slo, tlo = m.vertices.row(m.triangles(t, 0)).transpose(), thi = tlo;
+            for (int k = 1; k < 3; ++k) {
+                slo = slo.cwiseMin(m.vertices.row(m.triangles(s, k)).transpose()), shi = shi.cwiseMax(m.vertices.row(m.triangles(s, k)).transpose());
+                tlo = tlo.cwiseMin(m.vertices.row(m.triangles(t, k)).transpose()), thi = thi.cwiseMax(m.vertices.row(m.triangles(t, k)).transpose());
+            }
+            if ((slo.array() <= thi.array()).all() && (tlo.array() <= shi.array()).all()) want.insert({s, t});
+        }
+    EXPECT_EQ(got, want);
+    // Ray parity: inside the first cube, outside all.
+    EXPECT_EQ(tree.ray_crossings({0.25, 0.25, 0.25}, Eigen::Vector3d(0.5772, 0.3183, 0.7606).normalized()) % 2, 1);
+    EXPECT_EQ(tree.ray_crossings({2.5, 2.5, 2.5}, Eigen::Vector3d(0.5772, 0.3183, 0.7606).normalized()) % 2, 0);
 }

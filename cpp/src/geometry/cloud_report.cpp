@@ -105,6 +105,13 @@ std::string CloudReport::to_string() const {
       << n_corner << ")";
     if (n_triangles > 0) s << " from " << n_triangles << " triangles, " << n_feature_edges << " feature edges";
     s << "\n";
+    if (n_triangles > 0) {
+        s << "surface: " << n_shells << (n_shells == 1 ? " shell, " : " shells, ") << n_bodies << (n_bodies == 1 ? " body" : " bodies")
+          << "; " << n_welded << " vertices welded, " << n_zero_area_dropped << " zero-area and " << n_duplicate_dropped
+          << " repeated triangles dropped";
+        if (overlap_volume > 0.0) s << "; overlap volume " << format_number(overlap_volume, 4);
+        s << "\n";
+    }
     if (exact_volume > 0.0) {
         std::snprintf(buf, sizeof buf, "volume %.10g against %.10g (%s), relative error %.3g; boundary volume scale %.4g\n", volume,
                       exact_volume, volume_exact ? "exact" : "integrated", volume_error, boundary_volume_scale);

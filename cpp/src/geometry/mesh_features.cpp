@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
+#include "sphheat/geometry/bvh.hpp"
 #include "sphheat/geometry/particles.hpp"
 
 namespace sphheat {
@@ -16,17 +18,50 @@ constexpr double pi = 3.14159265358979323846;
 
 Eigen::Vector3d vtx(const SurfaceMesh& m, int v) { return m.vertices.row(v).transpose(); }
 
-std::string bad_edges(const SurfaceMesh& m, size_t count, const char* what, int a, int b, const char* advice) {
+std::string triangle_at(const SurfaceMesh& m, int t) {
+    const int f = m.source_face.empty() ? t : m.source_face[static_cast<size_t>(t)];
+    const Eigen::Vector3d c = (vtx(m, m.triangles(t, 0)) + vtx(m, m.triangles(t, 1)) + vtx(m, m.triangles(t, 2))) / 3.0;
+    return "triangle " + std::to_string(f) + " (centroid " + format_point(c) + ")";
+}
+
+struct BadEdge {
+    int a, b;
+    std::vector<int> tris;
+};
+
+std::string bad_edges(const SurfaceMesh& m, size_t count, const char* what, const std::vector<BadEdge>& examples, const char* advice) {
     std::ostringstream s;
-    s << m.source << ": " << count << (count == 1 ? " edge is " : " edges are ") << what << ", e.g. the edge from "
-      << format_point(vtx(m, a)) << " to " << format_point(vtx(m, b)) << " (midpoint " << format_point(0.5 * (vtx(m, a) + vtx(m, b)))
-      << "); " << advice;
+    s << m.source << ": " << count << (count == 1 ? " edge is " : " edges are ") << what << ": ";
+    for (size_t q = 0; q < examples.size(); ++q) {
+        const BadEdge& e = examples[q];
+        s << (q ? "; " : "") << "the edge from " << format_point(vtx(m, e.a)) << " to " << format_point(vtx(m, e.b)) << " (midpoint "
+          << format_point(0.5 * (vtx(m, e.a) + vtx(m, e.b))) << ") of ";
+        for (size_t k = 0; k < e.tris.size(); ++k) {
+            const int f = m.source_face.empty() ? e.tris[k] : m.source_face[static_cast<size_t>(e.tris[k])];
+            s << (k ? (k + 1 == e.tris.size() ? " and " : ", ") : (e.tris.size() == 1 ? "triangle " : "triangles ")) << f;
+        }
+    }
+    if (count > examples.size()) s << "; ...";
+    s << " (triangles numbered from 0 in the file's order); " << advice;
     return s.str();
 }
 
+int find_root(std::vector<int>& up, int x) {
+    while (up[static_cast<size_t>(x)] != x) x = up[static_cast<size_t>(x)] = up[static_cast<size_t>(up[static_cast<size_t>(x)])];
+    return x;
+}
+void unite(std::vector<int>& up, int x, int y) {
+    x = find_root(up, x), y = find_root(up, y);
+    if (x != y) up[static_cast<size_t>(std::max(x, y))] = std::min(x, y);
+}
+
+// A ray direction with no zero component and no simple ratio, so that rays from vertices of
+// lattice-aligned parts miss edges.
+const Eigen::Vector3d kRay = Eigen::Vector3d(0.5772156649, 0.3183098862, 0.7606389596).normalized();
+
 }  // namespace
 
-MeshEdges check_and_orient(SurfaceMesh& mesh, std::vector<std::string>& warnings) {
+MeshEdges mesh_edges(const SurfaceMesh& mesh) {
     const int nt = mesh.n_triangles();
     // Half-edges sorted by their undirected key; equal keys are the triangles sharing an edge.
     struct Half {
@@ -46,17 +81,26 @@ MeshEdges check_and_orient(SurfaceMesh& mesh, std::vector<std::string>& warnings
     MeshEdges e;
     e.triangle_edge.resize(nt, 3);
     size_t open = 0, nonmanifold = 0, flipped = 0;
-    std::array<int, 2> open_at{}, nonmanifold_at{}, flipped_at{};
+    std::vector<BadEdge> open_at, nonmanifold_at, flipped_at;
     for (size_t i = 0; i < half.size();) {
         size_t j = i;
         while (j < half.size() && half[j].key == half[i].key) ++j;
         const int a = static_cast<int>(half[i].key >> 32), b = static_cast<int>(half[i].key & 0xffffffffULL);
+        auto example = [&](std::vector<BadEdge>& list) {
+            if (list.size() >= 3) return;
+            BadEdge be{a, b, {}};
+            for (size_t q = i; q < j; ++q) be.tris.push_back(half[q].tri);
+            list.push_back(be);
+        };
         if (j - i == 1) {
-            if (open++ == 0) open_at = {a, b};
+            ++open;
+            example(open_at);
         } else if (j - i > 2) {
-            if (nonmanifold++ == 0) nonmanifold_at = {a, b};
+            ++nonmanifold;
+            example(nonmanifold_at);
         } else if (half[i].forward == half[i + 1].forward) {
-            if (flipped++ == 0) flipped_at = {a, b};
+            ++flipped;
+            example(flipped_at);
         } else {
             const int id = static_cast<int>(e.vertex.size());
             e.vertex.push_back({a, b});
@@ -66,30 +110,166 @@ MeshEdges check_and_orient(SurfaceMesh& mesh, std::vector<std::string>& warnings
         }
         i = j;
     }
-    if (open) throw std::invalid_argument(bad_edges(mesh, open, "on one triangle only (the surface is open)", open_at[0], open_at[1],
+    if (open) throw std::invalid_argument(bad_edges(mesh, open, "on one triangle only (the surface is open)", open_at,
                                                     "close the surface: a solid needs every edge shared by two triangles"));
     if (nonmanifold)
-        throw std::invalid_argument(bad_edges(mesh, nonmanifold, "shared by more than two triangles (non-manifold)", nonmanifold_at[0],
-                                              nonmanifold_at[1], "separate the touching parts or merge them into one solid"));
+        throw std::invalid_argument(bad_edges(mesh, nonmanifold, "shared by more than two triangles (non-manifold)", nonmanifold_at,
+                                              "separate the touching parts or merge them into one solid"));
     if (flipped)
         throw std::invalid_argument(bad_edges(mesh, flipped, "between triangles wound in opposite senses (inconsistent orientation)",
-                                              flipped_at[0], flipped_at[1], "re-wind the triangles consistently"));
-    const Eigen::Vector3d lo = mesh.vertices.colwise().minCoeff().transpose(), hi = mesh.vertices.colwise().maxCoeff().transpose();
-    const double box = (hi - lo).prod();
-    const double v = signed_volume(mesh);
-    if (!(std::abs(v) > 1e-12 * box)) {
-        std::ostringstream s;
-        s << mesh.source << ": the surface encloses no volume (" << v << " against a bounding box of " << box << ")";
-        throw std::invalid_argument(s.str());
+                                              flipped_at, "re-wind the triangles consistently"));
+    return e;
+}
+
+MeshEdges check_and_orient(SurfaceMesh& mesh, std::vector<std::string>& warnings, MeshShells* out, bool keep_bodies) {
+    MeshEdges e = mesh_edges(mesh);
+    const int nt = mesh.n_triangles();
+    // Shells: components across the (manifold) edges.
+    std::vector<int> up(static_cast<size_t>(nt));
+    for (int t = 0; t < nt; ++t) up[static_cast<size_t>(t)] = t;
+    for (const auto& f : e.face) unite(up, f[0], f[1]);
+    MeshShells sh;
+    sh.triangle_shell.assign(static_cast<size_t>(nt), -1);
+    std::vector<int> root_shell(static_cast<size_t>(nt), -1), first_tri;
+    for (int t = 0; t < nt; ++t) {
+        int& s = root_shell[static_cast<size_t>(find_root(up, t))];
+        if (s < 0) {
+            s = static_cast<int>(first_tri.size());
+            first_tri.push_back(t);
+        }
+        sh.triangle_shell[static_cast<size_t>(t)] = s;
     }
-    if (v < 0.0) {
-        for (int t = 0; t < nt; ++t) std::swap(mesh.triangles(t, 1), mesh.triangles(t, 2));
-        // Side k ran from corner k to k+1; after the swap sides 0 and 2 exchange their edges.
-        for (int t = 0; t < nt; ++t) std::swap(e.triangle_edge(t, 0), e.triangle_edge(t, 2));
-        std::ostringstream s;
-        s << mesh.source << ": the triangles are wound inward (enclosed volume " << v << " < 0); flipped them to face outward";
-        warnings.push_back(s.str());
+    const int ns = static_cast<int>(first_tri.size());
+    std::vector<std::vector<int>> shell_tris(static_cast<size_t>(ns));
+    for (int t = 0; t < nt; ++t) shell_tris[static_cast<size_t>(sh.triangle_shell[static_cast<size_t>(t)])].push_back(t);
+    // Intersections: pairs of triangles that share no vertex and meet.
+    std::vector<int> overlap_up(static_cast<size_t>(ns));
+    for (int s = 0; s < ns; ++s) overlap_up[static_cast<size_t>(s)] = s;
+    {
+        const TriangleBvh all(mesh);
+        long self_count = 0;
+        int self_a = -1, self_b = -1;
+        std::vector<std::uint64_t> pairs;
+        all.overlapping_pairs(0.0, [&](int s, int t) {
+            for (int i = 0; i < 3; ++i)
+                for (int j = 0; j < 3; ++j)
+                    if (mesh.triangles(s, i) == mesh.triangles(t, j)) return;
+            if (!triangles_intersect(vtx(mesh, mesh.triangles(s, 0)), vtx(mesh, mesh.triangles(s, 1)), vtx(mesh, mesh.triangles(s, 2)),
+                                     vtx(mesh, mesh.triangles(t, 0)), vtx(mesh, mesh.triangles(t, 1)), vtx(mesh, mesh.triangles(t, 2))))
+                return;
+            const int a = sh.triangle_shell[static_cast<size_t>(s)], b = sh.triangle_shell[static_cast<size_t>(t)];
+            if (a == b) {
+                if (self_count++ == 0) self_a = s, self_b = t;
+            } else {
+                pairs.push_back(static_cast<std::uint64_t>(std::min(a, b)) << 32 | static_cast<std::uint64_t>(std::max(a, b)));
+            }
+        });
+        if (self_count) {
+            std::ostringstream m;
+            m << mesh.source << ": the surface intersects itself: " << triangle_at(mesh, self_a) << " crosses " << triangle_at(mesh, self_b)
+              << " of the same shell";
+            if (self_count > 1) m << " (" << self_count << " crossing pairs of triangles in all)";
+            m << "; repair the mesh so that its triangles meet only at shared edges";
+            throw std::invalid_argument(m.str());
+        }
+        std::sort(pairs.begin(), pairs.end());
+        pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+        for (std::uint64_t p : pairs) {
+            const int a = static_cast<int>(p >> 32), b = static_cast<int>(p & 0xffffffffULL);
+            sh.overlapping.push_back({a, b});
+            unite(overlap_up, a, b);
+        }
     }
+    // Volumes and boxes per shell.
+    std::vector<double> vol(static_cast<size_t>(ns), 0.0);
+    std::vector<Eigen::Vector3d> blo(static_cast<size_t>(ns), Eigen::Vector3d::Constant(1e300)),
+        bhi(static_cast<size_t>(ns), Eigen::Vector3d::Constant(-1e300));
+    for (int t = 0; t < nt; ++t) {
+        const int s = sh.triangle_shell[static_cast<size_t>(t)];
+        const Eigen::Vector3d a = vtx(mesh, mesh.triangles(t, 0)), b = vtx(mesh, mesh.triangles(t, 1)), c = vtx(mesh, mesh.triangles(t, 2));
+        vol[static_cast<size_t>(s)] += a.dot(b.cross(c)) / 6.0;
+        for (const Eigen::Vector3d* p : {&a, &b, &c}) {
+            blo[static_cast<size_t>(s)] = blo[static_cast<size_t>(s)].cwiseMin(*p);
+            bhi[static_cast<size_t>(s)] = bhi[static_cast<size_t>(s)].cwiseMax(*p);
+        }
+    }
+    for (int s = 0; s < ns; ++s) {
+        const double box = (bhi[static_cast<size_t>(s)] - blo[static_cast<size_t>(s)]).prod();
+        if (!(std::abs(vol[static_cast<size_t>(s)]) > 1e-12 * box)) {
+            std::ostringstream m;
+            m << mesh.source << ": the surface " << (ns > 1 ? "shell of " + triangle_at(mesh, first_tri[static_cast<size_t>(s)]) + " " : "")
+              << "encloses no volume (" << vol[static_cast<size_t>(s)] << " against a bounding box of " << box << ")";
+            throw std::invalid_argument(m.str());
+        }
+    }
+    // Nesting: shell s is inside shell q when one of its vertices is (ray parity); pairs that
+    // intersect are not nested.
+    sh.depth.assign(static_cast<size_t>(ns), 0);
+    sh.parent.assign(static_cast<size_t>(ns), -1);
+    if (ns > 1) {
+        std::vector<std::unique_ptr<TriangleBvh>> tree(static_cast<size_t>(ns));
+        std::vector<std::vector<int>> inside(static_cast<size_t>(ns));
+        for (int q = 0; q < ns; ++q) {
+            for (int s = 0; s < ns; ++s) {
+                if (s == q || find_root(overlap_up, s) == find_root(overlap_up, q)) continue;
+                bool in_box = true;
+                for (int a = 0; a < 3; ++a)
+                    in_box = in_box && blo[static_cast<size_t>(s)][a] >= blo[static_cast<size_t>(q)][a] &&
+                             bhi[static_cast<size_t>(s)][a] <= bhi[static_cast<size_t>(q)][a];
+                if (!in_box) continue;
+                if (!tree[static_cast<size_t>(q)]) tree[static_cast<size_t>(q)] = std::make_unique<TriangleBvh>(mesh, shell_tris[static_cast<size_t>(q)]);
+                const Eigen::Vector3d p = vtx(mesh, mesh.triangles(first_tri[static_cast<size_t>(s)], 0));
+                if (tree[static_cast<size_t>(q)]->ray_crossings(p, kRay) % 2 == 1) inside[static_cast<size_t>(s)].push_back(q);
+            }
+        }
+        for (int s = 0; s < ns; ++s) {
+            sh.depth[static_cast<size_t>(s)] = static_cast<int>(inside[static_cast<size_t>(s)].size());
+            for (int q : inside[static_cast<size_t>(s)])
+                if (sh.parent[static_cast<size_t>(s)] < 0 || std::abs(vol[static_cast<size_t>(q)]) < std::abs(vol[static_cast<size_t>(sh.parent[static_cast<size_t>(s)])]))
+                    sh.parent[static_cast<size_t>(s)] = q;
+        }
+    }
+    // Orientation: outward for solids, inward for cavities.
+    for (int s = 0; s < ns; ++s) {
+        const bool cavity = sh.depth[static_cast<size_t>(s)] % 2 == 1;
+        const double v = vol[static_cast<size_t>(s)];
+        if ((v > 0.0) != cavity) continue;
+        for (int t : shell_tris[static_cast<size_t>(s)]) {
+            std::swap(mesh.triangles(t, 1), mesh.triangles(t, 2));
+            // Side k ran from corner k to k+1; after the swap sides 0 and 2 exchange their edges.
+            std::swap(e.triangle_edge(t, 0), e.triangle_edge(t, 2));
+        }
+        vol[static_cast<size_t>(s)] = -v;
+        std::ostringstream m;
+        if (ns == 1) {
+            m << mesh.source << ": the triangles are wound inward (enclosed volume " << v << " < 0); flipped them to face outward";
+        } else if (!cavity) {
+            m << mesh.source << ": the shell of " << triangle_at(mesh, first_tri[static_cast<size_t>(s)]) << " is wound inward (enclosed volume "
+              << v << " < 0); flipped it to face outward";
+        } else {
+            m << mesh.source << ": the shell of " << triangle_at(mesh, first_tri[static_cast<size_t>(s)]) << " is a cavity inside the shell of "
+              << triangle_at(mesh, first_tri[static_cast<size_t>(sh.parent[static_cast<size_t>(s)])]) << " but was wound outward (volume " << v
+              << " > 0); flipped it to face into the cavity, out of the solid";
+        }
+        warnings.push_back(m.str());
+    }
+    // Bodies: each solid shell (even depth) with the shells it overlaps (unless kept apart); a
+    // cavity joins its parent's body.
+    std::vector<int> body_up(static_cast<size_t>(ns));
+    for (int s = 0; s < ns; ++s) body_up[static_cast<size_t>(s)] = s;
+    if (!keep_bodies)
+        for (const auto& p : sh.overlapping) unite(body_up, p[0], p[1]);
+    for (int s = 0; s < ns; ++s)
+        if (sh.depth[static_cast<size_t>(s)] % 2 == 1 && sh.parent[static_cast<size_t>(s)] >= 0) unite(body_up, s, sh.parent[static_cast<size_t>(s)]);
+    sh.body.assign(static_cast<size_t>(ns), -1);
+    std::vector<int> root_body(static_cast<size_t>(ns), -1);
+    for (int s = 0; s < ns; ++s) {
+        int& b = root_body[static_cast<size_t>(find_root(body_up, s))];
+        if (b < 0) b = sh.n_bodies++;
+        sh.body[static_cast<size_t>(s)] = b;
+    }
+    sh.volume = vol;
+    if (out) *out = std::move(sh);
     return e;
 }
 

@@ -125,6 +125,26 @@ std::vector<int> ParticleSet::member_particle() const {
     return out;
 }
 
+void ParticleSet::set_bodies(std::vector<int> ids, std::vector<std::string> names) {
+    if (static_cast<int>(ids.size()) != size())
+        throw std::invalid_argument("set_bodies: " + std::to_string(ids.size()) + " body ids for " + std::to_string(size()) + " particles");
+    for (size_t b = 0; b < names.size(); ++b) {
+        if (names[b].empty()) throw std::invalid_argument("set_bodies: body " + std::to_string(b) + " has an empty name");
+        for (size_t c = 0; c < b; ++c)
+            if (names[c] == names[b]) throw std::invalid_argument("set_bodies: the body name '" + names[b] + "' is repeated");
+    }
+    for (size_t i = 0; i < ids.size(); ++i)
+        if (ids[i] < 0 || ids[i] >= static_cast<int>(names.size()))
+            throw std::invalid_argument("set_bodies: particle " + std::to_string(i) + " has body " + std::to_string(ids[i]) + ", outside [0, " +
+                                        std::to_string(names.size()) + ")");
+    body_ = std::move(ids);
+    body_names_ = std::move(names);
+}
+
+std::vector<int> ParticleSet::body_ids() const { return body_.empty() ? std::vector<int>(static_cast<size_t>(size()), 0) : body_; }
+
+std::vector<std::string> ParticleSet::body_names() const { return body_names_.empty() ? std::vector<std::string>{"body1"} : body_names_; }
+
 ParticleSet ParticleSet::subset(const std::vector<int>& ids) const {
     const int n = size();
     if (ids.empty()) throw std::invalid_argument("subset: the list of particles is empty");
@@ -149,6 +169,11 @@ ParticleSet ParticleSet::subset(const std::vector<int>& ids) const {
     out.member_patch_.resize(m);
     out.member_normal_.resize(static_cast<Eigen::Index>(m), 3);
     out.source_.resize(ids.size());
+    out.body_names_ = body_names_;
+    if (!body_.empty()) {
+        out.body_.resize(ids.size());
+        for (size_t q = 0; q < ids.size(); ++q) out.body_[q] = body_[static_cast<size_t>(ids[q])];
+    }
     int at = 0;
     for (size_t q = 0; q < ids.size(); ++q) {
         const int i = ids[q];

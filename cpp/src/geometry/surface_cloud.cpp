@@ -1,15 +1,67 @@
 #include "sphheat/geometry/surface_cloud.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
+#include <unordered_set>
 
+#include "sphheat/geometry/bvh.hpp"
 #include "sphheat/geometry/mesh_features.hpp"
 #include "sphheat/geometry/surface_fill.hpp"
 #include "sphheat/geometry/surface_sampling.hpp"
 
 namespace sphheat {
+
+namespace {
+
+// The triangles `tris` of `mesh` as a mesh of their own (vertices renumbered in order of use).
+SurfaceMesh sub_mesh(const SurfaceMesh& mesh, const std::vector<int>& tris) {
+    SurfaceMesh m;
+    m.source = mesh.source;
+    m.group_names = mesh.group_names;
+    std::vector<int> map(static_cast<size_t>(mesh.vertices.rows()), -1);
+    std::vector<int> used;
+    m.triangles.resize(static_cast<Eigen::Index>(tris.size()), 3);
+    for (size_t q = 0; q < tris.size(); ++q) {
+        const int t = tris[q];
+        for (int k = 0; k < 3; ++k) {
+            int& id = map[static_cast<size_t>(mesh.triangles(t, k))];
+            if (id < 0) {
+                id = static_cast<int>(used.size());
+                used.push_back(mesh.triangles(t, k));
+            }
+            m.triangles(static_cast<Eigen::Index>(q), k) = id;
+        }
+        m.group.push_back(mesh.group[static_cast<size_t>(t)]);
+        m.source_face.push_back(mesh.source_face.empty() ? t : mesh.source_face[static_cast<size_t>(t)]);
+    }
+    m.vertices.resize(static_cast<Eigen::Index>(used.size()), 3);
+    for (size_t v = 0; v < used.size(); ++v) m.vertices.row(static_cast<Eigen::Index>(v)) = mesh.vertices.row(used[v]);
+    return m;
+}
+
+// A lattice node's integer key (origin-relative, in units of the spacing h).
+struct NodeKey {
+    long i, j, k;
+    bool operator==(const NodeKey& o) const { return i == o.i && j == o.j && k == o.k; }
+};
+struct NodeKeyHash {
+    size_t operator()(const NodeKey& n) const {
+        return static_cast<size_t>(n.i * 73856093L ^ n.j * 19349663L ^ n.k * 83492791L);
+    }
+};
+NodeKey node_key(const Eigen::Vector3d& p, const Eigen::Vector3d& origin, double h) {
+    return {std::lround((p[0] - origin[0]) / h), std::lround((p[1] - origin[1]) / h), std::lround((p[2] - origin[2]) / h)};
+}
+
+const Eigen::Vector3d kRay = Eigen::Vector3d(0.5772156649, 0.3183098862, 0.7606389596).normalized();
+
+}  // namespace
 
 ParticleSet make_surface_cloud(SurfaceMesh mesh, double dx, const SurfaceCloudOptions& options, CloudReport* report) {
     using clock = std::chrono::steady_clock;
@@ -27,7 +79,12 @@ ParticleSet make_surface_cloud(SurfaceMesh mesh, double dx, const SurfaceCloudOp
         s << mesh.source << ": dx = " << dx << " must be finite and positive";
         throw std::invalid_argument(s.str());
     }
-    const MeshEdges edges = check_and_orient(mesh, r.warnings);
+    if (options.bodies != "union" && options.bodies != "keep")
+        throw std::invalid_argument(mesh.source + ": bodies = \"" + options.bodies + "\"; expected \"union\" or \"keep\"");
+    for (const auto& w : mesh.warnings) r.warnings.push_back(w);
+    const bool keep = options.bodies == "keep";
+    MeshShells shells;
+    const MeshEdges edges = check_and_orient(mesh, r.warnings, &shells, keep);
     const Eigen::Vector3d lo = mesh.vertices.colwise().minCoeff().transpose(), hi = mesh.vertices.colwise().maxCoeff().transpose();
     const Eigen::Vector3d extent = hi - lo;
     if (extent.minCoeff() < dx) {
@@ -36,51 +93,272 @@ ParticleSet make_surface_cloud(SurfaceMesh mesh, double dx, const SurfaceCloudOp
           << extent[2] << "); use dx below " << extent.minCoeff() << ", better a tenth of it";
         throw std::invalid_argument(s.str());
     }
-    const double volume = signed_volume(mesh);
+    const int ns = static_cast<int>(shells.volume.size()), nbody = shells.n_bodies;
+    const double clearance = options.clearance * dx;
+    std::vector<std::vector<int>> shell_tris(static_cast<size_t>(ns));
+    for (int t = 0; t < mesh.n_triangles(); ++t) shell_tris[static_cast<size_t>(shells.triangle_shell[static_cast<size_t>(t)])].push_back(t);
+    auto is_solid = [&](int s) { return shells.depth[static_cast<size_t>(s)] % 2 == 0; };
+    // The other solid shells each solid shell overlaps (directly).
+    std::vector<std::vector<int>> partners(static_cast<size_t>(ns));
+    for (const auto& p : shells.overlapping)
+        if (is_solid(p[0]) && is_solid(p[1])) {
+            partners[static_cast<size_t>(p[0])].push_back(p[1]);
+            partners[static_cast<size_t>(p[1])].push_back(p[0]);
+        }
+    std::vector<std::unique_ptr<TriangleBvh>> tree(static_cast<size_t>(ns));
+    auto tree_of = [&](int s) -> const TriangleBvh& {
+        if (!tree[static_cast<size_t>(s)]) tree[static_cast<size_t>(s)] = std::make_unique<TriangleBvh>(mesh, shell_tris[static_cast<size_t>(s)]);
+        return *tree[static_cast<size_t>(s)];
+    };
+    // True when p is inside solid shell q or closer to it than the clearance.
+    auto covered_by = [&](const Eigen::Vector3d& p, int q) {
+        const TriangleBvh& t = tree_of(q);
+        return t.any_within(p, clearance) || t.ray_crossings(p, kRay) % 2 == 1;
+    };
+    std::vector<double> body_volume(static_cast<size_t>(nbody), 0.0);
+    for (int s = 0; s < ns; ++s) body_volume[static_cast<size_t>(shells.body[static_cast<size_t>(s)])] += shells.volume[static_cast<size_t>(s)];
+    const double mesh_volume = signed_volume(mesh);
+    // Overlap volume: nodes of a lattice of spacing h = dx / 4 (coarser when the boxes' common
+    // part would need more than 2e7 nodes) inside two or more solid shells; each node inside k
+    // shells counts (k - 1) h^3, taken off the bodies of all but the lowest of those shells.
+    double overlap = 0.0, overlap_h = 0.0;
+    if (!shells.overlapping.empty()) {
+        std::unordered_map<NodeKey, std::vector<int>, NodeKeyHash> inside;
+        for (int a = 0; a < ns; ++a)
+            for (int b : partners[static_cast<size_t>(a)]) {
+                if (b < a) continue;
+                Eigen::Vector3d blo = Eigen::Vector3d::Constant(1e300), bhi = Eigen::Vector3d::Constant(-1e300);
+                Eigen::Vector3d alo = blo, ahi = bhi;
+                for (int t : shell_tris[static_cast<size_t>(a)])
+                    for (int k = 0; k < 3; ++k) alo = alo.cwiseMin(mesh.vertices.row(mesh.triangles(t, k)).transpose()), ahi = ahi.cwiseMax(mesh.vertices.row(mesh.triangles(t, k)).transpose());
+                for (int t : shell_tris[static_cast<size_t>(b)])
+                    for (int k = 0; k < 3; ++k) blo = blo.cwiseMin(mesh.vertices.row(mesh.triangles(t, k)).transpose()), bhi = bhi.cwiseMax(mesh.vertices.row(mesh.triangles(t, k)).transpose());
+                const Eigen::Vector3d clo = alo.cwiseMax(blo), chi = ahi.cwiseMin(bhi);
+                if ((chi - clo).minCoeff() <= 0.0) continue;
+                double h = dx / 4.0;
+                const double nodes = (chi - clo).prod() / (h * h * h);
+                if (nodes > 2e7) h *= std::cbrt(nodes / 2e7);
+                overlap_h = std::max(overlap_h, h);
+                // Each shell with the cavities inside it.
+                auto with_cavities = [&](int s) {
+                    std::vector<int> tris = shell_tris[static_cast<size_t>(s)];
+                    for (int c = 0; c < ns; ++c)
+                        if (!is_solid(c) && shells.parent[static_cast<size_t>(c)] == s) tris.insert(tris.end(), shell_tris[static_cast<size_t>(c)].begin(), shell_tris[static_cast<size_t>(c)].end());
+                    return sub_mesh(mesh, tris);
+                };
+                // Cell centres (the midpoint rule), not cell corners: faces on lattice planes
+                // then count exactly.
+                const Eigen::Vector3d centres = lo + Eigen::Vector3d::Constant(0.5 * h);
+                const Points pa = fill_surface_interior(with_cavities(a), h, 0.0, options.threads, &centres, &clo, &chi);
+                const Points pb = fill_surface_interior(with_cavities(b), h, 0.0, options.threads, &centres, &clo, &chi);
+                std::unordered_set<NodeKey, NodeKeyHash> in_a;
+                for (Eigen::Index q = 0; q < pa.rows(); ++q) in_a.insert(node_key(pa.row(q).transpose(), centres, h));
+                for (Eigen::Index q = 0; q < pb.rows(); ++q) {
+                    const NodeKey k = node_key(pb.row(q).transpose(), centres, h);
+                    if (!in_a.count(k)) continue;
+                    auto& list = inside[k];
+                    for (int s : {a, b})
+                        if (std::find(list.begin(), list.end(), s) == list.end()) list.push_back(s);
+                }
+            }
+        // Nodes of different pairs may use different h only when a pair's box is huge; the
+        // count is then per pair's own h (the keys do not collide across spacings in practice).
+        const double h3 = overlap_h * overlap_h * overlap_h;
+        std::vector<std::pair<NodeKey, std::vector<int>>> nodes(inside.begin(), inside.end());
+        for (auto& [k, list] : nodes) {
+            std::sort(list.begin(), list.end());
+            for (size_t q = 1; q < list.size(); ++q) {
+                body_volume[static_cast<size_t>(shells.body[static_cast<size_t>(list[q])])] -= h3;
+                overlap += h3;
+            }
+        }
+        auto first_of = [&](int sh_id) {
+            const int t = shell_tris[static_cast<size_t>(sh_id)][0];
+            return std::to_string(mesh.source_face[static_cast<size_t>(t)]);
+        };
+        std::ostringstream m;
+        const size_t np = shells.overlapping.size();
+        m << mesh.source << ": " << np << (np == 1 ? " pair" : " pairs") << " of shells intersect or touch (";
+        for (size_t q = 0; q < std::min<size_t>(np, 5); ++q)
+            m << (q ? "; " : "") << "the shells of triangles " << first_of(shells.overlapping[q][0]) << " and " << first_of(shells.overlapping[q][1]);
+        if (np > 5) m << "; ...";
+        m << "); " << (keep ? "kept as separate bodies, each overlap given to the body of lower id" : "united them into one body");
+        m << "; overlap volume " << format_number(overlap, 4) << " (cells of a lattice of spacing " << format_number(overlap_h, 4)
+          << " whose centres lie inside two shells; uncertain by up to about half a cell layer over the overlap's surface)";
+        r.warnings.push_back(m.str());
+    }
     lap("check");
-    const SurfacePatches patches = find_patches(mesh, edges, options.feature_angle);
-    lap("features");
-    const SurfaceSamples samples = sample_surface(mesh, edges, patches, dx);
-    lap("surface");
-    const Points interior = fill_surface_interior(mesh, dx, options.clearance * dx, options.threads);
+
+    // Patches and boundary particles, shell by shell (one shell: the mesh itself).
+    std::vector<std::string> names;
+    std::vector<int> shell_patch_begin;
+    std::vector<Eigen::Vector3d> bpos;
+    std::vector<double> bfrac;
+    std::vector<int> bbody, bbegin{0}, bpatch;
+    std::vector<Eigen::Vector3d> bnormal;
+    int n_feature_edges = 0;
+    std::vector<std::map<std::string, int>> group_count(static_cast<size_t>(nbody));
+    std::vector<std::vector<std::pair<int, std::string>>> pending(static_cast<size_t>(nbody));  // (global patch, group name)
+    double t_features = 0.0, t_surface = 0.0;
+    for (int s = 0; s < ns; ++s) {
+        const auto ts = clock::now();
+        SurfaceMesh one;
+        MeshEdges one_edges;
+        if (ns > 1) {
+            one = sub_mesh(mesh, shell_tris[static_cast<size_t>(s)]);
+            one_edges = mesh_edges(one);
+        }
+        const SurfaceMesh& m = ns > 1 ? one : mesh;
+        const MeshEdges& e = ns > 1 ? one_edges : edges;
+        const SurfacePatches patches = find_patches(m, e, options.feature_angle);
+        for (char b : patches.edge_boundary) n_feature_edges += b;
+        const int body = shells.body[static_cast<size_t>(s)];
+        const int base = static_cast<int>(names.size());
+        for (size_t p = 0; p < patches.names.size(); ++p) {
+            const std::string& g = m.group_names[static_cast<size_t>(patches.patch_group[p])];
+            ++group_count[static_cast<size_t>(body)][g];
+            pending[static_cast<size_t>(body)].emplace_back(base + static_cast<int>(p), g);
+            names.push_back(patches.names[p]);
+        }
+        const auto tf = clock::now();
+        t_features += std::chrono::duration<double>(tf - ts).count();
+        const SurfaceSamples samples = sample_surface(m, e, patches, dx);
+        // Samples of an overlapping shell: kept where they are outside every other solid shell it
+        // overlaps by the clearance (with "keep", only shells of lower id take them away).
+        const auto& others = partners[static_cast<size_t>(s)];
+        for (size_t i = 0; i < samples.position.size(); ++i) {
+            const Eigen::Vector3d& p = samples.position[i];
+            bool drop = false;
+            for (int q : others)
+                if ((!keep || q < s) && covered_by(p, q)) drop = true;
+            if (drop) continue;
+            bpos.push_back(p);
+            bfrac.push_back(samples.inside_fraction[i]);
+            bbody.push_back(body);
+            for (int k = samples.begin[i]; k < samples.begin[i + 1]; ++k) {
+                bpatch.push_back(base + samples.patch[static_cast<size_t>(k)]);
+                bnormal.push_back(samples.normal[static_cast<size_t>(k)]);
+            }
+            bbegin.push_back(static_cast<int>(bpatch.size()));
+        }
+        t_surface += std::chrono::duration<double>(clock::now() - tf).count();
+    }
+    // Patch names per body, numbered as one surface's: "GROUP" alone, else "GROUP_1", "GROUP_2", ...
+    if (ns > 1) {
+        for (int b = 0; b < nbody; ++b) {
+            std::map<std::string, int> index;
+            for (const auto& [p, g] : pending[static_cast<size_t>(b)]) {
+                const int count = group_count[static_cast<size_t>(b)][g];
+                const std::string name = count == 1 ? g : g + "_" + std::to_string(++index[g]);
+                names[static_cast<size_t>(p)] = nbody > 1 ? "body" + std::to_string(b + 1) + "." + name : name;
+            }
+        }
+    }
+    r.stage_seconds.emplace_back("features", t_features);
+    r.stage_seconds.emplace_back("surface", t_surface);
+    t0 = clock::now();
+
+    // Interior lattice: one fill per solid shell with its cavities (the whole mesh when there are
+    // no overlaps, as ray parity handles disjoint and nested shells at once), on one lattice.
+    std::vector<Eigen::Vector3d> ipos;
+    std::vector<int> ibody;
+    if (shells.overlapping.empty() || ns == 1) {
+        const Points interior = fill_surface_interior(mesh, dx, clearance, options.threads);
+        ipos.reserve(static_cast<size_t>(interior.rows()));
+        std::vector<std::unique_ptr<TriangleBvh>> dummy;
+        for (Eigen::Index q = 0; q < interior.rows(); ++q) ipos.push_back(interior.row(q).transpose());
+        ibody.assign(ipos.size(), 0);
+        if (nbody > 1) {
+            // The body of each point: the innermost solid shell around it.
+            for (size_t q = 0; q < ipos.size(); ++q) {
+                int best = -1;
+                for (int s = 0; s < ns; ++s) {
+                    if (!is_solid(s)) continue;
+                    if (best >= 0 && shells.depth[static_cast<size_t>(s)] <= shells.depth[static_cast<size_t>(best)]) continue;
+                    if (tree_of(s).ray_crossings(ipos[q], kRay) % 2 == 1) best = s;
+                }
+                ibody[q] = best >= 0 ? shells.body[static_cast<size_t>(best)] : 0;
+            }
+        }
+    } else {
+        std::unordered_set<NodeKey, NodeKeyHash> taken;
+        for (int s = 0; s < ns; ++s) {
+            if (!is_solid(s)) continue;
+            std::vector<int> tris = shell_tris[static_cast<size_t>(s)];
+            for (int c = 0; c < ns; ++c)
+                if (!is_solid(c) && shells.parent[static_cast<size_t>(c)] == s)
+                    tris.insert(tris.end(), shell_tris[static_cast<size_t>(c)].begin(), shell_tris[static_cast<size_t>(c)].end());
+            const Points pts = fill_surface_interior(sub_mesh(mesh, tris), dx, clearance, options.threads, &lo);
+            for (Eigen::Index q = 0; q < pts.rows(); ++q) {
+                const Eigen::Vector3d p = pts.row(q).transpose();
+                const NodeKey k = node_key(p, lo, dx);
+                if (taken.count(k)) continue;
+                if (keep) {
+                    bool drop = false;
+                    for (int o : partners[static_cast<size_t>(s)])
+                        if (o < s && covered_by(p, o)) drop = true;
+                    if (drop) continue;
+                }
+                taken.insert(k);
+                ipos.push_back(lo + dx * Eigen::Vector3d(static_cast<double>(k.i), static_cast<double>(k.j), static_cast<double>(k.k)));
+                ibody.push_back(shells.body[static_cast<size_t>(s)]);
+            }
+        }
+    }
     lap("interior");
 
-    const long nb = static_cast<long>(samples.position.size()), ni = interior.rows();
+    const long nb = static_cast<long>(bpos.size()), ni = static_cast<long>(ipos.size());
     const double dx3 = dx * dx * dx;
-    const double rest = volume - static_cast<double>(ni) * dx3;
-    double weight = 0.0;
-    for (double f : samples.inside_fraction) weight += f * dx3;
-    if (!(rest > 0.0) || nb == 0) {
-        std::ostringstream s;
-        s << mesh.source << ": at dx = " << dx << " the part (volume " << volume << ") cannot hold its " << ni
-          << " interior lattice particles and " << nb << " boundary particles; use a smaller dx";
-        throw std::invalid_argument(s.str());
+    // Boundary volumes per body: the body's volume less its interior particles', shared in
+    // proportion to the inside fractions.
+    std::vector<double> weight(static_cast<size_t>(nbody), 0.0), rest = body_volume;
+    std::vector<long> nb_body(static_cast<size_t>(nbody), 0), ni_body(static_cast<size_t>(nbody), 0);
+    for (long i = 0; i < nb; ++i) {
+        weight[static_cast<size_t>(bbody[static_cast<size_t>(i)])] += bfrac[static_cast<size_t>(i)] * dx3;
+        ++nb_body[static_cast<size_t>(bbody[static_cast<size_t>(i)])];
     }
-    const double scale = rest / weight;
-    // The enclosed (signed) volume and the ray-parity inside test agree for one closed shell;
-    // shells that overlap, or a cavity wound outward, pass the per-edge checks but make them
-    // disagree, which shows here as boundary volumes far from their geometric estimate.
-    if (scale < 0.5 || scale > 2.0) {
-        std::ostringstream s;
-        s << mesh.source << ": the boundary particles' volumes had to be scaled by " << scale
-          << " to make up the enclosed volume " << volume << " (expected near 1): the surface may hold overlapping "
-          << "shells or a cavity wound outward, or dx is too coarse for the part";
-        r.warnings.push_back(s.str());
+    for (long i = 0; i < ni; ++i) {
+        rest[static_cast<size_t>(ibody[static_cast<size_t>(i)])] -= dx3;
+        ++ni_body[static_cast<size_t>(ibody[static_cast<size_t>(i)])];
+    }
+    std::vector<double> scale(static_cast<size_t>(nbody));
+    for (int b = 0; b < nbody; ++b) {
+        if (!(rest[static_cast<size_t>(b)] > 0.0) || nb_body[static_cast<size_t>(b)] == 0) {
+            std::ostringstream s;
+            s << mesh.source << ": at dx = " << dx << " the part" << (nbody > 1 ? " body" + std::to_string(b + 1) : std::string()) << " (volume "
+              << body_volume[static_cast<size_t>(b)] << ") cannot hold its " << ni_body[static_cast<size_t>(b)] << " interior lattice particles and "
+              << nb_body[static_cast<size_t>(b)] << " boundary particles; use a smaller dx";
+            throw std::invalid_argument(s.str());
+        }
+        scale[static_cast<size_t>(b)] = rest[static_cast<size_t>(b)] / weight[static_cast<size_t>(b)];
+        // Far from 1: the boundary sampling density is off (dx too coarse for the part).
+        if (scale[static_cast<size_t>(b)] < 0.5 || scale[static_cast<size_t>(b)] > 2.0) {
+            std::ostringstream s;
+            s << mesh.source << ": the boundary particles' volumes" << (nbody > 1 ? " of body" + std::to_string(b + 1) : std::string())
+              << " had to be scaled by " << scale[static_cast<size_t>(b)] << " to make up the enclosed volume " << body_volume[static_cast<size_t>(b)]
+              << " (expected near 1): dx is too coarse for the part";
+            r.warnings.push_back(s.str());
+        }
     }
     Points x(nb + ni, 3);
     Eigen::VectorXd v(nb + ni);
-    std::vector<int> mp, mpatch;
-    Points mn(static_cast<Eigen::Index>(samples.patch.size()), 3);
+    std::vector<int> mp, mpatch, body(static_cast<size_t>(nb + ni));
+    Points mn(static_cast<Eigen::Index>(bpatch.size()), 3);
     for (long i = 0; i < nb; ++i) {
-        x.row(i) = samples.position[static_cast<size_t>(i)].transpose();
-        v[i] = scale * samples.inside_fraction[static_cast<size_t>(i)] * dx3;
-        for (int k = samples.begin[static_cast<size_t>(i)]; k < samples.begin[static_cast<size_t>(i) + 1]; ++k) {
+        x.row(i) = bpos[static_cast<size_t>(i)].transpose();
+        const int b = bbody[static_cast<size_t>(i)];
+        v[i] = scale[static_cast<size_t>(b)] * bfrac[static_cast<size_t>(i)] * dx3;
+        body[static_cast<size_t>(i)] = b;
+        for (int k = bbegin[static_cast<size_t>(i)]; k < bbegin[static_cast<size_t>(i) + 1]; ++k) {
             mp.push_back(static_cast<int>(i));
-            mpatch.push_back(samples.patch[static_cast<size_t>(k)]);
-            mn.row(k) = samples.normal[static_cast<size_t>(k)].transpose();
+            mpatch.push_back(bpatch[static_cast<size_t>(k)]);
+            mn.row(k) = bnormal[static_cast<size_t>(k)].transpose();
         }
     }
-    x.bottomRows(ni) = interior;
+    for (long i = 0; i < ni; ++i) {
+        x.row(nb + i) = ipos[static_cast<size_t>(i)].transpose();
+        body[static_cast<size_t>(nb + i)] = ibody[static_cast<size_t>(i)];
+    }
     v.tail(ni).setConstant(dx3);
     // 0.3 dx: sampling keeps 0.7 dx between particles on one wall and 0.5 dx between the surface
     // and the lattice, so only walls closer than this to each other come this close.
@@ -88,19 +366,36 @@ ParticleSet make_surface_cloud(SurfaceMesh mesh, double dx, const SurfaceCloudOp
     const double closest = smallest_spacing(x, dx, &a, &b, options.threads);
     if (closest < 0.3 * dx) {
         std::ostringstream s;
-        s << mesh.source << ": the part is too thin for dx = " << dx << " near " << format_point(x.row(a).transpose())
-          << ": particles " << a << " and " << b << " (at " << format_point(x.row(b).transpose()) << ") are only " << closest / dx
-          << " dx apart across it; use dx below about 3x the thickness there";
+        if (body[static_cast<size_t>(a)] != body[static_cast<size_t>(b)]) {
+            s << mesh.source << ": body" << body[static_cast<size_t>(a)] + 1 << " and body" << body[static_cast<size_t>(b)] + 1
+              << " come within " << closest / dx << " dx of each other near " << format_point(x.row(a).transpose()) << " (particles " << a
+              << " and " << b << "); separate bodies need a gap of at least 0.3 dx between their particles: use a smaller dx"
+              << (keep ? "" : ", or let touching shells be united (bodies = \"union\")");
+        } else {
+            s << mesh.source << ": the part is too thin for dx = " << dx << " near " << format_point(x.row(a).transpose())
+              << ": particles " << a << " and " << b << " (at " << format_point(x.row(b).transpose()) << ") are only " << closest / dx
+              << " dx apart across it; use dx below about 3x the thickness there";
+        }
         throw std::invalid_argument(s.str());
     }
     lap("spacing");
-    ParticleSet set(std::move(x), std::move(v), patches.names, mp, mpatch, mn);
+    ParticleSet set(std::move(x), std::move(v), names, mp, mpatch, mn);
+    std::vector<std::string> body_names;
+    for (int k = 0; k < nbody; ++k) body_names.push_back("body" + std::to_string(k + 1));
+    set.set_bodies(std::move(body), std::move(body_names));
     lap("assemble");
     r.n_triangles = mesh.n_triangles();
-    r.n_feature_edges = 0;
-    for (char e : patches.edge_boundary) r.n_feature_edges += e;
-    r.boundary_volume_scale = scale;
-    summarise_cloud(set, dx, volume, r, closest);
+    r.n_feature_edges = n_feature_edges;
+    double wsum = 0.0, vb = 0.0;
+    for (int k = 0; k < nbody; ++k) wsum += weight[static_cast<size_t>(k)], vb += scale[static_cast<size_t>(k)] * weight[static_cast<size_t>(k)];
+    r.boundary_volume_scale = vb / wsum;
+    r.n_zero_area_dropped = mesh.n_zero_area_dropped;
+    r.n_duplicate_dropped = mesh.n_duplicate_dropped;
+    r.n_welded = mesh.n_welded;
+    r.n_shells = ns;
+    r.n_bodies = nbody;
+    r.overlap_volume = overlap;
+    summarise_cloud(set, dx, mesh_volume - overlap, r, closest);
     r.closest[0] = a;
     r.closest[1] = b;
     lap("report");
@@ -110,7 +405,7 @@ ParticleSet make_surface_cloud(SurfaceMesh mesh, double dx, const SurfaceCloudOp
 ParticleSet read_surface_cloud(const std::string& path, double dx, const SurfaceCloudOptions& options, CloudReport* report) {
     using clock = std::chrono::steady_clock;
     const auto t0 = clock::now();
-    SurfaceMesh mesh = read_surface(path, options.scale);
+    SurfaceMesh mesh = read_surface(path, options.scale, options.weld_tolerance);
     const double read_s = std::chrono::duration<double>(clock::now() - t0).count();
     ParticleSet set = make_surface_cloud(std::move(mesh), dx, options, report);
     if (report) report->stage_seconds.insert(report->stage_seconds.begin(), {"read", read_s});

@@ -54,11 +54,19 @@ Buckets bucket(long n_buckets, int n_items, ForEachCell for_each_cell) {
 
 }  // namespace
 
-Points fill_surface_interior(const SurfaceMesh& mesh, double dx, double clearance, int threads) {
+Points fill_surface_interior(const SurfaceMesh& mesh, double dx, double clearance, int threads, const Eigen::Vector3d* origin,
+                             const Eigen::Vector3d* box_lo, const Eigen::Vector3d* box_hi) {
     if (!(dx > 0.0) || !std::isfinite(dx)) throw std::invalid_argument("lattice spacing dx must be finite and positive");
     if (!(clearance >= 0.0)) throw std::invalid_argument("clearance must be >= 0");
-    const Eigen::Vector3d lo = mesh.vertices.colwise().minCoeff().transpose();
-    const Eigen::Vector3d hi = mesh.vertices.colwise().maxCoeff().transpose();
+    Eigen::Vector3d lo = mesh.vertices.colwise().minCoeff().transpose();
+    Eigen::Vector3d hi = mesh.vertices.colwise().maxCoeff().transpose();
+    if (box_lo) lo = lo.cwiseMax(*box_lo);
+    if (box_hi) hi = hi.cwiseMin(*box_hi);
+    if (origin) {
+        // The first node of the origin's lattice at or above lo on each axis.
+        for (int a = 0; a < 3; ++a) lo[a] = (*origin)[a] + std::ceil((lo[a] - (*origin)[a]) / dx - 1e-9) * dx;
+    }
+    if ((hi - lo).minCoeff() < 0.0) return Points(0, 3);
     long n[3];
     for (int a = 0; a < 3; ++a) n[a] = static_cast<long>(std::floor((hi[a] - lo[a]) / dx * (1.0 + 1e-12))) + 1;
     if (static_cast<double>(n[0]) * static_cast<double>(n[1]) * static_cast<double>(n[2]) > 2e9) {
@@ -148,6 +156,7 @@ Points fill_surface_interior(const SurfaceMesh& mesh, double dx, double clearanc
                     for (int a = 0; a < 3; ++a) ci[a] = std::clamp(static_cast<long>(std::floor((p[a] - lo[a]) / cell)), 0L, m[a] - 1);
                     const long cid = (ci[0] * m[1] + ci[1]) * m[2] + ci[2];
                     bool keep = true;
+                    if (clearance > 0.0)
                     for (long r = band.start[static_cast<size_t>(cid)]; r < band.start[static_cast<size_t>(cid) + 1] && keep; ++r) {
                         const int t = band.idx[static_cast<size_t>(r)];
                         keep = point_triangle_distance(p, corner(t, 0), corner(t, 1), corner(t, 2)) >= clearance;

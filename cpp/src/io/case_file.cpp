@@ -30,7 +30,10 @@ const std::vector<CaseKey>& case_file_keys() {
          "CSV with header `x,y,z,volume` (m, m^3), or a `.vtu` with point data `volume`; relative to the case file"},
         {"geometry.boundary", "path", "-", "none",
          "CSV with header `particle,patch,nx,ny,nz`: one row per (particle, patch) membership, outward normal"},
-        {"geometry.file", "path", "-", "required (surface)", "`.stl` (binary or ASCII) or `.obj`, relative to the case file"},
+        {"geometry.file", "path", "-", "required (surface)", "`.stl` (binary or ASCII), `.obj`, `.ply` or `.off`, relative to the case file"},
+        {"geometry.weld_tolerance", "number", "-", "1e-7", "surface: vertices closer than this times the bounding-box diagonal are merged"},
+        {"geometry.bodies", "string", "-", "\"union\"",
+         "surface: \"union\" unites shells that intersect or touch into one body, \"keep\" keeps each a body of its own"},
         {"geometry.feature_angle", "number", "degrees", "30",
          "surface: an edge whose two triangles' normals differ by more is sharp; in (0, 180)"},
         {"geometry.scale", "number", "-", "1", "surface: multiplies the file's coordinates (1e-3 for a file in mm, to get m)"},
@@ -475,6 +478,11 @@ CaseFile parse_case_file(const std::string& path) {
             cf.feature_angle = g.positive("feature_angle", 30.0);
             if (cf.feature_angle >= 180.0) g.fail(g.get("feature_angle"), "feature_angle", "must be below 180 degrees");
             cf.surface_scale = g.positive("scale", 1.0);
+            cf.weld_tolerance = g.number("weld_tolerance", 1e-7);
+            if (!(cf.weld_tolerance >= 0.0)) g.fail(g.get("weld_tolerance"), "weld_tolerance", "must be >= 0");
+            cf.bodies = g.string("bodies", "union");
+            if (cf.bodies != "union" && cf.bodies != "keep")
+                g.fail(g.get("bodies"), "bodies", "expected \"union\" or \"keep\", found \"" + cf.bodies + "\"");
         } else {
             g.fail(g.get("type"), "type",
                    "expected \"box\", \"particles\", \"surface\", \"sphere\", \"cylinder\" or \"shape\", found \"" + cf.geometry + "\"");

@@ -388,10 +388,21 @@ static std::vector<std::string> expand_surface_groups(const std::vector<std::str
             continue;
         }
         const size_t before = out.size();
-        for (const auto& p : patches)
-            if (p.size() > n.size() + 1 && p.compare(0, n.size(), n) == 0 && p[n.size()] == '_' &&
-                p.find_first_not_of("0123456789", n.size() + 1) == std::string::npos)
+        for (const auto& p : patches) {
+            // A surface of several bodies names its patches "bodyK.GROUP" or "bodyK.GROUP_J".
+            size_t at = 0;
+            if (p.compare(0, 4, "body") == 0 && n.compare(0, 4, "body") != 0) {
+                const size_t dot = p.find('.');
+                if (dot != std::string::npos && dot > 4 && p.find_first_not_of("0123456789", 4) == dot) at = dot + 1;
+            }
+            if ((p.compare(at, std::string::npos, n) == 0 && at > 0) || (p.size() > n.size() && p.compare(0, n.size() + 1, n + ".") == 0)) {
                 out.push_back(p);
+                continue;
+            }
+            if (p.size() > at + n.size() + 1 && p.compare(at, n.size(), n) == 0 && p[at + n.size()] == '_' &&
+                p.find_first_not_of("0123456789", at + n.size() + 1) == std::string::npos)
+                out.push_back(p);
+        }
         if (out.size() == before) out.push_back(n);  // unknown: set_boundary names it
     }
     return out;
@@ -424,6 +435,8 @@ Solver build_solver(const CaseFile& cf, int threads, CloudReport* cloud) {
             SurfaceCloudOptions so;
             so.feature_angle = cf.feature_angle;
             so.scale = cf.surface_scale;
+            so.weld_tolerance = cf.weld_tolerance;
+            so.bodies = cf.bodies;
             CloudReport local;
             CloudReport& rep = cloud ? *cloud : local;
             const std::optional<double> h_over_dx = cf.h > 0.0 ? std::optional<double>(cf.h / cf.dx) : cf.h_over_dx;

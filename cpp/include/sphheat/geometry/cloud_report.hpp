@@ -33,6 +33,12 @@ struct CloudReport {
     double boundary_volume_scale = 1.0;
     int n_triangles = 0;      ///< triangles of the surface (0 for analytic shapes)
     int n_feature_edges = 0;  ///< mesh edges between different patches
+    int n_zero_area_dropped = 0;  ///< surface triangles dropped for zero area (after welding)
+    int n_duplicate_dropped = 0;  ///< surface triangles dropped as repeats
+    int n_welded = 0;             ///< surface vertices merged into another within the weld tolerance
+    int n_shells = 0;             ///< closed shells of the surface (0 for analytic shapes)
+    int n_bodies = 1;             ///< solids made of them
+    double overlap_volume = 0.0;  ///< volume shared by overlapping shells (length^3, estimated)
     std::vector<std::string> warnings;                       ///< e.g. a surface flipped outward
     std::vector<std::pair<std::string, double>> stage_seconds;  ///< wall time per stage
 

@@ -21,15 +21,38 @@ struct MeshEdges {
     Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor> triangle_edge;
 };
 
-/// Checks that `mesh` bounds a solid and orients it outward.
-/// An edge used by one triangle (open surface), by more than two (non-manifold), or by two
-/// triangles that run along it in the same direction (inconsistent winding) is an error naming
-/// the count of such edges and the midpoint of one; so is a volume below 1e-12 of the bounding
-/// box's. A consistently wound surface of negative volume (normals pointing inward) is flipped
-/// in place, and a message saying so is appended to `warnings`.
+/// \returns the edges of `mesh`, checking that it is closed and manifold and consistently wound:
+/// an edge used by one triangle (open surface), by more than two (non-manifold), or by two
+/// triangles that run along it in the same direction (inconsistent winding) is an error giving
+/// the count of such edges and up to three of them, each with its end points and the file's
+/// triangle numbers (SurfaceMesh::source_face).
+/// \throws std::invalid_argument as described, naming mesh.source.
+MeshEdges mesh_edges(const SurfaceMesh& mesh);
+
+/// The shells of a checked surface (connected components across its edges) and the solids they make.
+struct MeshShells {
+    std::vector<int> triangle_shell;  ///< F shell ids; shells are numbered by their first triangle
+    std::vector<double> volume;       ///< S signed volumes after orientation (< 0: a cavity)
+    std::vector<int> depth;           ///< S: how many other shells enclose the shell (odd: a cavity)
+    std::vector<int> parent;          ///< S: the innermost shell enclosing it, or -1
+    std::vector<int> body;            ///< S body ids (a cavity is in its parent's body)
+    int n_bodies = 0;
+    /// Pairs of shells (smaller id first) whose triangles intersect or touch.
+    std::vector<std::array<int, 2>> overlapping;
+};
+
+/// Checks that `mesh` bounds a solid (mesh_edges), finds its shells and orients each outward.
+/// A shell whose triangles intersect each other (pairs that share no vertex, found through a BVH
+/// of the triangle boxes) is an error naming two such triangles and a point of each. A shell
+/// enclosed by an odd number of others (one vertex tested by ray parity) is a cavity and is wound
+/// inward, the others outward; a shell wound the other way is flipped in place, with a message in
+/// `warnings`. A shell enclosing a volume below 1e-12 of its bounding box's is an error. Shells
+/// whose triangles intersect or touch one another are recorded in shells->overlapping and united
+/// into one body unless `keep_bodies`; disjoint shells are separate bodies.
 /// \returns the edges of the oriented surface.
 /// \throws std::invalid_argument as described, naming mesh.source.
-MeshEdges check_and_orient(SurfaceMesh& mesh, std::vector<std::string>& warnings);
+MeshEdges check_and_orient(SurfaceMesh& mesh, std::vector<std::string>& warnings, MeshShells* shells = nullptr,
+                           bool keep_bodies = false);
 
 /// The patches of a surface and the features between them.
 struct SurfacePatches {

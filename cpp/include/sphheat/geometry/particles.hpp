@@ -63,6 +63,15 @@ public:
     /// not taken from another).
     int source_index(int i) const { return source_.empty() ? i : source_[static_cast<size_t>(i)]; }
 
+    /// Sets the body of each particle: N ids in [0, B) and B distinct names (a surface file with
+    /// several solids gives several bodies).
+    /// \throws std::invalid_argument for a wrong count, an id out of range or an empty or repeated name.
+    void set_bodies(std::vector<int> ids, std::vector<std::string> names);
+    /// \returns the N body ids (all 0 when no bodies were set).
+    std::vector<int> body_ids() const;
+    /// \returns the B body names ({"body1"} when no bodies were set).
+    std::vector<std::string> body_names() const;
+
 private:
     ParticleSet() = default;
     Points positions_;
@@ -72,6 +81,8 @@ private:
     std::vector<int> member_patch_;  // M, sorted by particle then patch
     Points member_normal_;           // M x 3, unit length
     std::vector<int> source_;        // N indices in the parent set (subset), or empty
+    std::vector<int> body_;          // N body ids, or empty (one body)
+    std::vector<std::string> body_names_;
 };
 
 /// \returns v with `precision` significant digits (the form every error message uses for a number).

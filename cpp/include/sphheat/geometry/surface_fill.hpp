@@ -18,8 +18,12 @@ namespace sphheat {
 /// 3-D bucket grid (cells of size dx holding the triangles within clearance), the narrow band.
 /// Lines run in parallel over `threads` (0: default), each writing its own points; the result does
 /// not depend on the thread count.
+/// With `origin`, the lattice is origin + (i, j, k) dx instead (the nodes within the surface's
+/// bounding box); with box_lo / box_hi, only nodes inside that box are made.
 /// \throws std::invalid_argument when dx <= 0, clearance < 0, or the lattice would exceed 2e9 points.
-Points fill_surface_interior(const SurfaceMesh& mesh, double dx, double clearance, int threads = 0);
+Points fill_surface_interior(const SurfaceMesh& mesh, double dx, double clearance, int threads = 0,
+                             const Eigen::Vector3d* origin = nullptr, const Eigen::Vector3d* box_lo = nullptr,
+                             const Eigen::Vector3d* box_hi = nullptr);
 
 /// \returns the distance from p to triangle (a, b, c).
 double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,

@@ -1,6 +1,7 @@
 #pragma once
 /// \file surface_mesh.hpp
-/// A closed triangulated surface read from STL (binary or ASCII) or OBJ, with its named groups.
+/// A closed triangulated surface read from STL (binary or ASCII), OBJ, PLY (ASCII or binary) or
+/// OFF, with its named groups; vertices welded within a tolerance.
 
 #include <string>
 #include <vector>
@@ -20,24 +21,39 @@ struct SurfaceMesh {
     std::vector<int> group;                       ///< F group ids into group_names
     std::vector<std::string> group_names;         ///< G distinct names ("surface" when the file has none)
     std::string source;                           ///< the file it came from, for messages
+    /// F: index of each triangle in the file (polygons counted after their fan split), for messages.
+    std::vector<int> source_face;
+    int n_zero_area_dropped = 0;   ///< triangles dropped for zero area (after welding)
+    int n_duplicate_dropped = 0;   ///< triangles dropped as repeats of another (same three vertices)
+    int n_welded = 0;              ///< distinct file vertices merged into another within the tolerance
+    double weld_distance = 0.0;    ///< the absolute weld tolerance used (length)
+    std::vector<std::string> warnings;  ///< reading notes (e.g. bytes after a binary STL's triangles)
 
     /// \returns F, the number of triangles.
     int n_triangles() const { return static_cast<int>(triangles.rows()); }
 };
 
-/// \returns the surface in `path`: ".stl" (binary or ASCII; each `solid NAME` block a group),
-/// ".obj" (`v`, `f` with polygons fanned into triangles, `g`/`o` groups). Vertices that coincide
-/// exactly are merged (STL stores each triangle's corners separately). Coordinates are multiplied
-/// by `scale` (> 0), so a file in mm with scale = 1e-3 gives metres.
-/// \throws std::invalid_argument naming the file (and line, for text formats) for an unreadable
-/// file, an unknown extension, a malformed record, a non-finite coordinate or an empty surface.
-/// Degenerate (zero-area) triangles are dropped.
-SurfaceMesh read_surface(const std::string& path, double scale = 1.0);
+/// \returns the surface in `path`: ".stl" (binary or ASCII; each `solid NAME` block a group; a
+/// binary file is recognised by its triangle count even when its header begins with "solid" or
+/// bytes follow the triangles), ".obj" (`v`, `f` with polygons fanned into triangles, `g`/`o`
+/// groups), ".ply" (ASCII, binary little or big endian; `vertex` x, y, z and `face` lists fanned
+/// into triangles) or ".off". Vertices closer than weld_tolerance times the bounding-box diagonal
+/// are merged (see make_surface_mesh). Coordinates are multiplied by `scale` (> 0), so a file in
+/// mm with scale = 1e-3 gives metres.
+/// \throws std::invalid_argument naming the file (and line or record, for each format) for an
+/// unreadable file, an unknown extension, a malformed or truncated record, a vertex id out of
+/// range, a non-finite coordinate or an empty surface.
+SurfaceMesh read_surface(const std::string& path, double scale = 1.0, double weld_tolerance = 1e-7);
 
-/// \returns the mesh in the given in-memory form (merging exactly coincident vertices, dropping
-/// zero-area triangles), validating ids and coordinates; used by the readers and by tests.
+/// \returns the mesh of the given triangle corners (3 rows per triangle), validating ids and
+/// coordinates; used by the readers and by tests. Corners closer than weld_tolerance (>= 0)
+/// times the corners' bounding-box diagonal become one vertex (the first one met; a spatial hash,
+/// deterministic, O(number of corners)); 0 merges exactly equal corners only. Triangles of zero
+/// area after welding are dropped, and so are repeats of a triangle (same three vertices): a
+/// repeat wound the same way is dropped, a pair wound in opposite senses (a face shared by two
+/// touching shells) is dropped whole. The counts go into the mesh.
 SurfaceMesh make_surface_mesh(const Points& corners, const std::vector<int>& group,
-                              std::vector<std::string> group_names, std::string source);
+                              std::vector<std::string> group_names, std::string source, double weld_tolerance = 1e-7);
 
 /// \returns the enclosed volume sum over triangles of (a x b) . c / 6 (positive when the
 /// triangles are wound counter-clockwise seen from outside).

@@ -45,6 +45,8 @@ struct CaseFile {
     std::string surface_file;    ///< .stl/.obj (geometry = "surface"), relative to the case file
     double feature_angle = 30.0; ///< degrees (geometry = "surface")
     double surface_scale = 1.0;  ///< multiplies the surface file's coordinates (geometry = "surface")
+    double weld_tolerance = 1e-7;  ///< vertex weld distance over the bounding-box diagonal (geometry = "surface")
+    std::string bodies = "union";  ///< "union" or "keep": overlapping shells (geometry = "surface")
     // [method]
     double h = 0.0;          ///< smoothing length, or 0 to use h_over_dx * dx
     std::optional<double> h_over_dx;  ///< empty: default_h_over_dx(scheme, support) (solver.hpp)
