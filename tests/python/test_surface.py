@@ -359,7 +359,11 @@ def test_bad_files_name_file_and_line(tmp_path):
         sh.surface_cloud(str(p), 0.1)
     q = tmp_path / "x.ply"
     q.write_text("ply\n")
-    with pytest.raises(ValueError, match=r"unknown surface format '.ply'"):
+    with pytest.raises(ValueError, match=r"x.ply: the PLY header has no 'end_header'"):
+        sh.surface_cloud(str(q), 0.1)
+    q = tmp_path / "x.step"
+    q.write_text("ISO-10303-21;\n")
+    with pytest.raises(ValueError, match=r"unknown surface format '.step'"):
         sh.surface_cloud(str(q), 0.1)
     with pytest.raises(ValueError, match="cannot read"):
         sh.surface_cloud(str(tmp_path / "missing.stl"), 0.1)

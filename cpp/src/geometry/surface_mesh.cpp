@@ -464,52 +464,61 @@ SurfaceMesh make_surface_mesh(const Points& corners, const std::vector<int>& gro
     const double tol = weld_tolerance * diag;
     SurfaceMesh m;
     m.weld_distance = tol;
-    // Exact duplicates first (the common case: STL repeats each vertex per triangle), then, for
-    // tol > 0, a spatial hash of cell tol: a new point joins the first vertex within tol found in
-    // the 27 cells around it, so the result depends only on the corners' order.
-    std::unordered_map<Key, int, KeyHash> exact;
-    std::unordered_map<Key, int, KeyHash> cells;  // cell -> first vertex in it (chained by next)
+    // A spatial hash of cells of size >= tol (and >= diag / 2^20, so that a cell index fits in
+    // 21 bits per axis): a point joins the first earlier vertex within tol, searched in its own
+    // cell first (where the exact repeats STL writes for every triangle are) and then in the 26
+    // around it, so the result depends only on the corners' order. tol = 0: bit-equal only.
+    const Eigen::Vector3d cmin = corners.rows() > 0 ? Eigen::Vector3d(corners.colwise().minCoeff().transpose()) : Eigen::Vector3d::Zero();
+    const double cell = std::max(tol, diag * std::ldexp(1.0, -20));
+    auto cell_of = [&](const Eigen::Vector3d& p, int axis) {
+        return cell > 0.0 ? static_cast<std::int64_t>(std::floor((p[axis] - cmin[axis]) / cell)) : 0;
+    };
+    auto pack = [](std::int64_t i, std::int64_t j, std::int64_t k) {
+        return static_cast<std::uint64_t>(i + 1) << 42 | static_cast<std::uint64_t>(j + 1) << 21 | static_cast<std::uint64_t>(k + 1);
+    };
+    std::unordered_map<std::uint64_t, int> cells;  // cell -> last vertex in it (chained by next)
+    std::unordered_map<Key, int, KeyHash> exact;   // tol = 0 (or a zero-size box): bit-equal points
+    cells.reserve(static_cast<size_t>(corners.rows() / 2 + 1));
     std::vector<int> next;
     std::vector<Eigen::Vector3d> verts;
     std::vector<int> corner_vertex(static_cast<size_t>(corners.rows()));
-    auto cell_key = [&](const Eigen::Vector3d& p, int di, int dj, int dk) {
-        return Key{static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(p[0] / tol)) + di),
-                   static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(p[1] / tol)) + dj),
-                   static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(p[2] / tol)) + dk)};
-    };
     for (Eigen::Index r = 0; r < corners.rows(); ++r) {
         const Eigen::Vector3d p = corners.row(r).transpose();
-        const auto [it, inserted] = exact.emplace(Key{bits(p[0]), bits(p[1]), bits(p[2])}, -1);
-        if (!inserted) {
-            corner_vertex[static_cast<size_t>(r)] = it->second;
-            continue;
-        }
         int found = -1;
-        if (tol > 0.0) {
-            for (int di = -1; di <= 1 && found < 0; ++di)
-                for (int dj = -1; dj <= 1 && found < 0; ++dj)
-                    for (int dk = -1; dk <= 1 && found < 0; ++dk) {
-                        const auto c = cells.find(cell_key(p, di, dj, dk));
-                        if (c == cells.end()) continue;
-                        for (int v = c->second; v >= 0 && found < 0; v = next[static_cast<size_t>(v)])
-                            if ((verts[static_cast<size_t>(v)] - p).norm() <= tol) found = v;
-                    }
-        }
-        if (found >= 0) {
-            ++m.n_welded;
+        if (!(cell > 0.0) || tol == 0.0) {
+            const auto [it, inserted] = exact.emplace(Key{bits(p[0]), bits(p[1]), bits(p[2])}, static_cast<int>(verts.size()));
+            if (!inserted) found = it->second;
         } else {
+            const std::int64_t ci = cell_of(p, 0), cj = cell_of(p, 1), ck = cell_of(p, 2);
+            auto scan = [&](std::int64_t i, std::int64_t j, std::int64_t k) {
+                const auto c = cells.find(pack(i, j, k));
+                if (c == cells.end()) return;
+                int best = -1;
+                for (int v = c->second; v >= 0; v = next[static_cast<size_t>(v)])
+                    if ((verts[static_cast<size_t>(v)] - p).norm() <= tol) best = v;  // the chain runs newest first
+                if (best >= 0 && (found < 0 || best < found)) found = best;
+            };
+            scan(ci, cj, ck);
+            if (found < 0 || (verts[static_cast<size_t>(found)] - p).squaredNorm() > 0.0) {
+                for (int di = -1; di <= 1; ++di)
+                    for (int dj = -1; dj <= 1; ++dj)
+                        for (int dk = -1; dk <= 1; ++dk)
+                            if (di || dj || dk) scan(ci + di, cj + dj, ck + dk);
+            }
+            if (found >= 0 && (verts[static_cast<size_t>(found)] - p).squaredNorm() > 0.0) ++m.n_welded;
+        }
+        if (found < 0) {
             found = static_cast<int>(verts.size());
             verts.push_back(p);
             next.push_back(-1);
-            if (tol > 0.0) {
-                const auto [c, fresh] = cells.emplace(cell_key(p, 0, 0, 0), found);
+            if (cell > 0.0 && tol > 0.0) {
+                const auto [c, fresh] = cells.emplace(pack(cell_of(p, 0), cell_of(p, 1), cell_of(p, 2)), found);
                 if (!fresh) {
                     next[static_cast<size_t>(found)] = c->second;
                     c->second = found;
                 }
             }
         }
-        it->second = found;
         corner_vertex[static_cast<size_t>(r)] = found;
     }
     std::vector<Eigen::Vector3i> tris;

@@ -32,7 +32,7 @@ public:
         next_.push_back(head_[static_cast<size_t>(c)]);
         head_[static_cast<size_t>(c)] = static_cast<int>(pos_.size()) - 1;
     }
-    // True when no particle lies closer than r, ignoring face particles on a facing wall (see below).
+    // True when no particle lies closer than r, ignoring face particles on a facing wall.
     bool clear(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double r) const {
         long c[3];
         for (int a = 0; a < 3; ++a) c[a] = index(p, a);
@@ -42,20 +42,8 @@ public:
                 for (long k = std::max(0L, c[2] - 1); k <= std::min(n_[2] - 1, c[2] + 1); ++k)
                     for (int q = head_[static_cast<size_t>((i * n_[1] + j) * n_[2] + k)]; q >= 0; q = next_[static_cast<size_t>(q)]) {
                         if ((pos_[static_cast<size_t>(q)] - p).squaredNorm() >= r2) continue;
-                        if (!free_[static_cast<size_t>(q)]) {
-                            // Facing walls keep their own samples: normals more than 120 degrees
-                            // apart with each particle behind the other's face (the two sides of a
-                            // thin wall), or nearly opposite normals (the two sides of a narrow
-                            // slot). Two faces meeting at a concave edge also face each other,
-                            // across the air, at an angle: those keep the spacing, or their
-                            // samples would crowd the edge.
-                            const Eigen::Vector3d& m = nrm_[static_cast<size_t>(q)];
-                            const double c = m.dot(n);
-                            const Eigen::Vector3d d = pos_[static_cast<size_t>(q)] - p;
-                            if (c < -0.5 && d.dot(n) < 0.0 && d.dot(m) > 0.0) continue;
-                            // -0.94: 160 degrees, walls parallel to within 20 degrees.
-                            if (c < -0.94) continue;
-                        }
+                        // -0.5: normals more than 120 degrees apart belong to opposite walls.
+                        if (!free_[static_cast<size_t>(q)] && nrm_[static_cast<size_t>(q)].dot(n) < -0.5) continue;
                         return false;
                     }
         return true;

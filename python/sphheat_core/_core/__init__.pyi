@@ -249,14 +249,14 @@ class Solver:
             as Shape.cloud, or for a bad option.
         """
     @staticmethod
-    def from_surface(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, h_over_dx: typing.SupportsFloat | typing.SupportsIndex | None = None, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact', order: str = 'given') -> Solver:
+    def from_surface(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, h_over_dx: typing.SupportsFloat | typing.SupportsIndex | None = None, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.5, kernel: str = 'cubic_spline', type_ii: str = 'known', threads: typing.SupportsInt | typing.SupportsIndex = 0, scheme: str = 'positive', damping: typing.SupportsFloat | typing.SupportsIndex = 0.005, support: str = 'compact', order: str = 'given', *, weld_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-07, bodies: str = 'union') -> Solver:
         """
         Solver on the particle cloud of a closed STL/OBJ surface (see ``surface_cloud`` for the cloud,
         its patches and report, and for the errors and warnings); h = h_over_dx dx.
         
         Parameters
         ----------
-        path, dx, feature_angle, scale, clearance
+        path, dx, feature_angle, scale, clearance, weld_tolerance, bodies
             As in ``surface_cloud``.
         h_over_dx : float, optional
             Smoothing length over dx; as in ``Solver.box`` (default 1.0 compact, 1.5 fixed).
@@ -883,6 +883,16 @@ class Solver:
             when the file cannot be written.
         """
     @property
+    def body_ids(self) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
+        """
+        (N,) int array: the body of each particle (index into ``body_names``; all 0 for one solid).
+        """
+    @property
+    def body_names(self) -> list[str]:
+        """
+        list of str: the names of the bodies, ``body1``, ``body2``, ... (one for a single solid).
+        """
+    @property
     def boundary_membership(self) -> tuple[list[int], list[int], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]]:
         """
         The boundary memberships of the cloud.
@@ -1184,14 +1194,15 @@ def morton_order(positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float
     >>> sh.morton_order(np.array([[1.0, 1, 0], [0, 0, 0], [1, 0, 0], [0, 1, 0]]), 1.0)
     [1, 2, 3, 0]
     """
-def surface_cloud(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.5, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
+def surface_cloud(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.5, threads: typing.SupportsInt | typing.SupportsIndex = 0, *, weld_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-07, bodies: str = 'union') -> dict:
     """
-    Particle cloud of the solid bounded by a closed triangle surface.
+    Particle cloud of the solids bounded by a closed triangle surface.
     
     Parameters
     ----------
     path : str
-        ``.stl`` (binary or ASCII; each ``solid NAME`` block is a group) or ``.obj`` (``g``/``o`` groups).
+        ``.stl`` (binary or ASCII; each ``solid NAME`` block is a group), ``.obj`` (``g``/``o``
+        groups), ``.ply`` (ASCII or binary) or ``.off``; polygons are split into triangles.
     dx : float
         Particle spacing, in the file's length unit times ``scale``.
     feature_angle : float
@@ -1202,28 +1213,41 @@ def surface_cloud(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, fe
         Interior lattice points keep ``clearance * dx`` from the surface.
     threads : int
         Threads of the interior fill (0: default); the cloud does not depend on it.
+    weld_tolerance : float, keyword-only
+        Vertices closer than this times the bounding-box diagonal are merged (default 1e-7; 0:
+        bit-equal vertices only).
+    bodies : {'union', 'keep'}, keyword-only
+        Shells that intersect or touch are united into one body (``'union'``), or each stays a body
+        of its own (``'keep'``; the overlap goes to the body of lower id).
     
     Returns
     -------
     dict
         ``positions`` (N, 3), ``volumes`` (N,) summing to the enclosed volume, ``patch_names`` (P,),
         ``boundary_particle`` (M,), ``boundary_patch`` (M,), ``boundary_normal`` (M, 3) outward unit
-        normals (the general ``Solver`` constructor's arguments), and ``report``: a dict with
+        normals (the general ``Solver`` constructor's arguments), ``body_ids`` (N,) and
+        ``body_names`` (B,): disjoint shells are separate bodies (patch names then begin with
+        ``bodyK.``), a shell inside another is a cavity of its body. ``report``: a dict with
         ``n_per_patch``, ``n_interior``, ``n_face``, ``n_edge``, ``n_corner``, ``volume``,
         ``exact_volume``, ``volume_error``, ``min_spacing_over_dx``, ``boundary_volume_scale``,
-        ``n_triangles``, ``n_feature_edges``, ``warnings``, ``stage_seconds`` and ``text``.
+        ``n_triangles``, ``n_feature_edges``, ``n_welded``, ``n_zero_area_dropped``,
+        ``n_duplicate_dropped``, ``n_shells``, ``n_bodies``, ``overlap_volume`` (length^3),
+        ``warnings``, ``stage_seconds`` and ``text``.
     
     Raises
     ------
     ValueError
-        Unreadable or malformed file (file and line named), an open, non-manifold or inconsistently
-        wound surface (count of bad edges and one position), zero volume, dx larger than the part, or
-        a part too thin for dx (the two particles named).
+        Unreadable, malformed or truncated file (file and line or record named), an open,
+        non-manifold or inconsistently wound surface (count of bad edges, up to three with their
+        positions and triangles), a shell that intersects itself (two crossing triangles named),
+        zero volume, dx larger than the part, a part too thin for dx or two bodies closer than
+        0.3 dx (the two particles named), or an unknown ``bodies``.
     
     Warns
     -----
     UserWarning
-        A surface wound inward is flipped to face outward.
+        A shell wound the wrong way is flipped (outward for a solid, inward for a cavity); shells
+        that intersect or touch are united (or kept apart), with the overlap volume.
     """
 def triad_bandwidth(n: typing.SupportsInt | typing.SupportsIndex = 16777216, repeats: typing.SupportsInt | typing.SupportsIndex = 10, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> float:
     """

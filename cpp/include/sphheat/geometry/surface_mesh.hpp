@@ -25,7 +25,7 @@ struct SurfaceMesh {
     std::vector<int> source_face;
     int n_zero_area_dropped = 0;   ///< triangles dropped for zero area (after welding)
     int n_duplicate_dropped = 0;   ///< triangles dropped as repeats of another (same three vertices)
-    int n_welded = 0;              ///< distinct file vertices merged into another within the tolerance
+    int n_welded = 0;              ///< corners merged into a vertex at a different position (within the tolerance)
     double weld_distance = 0.0;    ///< the absolute weld tolerance used (length)
     std::vector<std::string> warnings;  ///< reading notes (e.g. bytes after a binary STL's triangles)
 

@@ -31,10 +31,8 @@ struct SurfaceSamples {
 /// triangles of its mesh edge. Face candidates (flat patches: a square lattice of step dx in the patch's plane,
 /// started at one of its corners and aligned with an edge there; curved patches: 12 random points
 /// per dx^2, fixed seed) are accepted in turn when no accepted particle lies closer than
-/// 0.7 dx (flat) or 0.8 dx (curved), face particles on facing walls excepted (normals more than
-/// 120 degrees apart with each particle behind the other's face, the two sides of a thin wall; or
-/// normals more than 160 degrees apart, the sides of a narrow slot; not two faces meeting at a
-/// concave edge); an accepted curved-face particle gets the interpolated vertex normal.
+/// 0.7 dx (flat) or 0.8 dx (curved), particles on facing walls (normals more than 120 degrees
+/// apart) excepted; an accepted curved-face particle gets the interpolated vertex normal.
 /// Deterministic; serial.
 SurfaceSamples sample_surface(const SurfaceMesh& mesh, const MeshEdges& edges, const SurfacePatches& patches, double dx);
 
