@@ -137,3 +137,36 @@ def test_thin_wall_is_too_thin(tmp_path):
     write_stl_binary(tmp_path / "foil.stl", manifold_tris(m))
     with pytest.raises(ValueError, match=r"foil.stl: the part is too thin for dx = 0.1 near \(.*\): particles \d+ and \d+ .* are only 0\.[0-2]\d* dx apart"):
         sh.surface_cloud(str(tmp_path / "foil.stl"), 0.1)
+
+
+def test_case_file_groups_expand_over_bodies(tmp_path):
+    """Two boxes with groups 'top' and 'sides' in one ASCII STL: the case file's boundaries on
+    'top' and 'sides' reach every body's patches (body1.top, body2.sides_3, ...), and 'sphheat
+    run' solves; the cloud report names 2 shells and 2 bodies."""
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from heat_sink.surface_tools import write_stl_ascii as write_groups
+
+    # The executable installed with this Python's sphheat_core, else the one on PATH.
+    exe = Path(sys.executable).parent / "sphheat"
+    exe = str(exe) if exe.exists() else shutil.which("sphheat")
+    if exe is None:
+        pytest.skip("the sphheat executable is not on PATH (pip install .)")
+    a, b = box_tris([0, 0, 0], [1, 0.5, 0.4]), box_tris([2, 0, 0], [3, 0.5, 0.4])
+    # faces z-, z+, y-, y+, x-, x+ (2 triangles each): "top" is y- here, as in test_surface_cli.
+    groups = {"sides": np.concatenate([a[:2], a[4:], b[:2], b[4:]]), "top": np.concatenate([a[2:4], b[2:4]])}
+    write_groups(tmp_path / "part.stl", groups)
+    (tmp_path / "case.toml").write_text(
+        '[geometry]\ntype = "surface"\nfile = "part.stl"\ndx = 0.1\n\n[material]\nconductivity = 1.0\n\n'
+        '[initial]\ntemperature = 1.0\n\n[[boundary]]\npatches = ["top"]\nkind = "flux"\nq = 1.0\n\n'
+        '[[boundary]]\npatches = ["sides"]\nkind = "convection"\nalpha = 1.0\nambient = 0.0\n\n'
+        '[time]\nt_end = 0.004\ndt = 0.001\n'
+    )
+    r = subprocess.run([exe, "check", str(tmp_path / "case.toml")], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert "2 shells, 2 bodies" in r.stdout and "body2.top" in r.stdout
+    r = subprocess.run([exe, "run", str(tmp_path / "case.toml")], capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
