@@ -123,53 +123,66 @@ ParticleSet make_surface_cloud(SurfaceMesh mesh, double dx, const SurfaceCloudOp
     // shells counts (k - 1) h^3, taken off the bodies of all but the lowest of those shells.
     double overlap = 0.0, overlap_h = 0.0;
     if (!shells.overlapping.empty()) {
-        std::unordered_map<NodeKey, std::vector<int>, NodeKeyHash> inside;
-        for (int a = 0; a < ns; ++a)
-            for (int b : partners[static_cast<size_t>(a)]) {
-                if (b < a) continue;
-                Eigen::Vector3d blo = Eigen::Vector3d::Constant(1e300), bhi = Eigen::Vector3d::Constant(-1e300);
-                Eigen::Vector3d alo = blo, ahi = bhi;
-                for (int t : shell_tris[static_cast<size_t>(a)])
-                    for (int k = 0; k < 3; ++k) alo = alo.cwiseMin(mesh.vertices.row(mesh.triangles(t, k)).transpose()), ahi = ahi.cwiseMax(mesh.vertices.row(mesh.triangles(t, k)).transpose());
-                for (int t : shell_tris[static_cast<size_t>(b)])
-                    for (int k = 0; k < 3; ++k) blo = blo.cwiseMin(mesh.vertices.row(mesh.triangles(t, k)).transpose()), bhi = bhi.cwiseMax(mesh.vertices.row(mesh.triangles(t, k)).transpose());
-                const Eigen::Vector3d clo = alo.cwiseMax(blo), chi = ahi.cwiseMin(bhi);
-                if ((chi - clo).minCoeff() <= 0.0) continue;
-                double h = dx / 4.0;
-                const double nodes = (chi - clo).prod() / (h * h * h);
-                if (nodes > 2e7) h *= std::cbrt(nodes / 2e7);
-                overlap_h = std::max(overlap_h, h);
-                // Each shell with the cavities inside it.
-                auto with_cavities = [&](int s) {
-                    std::vector<int> tris = shell_tris[static_cast<size_t>(s)];
-                    for (int c = 0; c < ns; ++c)
-                        if (!is_solid(c) && shells.parent[static_cast<size_t>(c)] == s) tris.insert(tris.end(), shell_tris[static_cast<size_t>(c)].begin(), shell_tris[static_cast<size_t>(c)].end());
-                    return sub_mesh(mesh, tris);
-                };
-                // Cell centres (the midpoint rule), not cell corners: faces on lattice planes
-                // then count exactly.
-                const Eigen::Vector3d centres = lo + Eigen::Vector3d::Constant(0.5 * h);
-                const Points pa = fill_surface_interior(with_cavities(a), h, 0.0, options.threads, &centres, &clo, &chi);
-                const Points pb = fill_surface_interior(with_cavities(b), h, 0.0, options.threads, &centres, &clo, &chi);
-                std::unordered_set<NodeKey, NodeKeyHash> in_a;
-                for (Eigen::Index q = 0; q < pa.rows(); ++q) in_a.insert(node_key(pa.row(q).transpose(), centres, h));
-                for (Eigen::Index q = 0; q < pb.rows(); ++q) {
-                    const NodeKey k = node_key(pb.row(q).transpose(), centres, h);
-                    if (!in_a.count(k)) continue;
-                    auto& list = inside[k];
-                    for (int s : {a, b})
-                        if (std::find(list.begin(), list.end(), s) == list.end()) list.push_back(s);
-                }
+        std::vector<Eigen::Vector3d> slo(static_cast<size_t>(ns), Eigen::Vector3d::Constant(1e300)),
+            shi(static_cast<size_t>(ns), Eigen::Vector3d::Constant(-1e300));
+        for (int t = 0; t < mesh.n_triangles(); ++t) {
+            const int sh_id = shells.triangle_shell[static_cast<size_t>(t)];
+            for (int k = 0; k < 3; ++k) {
+                slo[static_cast<size_t>(sh_id)] = slo[static_cast<size_t>(sh_id)].cwiseMin(mesh.vertices.row(mesh.triangles(t, k)).transpose());
+                shi[static_cast<size_t>(sh_id)] = shi[static_cast<size_t>(sh_id)].cwiseMax(mesh.vertices.row(mesh.triangles(t, k)).transpose());
             }
-        // Nodes of different pairs may use different h only when a pair's box is huge; the
-        // count is then per pair's own h (the keys do not collide across spacings in practice).
-        const double h3 = overlap_h * overlap_h * overlap_h;
-        std::vector<std::pair<NodeKey, std::vector<int>>> nodes(inside.begin(), inside.end());
-        for (auto& [k, list] : nodes) {
-            std::sort(list.begin(), list.end());
-            for (size_t q = 1; q < list.size(); ++q) {
-                body_volume[static_cast<size_t>(shells.body[static_cast<size_t>(list[q])])] -= h3;
-                overlap += h3;
+        }
+        // Each overlapping shell is filled once, over its box clipped to its partners' boxes.
+        std::vector<Eigen::Vector3d> flo(static_cast<size_t>(ns)), fhi(static_cast<size_t>(ns));
+        double nodes = 0.0;
+        for (int sh_id = 0; sh_id < ns; ++sh_id) {
+            if (partners[static_cast<size_t>(sh_id)].empty()) continue;
+            Eigen::Vector3d plo = Eigen::Vector3d::Constant(1e300), phi = Eigen::Vector3d::Constant(-1e300);
+            for (int q : partners[static_cast<size_t>(sh_id)]) plo = plo.cwiseMin(slo[static_cast<size_t>(q)]), phi = phi.cwiseMax(shi[static_cast<size_t>(q)]);
+            flo[static_cast<size_t>(sh_id)] = slo[static_cast<size_t>(sh_id)].cwiseMax(plo);
+            fhi[static_cast<size_t>(sh_id)] = shi[static_cast<size_t>(sh_id)].cwiseMin(phi);
+            nodes += (fhi[static_cast<size_t>(sh_id)] - flo[static_cast<size_t>(sh_id)]).cwiseMax(0.0).prod();
+        }
+        // One dense count per node of the overlapping shells' box, the shells filled in id order:
+        // a node already taken by a shell of lower id counts h^3 of overlap, taken off the body
+        // of the later shell (the same body when united).
+        Eigen::Vector3d ulo = Eigen::Vector3d::Constant(1e300), uhi = Eigen::Vector3d::Constant(-1e300);
+        for (int sh_id = 0; sh_id < ns; ++sh_id)
+            if (!partners[static_cast<size_t>(sh_id)].empty())
+                ulo = ulo.cwiseMin(flo[static_cast<size_t>(sh_id)]), uhi = uhi.cwiseMax(fhi[static_cast<size_t>(sh_id)]);
+        double h = dx / 4.0;
+        const double box_nodes = (uhi - ulo).cwiseMax(0.0).prod() / (h * h * h);
+        if (box_nodes > 2e7) h *= std::cbrt(box_nodes / 2e7);
+        (void)nodes;
+        overlap_h = h;
+        const double h3 = h * h * h;
+        // Cell centres (the midpoint rule), not cell corners: faces on lattice planes then count exactly.
+        const Eigen::Vector3d centres = lo + Eigen::Vector3d::Constant(0.5 * h);
+        long n0[3], nn[3];
+        for (int ax = 0; ax < 3; ++ax) {
+            n0[ax] = static_cast<long>(std::floor((ulo[ax] - centres[ax]) / h)) - 1;
+            nn[ax] = static_cast<long>(std::ceil((uhi[ax] - centres[ax]) / h)) + 2 - n0[ax];
+        }
+        std::vector<unsigned char> taken(uhi.minCoeff() > -1e299 ? static_cast<size_t>(nn[0] * nn[1] * nn[2]) : 0, 0);
+        for (int sh_id = 0; sh_id < ns; ++sh_id) {
+            if (partners[static_cast<size_t>(sh_id)].empty()) continue;
+            // The shell with the cavities inside it.
+            std::vector<int> tris = shell_tris[static_cast<size_t>(sh_id)];
+            for (int c = 0; c < ns; ++c)
+                if (!is_solid(c) && shells.parent[static_cast<size_t>(c)] == sh_id)
+                    tris.insert(tris.end(), shell_tris[static_cast<size_t>(c)].begin(), shell_tris[static_cast<size_t>(c)].end());
+            const Points pts = fill_surface_interior(sub_mesh(mesh, tris), h, 0.0, options.threads, &centres, &flo[static_cast<size_t>(sh_id)],
+                                                     &fhi[static_cast<size_t>(sh_id)]);
+            for (Eigen::Index q = 0; q < pts.rows(); ++q) {
+                const NodeKey k = node_key(pts.row(q).transpose(), centres, h);
+                const long i = k.i - n0[0], j = k.j - n0[1], l = k.k - n0[2];
+                if (i < 0 || j < 0 || l < 0 || i >= nn[0] || j >= nn[1] || l >= nn[2]) continue;
+                unsigned char& t = taken[static_cast<size_t>((i * nn[1] + j) * nn[2] + l)];
+                if (t) {
+                    body_volume[static_cast<size_t>(shells.body[static_cast<size_t>(sh_id)])] -= h3;
+                    overlap += h3;
+                }
+                t = 1;
             }
         }
         auto first_of = [&](int sh_id) {
