@@ -13,10 +13,12 @@ add_library(sphheat STATIC
   src/geometry/surface_fill.cpp
   src/geometry/surface_cloud.cpp
   src/geometry/cloud_report.cpp
+  src/geometry/patch_select.cpp
   src/physics/material.cpp
   src/parallel.cpp
   src/bandwidth.cpp
   src/discretisation/neighbours.cpp
+  src/discretisation/normal_orientation.cpp
   src/physics/datum.cpp
   src/physics/boundary_conditions.cpp
   src/discretisation/classify.cpp

@@ -14,6 +14,7 @@
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/geometry/cloud.hpp"
 #include "sphheat/geometry/csg.hpp"
+#include "sphheat/geometry/patch_select.hpp"
 #include "sphheat/geometry/shape.hpp"
 #include "sphheat/io/vtk.hpp"
 #include "sphheat/geometry/surface_cloud.hpp"
@@ -43,6 +44,11 @@ ArrayView view(const ArrayIn& a) {
 py::tuple neighbour_tuple(const NeighbourList& nb) {
     return py::make_tuple(py::array_t<int>(static_cast<py::ssize_t>(nb.offsets.size()), nb.offsets.data()),
                           py::array_t<int>(static_cast<py::ssize_t>(nb.indices.size()), nb.indices.data()));
+}
+
+// The name of the one patch a selector picks (geometry/patch_select.hpp), as a list for the setters.
+std::vector<std::string> by_place(const Solver& s, const PatchSelector& p) {
+    return {s.particles().patch_names()[static_cast<size_t>(select_patch(s.particles(), p))]};
 }
 
 std::vector<std::string> one(const std::string& s) { return {s}; }
@@ -164,6 +170,37 @@ PYBIND11_MODULE(_core, m) {
           },
           py::arg("path"), py::arg("dx"), py::arg("feature_angle") = 30.0, py::arg("scale") = 1.0, py::arg("clearance") = 0.5,
           py::arg("threads") = 0, doc::surface_cloud);
+    m.def("surface_patches", [](const std::string& path, double feature_angle, double scale) {
+              std::vector<std::string> warnings;
+              std::vector<PatchSummary> patches;
+              {
+                  py::gil_scoped_release release;
+                  patches = surface_patches(path, feature_angle, scale, &warnings);
+              }
+              CloudReport r;
+              r.warnings = warnings;
+              emit_warnings(r);
+              py::list out;
+              for (const PatchSummary& p : patches) {
+                  py::dict d;
+                  d["name"] = p.name;
+                  d["area"] = p.area;
+                  d["centroid"] = p.centroid;
+                  d["normal"] = p.normal;
+                  d["triangles"] = p.count;
+                  out.append(d);
+              }
+              return out;
+          },
+          py::arg("path"), py::arg("feature_angle") = 30.0, py::arg("scale") = 1.0, doc::surface_patches);
+    py::class_<PatchSelector>(m, "PatchSelector", doc::patch_selector)
+        .def_property_readonly("kind", [](const PatchSelector& p) { return p.kind == PatchSelector::Kind::near ? "near" : "normal"; },
+                               "``\"near\"`` or ``\"normal\"``.")
+        .def_readonly("value", &PatchSelector::value, "The point (near) or the unit direction (normal), (3,).")
+        .def_readonly("tolerance", &PatchSelector::tolerance, "Degrees (normal only).")
+        .def("__repr__", [](const PatchSelector& p) { return "<sphheat patch " + p.describe() + ">"; });
+    m.def("near", &PatchSelector::near, py::arg("point"), doc::near);
+    m.def("normal", &PatchSelector::normal, py::arg("direction"), py::arg("tolerance") = 5.0, doc::normal);
 
     py::module_ ex = m.def_submodule("exact", doc::exact_module);
     ex.def("convection_roots", &exact::convection_roots, py::arg("biot"), py::arg("count"), doc::convection_roots);
@@ -409,6 +446,26 @@ PYBIND11_MODULE(_core, m) {
              doc::set_radiation)
         .def("set_radiation", [](Solver& s, const std::string& p, double e, double t) { s.set_radiation(one(p), e, t); },
              py::arg("patches"), py::arg("emissivity"), py::arg("ambient"), doc::one_patch)
+        .def("set_temperature", [](Solver& s, const PatchSelector& p, const py::object& v) {
+                 const std::vector<std::string> n = by_place(s, p);
+                 s.set_temperature(n, to_datum(v, "temperature value on " + join(n)));
+             }, py::arg("patches"), py::arg("value"), doc::by_place)
+        .def("set_flux", [](Solver& s, const PatchSelector& p, const py::object& q) {
+                 const std::vector<std::string> n = by_place(s, p);
+                 s.set_flux(n, to_datum(q, "flux q on " + join(n)));
+             }, py::arg("patches"), py::arg("q"), doc::by_place)
+        .def("set_convection", [](Solver& s, const PatchSelector& p, const py::object& a, const py::object& t) {
+                 const std::vector<std::string> n = by_place(s, p);
+                 s.set_convection(n, to_datum(a, "convection alpha on " + join(n)), to_datum(t, "convection ambient on " + join(n)));
+             }, py::arg("patches"), py::arg("alpha"), py::arg("ambient"), doc::by_place)
+        .def("set_radiation", [](Solver& s, const PatchSelector& p, double e, double t) { s.set_radiation(by_place(s, p), e, t); },
+             py::arg("patches"), py::arg("emissivity"), py::arg("ambient"), doc::by_place)
+        .def("patch_particles", [](const Solver& s, const PatchSelector& p) {
+                 const std::vector<int> v = s.patch_particles(by_place(s, p).front());
+                 return Eigen::VectorXi(Eigen::Map<const Eigen::VectorXi>(v.data(), static_cast<Eigen::Index>(v.size())));
+             }, py::arg("name"), doc::by_place)
+        .def("patch_name", [](const Solver& s, const PatchSelector& p) { return by_place(s, p).front(); }, py::arg("selector"),
+             doc::patch_name)
         .def_property("temperature", &Solver::temperature,
                       [](Solver& s, const ArrayIn& t) { s.set_temperature_field(broadcast_scalar(view(t), s.n_particles(), "temperature", false)); },
                       doc::temperature)

@@ -933,6 +933,119 @@ ValueError
 RuntimeError
     The solve did not reach `tol`, or the radiation iteration `nonlinear_tol`.)doc";
 
+constexpr const char* surface_patches = R"doc(The patches of a closed triangle surface, found as ``surface_cloud`` finds them, without particles.
+
+The file is read, checked and oriented outward, and split at sharp edges; no cloud is made, so
+this is quick and shows which names and places to give to ``set_flux`` and friends.
+
+Parameters
+----------
+path : str
+    ``.stl`` or ``.obj``, as ``surface_cloud`` reads.
+feature_angle : float
+    Degrees, as in ``surface_cloud``: the same value gives the same patches.
+scale : float
+    Multiplies the file's coordinates; areas and centroids are given after it.
+
+Returns
+-------
+list of dict
+    One per patch, in patch order: ``name`` (str), ``area`` (float, length^2), ``centroid``
+    ((3,) area-weighted), ``normal`` ((3,) unit area-weighted mean outward normal; zeros for a
+    closed patch such as a whole sphere), ``triangles`` (int).
+
+Raises
+------
+ValueError
+    For a file or surface that ``surface_cloud`` refuses (naming the file).
+
+Warns
+-----
+UserWarning
+    When the surface was wound inward and is flipped.)doc";
+
+constexpr const char* patch_selector = R"doc(A patch chosen by place rather than by name: made by ``near`` or ``normal``.
+
+It is accepted wherever one patch name is (``set_temperature``, ``set_flux``,
+``set_convection``, ``set_radiation``, ``patch_particles``, ``patch_name``) and stands for the
+one patch it picks on that solver's cloud. ``kind`` is ``"near"`` or ``"normal"``, ``value`` the
+point or unit direction, ``tolerance`` degrees (``normal``).)doc";
+
+constexpr const char* near = R"doc(Selects the patch whose surface is nearest a point.
+
+Parameters
+----------
+point : (3,) array_like
+    In the cloud's coordinates (after ``scale`` for a surface).
+
+Returns
+-------
+PatchSelector
+    Picks the patch of the boundary particle nearest ``point``; where that particle lies on
+    several patches (an edge), the one whose tangent plane there is nearest the point.
+
+Raises
+------
+ValueError
+    For a non-finite point. When used: for a point equally near several patches (on an edge),
+    listing them with their centroids.
+
+Examples
+--------
+>>> import sphheat_core as sh
+>>> s = sh.Solver.box((0, 0, 0), (1, 1, 1), 0.25)
+>>> s.set_flux(sh.near([0.5, 0.5, 1.0]), q=5.0)   # the face through (0.5, 0.5, 1)
+>>> s.patch_name(sh.near([0.5, 0.5, 1.0]))
+'z+'
+)doc";
+
+constexpr const char* normal = R"doc(Selects the patch whose mean outward normal points along a direction.
+
+Parameters
+----------
+direction : (3,) array_like
+    Any non-zero length; normalised.
+tolerance : float
+    Degrees, in (0, 180): the largest angle between ``direction`` and the patch's mean normal
+    (the mean of its particles' normals).
+
+Returns
+-------
+PatchSelector
+
+Raises
+------
+ValueError
+    For a zero direction or a tolerance outside (0, 180). When used: when no patch or several
+    patches match, listing them with their centroids and normals.
+
+Examples
+--------
+>>> import sphheat_core as sh
+>>> s = sh.Solver.box((0, 0, 0), (1, 1, 1), 0.25)
+>>> s.set_temperature(sh.normal([0, 0, -1]), 300.0)   # the one face looking down
+>>> s.patch_name(sh.normal([0, 0.05, -1]))
+'z-'
+)doc";
+
+constexpr const char* by_place = R"doc(The same, with ``patches`` a ``PatchSelector`` (``near`` or ``normal``): the one patch it picks.)doc";
+
+constexpr const char* patch_name = R"doc(The name of the patch a selector picks on this cloud.
+
+Parameters
+----------
+selector : PatchSelector
+    From ``near`` or ``normal``.
+
+Returns
+-------
+str
+
+Raises
+------
+ValueError
+    When no patch or several match, listing them with their centroids and normals.)doc";
+
 constexpr const char* surface_cloud = R"doc(Particle cloud of the solid bounded by a closed triangle surface.
 
 Parameters

@@ -1,7 +1,7 @@
 // sphheat: runs case files and the paper's benchmark cases from the command line.
 //
 //   sphheat run CASE.toml [--out DIR | --resume DIR] [--threads N] [--quiet]
-//   sphheat check CASE.toml [--threads N]
+//   sphheat check CASE.toml [--threads N] [--write-cloud CLOUD.vtu]
 //   sphheat keys [--markdown]
 //   sphheat paper R|N [--dx 0.05] [--dt 0.001] [--t-end 0.2] [--h-over-dx 1.0 compact, 1.5 fixed]
 //                     [--type-ii known|all] [--volumes uniform|trapezoid] [--threads N]
@@ -25,6 +25,7 @@
 #include "sphheat/verification/error_measures.hpp"
 #include "sphheat/verification/exact.hpp"
 #include "sphheat/io/run.hpp"
+#include "sphheat/io/vtk.hpp"
 #include "sphheat/solver.hpp"
 
 namespace {
@@ -36,7 +37,7 @@ extern "C" void on_signal(int sig) { stop_signal.store(sig); }
 void usage(std::FILE* out) {
     std::fputs(
         "usage: sphheat run CASE.toml [--out DIR | --resume DIR] [--threads N] [--quiet]\n"
-        "       sphheat check CASE.toml [--threads N]\n"
+        "       sphheat check CASE.toml [--threads N] [--write-cloud CLOUD.vtu]\n"
         "       sphheat paper R|N [--dx DX] [--dt DT] [--t-end T] [--h-over-dx H]\n"
         "                         [--type-ii known|all] [--volumes uniform|trapezoid] [--threads N]\n"
         "                         [--scheme positive|paper|damped] [--damping BETA] [--support compact|fixed]\n"
@@ -47,7 +48,9 @@ void usage(std::FILE* out) {
         "--resume DIR continues the run in DIR from its last complete field output, with the same\n"
         "case file (checked by its hash), ending as the uninterrupted run would, bit for bit.\n"
         "check: parses and validates the case, prints particle counts per class, neighbour\n"
-        "statistics and the explicit stability limit, and runs nothing.\n"
+        "statistics and the explicit stability limit, and runs nothing. --write-cloud FILE first\n"
+        "writes the cloud (volumes, body and patch ids, normals) as .vtu, before any neighbour or\n"
+        "stencil is made, so it is written even when the solver then refuses the cloud.\n"
         "paper: runs the paper's cube [-1,1]^3 (rho = c = lambda = 1, T0 = 1): case R, convection\n"
         "alpha = 1, Ta = 0 on all faces; case N, flux q = 1 into all faces. Defaults are the\n"
         "paper's: dx 0.05, dt 0.001, t_end 0.2, type II neighbours 'known',\n"
@@ -147,6 +150,7 @@ int run_command(int argc, char** argv, bool check) {
     if (argc < 3) throw std::invalid_argument(std::string(argv[1]) + ": name the case file");
     sphheat::RunOptions opt;
     bool out_given = false;
+    std::string cloud_file;
     for (int a = 3; a < argc; ++a) {
         const std::string flag = argv[a];
         if (flag == "--quiet" && !check) {
@@ -159,6 +163,7 @@ int run_command(int argc, char** argv, bool check) {
             opt.out_dir = value;
             out_given = true;
         } else if (flag == "--resume" && !check) opt.resume_dir = value;
+        else if (flag == "--write-cloud" && check) cloud_file = value;
         else if (flag == "--threads") opt.threads = static_cast<int>(parse_number("--threads", value));
         else throw std::invalid_argument("unknown option '" + flag + "'");
     }
@@ -167,7 +172,15 @@ int run_command(int argc, char** argv, bool check) {
     const sphheat::CaseFile cf = sphheat::parse_case_file(argv[2]);
     if (check) {
         sphheat::CloudReport cloud;
-        sphheat::Solver s = sphheat::build_solver(cf, opt.threads, &cloud);
+        sphheat::CaseCloud c = sphheat::build_cloud(cf, opt.threads, &cloud);
+        if (!cloud_file.empty()) {
+            // Written before the solver is made, so that a cloud the solver refuses can be looked at.
+            sphheat::write_cloud_vtu(cloud_file, c.particles);
+            std::printf("wrote the cloud to %s: %d particles, %zu patches (point data volume, body, patch_k, normal_k)\n",
+                        cloud_file.c_str(), c.particles.size(), c.particles.patch_names().size());
+            std::fflush(stdout);
+        }
+        sphheat::Solver s = sphheat::build_solver(cf, std::move(c), opt.threads);
         std::printf("%s\n", sphheat::check_report(cf, s, &cloud).c_str());
         return 0;
     }

@@ -9,6 +9,7 @@
 #include <Eigen/SVD>
 
 #include "sphheat/geometry/box.hpp"
+#include "sphheat/discretisation/normal_orientation.hpp"
 #include "sphheat/discretisation/stencil_gradient.hpp"
 #include "sphheat/parallel.hpp"
 #include "sphheat/time/boundary_forcing.hpp"
@@ -24,30 +25,6 @@ std::string fmt(double v) { return format_number(v, 6); }
 // Two particles closer than this fraction of h are the same particle given twice: the kernel
 // cannot tell them apart and they would double that point's weight.
 constexpr double coincidence = 1e-8;
-
-// A normal that points into the solid has the particle's neighbours on its outer side. The mean
-// offset is used, not every neighbour: near a concave edge some neighbours lie beyond the face's
-// plane (measured: n . mean offset stays below -0.1 h at the L-bracket's inner edge).
-void check_outward_normals(const ParticleSet& particles, const NeighbourList& nb, double h) {
-    const Points& x = particles.positions();
-    for (int i = 0; i < particles.size(); ++i) {
-        if (particles.patch_count(i) == 0) continue;
-        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-        for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p)
-            mean += (x.row(nb.indices[static_cast<size_t>(p)]) - x.row(i)).transpose();
-        mean /= static_cast<double>(nb.count(i));
-        for (int k = particles.patch_begin(i); k < particles.patch_begin(i + 1); ++k) {
-            const Eigen::Vector3d n = particles.member_normal().row(k).transpose();
-            const double side = n.dot(mean);
-            if (side > 1e-9 * h) {
-                throw std::invalid_argument("the normal " + format_point(n) + " of " + describe_particle(particles, i) + " on patch '" +
-                                            particles.patch_names()[static_cast<size_t>(particles.member_patch()[static_cast<size_t>(k)])] +
-                                            "' points into the solid: its neighbours lie on the outer side (n . mean(x_j - x_i) = " +
-                                            fmt(side / h) + " h > 0); normals must point outward");
-            }
-        }
-    }
-}
 
 }  // namespace
 
@@ -119,7 +96,8 @@ Solver::Solver(ParticleSet particles, double h, SolverOptions options)
             }
         }
     }
-    check_outward_normals(particles_, neighbours_, h_);
+    // Generated clouds are oriented by construction; user-given normals are checked.
+    if (!particles_.normals_oriented()) check_outward_normals(particles_, neighbours_, options_.threads);
     // The paper's schemes step with the plain gradient (their divergence; it also meets a degenerate
     // stencil here) and keep their one copy in problem_.div; the positive scheme builds it only when
     // asked for, after checking its stencils here.

@@ -8,6 +8,7 @@ package re-exports it and adds small pure-Python helpers.
 from ._core import (  # noqa: F401
     STEFAN_BOLTZMANN,
     ParticleClass,
+    PatchSelector,
     Solver,
     __version__,
     default_thread_count,
@@ -19,7 +20,10 @@ from ._core import (  # noqa: F401
     kernel_derivative,
     kernel_value,
     morton_order,
+    near,
+    normal,
     shapes,
     surface_cloud,
+    surface_patches,
 )
 from .paper import PROBES, paper_solver  # noqa: F401

@@ -1,6 +1,6 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
-set(_sphheat_tests test_kernel test_neighbours test_operators test_solver test_exact test_positive_laplacian test_surface test_row_halo test_output test_forcing test_step_kernel test_steady_state)
+set(_sphheat_tests test_kernel test_neighbours test_operators test_solver test_exact test_positive_laplacian test_surface test_row_halo test_output test_forcing test_step_kernel test_steady_state test_orientation)
 foreach(t IN LISTS _sphheat_tests)
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE sphheat::sphheat GTest::gtest_main)

@@ -328,6 +328,11 @@ feature_angle = 30.0
 scale = 1.0
 
 [[boundary]]
+patches = [{ near = [0.0, 0.0, 1.0] }, { normal = [0.0, 0.0, -1.0], tolerance = 10.0 }]
+kind = "temperature"
+value = 1.0
+
+[[boundary]]
 patches = "all"
 kind = "flux"
 q = 0.0
@@ -350,6 +355,10 @@ def keys_of(text: str) -> set[str]:
             for k, v in entry.items():
                 if table == "geometry" and k == "parts":
                     out.update(f"geometry.parts.NAME.{pk}" for part in v.values() for pk in part)
+                elif table == "boundary" and k == "patches" and not isinstance(v, str):
+                    out.add("boundary.patches")
+                    out.update(f"boundary.patches.{pk}" for place in (v if isinstance(v, list) else [v])
+                               if isinstance(place, dict) for pk in place)
                 else:
                     out.add(f"{table}.{k}")
     return out

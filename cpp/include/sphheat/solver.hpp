@@ -117,9 +117,9 @@ public:
     /// \param h smoothing length (> 0); the kernel support is 2h.
     /// \throws std::invalid_argument for h <= 0, coincident particles (naming both), a particle
     /// whose stencil is degenerate (naming it, its position and neighbour count), or a boundary
-    /// normal that points into the solid: the mean offset x_j - x_i of a boundary particle's
-    /// neighbours must lie on the inner side of each of its normals, n . mean(x_j - x_i) < 0
-    /// (true on flat faces, convex and 90-degree concave edges), naming the particle and patch.
+    /// normal that points into the solid (check_outward_normals, discretisation/normal_orientation.hpp;
+    /// skipped for clouds whose generator oriented them, ParticleSet::normals_oriented()), naming
+    /// the particle, its position and the patch.
     Solver(ParticleSet particles, double h, SolverOptions options = {});
 
     /// \returns a solver on make_box(lower, upper, dx, volumes) with h = h_over_dx * dx. In every

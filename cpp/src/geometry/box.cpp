@@ -78,8 +78,10 @@ ParticleSet make_box(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper,
     }
     Points member_normal(static_cast<Eigen::Index>(normals.size()), 3);
     for (size_t r = 0; r < normals.size(); ++r) member_normal.row(static_cast<Eigen::Index>(r)) = normals[r].transpose();
-    return ParticleSet(std::move(positions), std::move(volumes), {"x-", "x+", "y-", "y+", "z-", "z+"},
-                       member_particle, member_patch, member_normal);
+    ParticleSet set(std::move(positions), std::move(volumes), {"x-", "x+", "y-", "y+", "z-", "z+"}, member_particle,
+                    member_patch, member_normal);
+    set.mark_normals_oriented();
+    return set;
 }
 
 }  // namespace sphheat

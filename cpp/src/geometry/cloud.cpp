@@ -79,6 +79,7 @@ ShapeCloud make_cloud(const Shape& shape, double dx, const CloudOptions& options
     Points normals(static_cast<Eigen::Index>(nrm.size()), 3);
     for (size_t k = 0; k < nrm.size(); ++k) normals.row(static_cast<Eigen::Index>(k)) = nrm[k].transpose();
     ShapeCloud c{ParticleSet(std::move(x), std::move(v), names, mp, mpatch, normals), CloudReport{}, std::move(feature)};
+    c.particles.mark_normals_oriented();  // the shapes' own outward normals
     c.report = report_cloud(c.particles, dx, volume, shape.volume_is_exact());
     c.report.boundary_volume_scale = scale;
     if (c.report.min_spacing_over_dx < options.min_spacing) {

@@ -149,6 +149,7 @@ ParticleSet ParticleSet::subset(const std::vector<int>& ids) const {
     out.member_patch_.resize(m);
     out.member_normal_.resize(static_cast<Eigen::Index>(m), 3);
     out.source_.resize(ids.size());
+    out.normals_oriented_ = normals_oriented_;
     int at = 0;
     for (size_t q = 0; q < ids.size(); ++q) {
         const int i = ids[q];

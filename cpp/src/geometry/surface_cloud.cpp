@@ -95,6 +95,7 @@ ParticleSet make_surface_cloud(SurfaceMesh mesh, double dx, const SurfaceCloudOp
     }
     lap("spacing");
     ParticleSet set(std::move(x), std::move(v), patches.names, mp, mpatch, mn);
+    set.mark_normals_oriented();  // check_and_orient wound each shell outward by its signed volume
     lap("assemble");
     r.n_triangles = mesh.n_triangles();
     r.n_feature_edges = 0;

@@ -68,8 +68,13 @@ const std::vector<CaseKey>& case_file_keys() {
         {"initial.temperature", "number", "K", "0", "initial temperature"},
         {"source.Q", "number or [[t, Q], ...]", "W/m^3", "0",
          "volumetric heat source: a constant or a piecewise-linear table in time (held constant outside it)"},
-        {"boundary.patches", "string or [strings]", "-", "required",
-         "patch names, or \"all\" (box: x-, x+, y-, y+, z-, z+); later entries override earlier ones"},
+        {"boundary.patches", "string, { ... } or [strings and { ... }]", "-", "required",
+         "patch names, or \"all\" (box: x-, x+, y-, y+, z-, z+), or patches by place (the three keys below); later entries override earlier ones"},
+        {"boundary.patches.near", "[x, y, z]", "m", "none",
+         "`patches = { near = [x, y, z] }`: the patch nearest the point (coordinates after `scale`); a point equally near several is an error"},
+        {"boundary.patches.normal", "[x, y, z]", "-", "none",
+         "`patches = { normal = [0, 0, -1] }`: the patch whose mean outward normal is within `tolerance` of this direction"},
+        {"boundary.patches.tolerance", "number", "degrees", "5", "with `normal`: the largest angle, in (0, 180); several matches are an error"},
         {"boundary.kind", "\"temperature\", \"flux\", \"convection\" or \"radiation\"", "-", "required",
          "condition kind; patches without an entry are insulated"},
         {"boundary.value", "number, [[t, v], ...] or \"file.csv\"", "K", "required (temperature)",
@@ -147,7 +152,8 @@ public:
         const int line = at ? static_cast<int>(at->source().begin.line) : static_cast<int>(t_.source().begin.line);
         throw std::invalid_argument(path_ + ":" + std::to_string(line) + ": " + qualified(key) + ": " + msg);
     }
-    std::string qualified(const std::string& key) const { return name_.empty() ? key : name_ + "." + key; }
+    std::string qualified(const std::string& key) const { return name_.empty() || key.empty() ? key.empty() ? name_ : key : name_ + "." + key; }
+    const std::string& path() const { return path_; }
     int line_of(const std::string& key) const {
         const toml::node* n = t_.get(key);
         return n ? static_cast<int>(n->source().begin.line) : static_cast<int>(t_.source().begin.line);
@@ -287,6 +293,51 @@ private:
     std::string name_;
     std::set<std::string> used_;
 };
+
+// One `{ near = [...] }` or `{ normal = [...], tolerance = T }` table of boundary.patches.
+PatchSelector read_place(const std::string& path, const toml::node& n) {
+    TableReader t(path, *n.as_table(), "boundary.patches");
+    const bool near = t.has("near"), normal = t.has("normal");
+    if (near == normal) t.fail(&n, "", "give one of `near = [x, y, z]` or `normal = [x, y, z]`");
+    PatchSelector s;
+    try {
+        if (near) {
+            if (t.has("tolerance")) t.fail(t.get("tolerance"), "tolerance", "goes with `normal`, not with `near`");
+            s = PatchSelector::near(t.vec3(t.get("near"), "near"));
+        } else {
+            const toml::node* dir = t.get("normal");
+            s = PatchSelector::normal(t.vec3(dir, "normal"), t.number("tolerance", 5.0));
+        }
+    } catch (const std::invalid_argument& e) {
+        const std::string msg = e.what();
+        if (msg.rfind(path, 0) == 0) throw;
+        t.fail(&n, near ? "near" : "normal", msg);
+    }
+    t.finish();
+    return s;
+}
+
+// boundary.patches: a name, a place table, or an array of names and place tables.
+void read_patches(TableReader& r, BoundarySpec& spec) {
+    const toml::node* n = r.get("patches");
+    const std::string expected = "expected a patch name, a table { near = [x, y, z] } or { normal = [x, y, z] }, or a non-empty array of them";
+    if (!n) r.fail(nullptr, "patches", "required key is missing");
+    if (n->is_string()) {
+        spec.patches.push_back(n->value<std::string>().value());
+        return;
+    }
+    if (n->is_table()) {
+        spec.places.push_back(read_place(r.path(), *n));
+        return;
+    }
+    const toml::array* a = n->as_array();
+    if (!a || a->empty()) r.fail(n, "patches", expected);
+    for (const auto& e : *a) {
+        if (e.is_string()) spec.patches.push_back(e.value<std::string>().value());
+        else if (e.is_table()) spec.places.push_back(read_place(r.path(), e));
+        else r.fail(&e, "patches", expected);
+    }
+}
 
 const toml::table& subtable(TableReader& root, const std::string& path, const std::string& name, bool required) {
     static const toml::table empty;
@@ -537,7 +588,7 @@ CaseFile parse_case_file(const std::string& path) {
             TableReader r(path, *e.as_table(), "boundary");
             BoundarySpec spec;
             spec.line = static_cast<int>(e.source().begin.line);
-            spec.patches = r.strings("patches");
+            read_patches(r, spec);
             const std::string kind = r.string("kind", "", true);
             const auto with_dir = [](const std::string& f) { return f; };  // resolved by run.cpp
             std::string f0, f1;

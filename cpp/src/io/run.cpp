@@ -397,7 +397,9 @@ static std::vector<std::string> expand_surface_groups(const std::vector<std::str
     return out;
 }
 
-Solver build_solver(const CaseFile& cf, int threads, CloudReport* cloud) {
+namespace {
+
+SolverOptions solver_options(const CaseFile& cf, int threads) {
     SolverOptions o;
     o.type_ii = cf.type_ii;
     o.threads = threads;
@@ -405,34 +407,42 @@ Solver build_solver(const CaseFile& cf, int threads, CloudReport* cloud) {
     o.damping = cf.damping;
     o.support = support_from_string(cf.support);
     o.order = particle_ordering_from_string(cf.order);
-    auto located = [&](int line, const std::string& what) { return cf.path + ":" + std::to_string(line) + ": " + what; };
-    std::unique_ptr<Solver> s;
+    return o;
+}
+
+}  // namespace
+
+CaseCloud build_cloud(const CaseFile& cf, int threads, CloudReport* cloud) {
+    const SolverOptions o = solver_options(cf, threads);
+    const double h = cf.h > 0.0 || cf.geometry == "particles" ? cf.h : resolve_h_over_dx(cf.h_over_dx, o) * cf.dx;
     try {
         if (cf.geometry == "box") {
-            const double h = cf.h > 0.0 ? cf.h : resolve_h_over_dx(cf.h_over_dx, o) * cf.dx;
-            s = std::make_unique<Solver>(make_box(cf.lower, cf.upper, cf.dx, cf.volumes), h, o);
-            if (cloud) *cloud = report_cloud(s->particles(), cf.dx, (cf.upper - cf.lower).prod());
-        } else if (cf.shape) {
-            const double h = cf.h > 0.0 ? cf.h : resolve_h_over_dx(cf.h_over_dx, o) * cf.dx;
+            ParticleSet p = make_box(cf.lower, cf.upper, cf.dx, cf.volumes);
+            if (cloud) *cloud = report_cloud(p, cf.dx, (cf.upper - cf.lower).prod());
+            return {std::move(p), h};
+        }
+        if (cf.shape) {
             CloudOptions co;
             co.interior_depth = cf.interior_depth;
             co.threads = threads;
             ShapeCloud c = make_cloud(*cf.shape, cf.dx, co);
             if (cloud) *cloud = c.report;
-            s = std::make_unique<Solver>(std::move(c.particles), h, o);
-        } else if (cf.geometry == "surface") {
+            return {std::move(c.particles), h};
+        }
+        if (cf.geometry == "surface") {
             SurfaceCloudOptions so;
             so.feature_angle = cf.feature_angle;
             so.scale = cf.surface_scale;
+            so.threads = o.threads;
             CloudReport local;
             CloudReport& rep = cloud ? *cloud : local;
-            const std::optional<double> h_over_dx = cf.h > 0.0 ? std::optional<double>(cf.h / cf.dx) : cf.h_over_dx;
-            s = std::make_unique<Solver>(Solver::from_surface(resolve(cf, cf.surface_file), cf.dx, h_over_dx, o, so, &rep));
+            ParticleSet p = read_surface_cloud(resolve(cf, cf.surface_file), cf.dx, so, &rep);
             for (const auto& w : rep.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-        } else {
-            s = std::make_unique<Solver>(read_particles(cf), cf.h, o);
-            if (cloud) *cloud = report_cloud(s->particles(), 0.0, 0.0);
+            return {std::move(p), h};
         }
+        ParticleSet p = read_particles(cf);
+        if (cloud) *cloud = report_cloud(p, 0.0, 0.0);
+        return {std::move(p), h};
     } catch (const std::invalid_argument& e) {
         const std::string msg = e.what();
         // Messages from the particle files already name their file and line.
@@ -440,13 +450,33 @@ Solver build_solver(const CaseFile& cf, int threads, CloudReport* cloud) {
                                         ? msg
                                         : cf.path + ": geometry: " + msg);
     }
+}
+
+std::vector<std::string> boundary_patches(const CaseFile& cf, const BoundarySpec& b, const ParticleSet& particles) {
+    std::vector<std::string> names = b.patches;
+    if (cf.geometry == "surface") names = expand_surface_groups(particles.patch_names(), names);
+    for (const PatchSelector& place : b.places)
+        names.push_back(particles.patch_names()[static_cast<size_t>(select_patch(particles, place))]);
+    return names;
+}
+
+Solver build_solver(const CaseFile& cf, int threads, CloudReport* cloud) { return build_solver(cf, build_cloud(cf, threads, cloud), threads); }
+
+Solver build_solver(const CaseFile& cf, CaseCloud c, int threads) {
+    std::unique_ptr<Solver> s;
+    try {
+        s = std::make_unique<Solver>(std::move(c.particles), c.h, solver_options(cf, threads));
+    } catch (const std::invalid_argument& e) {
+        const std::string msg = e.what();
+        throw std::invalid_argument(msg.rfind(cf.path, 0) == 0 ? msg : cf.path + ": geometry: " + msg);
+    }
+    auto located = [&](int line, const std::string& what) { return cf.path + ":" + std::to_string(line) + ": " + what; };
     s->set_material(Material{Eigen::VectorXd::Constant(s->n_particles(), cf.rho),
                              Eigen::VectorXd::Constant(s->n_particles(), cf.c),
                              cf.conductivity.transpose().replicate(s->n_particles(), 1)});
     for (const auto& b : cf.boundaries) {
         try {
-            std::vector<std::string> names = b.patches;
-            if (cf.geometry == "surface") names = expand_surface_groups(s->particles().patch_names(), names);
+            const std::vector<std::string> names = boundary_patches(cf, b, s->particles());
             BoundaryCondition bc = b.bc;
             if (!b.value_file.empty())
                 bc.value = Datum::per_particle(values_at_particles(cf, b.value_file, *s, names, bc.kind == BoundaryKind::flux ? "q" : "value"));

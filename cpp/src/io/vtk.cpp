@@ -435,6 +435,9 @@ std::string cloud_vtu_document(const ParticleSet& particles) {
       << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n      <PointData>\n";
     std::string s = head.str();
     array(s, "Float64", "volume", 1, particles.volumes().data(), static_cast<size_t>(n));
+    // The cloud holds one body: ParticleSet carries no body ids yet.
+    const std::vector<std::int32_t> body(static_cast<size_t>(n), 0);
+    array(s, "Int32", "body", 1, body.data(), body.size());
     for (int k = 0; k < most; ++k) {
         std::vector<std::int32_t> patch(static_cast<size_t>(n), -1);
         Points normal = Points::Zero(n, 3);

@@ -63,6 +63,13 @@ public:
     /// not taken from another).
     int source_index(int i) const { return source_.empty() ? i : source_[static_cast<size_t>(i)]; }
 
+    /// Marks the normals as outward by construction, as the generators do that orient them so
+    /// (make_box, make_cloud: analytic shapes; make_surface_cloud: each shell by its signed
+    /// volume); the Solver then skips its check of user-given normals. Kept by subset().
+    void mark_normals_oriented() { normals_oriented_ = true; }
+    /// \returns true when a generator marked the normals outward by construction.
+    bool normals_oriented() const { return normals_oriented_; }
+
 private:
     ParticleSet() = default;
     Points positions_;
@@ -72,6 +79,7 @@ private:
     std::vector<int> member_patch_;  // M, sorted by particle then patch
     Points member_normal_;           // M x 3, unit length
     std::vector<int> source_;        // N indices in the parent set (subset), or empty
+    bool normals_oriented_ = false;  // set by the generators (mark_normals_oriented)
 };
 
 /// \returns v with `precision` significant digits (the form every error message uses for a number).

@@ -12,6 +12,7 @@
 #include "sphheat/geometry/box.hpp"
 #include "sphheat/geometry/shape.hpp"
 #include "sphheat/discretisation/operators.hpp"
+#include "sphheat/geometry/patch_select.hpp"
 #include "sphheat/time/adaptive.hpp"
 #include "sphheat/time/integrator.hpp"
 #include "sphheat/time/steady_state.hpp"
@@ -21,6 +22,9 @@ namespace sphheat {
 /// One [[boundary]] entry: a condition on a list of patches.
 struct BoundarySpec {
     std::vector<std::string> patches;
+    /// Patches chosen by place (`{ near = [x, y, z] }`, `{ normal = [x, y, z], tolerance = 5 }`),
+    /// each naming one patch once the cloud is built (select_patch).
+    std::vector<PatchSelector> places;
     BoundaryCondition bc;
     /// CSV files of x,y,z,value rows (paths resolved against the case file; empty: none) whose
     /// values replace bc.value (value or q), bc.alpha, bc.ambient, matched to the patch particles

@@ -25,6 +25,24 @@ struct RunOptions {
     std::string resume_dir;
 };
 
+/// The cloud a case describes and its smoothing length, before any solver is made.
+struct CaseCloud {
+    ParticleSet particles;
+    double h;  ///< method.h, or h_over_dx * dx (the value build_solver gives the solver)
+};
+
+/// \returns the cloud of the case's geometry (box, shape, surface or particle files), made without
+/// neighbours, stencils or checks of the solver, so that it can be written and looked at where
+/// the solver refuses it (`sphheat check --write-cloud`). `cloud` receives its report; warnings
+/// of a surface are printed to stderr as "warning: ...".
+/// \throws std::invalid_argument naming the case file for a bad geometry.
+CaseCloud build_cloud(const CaseFile& cf, int threads = 0, CloudReport* cloud = nullptr);
+
+/// \returns the patch names of boundary entry `b` on `particles`: its names (a surface group
+/// split at sharp edges expanded to its patches "GROUP_1", ...) and, for each place, the patch it
+/// selects (select_patch). \throws std::invalid_argument when a place matches no or several patches.
+std::vector<std::string> boundary_patches(const CaseFile& cf, const BoundarySpec& b, const ParticleSet& particles);
+
 /// \returns the solver the case describes (geometry, material, conditions, initial state).
 /// \throws std::invalid_argument naming the case file, line and key for a face that does not
 /// exist, a bad particle file, or the solver's own complaints.
@@ -32,6 +50,8 @@ struct RunOptions {
 /// also printed to stderr as "warning: ...". A boundary patch that names a surface group split
 /// at sharp edges selects all its patches "GROUP_1", "GROUP_2", ...
 Solver build_solver(const CaseFile& cf, int threads = 0, CloudReport* cloud = nullptr);
+/// \returns the same solver, on a cloud already made by build_cloud(cf).
+Solver build_solver(const CaseFile& cf, CaseCloud cloud, int threads = 0);
 
 /// \returns the text of `sphheat check`: particle counts per class, neighbour statistics and the
 /// explicit stability limit. Validates the probes too.

@@ -75,7 +75,8 @@ struct VtuPoints {
     const Points* vector(const std::string& name) const;
 };
 
-/// \returns the .vtu document of a whole cloud: point data "volume", and for k = 0 .. K-1 (K the
+/// \returns the .vtu document of a whole cloud: point data "volume", "body" (Int32 body id: 0,
+/// the cloud being one body), and for k = 0 .. K-1 (K the
 /// most patches any particle lies on) "patch_k" (Int32 patch id, -1 for none) and "normal_k"
 /// (its outward normal, zero for none); field data "patch_names" (a VTK String array).
 std::string cloud_vtu_document(const ParticleSet& particles);
