@@ -9,6 +9,7 @@ negated by hand points into the solid, so the check must refuse it; the patches 
 its six faces, with areas, centroids and normals known exactly.
 """
 
+import re
 import shutil
 import subprocess
 
@@ -45,7 +46,17 @@ def plate_with_small_holes():
     return plate - a - b
 
 
-PARTS = {"l_shape": l_shape, "octant_cut": octant_cut, "boss_on_disc": boss_on_disc, "small_holes": plate_with_small_holes}
+def raised_strokes():
+    """Two raised strokes 1.5 dx wide and 1.5 dx high, 0.8 dx apart, on a plate (embossed text):
+    walls too thin for interior particles, facing solid across a gap."""
+    plate = S.Box((0, 0, 0), (2, 1, 0.3))
+    a = S.Box((0.5, 0.2, 0.25), (0.65, 0.8, 0.45)).renamed("stroke.")
+    b = S.Box((0.73, 0.2, 0.25), (0.88, 0.8, 0.45)).renamed("stroke2.")
+    return plate | a | b
+
+
+PARTS = {"l_shape": l_shape, "octant_cut": octant_cut, "boss_on_disc": boss_on_disc, "small_holes": plate_with_small_holes,
+         "raised_strokes": raised_strokes}
 
 
 def old_check_refuses(c, h):
@@ -83,9 +94,10 @@ def test_valid_clouds_pass_the_check(part, h_over_dx):
 def test_the_old_check_refused_these_clouds():
     """The parts above hold the cases of the issue: the old per-particle heuristic, evaluated
     here with its formula, refuses the boss on the disc and the plate with small holes at the
-    default h = dx (measured: exactly these two of the eight), which the test above passes."""
+    default h = dx, and the raised strokes at both h (measured: exactly these four of the ten),
+    which the test above passes."""
     refused = {(name, r) for name in PARTS for r in (1.0, 1.5) if old_check_refuses(PARTS[name]().cloud(DX), r * DX)}
-    assert {("boss_on_disc", 1.0), ("small_holes", 1.0)} <= refused, refused
+    assert {("boss_on_disc", 1.0), ("small_holes", 1.0), ("raised_strokes", 1.0), ("raised_strokes", 1.5)} <= refused, refused
 
 
 def test_l_shape_surface_passes(tmp_path):
@@ -100,14 +112,16 @@ def test_l_shape_surface_passes(tmp_path):
 
 
 def face_membership(c, patch_name, k=0):
-    """The k-th membership on patch `patch_name` whose particle lies on that patch only."""
+    """The k-th membership on patch `patch_name` whose particle lies on that patch only (on any
+    number of patches where the patch has no such particle, as a stroke 1.5 dx high)."""
     p, patch = np.asarray(c["boundary_particle"]), np.asarray(c["boundary_patch"])
+    on = patch == c["patch_names"].index(patch_name)
     single = np.bincount(p, minlength=len(c["positions"]))[p] == 1
-    return np.flatnonzero(single & (patch == c["patch_names"].index(patch_name)))[k]
+    return np.flatnonzero(on & single)[k] if np.any(on & single) else np.flatnonzero(on)[k]
 
 
 @pytest.mark.parametrize("name, patch", [("l_shape", "cut.x-"), ("octant_cut", "cut.z-"), ("small_holes", "hole2.side"),
-                                         ("boss_on_disc", "boss.side")])
+                                         ("boss_on_disc", "boss.side"), ("raised_strokes", "stroke.x+")])
 def test_one_flipped_normal_is_refused(name, patch):
     """One negated normal on a face next to a concave edge or a hole: refused, naming the normal,
     the particle (index and position) and the patch."""
@@ -117,18 +131,23 @@ def test_one_flipped_normal_is_refused(name, patch):
     n[k] *= -1
     i = c["boundary_particle"][k]
     x = c["positions"][i]
-    with pytest.raises(ValueError, match=rf"normal .* of particle {i} at \({x[0]:.10g}, .* on patch '{patch}' points into the solid"):
+    with pytest.raises(ValueError, match=rf"normal .* of particle {i} at \({x[0]:.10g}, .* on patch '{re.escape(patch)}' points into the solid"):
         general(c, DX, n)
 
 
-@pytest.mark.parametrize("name, patch", [("octant_cut", "cut.x-"), ("small_holes", "hole3.side"), ("boss_on_disc", "side")])
+@pytest.mark.parametrize("name, patch", [("octant_cut", "cut.x-"), ("small_holes", "hole3.side"), ("boss_on_disc", "side"),
+                                         ("raised_strokes", "stroke2.x-")])
 def test_a_flipped_patch_is_refused(name, patch):
-    """A whole patch given inward normals (they agree with one another, so only the side tells)."""
+    """A whole patch given inward normals (they agree with one another, so only the side tells).
+    The strokes' flipped face turns the witnesses of the face across the 0.8 dx gap too: both
+    are named."""
     c = PARTS[name]().cloud(DX)
     n = c["boundary_normal"].copy()
     n[np.asarray(c["boundary_patch"]) == c["patch_names"].index(patch)] *= -1
-    with pytest.raises(ValueError, match=rf"on patch '{patch}' points into the solid, as do the normals at \d+ of the patch's \d+"):
+    with pytest.raises(ValueError, match=r"points into the solid, as do the normals at \d+ of the patch's \d+") as err:
         general(c, DX, n)
+    # The flipped patch is named first, or, facing another across a gap, in the list after it.
+    assert re.search(rf"on patch '{re.escape(patch)}' points|so do those of patch .*'{re.escape(patch)}'", str(err.value)), err.value
 
 
 def test_generated_clouds_skip_the_check_and_morton_keeps_it():

@@ -1,5 +1,8 @@
 #include "sphheat/discretisation/normal_orientation.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -7,6 +10,9 @@
 namespace sphheat {
 
 namespace {
+
+// cos 45 degrees: the half-angle of the double cone about a normal in which witnesses count.
+constexpr double cone = 0.70710678118654752;
 
 // The normal of patch p at particle j, or a zero vector where j is not on p.
 Eigen::Vector3d normal_on(const ParticleSet& particles, int j, int p) {
@@ -33,19 +39,41 @@ void check_outward_normals(const ParticleSet& particles, const NeighbourList& nb
     for (int i = 0; i < n; ++i) {
         if (particles.patch_count(i) == 0) continue;
         const int b = nb.offsets[static_cast<size_t>(i)], e = nb.offsets[static_cast<size_t>(i) + 1];
-        bool any_interior = false;
-        for (int q = b; q < e && !any_interior; ++q) any_interior = particles.patch_count(nb.indices[static_cast<size_t>(q)]) == 0;
+        // The neighbours that witness solid: interior particles, and boundary particles that have
+        // i on the inner side of each of their normals (or in its plane, to round-off). Those that face i (across a hole, a gap
+        // or a concave edge) bound solid on their far side and say nothing of i's side.
+        std::vector<char> witness(static_cast<size_t>(e - b), 1);
+        for (int q = b; q < e; ++q) {
+            const int j = nb.indices[static_cast<size_t>(q)];
+            const Eigen::Vector3d back = (x.row(i) - x.row(j)).transpose();
+            for (int mm = particles.patch_begin(j); mm < particles.patch_begin(j + 1); ++mm)
+                if (particles.member_normal().row(mm).dot(back.transpose()) > 1e-9 * back.norm()) witness[static_cast<size_t>(q - b)] = 0;
+        }
         for (int k = particles.patch_begin(i); k < particles.patch_begin(i + 1); ++k) {
             const Eigen::Vector3d nrm = particles.member_normal().row(k).transpose();
             const int p = particles.member_patch()[static_cast<size_t>(k)];
+            // Witnesses count only up to the nearest particle that faces i in each cone: beyond a
+            // surface that faces i lies a gap, and the solid across it is not i's.
+            double ahead = std::numeric_limits<double>::infinity(), behind = ahead;
+            for (int q = b; q < e; ++q) {
+                const int j = nb.indices[static_cast<size_t>(q)];
+                if (witness[static_cast<size_t>(q - b)] || particles.patch_count(j) == 0) continue;
+                const Eigen::Vector3d d = (x.row(j) - x.row(i)).transpose();
+                const double r = d.norm(), along = nrm.dot(d);
+                if (along >= cone * r) ahead = std::min(ahead, r);
+                if (-along >= cone * r) behind = std::min(behind, r);
+            }
             double side = 0.0;
             int agree = 0, against = 0;
             for (int q = b; q < e; ++q) {
                 const int j = nb.indices[static_cast<size_t>(q)];
-                if (!any_interior || particles.patch_count(j) == 0) {
+                if (witness[static_cast<size_t>(q - b)]) {
                     const Eigen::Vector3d d = (x.row(j) - x.row(i)).transpose();
-                    const double r = d.norm();
-                    side += nrm.dot(d) / (r * r * r);
+                    const double r = d.norm(), along = nrm.dot(d);
+                    // Only what lies ahead of or behind the face (within 45 degrees of its normal
+                    // line): solid beside a small feature, below a raised stroke or a lip, is
+                    // on both sides of the normal's plane and says nothing of its direction.
+                    if ((along >= cone * r && r < ahead) || (-along >= cone * r && r < behind)) side += along / (r * r * r);
                 }
                 const double c = nrm.dot(normal_on(particles, j, p));
                 agree += c > 0.0;
@@ -70,12 +98,24 @@ void check_outward_normals(const ParticleSet& particles, const NeighbourList& nb
                 first_member[p] = k;
             }
         }
-    for (size_t p = 0; p < n_patches; ++p) {
-        if (2 * wrong[p] <= members[p]) continue;
+    // Every such patch is named, the largest share first: one flipped patch facing another
+    // across a gap turns the other's witnesses too, and only their list names both.
+    std::vector<size_t> flipped;
+    for (size_t p = 0; p < n_patches; ++p)
+        if (2 * wrong[p] > members[p]) flipped.push_back(p);
+    std::stable_sort(flipped.begin(), flipped.end(), [&](size_t a, size_t b) {
+        return static_cast<double>(wrong[a]) / static_cast<double>(members[a]) > static_cast<double>(wrong[b]) / static_cast<double>(members[b]);
+    });
+    if (!flipped.empty()) {
+        const size_t p = flipped.front();
+        std::string others;
+        for (size_t q = 1; q < flipped.size(); ++q)
+            others += (q == 1 ? "; so do those of patch '" : ", '") + particles.patch_names()[flipped[q]] + "' (" +
+                      std::to_string(wrong[flipped[q]]) + " of " + std::to_string(members[flipped[q]]) + ")";
         throw std::invalid_argument(describe_membership(particles, first[p], first_member[p]) +
                                     " points into the solid, as do the normals at " + std::to_string(wrong[p]) + " of the patch's " +
-                                    std::to_string(members[p]) +
-                                    " particles: the particles inside the solid lie on their outer side; normals must point outward");
+                                    std::to_string(members[p]) + " particles" + others +
+                                    ": the particles inside the solid lie on their outer side; normals must point outward");
     }
     // A single flipped normal: inside particles on its outer side, and the patch's other normals opposite.
     for (int i = 0; i < n; ++i)
