@@ -174,6 +174,7 @@ ParticleSet ParticleSet::subset(const std::vector<int>& ids) const {
         out.body_.resize(ids.size());
         for (size_t q = 0; q < ids.size(); ++q) out.body_[q] = body_[static_cast<size_t>(ids[q])];
     }
+    out.normals_oriented_ = normals_oriented_;
     int at = 0;
     for (size_t q = 0; q < ids.size(); ++q) {
         const int i = ids[q];

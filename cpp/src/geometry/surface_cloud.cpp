@@ -396,6 +396,7 @@ ParticleSet make_surface_cloud(SurfaceMesh mesh, double dx, const SurfaceCloudOp
     std::vector<std::string> body_names;
     for (int k = 0; k < nbody; ++k) body_names.push_back("body" + std::to_string(k + 1));
     set.set_bodies(std::move(body), std::move(body_names));
+    set.mark_normals_oriented();  // check_and_orient wound each shell outward by its signed volume
     lap("assemble");
     r.n_triangles = mesh.n_triangles();
     r.n_feature_edges = n_feature_edges;

@@ -71,6 +71,12 @@ public:
     std::vector<int> body_ids() const;
     /// \returns the B body names ({"body1"} when no bodies were set).
     std::vector<std::string> body_names() const;
+    /// Marks the normals as outward by construction, as the generators do that orient them so
+    /// (make_box, make_cloud: analytic shapes; make_surface_cloud: each shell by its signed
+    /// volume); the Solver then skips its check of user-given normals. Kept by subset().
+    void mark_normals_oriented() { normals_oriented_ = true; }
+    /// \returns true when a generator marked the normals outward by construction.
+    bool normals_oriented() const { return normals_oriented_; }
 
 private:
     ParticleSet() = default;
@@ -83,6 +89,7 @@ private:
     std::vector<int> source_;        // N indices in the parent set (subset), or empty
     std::vector<int> body_;          // N body ids, or empty (one body)
     std::vector<std::string> body_names_;
+    bool normals_oriented_ = false;  // set by the generators (mark_normals_oriented)
 };
 
 /// \returns v with `precision` significant digits (the form every error message uses for a number).
