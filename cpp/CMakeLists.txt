@@ -47,6 +47,7 @@ add_library(sphheat STATIC
   src/io/restart.cpp
   src/io/atomic.cpp
   src/io/file_queue.cpp
+  src/io/fields.cpp
 )
 add_library(sphheat::sphheat ALIAS sphheat)
 target_include_directories(sphheat PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

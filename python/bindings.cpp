@@ -15,6 +15,8 @@
 #include "sphheat/geometry/cloud.hpp"
 #include "sphheat/geometry/csg.hpp"
 #include "sphheat/geometry/shape.hpp"
+#include "sphheat/io/fields.hpp"
+#include "sphheat/io/progress.hpp"
 #include "sphheat/io/vtk.hpp"
 #include "sphheat/geometry/surface_cloud.hpp"
 #include "sphheat/verification/error_measures.hpp"
@@ -98,6 +100,19 @@ py::dict report_dict(const CloudReport& r) {
 }
 
 // Passes the generator's warnings to Python's warnings module (an error under -W error).
+// Radiation needs kelvin; an ambient below this (a room in °C reads as 0-40 K) is warned about,
+// not refused: a cold ambient (space, cryogenics) is legitimate. 0 K and below are refused by
+// Solver::set_radiation itself.
+constexpr double celsius_suspect_k = 150.0;
+
+void warn_if_celsius(double ambient, const std::string& where) {
+    if (!(ambient < celsius_suspect_k)) return;
+    const std::string m = "radiation ambient " + format_number(ambient, 6) + " K on " + where + " is below " +
+                          format_number(celsius_suspect_k, 6) + " K: radiation uses absolute temperatures in kelvin "
+                          "(20 °C is 293.15 K); ignore this for a cold ambient such as space";
+    if (PyErr_WarnEx(PyExc_UserWarning, m.c_str(), 1) != 0) throw py::error_already_set();
+}
+
 void emit_warnings(const CloudReport& r) {
     for (const auto& w : r.warnings)
         if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1) != 0) throw py::error_already_set();
@@ -254,7 +269,15 @@ PYBIND11_MODULE(_core, m) {
            "Solid sphere with one patch, surface.\n\nParameters\n----------\ncenter : (3,) array (length)\nradius : float (length)\n\n"
            "Returns\n-------\nShape\n\nRaises\n------\nValueError\n    for a non-positive radius.");
 
-    py::class_<Solver>(m, "Solver", doc::solver)
+    py::class_<FieldSeries, std::shared_ptr<FieldSeries>>(m, "FieldSeries", doc::field_series)
+        .def_property_readonly("directory", &FieldSeries::directory, "The directory of the series (str).")
+        .def_property_readonly("every", &FieldSeries::every, "Steps between field files (int; 0: first and last only).")
+        .def_property_readonly("files", [](const FieldSeries& f) {
+            py::list l;
+            for (const auto& [t, name] : f.entries()) l.append(py::make_tuple(t, name));
+            return l;
+        }, "The (time, file name) pairs written so far, as series.pvd lists them (list of tuple).");
+    py::class_<Solver>(m, "Solver", py::dynamic_attr(), doc::solver)
         .def(py::init([](const Points& positions, const Eigen::VectorXd& volumes, double h,
                          const std::vector<int>& boundary_particle, const std::vector<int>& boundary_patch,
                          const Points& boundary_normal, const std::vector<std::string>& patch_names,
@@ -405,48 +428,104 @@ PYBIND11_MODULE(_core, m) {
                  const std::vector<int> v = s.patch_particles(name);
                  return Eigen::VectorXi(Eigen::Map<const Eigen::VectorXi>(v.data(), static_cast<Eigen::Index>(v.size())));
              }, py::arg("name"), doc::patch_particles)
-        .def("set_radiation", &Solver::set_radiation, py::arg("patches"), py::arg("emissivity"), py::arg("ambient"),
-             doc::set_radiation)
-        .def("set_radiation", [](Solver& s, const std::string& p, double e, double t) { s.set_radiation(one(p), e, t); },
-             py::arg("patches"), py::arg("emissivity"), py::arg("ambient"), doc::one_patch)
+        .def("set_radiation", [](Solver& s, const std::vector<std::string>& p, double e, double t) {
+                 s.set_radiation(p, e, t);
+                 warn_if_celsius(t, join(p));
+             }, py::arg("patches"), py::arg("emissivity"), py::arg("ambient"), doc::set_radiation)
+        .def("set_radiation", [](Solver& s, const std::string& p, double e, double t) {
+                 s.set_radiation(one(p), e, t);
+                 warn_if_celsius(t, join(one(p)));
+             }, py::arg("patches"), py::arg("emissivity"), py::arg("ambient"), doc::one_patch)
         .def_property("temperature", &Solver::temperature,
                       [](Solver& s, const ArrayIn& t) { s.set_temperature_field(broadcast_scalar(view(t), s.n_particles(), "temperature", false)); },
                       doc::temperature)
         .def_property("time", &Solver::time, &Solver::set_time, doc::time)
-        .def("advance", [](Solver& s, double t_end, const py::object& dt, const std::string& integrator, double theta,
+        .def("advance", [](const py::object& self, double t_end, const py::object& dt, const std::string& integrator, double theta,
                            const std::string& linear_solver, double tol, int max_iterations, double rtol, double atol,
-                           double dt_initial, double dt_max, double nonlinear_tol, int max_nonlinear_iterations) -> py::object {
+                           double dt_initial, double dt_max, double nonlinear_tol, int max_nonlinear_iterations, bool progress,
+                           const py::object& after_step) -> py::object {
+                 Solver& s = self.cast<Solver&>();
                  const IntegratorOptions o{integrator, theta, linear_solver, tol, max_iterations, nonlinear_tol,
                                            max_nonlinear_iterations};
-                 if (py::isinstance<py::str>(dt)) {
-                     if (dt.cast<std::string>() != "auto") throw py::value_error("dt must be a number or 'auto'");
-                     AdaptiveReport r;
-                     std::vector<double> steps;  // each accepted step's length, in order
-                     {
-                         py::gil_scoped_release release;
-                         r = s.advance_adaptive(t_end, o, AdaptiveOptions{rtol, atol, dt_initial, dt_max}, [&](long, double) {
-                             steps.push_back(s.adaptive_report().last_dt);
-                             return true;
-                         });
+                 const bool given = !dt.is_none();
+                 if (given && py::isinstance<py::str>(dt) && dt.cast<std::string>() != "auto")
+                     throw py::value_error("dt must be a number, 'auto' or None");
+                 if (!after_step.is_none() && !PyCallable_Check(after_step.ptr()))
+                     throw py::value_error("after_step must be a callable f(steps, t) -> bool, or None");
+                 const bool explicit_limited = make_integrator(o)->is_explicit_limited();  // also checks the options
+                 const bool adaptive = given ? py::isinstance<py::str>(dt) : !explicit_limited;
+                 const double step = given && !adaptive ? dt.cast<double>() : 0.0;
+                 // A series armed by write_series (kept in the Python object's attributes).
+                 FieldSeries* series = nullptr;
+                 if (py::hasattr(self, "_field_series") && !self.attr("_field_series").is_none())
+                     series = self.attr("_field_series").cast<FieldSeries*>();
+                 AdaptiveReport r;
+                 std::vector<double> steps;  // adaptive: each accepted step's length, in order
+                 {
+                     py::gil_scoped_release release;
+                     const long first = s.steps_taken();
+                     const double origin = s.time();
+                     // The progress line: a step count where the steps are known ahead, else the share of the span.
+                     bool counted = false;
+                     long total = 0;
+                     if (progress && !adaptive) {
+                         const double d = given ? step : (s.limits_vary() ? 0.0 : s.explicit_dt());
+                         counted = d > 0.0;
+                         if (counted) total = static_cast<long>(std::ceil((t_end - origin) / d - 1e-9));
                      }
-                     py::dict d;
-                     d["accepted"] = r.accepted;
-                     d["rejected"] = r.rejected;
-                     d["last_dt"] = r.last_dt;
-                     d["next_dt"] = r.next_dt;
-                     d["steps"] = py::array_t<double>(static_cast<py::ssize_t>(steps.size()), steps.data());
-                     return std::move(d);
+                     Progress bar(!progress, total, 0);
+                     double t_last = origin;
+                     auto hook = [&](long k, double t) {
+                         if (adaptive) steps.push_back(s.adaptive_report().last_dt);
+                         if (progress) {
+                             if (counted) bar.update(k - first, t, t - t_last);
+                             else bar.update_adaptive(k - first, t, t - t_last, adaptive ? s.adaptive_report().rejected : 0, origin, t_end);
+                         }
+                         t_last = t;
+                         if (series && series->due(k)) series->write(s, k);
+                         if (after_step.is_none()) return true;
+                         py::gil_scoped_acquire acquire;
+                         const py::object go = after_step(k, t);
+                         if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+                         return py::cast<bool>(go);
+                     };
+                     if (adaptive) r = s.advance_adaptive(t_end, o, AdaptiveOptions{rtol, atol, dt_initial, dt_max}, hook);
+                     else if (given) s.advance(t_end, step, o, hook);
+                     else s.advance_auto(s.time(), 0, t_end, o, hook);
+                     if (series) series->write(s, s.steps_taken());  // the last step (once)
                  }
-                 const double step = dt.cast<double>();
-                 py::gil_scoped_release release;
-                 s.advance(t_end, step, o);
-                 return py::none();
+                 if (!adaptive) return py::none();
+                 py::dict d;
+                 d["accepted"] = r.accepted;
+                 d["rejected"] = r.rejected;
+                 d["last_dt"] = r.last_dt;
+                 d["next_dt"] = r.next_dt;
+                 d["steps"] = py::array_t<double>(static_cast<py::ssize_t>(steps.size()), steps.data());
+                 return std::move(d);
              },
-             py::arg("t_end"), py::arg("dt"), py::arg("integrator") = "euler", py::arg("theta") = 1.0,
-             py::arg("linear_solver") = "bicgstab", py::arg("tol") = 1e-10, py::arg("max_iterations") = 1000,
+             py::arg("t_end"), py::arg("dt") = py::none(), py::arg("integrator") = "euler", py::arg("theta") = 1.0,
+             py::arg("linear_solver") = "auto", py::arg("tol") = 1e-12, py::arg("max_iterations") = 1000,
              py::arg("rtol") = 1e-3, py::arg("atol") = 1e-6, py::arg("dt_initial") = 0.0,
              py::arg("dt_max") = 0.0, py::arg("nonlinear_tol") = 1e-9, py::arg("max_nonlinear_iterations") = 50,
+             py::arg("progress") = false, py::arg("after_step") = py::none(),
              doc::advance)
+        .def("write_fields", [](Solver& s, const std::string& path) { write_solver_fields(path, s); }, py::arg("path"),
+             py::call_guard<py::gil_scoped_release>(), doc::write_fields)
+        .def("write_series", [](const py::object& self, const py::object& directory, long every) -> py::object {
+                 if (directory.is_none()) {
+                     self.attr("_field_series") = py::none();
+                     return py::none();
+                 }
+                 Solver& s = self.cast<Solver&>();
+                 auto series = std::make_shared<FieldSeries>(py::str(directory).cast<std::string>(), every);
+                 {
+                     py::gil_scoped_release release;
+                     series->write(s, s.steps_taken());
+                 }
+                 py::object o = py::cast(series);
+                 self.attr("_field_series") = o;
+                 return o;
+             }, py::arg("directory"), py::arg("every") = 0, doc::write_series)
         .def("solve_steady", [](Solver& s, double tol, std::optional<double> reference, const std::string& linear_solver,
                                 int max_iterations, double nonlinear_tol, int max_nonlinear_iterations) {
                  SteadyOptions o;
@@ -465,13 +544,14 @@ PYBIND11_MODULE(_core, m) {
                  py::dict d;
                  d["iterations"] = r.iterations;
                  d["residual"] = r.residual;
+                 d["linear_solver"] = r.linear_solver;
                  d["rate_residual"] = r.rate_residual;
                  d["level_fixed"] = r.level_fixed;
                  d["drift_ratio"] = r.drift_ratio;
                  d["nonlinear_iterations"] = r.nonlinear_iterations;
                  return d;
              },
-             py::arg("tol") = 1e-10, py::arg("reference") = py::none(), py::arg("linear_solver") = "bicgstab",
+             py::arg("tol") = 1e-12, py::arg("reference") = py::none(), py::arg("linear_solver") = "auto",
              py::arg("max_iterations") = 5000, py::arg("nonlinear_tol") = 1e-9, py::arg("max_nonlinear_iterations") = 100,
              doc::solve_steady)
         .def_property_readonly("integrator_stats", [](const Solver& s) {

@@ -485,6 +485,7 @@ void Solver::prepare() {
     else clear_float_values(p);
     stable_dt_ = -1.0;
     limits_at_ = Eigen::VectorXd();
+    limits_version_ = ~0ul;
     gershgorin_dt_ = options_.scheme == Scheme::positive ? sphheat::gershgorin_dt(p.direct, p.fixed) : -1.0;
     ready_ = true;
 }
@@ -580,8 +581,9 @@ void Solver::linearise_for_limits() {
     if (!nonlinear(problem_)) return;
     Eigen::VectorXd at = problem_.forcing->stiffest(time_, temperature_);
     at_stage(problem_, time_, at);
-    if (limits_at_.size() == at.size() && limits_at_ == at) return;
+    if (limits_at_.size() == at.size() && limits_at_ == at && problem_.operator_version == limits_version_) return;
     limits_at_ = std::move(at);
+    limits_version_ = problem_.operator_version;
     gershgorin_dt_ = sphheat::gershgorin_dt(problem_.direct, problem_.fixed);
     stable_dt_ = -1.0;
 }
@@ -740,9 +742,23 @@ void Solver::impose_dirichlet() {
     temperature_changed();
 }
 
+void Solver::refresh_limits() {
+    if (!problem_.forcing) return;
+    if (nonlinear(problem_)) {
+        linearise_for_limits();
+        return;
+    }
+    // Tables in time: A at time() (the data advance would step with).
+    refresh_data();
+    if (problem_.operator_version == limits_version_) return;
+    limits_version_ = problem_.operator_version;
+    if (options_.scheme == Scheme::positive) gershgorin_dt_ = sphheat::gershgorin_dt(problem_.direct, problem_.fixed);
+    stable_dt_ = -1.0;
+}
+
 double Solver::stable_dt() {
     prepare();
-    linearise_for_limits();
+    refresh_limits();
     if (stable_dt_ < 0.0) {
         // Power iteration approaches rho(A) from below (measured 0.6-1.9 % low against dense
         // eigenvalues at dx = 0.25 and 0.1), so the limit is taken 5 % inside 2 / estimate.
@@ -763,8 +779,47 @@ double Solver::gershgorin_dt() {
                                     " scheme's operator is not a Metzler matrix, so no Gershgorin limit holds; use stable_dt()");
     }
     prepare();
-    linearise_for_limits();
+    refresh_limits();
     return gershgorin_dt_;
+}
+
+double Solver::explicit_dt() { return options_.scheme == Scheme::positive ? gershgorin_dt() : stable_dt(); }
+
+bool Solver::limits_vary() {
+    prepare();
+    return problem_.forcing != nullptr;
+}
+
+bool Solver::advance_auto(double origin, long done, double t_end, const IntegratorOptions& options,
+                          const std::function<bool(long, double)>& after_step) {
+    if (!std::isfinite(t_end) || t_end < time_) {
+        throw std::invalid_argument("t_end = " + fmt(t_end) + " must be finite and not before the current time " + fmt(time_));
+    }
+    Integrator& integrator = integrator_for(options);
+    if (!integrator.is_explicit_limited()) {
+        advance_adaptive(t_end, options, AdaptiveOptions{}, after_step);
+        return time_ >= t_end;
+    }
+    prepare();
+    if (!limits_vary()) return advance_from(origin, done, t_end, explicit_dt(), options, after_step);
+    refresh_data();
+    impose_dirichlet();
+    while (time_ < t_end) {
+        // The bound of A at this step's start (re-evaluated only when A moved, refresh_limits).
+        const double dt = explicit_dt();
+        refresh_data();  // the radiation limits leave A linearised about max(T, ambient)
+        const double tk = t_end - time_ <= dt * (1.0 + 1e-9) ? t_end : time_ + dt;
+        const int bad = integrator.step(problem_, time_, temperature_, tk - time_);
+        ++steps_;
+        temperature_changed();
+        time_ = tk;
+        if (bad >= 0) {
+            throw std::runtime_error("temperature of " + describe_particle(particles_, bad) + " became non-finite at step " +
+                                     std::to_string(steps_) + " (t = " + fmt(time_) + ")");
+        }
+        if (after_step && !after_step(steps_, time_)) return time_ >= t_end;
+    }
+    return true;
 }
 
 void Solver::check_dt(double dt, const Integrator& integrator) {

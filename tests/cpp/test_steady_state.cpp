@@ -1,12 +1,15 @@
-// conserved_heat_capacities: the left null vector of a singular, non-symmetric rate matrix.
+// conserved_heat_capacities: the left null vector of a singular, non-symmetric rate matrix; and
+// LinearSolver: the backward error it stops on, its "auto" chain.
 // Truth: on a chain with rates i -> i+1 (a, c) and back (b, d), z^T A = 0 is detailed balance,
 // z_1 a = z_2 b and z_2 c = z_3 d, so z is proportional to (b / a, 1, c / d).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "sphheat/time/linear_solve.hpp"
 #include "sphheat/time/steady_state.hpp"
 
 namespace {
@@ -104,4 +107,79 @@ TEST(ConservedHeatCapacities, NotOneConnectedBodyIsAClearError) {
     } catch (const std::invalid_argument& e) {
         EXPECT_NE(std::string(e.what()).find("not one connected body"), std::string::npos) << e.what();
     }
+}
+
+namespace {
+
+// The 1-D Dirichlet Laplacian of n points (2 on the diagonal, -1 beside), scaled by `scale`.
+sphheat::SparseRowMatrix laplacian_1d(int n, double scale) {
+    std::vector<Eigen::Triplet<double>> t;
+    for (int i = 0; i < n; ++i) {
+        t.emplace_back(i, i, 2.0 * scale);
+        if (i > 0) t.emplace_back(i, i - 1, -scale);
+        if (i + 1 < n) t.emplace_back(i, i + 1, -scale);
+    }
+    sphheat::SparseRowMatrix a(n, n);
+    a.setFromTriplets(t.begin(), t.end());
+    return a;
+}
+
+}  // namespace
+
+TEST(LinearSolver, BackwardErrorIsTheNormwiseDefinition) {
+    // K = [[2, 1], [1, 3]], x = (1, 1), r = (3 + 1e-3, 4): |K x - r|_inf = 1e-3, |K|_inf = 4,
+    // |x|_inf = 1, |r|_inf = 4, so 1e-3 / (4 + 4).
+    const auto k = from_dense({{2.0, 1.0}, {1.0, 3.0}});
+    const Eigen::Vector2d x(1.0, 1.0), r(3.001, 4.0);
+    EXPECT_NEAR(sphheat::backward_error(k, 4.0, x, r), 1e-3 / 8.0, 1e-15);
+    EXPECT_EQ(sphheat::backward_error(k, 4.0, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()), 0.0);
+    EXPECT_TRUE(std::isinf(sphheat::backward_error(k, 4.0, Eigen::Vector2d(NAN, 0.0), r)));
+}
+
+TEST(LinearSolver, EverySolverReachesTheBackwardErrorOnAWideScaledSystem) {
+    // Rows scaled by 1e6 (as K's conduction rows against its identity rows at fixed particles):
+    // the backward error is scale-aware, so each solver reaches 1e-12. Truth: x = 1.
+    const int n = 200;
+    const sphheat::SparseRowMatrix k = laplacian_1d(n, 1e6);
+    const Eigen::VectorXd x_true = Eigen::VectorXd::Ones(n);
+    const Eigen::VectorXd r = k * x_true;
+    for (const char* method : {"auto", "bicgstab", "bicgstab_ilut", "direct"}) {
+        sphheat::LinearSolver s(method, 1e-12, 5000);
+        s.factorise(k, "test");
+        Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+        const sphheat::SolveReport rep = s.solve(r, x, "test");
+        EXPECT_LE(rep.residual, 1e-12) << method;
+        EXPECT_EQ(rep.method, std::string(method) == "auto" ? "bicgstab" : method) << method;
+        // Forward error within cond(K) (~1.6e4 for n = 200) times the backward error.
+        EXPECT_LT((x - x_true).cwiseAbs().maxCoeff(), 1e-6) << method;
+    }
+}
+
+TEST(LinearSolver, AutoGoesDownItsChainAndAChosenSolverDoesNot) {
+    // One BiCGSTAB iteration cannot solve a 200-point Laplacian: "auto" moves on (ILUT at one
+    // iteration neither) to the sparse LU, which reaches 1e-14; "bicgstab" alone fails, naming
+    // the backward error; later solves with the same K start where the chain succeeded.
+    const int n = 200;
+    const sphheat::SparseRowMatrix k = laplacian_1d(n, 1.0);
+    const Eigen::VectorXd r = k * Eigen::VectorXd::LinSpaced(n, 0.0, 1.0);
+    sphheat::LinearSolver chain("auto", 1e-14, 1);
+    chain.factorise(k, "test");
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+    sphheat::SolveReport rep = chain.solve(r, x, "test");
+    EXPECT_EQ(rep.method, "direct");
+    EXPECT_LE(rep.residual, 1e-14);
+    x.setZero();
+    rep = chain.solve(r, x, "test");
+    EXPECT_EQ(rep.method, "direct");
+    EXPECT_EQ(rep.iterations, 1);  // no BiCGSTAB iteration spent again
+    sphheat::LinearSolver alone("bicgstab", 1e-14, 1);
+    alone.factorise(k, "test");
+    x.setZero();
+    try {
+        alone.solve(r, x, "the test system");
+        ADD_FAILURE() << "no error";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("the test system: BiCGSTAB did not converge: backward error"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(sphheat::LinearSolver("cg", 1e-12, 10), std::invalid_argument);
 }

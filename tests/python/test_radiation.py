@@ -213,13 +213,15 @@ def test_steady_state_with_radiation_and_convection_is_the_exact_quadratic(suppo
 
 def test_steady_state_is_the_long_time_limit_with_radiation():
     """Backward Euler at dt = 2000 s (the slowest time constant is about 800 s) for 100 steps
-    from 1000 K ends within 6.3e-10 K of the exact steady field (measured; bound 1e-9), with at
-    most 4 Newton iterations a step (measured)."""
+    from 1000 K ends within 3.8e-10 K of the exact steady field (measured; bound 6e-10), with at
+    most 4 Newton iterations a step (measured). tol is a backward error: at this dt |K| |T| is
+    far above |r|, so 1e-14 is asked (measured at the default 1e-12: 5.2e-8 K; 1e-13: 1.0e-8 K;
+    the old relative residual 1e-12 gave 6.3e-10 K)."""
     _, exact = steady_slab(L, LAM, T1, Q, ALPHA_C, T_CONV, EPS, T_RAD)
     s = steady_slab_solver(0.01)
     s.temperature = T0
-    s.advance(2e5, 2000.0, integrator="theta", tol=1e-12)
-    assert np.abs(s.temperature - exact(s.positions[:, 0])).max() <= 1e-9
+    s.advance(2e5, 2000.0, integrator="theta", tol=1e-14)
+    assert np.abs(s.temperature - exact(s.positions[:, 0])).max() <= 6e-10
     assert s.integrator_stats["max_nonlinear_iterations"] <= 6
 
 

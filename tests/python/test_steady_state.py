@@ -168,8 +168,8 @@ def test_cli_runs_an_implicit_integrator_above_the_euler_limit(tmp_path):
 @pytest.mark.parametrize("time, message", [
     ('[time]\nt_end = 1\ndt = 0.1\nintegrator = "rk4"\n', r':\d+: time\.integrator: expected "euler", "rk2", "rkl2" or "theta"'),
     ('[time]\nt_end = 1\ndt = 0.1\nintegrator = "theta"\ntheta = 0.2\n', r":\d+: time\.theta: must be in \[0\.5, 1\]"),
-    ('[steady]\nlinear_solver = "cg"\n', r':\d+: steady\.linear_solver: expected "bicgstab", "bicgstab_ilut" or "direct"'),
-    ('[time]\nt_end = 1\n', r":\d+: time\.dt: required key is missing"),
+    ('[steady]\nlinear_solver = "cg"\n', r':\d+: steady\.linear_solver: expected "auto", "bicgstab", "bicgstab_ilut" or "direct"'),
+    ('[time]\nt_end = 1\nrtol = 1e-3\n', r":\d+: time\.rtol: applies only to adaptive steps"),
 ])
 def test_cli_bad_time_keys(tmp_path, time, message):
     case = tmp_path / "bad.toml"

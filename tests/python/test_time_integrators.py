@@ -177,11 +177,14 @@ def test_bad_integrator_options(kw, message):
 
 
 def test_non_converged_linear_solve_is_an_error():
-    """One BiCGSTAB iteration cannot reach 1e-14: RuntimeError naming iterations and residual."""
+    """One BiCGSTAB iteration, chosen alone, cannot reach 1e-14: RuntimeError naming the iterations
+    and the backward error. Under 'auto' (the default) the chain goes on to the sparse LU."""
     s = cube("R", "positive", dx=0.2)
     s.temperature = 1.0
-    with pytest.raises(RuntimeError, match=r"BiCGSTAB did not converge: relative residual .* after 1 iterations"):
-        s.advance(0.5, 0.5, integrator="theta", tol=1e-14, max_iterations=1)
+    with pytest.raises(RuntimeError, match=r"BiCGSTAB did not converge: backward error .* after 1 iterations"):
+        s.advance(0.5, 0.5, integrator="theta", linear_solver="bicgstab", tol=1e-14, max_iterations=1)
+    s.advance(0.5, 0.5, integrator="theta", tol=1e-14, max_iterations=1)
+    assert s.time == 0.5 and s.integrator_stats["max_linear_residual"] <= 1e-14
 
 
 def test_iteration_counts_and_factorisation_reuse():
@@ -293,10 +296,11 @@ def test_adaptive_theta_steps_lie_on_the_ladder_and_reuse_factorisations(theta, 
     for a, b in zip(steps[:-2], steps[1:-1]):
         assert b in (a, 2.0 * a) or b < a, (a, b)
     assert steps[-1] <= 2.0 * steps[-2]
-    # The free controller (Jacobi BiCGSTAB, no ladder) meets a new dt at nearly every step.
+    # The free controller (Jacobi BiCGSTAB chosen alone, no ladder) meets a new dt at nearly every
+    # step. ('auto', the default, steps on the ladder: its chain may reach the sparse LU.)
     free = cube("R", "positive", dx=0.2)
     free.temperature = 1.0
-    free.advance(T_END, "auto", integrator="theta", theta=theta, rtol=1e-3, atol=1e-8)
+    free.advance(T_END, "auto", integrator="theta", theta=theta, linear_solver="bicgstab", rtol=1e-3, atol=1e-8)
     assert free.integrator_stats["factorisations"] >= 3 * st["factorisations"]
 
 
@@ -307,5 +311,5 @@ def test_adaptive_explicit_steps_stay_under_the_limit():
     r = s.advance(1.0, "auto", integrator="rk2", rtol=0.1, atol=1e-3)
     assert r["last_dt"] <= s.stable_dt() and r["next_dt"] <= s.stable_dt()
     assert s.steps_taken == r["accepted"] >= 1.0 / s.stable_dt()
-    with pytest.raises(ValueError, match="dt must be a number or 'auto'"):
+    with pytest.raises(ValueError, match="dt must be a number, 'auto' or None"):
         s.advance(2.0, "fast")

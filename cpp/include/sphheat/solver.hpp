@@ -219,6 +219,7 @@ public:
     /// "rk2", dt is checked against the explicit stability limit (stable_dt()); "rkl2" and "theta"
     /// take any dt. The integrator (and a theta factorisation) is kept between calls while its
     /// options, the operator and dt stay the same.
+    /// Without a dt: advance_auto.
     /// \throws std::invalid_argument for dt <= 0, an explicit dt > stable_dt() (naming the limit and
     /// the integrators that can take dt), bad integrator options, or t_end < time();
     /// std::runtime_error if a temperature becomes non-finite (naming the particle and the step) or
@@ -249,6 +250,25 @@ public:
     /// \throws as advance, and std::runtime_error when the step would fall below 1e-12 of the span.
     AdaptiveReport advance_adaptive(double t_end, const IntegratorOptions& integrator = {}, const AdaptiveOptions& options = {},
                                     const std::function<bool(long, double)>& after_step = nullptr);
+    /// Steps from time() to t_end without a given dt. "euler" and "rk2" take the provable step,
+    /// explicit_dt() (gershgorin_dt() under the positive scheme, stable_dt() under the paper and
+    /// damped schemes), the last one shortened to land on t_end; where tables in time or radiation
+    /// change A during the run (limits_vary()), the step is re-evaluated before every step whose A
+    /// changed. "rkl2" and "theta" take adaptive steps at the default AdaptiveOptions
+    /// (advance_adaptive). `origin` and `done` resume a sequence of constant steps as in
+    /// advance_from (ignored where the limits vary: that sequence depends only on time() and the
+    /// temperatures). `after_step` as in advance.
+    /// \returns true when t_end was reached.
+    /// \throws as advance_from.
+    bool advance_auto(double origin, long done, double t_end, const IntegratorOptions& integrator,
+                      const std::function<bool(long, double)>& after_step = nullptr);
+    /// \returns the step advance_auto takes at the current state with an explicit integrator (s):
+    /// gershgorin_dt() under the positive scheme, stable_dt() otherwise, A taken at time() (and
+    /// for radiation about its stiffest linearisation).
+    double explicit_dt();
+    /// \returns true when the problem has data that vary in time or radiation, so that A, and with
+    /// it explicit_dt(), can change during a run.
+    bool limits_vary();
     /// \returns the controller's report of the adaptive advance in progress (updated before each
     /// after_step call, so its next_dt is the step the run would try next) or of the last one.
     const AdaptiveReport& adaptive_report() const { return adaptive_; }
@@ -355,6 +375,10 @@ private:
     /// Linearises a radiation problem about Forcing::stiffest(temperature_) for the limits
     /// gershgorin_dt_ and stable_dt_ (recomputed when that point moved).
     void linearise_for_limits();
+    /// Brings A to time() (tables) or to the stiffest linearisation (radiation) and drops the
+    /// cached limits when A changed since they were taken.
+    void refresh_limits();
+    unsigned long limits_version_ = ~0ul;  // SemiDiscrete::operator_version the limits were taken at
     FaceCondition face_condition(int i, int k) const;
     std::vector<int> select(const std::vector<std::string>& patches) const;
     void build_boundary_gradient();

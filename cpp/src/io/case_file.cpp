@@ -82,21 +82,22 @@ const std::vector<CaseKey>& case_file_keys() {
         {"boundary.emissivity", "number", "-", "required (radiation); none (convection)",
          "emissivity in (0, 1]: adds `eps sigma (ambient^4 - T^4)` to `lambda dT/dn` (kelvin; positive scheme)"},
         {"time.t_end", "number", "s", "required", "end time"},
-        {"time.dt", "number or \"auto\"", "s", "required",
-         "time step, checked against the stability limit for euler and rk2; \"auto\": adaptive steps (step doubling, `time.rtol`, `time.atol`)"},
+        {"time.dt", "number or \"auto\"", "s", "the provable step (euler, rk2); \"auto\" (rkl2, theta)",
+         "time step, checked against the stability limit for euler and rk2; \"auto\": adaptive steps (step doubling, `time.rtol`, `time.atol`); "
+         "omitted: euler and rk2 step at `gershgorin_dt` (positive scheme) or `stable_dt` (paper, damped), re-evaluated where tables or radiation change the operator, rkl2 and theta take \"auto\""},
         {"time.rtol", "number", "-", "1e-3", "dt = \"auto\": relative tolerance of the local error estimate at each particle"},
         {"time.atol", "number", "K", "1e-6", "dt = \"auto\": absolute tolerance of the local error estimate"},
         {"time.dt_initial", "number", "s", "t_end / 100", "dt = \"auto\": first trial step"},
         {"time.dt_max", "number", "s", "none", "dt = \"auto\": largest step (euler and rk2 are also held to the stability limit)"},
         {"time.integrator", "\"euler\", \"rk2\", \"rkl2\" or \"theta\"", "-", "\"euler\"", "the time integrator"},
         {"time.theta", "number", "-", "1", "theta of the `theta` integrator, in [0.5, 1] (1 backward Euler, 0.5 Crank-Nicolson)"},
-        {"time.linear_solver", "\"bicgstab\", \"bicgstab_ilut\" or \"direct\"", "-", "\"bicgstab\"",
-         "sparse solver of the `theta` integrator (Jacobi- or ILUT-preconditioned BiCGSTAB, or sparse LU)"},
-        {"time.tol", "number", "-", "1e-10", "relative residual every linear solve must reach, in (0, 1)"},
+        {"time.linear_solver", "\"auto\", \"bicgstab\", \"bicgstab_ilut\" or \"direct\"", "-", "\"auto\"",
+         "sparse solver of the `theta` integrator (Jacobi- or ILUT-preconditioned BiCGSTAB, or sparse LU with refinement; \"auto\": the three in that order until one reaches `tol`)"},
+        {"time.tol", "number", "-", "1e-12", "normwise backward error every linear solve must reach, in (0, 1): max abs(K x - r) / (norm_inf(K) max abs(x) + max abs(r))"},
         {"time.max_iterations", "whole number", "-", "1000", "BiCGSTAB iterations per solve"},
         {"time.steady", "true or false", "-", "false", "solve the steady state instead of stepping (same as a `[steady]` table)"},
-        {"steady.tol", "number", "-", "1e-10", "relative residual of the steady solve"},
-        {"steady.linear_solver", "\"bicgstab\", \"bicgstab_ilut\" or \"direct\"", "-", "\"bicgstab\"", "as `time.linear_solver`"},
+        {"steady.tol", "number", "-", "1e-12", "normwise backward error of the steady solve, as `time.tol`"},
+        {"steady.linear_solver", "\"auto\", \"bicgstab\", \"bicgstab_ilut\" or \"direct\"", "-", "\"auto\"", "as `time.linear_solver`"},
         {"steady.max_iterations", "whole number", "-", "5000", "BiCGSTAB iterations of the steady solve"},
         {"steady.reference", "number", "K", "none",
          "heat-weighted mean temperature for an all-flux problem with zero net input (its level is otherwise free)"},
@@ -578,7 +579,7 @@ CaseFile parse_case_file(const std::string& path) {
             if (!(so.tol > 0.0 && so.tol < 1.0)) st.fail(st.get("tol"), "tol", "must be in (0, 1)");
             so.linear_solver = st.string("linear_solver", so.linear_solver);
             if (!is_linear_solver(so.linear_solver))
-                st.fail(st.get("linear_solver"), "linear_solver", "expected \"bicgstab\", \"bicgstab_ilut\" or \"direct\", found \"" + so.linear_solver + "\"");
+                st.fail(st.get("linear_solver"), "linear_solver", "expected \"auto\", \"bicgstab\", \"bicgstab_ilut\" or \"direct\", found \"" + so.linear_solver + "\"");
             const double it = st.number("max_iterations", so.max_iterations);
             if (it < 1 || it != std::floor(it) || it > 1e9) st.fail(st.get("max_iterations"), "max_iterations", "expected a whole number >= 1");
             so.max_iterations = static_cast<int>(it);
@@ -597,11 +598,20 @@ CaseFile parse_case_file(const std::string& path) {
                 t.fail(n, "dt", "expected a number or \"auto\", found \"" + n->value<std::string>().value() + "\"");
             cf.adaptive = true;
         } else {
-            cf.dt = t.positive("dt", 0.0, time_required);
+            cf.dt = t.positive("dt", 0.0, false);
+            cf.dt_default = !t.has("dt");
         }
+        // Without time.dt, rkl2 and theta take "auto" (euler and rk2 take the provable step, run.cpp).
+        IntegratorOptions& io = cf.integrator;
+        io.name = t.string("integrator", io.name);
+        if (io.name != "euler" && io.name != "rk2" && io.name != "rkl2" && io.name != "theta")
+            t.fail(t.get("integrator"), "integrator",
+                   "expected \"euler\", \"rk2\", \"rkl2\" or \"theta\", found \"" + io.name + "\"");
+        if (cf.dt_default && (io.name == "rkl2" || io.name == "theta")) cf.adaptive = true;
         AdaptiveOptions& ao = cf.adaptive_options;
         for (const char* key : {"rtol", "atol", "dt_initial", "dt_max"}) {
-            if (t.has(key) && !cf.adaptive) t.fail(t.get(key), key, "applies only to adaptive steps: set time.dt = \"auto\" or remove it");
+            if (t.has(key) && !cf.adaptive)
+                t.fail(t.get(key), key, "applies only to adaptive steps: set time.dt = \"auto\" (or omit time.dt with rkl2 or theta) or remove it");
         }
         ao.rtol = t.number("rtol", ao.rtol);
         if (!(ao.rtol >= 0.0)) t.fail(t.get("rtol"), "rtol", "must be >= 0");
@@ -610,16 +620,11 @@ CaseFile parse_case_file(const std::string& path) {
         if (!(ao.rtol > 0.0 || ao.atol > 0.0)) t.fail(t.get("rtol"), "rtol", "rtol and atol must not both be 0");
         ao.dt_initial = t.positive("dt_initial", 0.0);
         ao.dt_max = t.positive("dt_max", 0.0);
-        IntegratorOptions& io = cf.integrator;
-        io.name = t.string("integrator", io.name);
-        if (io.name != "euler" && io.name != "rk2" && io.name != "rkl2" && io.name != "theta")
-            t.fail(t.get("integrator"), "integrator",
-                   "expected \"euler\", \"rk2\", \"rkl2\" or \"theta\", found \"" + io.name + "\"");
         io.theta = t.number("theta", io.theta);
         if (!(io.theta >= 0.5 && io.theta <= 1.0)) t.fail(t.get("theta"), "theta", "must be in [0.5, 1] (1 backward Euler, 0.5 Crank-Nicolson)");
         io.linear_solver = t.string("linear_solver", io.linear_solver);
         if (!is_linear_solver(io.linear_solver))
-            t.fail(t.get("linear_solver"), "linear_solver", "expected \"bicgstab\", \"bicgstab_ilut\" or \"direct\", found \"" + io.linear_solver + "\"");
+            t.fail(t.get("linear_solver"), "linear_solver", "expected \"auto\", \"bicgstab\", \"bicgstab_ilut\" or \"direct\", found \"" + io.linear_solver + "\"");
         io.tol = t.number("tol", io.tol);
         if (!(io.tol > 0.0 && io.tol < 1.0)) t.fail(t.get("tol"), "tol", "must be in (0, 1)");
         const double it = t.number("max_iterations", io.max_iterations);

@@ -1,4 +1,5 @@
 #include "sphheat/io/run.hpp"
+#include "sphheat/io/progress.hpp"
 
 #include <algorithm>
 #include <array>
@@ -318,64 +319,6 @@ std::string integrator_json(const CaseFile& cf, const IntegratorStats& st) {
     return j.str();
 }
 
-// Progress: a rewritten line on a terminal, a plain line every 10 % otherwise.
-class Progress {
-public:
-    // Steps are counted from `first` (the restart step of a resumed run) for the rate.
-    Progress(bool quiet, long total, long first = 0)
-        : quiet_(quiet), tty_(::isatty(::fileno(stdout)) != 0), total_(total), first_(first), start_(clock::now()) {}
-    void update(long step, double t, double dt) {
-        if (quiet_ || total_ <= 0) return;
-        const double elapsed = std::chrono::duration<double>(clock::now() - start_).count();
-        const bool last = step >= total_;
-        if (tty_) {
-            if (!last && elapsed - shown_ < 0.2) return;
-        } else {
-            const long decile = 10 * step / total_;
-            if (!last && decile == last_decile_) return;
-            last_decile_ = decile;
-        }
-        shown_ = elapsed;
-        const double rate = static_cast<double>(step - first_) / std::max(elapsed, 1e-9);
-        const double left = (total_ - step) / std::max(rate, 1e-9);
-        std::printf("%sstep %ld/%ld  t = %.6g  dt = %.3g  %.1f steps/s  %.1f s left%s", tty_ ? "\r" : "", step, total_, t, dt, rate, left,
-                    tty_ ? "   " : "\n");
-        if (tty_ && last) std::printf("\n");
-        std::fflush(stdout);
-    }
-
-    // Adaptive steps: no step count is known ahead, so the share of [origin, t_end] done counts.
-    void update_adaptive(long step, double t, double dt, long rejected, double origin, double t_end) {
-        if (quiet_) return;
-        const double elapsed = std::chrono::duration<double>(clock::now() - start_).count();
-        const bool last = t >= t_end;
-        const double share = std::clamp((t - origin) / (t_end - origin), 0.0, 1.0);
-        if (tty_) {
-            if (!last && elapsed - shown_ < 0.2) return;
-        } else {
-            const long decile = static_cast<long>(10.0 * share);
-            if (!last && decile == last_decile_) return;
-            last_decile_ = decile;
-        }
-        shown_ = elapsed;
-        if (share0_ < 0.0) share0_ = share;
-        const double rate = static_cast<double>(step - first_) / std::max(elapsed, 1e-9);
-        const double left = share > share0_ ? elapsed * (1.0 - share) / (share - share0_) : 0.0;
-        std::printf("%sstep %ld  t = %.6g (%.0f %%)  dt = %.3g  rejected %ld  %.1f steps/s  %.1f s left%s", tty_ ? "\r" : "", step, t,
-                    100.0 * share, dt, rejected, rate, left, tty_ ? "   " : "\n");
-        if (tty_ && last) std::printf("\n");
-        std::fflush(stdout);
-    }
-
-private:
-    using clock = std::chrono::steady_clock;
-    double share0_ = -1.0;
-    bool quiet_, tty_;
-    long total_, first_;
-    clock::time_point start_;
-    double shown_ = -1.0;
-    long last_decile_ = -1;
-};
 
 }  // namespace
 
@@ -499,6 +442,11 @@ std::string check_report(const CaseFile& cf, Solver& s, const CloudReport* cloud
         r << " (case dt = auto: adaptive steps to t_end = " << fmt(cf.t_end, 6) << " with integrator " << cf.integrator.name
           << ", rtol " << fmt(cf.adaptive_options.rtol, 3) << ", atol " << fmt(cf.adaptive_options.atol, 3)
           << (explicit_limited(cf) ? ", each step at most the limit" : "") << ")\n";
+    } else if (cf.dt_default) {
+        r << " (case dt omitted: " << cf.integrator.name << " steps at the provable limit "
+          << (s.options().scheme == Scheme::positive ? "gershgorin_dt = " : "stable_dt = ") << fmt(s.explicit_dt(), 4)
+          << (s.limits_vary() ? ", re-evaluated as tables or radiation change the operator" : "") << ", to t_end = " << fmt(cf.t_end, 6)
+          << ")\n";
     } else {
         r << " (case dt = " << fmt(cf.dt, 6) << ": "
           << (cf.dt <= stable ? "ok" : explicit_limited(cf) ? "TOO LARGE" : "above, taken by " + cf.integrator.name) << "); "
@@ -525,7 +473,8 @@ std::string read_text(const std::string& path) {
 
 }  // namespace
 
-int run_case(const CaseFile& cf, const RunOptions& opt) {
+int run_case(const CaseFile& case_file, const RunOptions& opt) {
+    CaseFile cf = case_file;  // time.dt may be filled in below
     using clock = std::chrono::steady_clock;
     const bool resuming = !opt.resume_dir.empty();
     const std::string out_dir = resuming ? opt.resume_dir : opt.out_dir;
@@ -538,6 +487,11 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     Solver s = build_solver(cf, opt.threads);
     const std::vector<Probe> probes = build_probes(cf, s);
     s.set_up();  // builds the operators now, so they count as set-up
+    // time.dt omitted with euler or rk2: the provable step (Solver::explicit_dt), one for the run
+    // when the operator is constant, else re-evaluated as it changes (Solver::advance_auto).
+    const bool varying_steps = cf.dt_default && !cf.adaptive && !cf.steady && s.limits_vary();
+    if (cf.dt_default && !cf.adaptive && !cf.steady && !varying_steps) cf.dt = s.explicit_dt();
+    const bool open_ended = cf.adaptive || varying_steps;  // no step count known ahead
     const double setup_s = std::chrono::duration<double>(clock::now() - t_setup).count();
     check_case_dt(cf, s);
     const Points& x = s.particles().positions();
@@ -546,7 +500,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
     const double origin = s.time();  // the step sequence starts here, resumed or not
     // An output time within this of a step's end is written at that step. Adaptive steps have no
     // fixed dt, so the allowance is a share of the span (the same in a resumed run).
-    const double time_slack = cf.adaptive ? 1e-12 * std::max(1.0, cf.t_end - origin) : 1e-9 * cf.dt;
+    const double time_slack = open_ended ? 1e-12 * std::max(1.0, cf.t_end - origin) : 1e-9 * cf.dt;
     std::vector<std::uint8_t> cls;
     for (auto c : s.classification().cls) cls.push_back(static_cast<std::uint8_t>(c));
 
@@ -661,7 +615,7 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
           << ",\n  \"scheme\": " << json_string(to_string(s.options().scheme))
           << ",\n  \"order\": " << json_string(to_string(s.options().order))
           << ",\n  \"stencil_residual_max\": " << fmt(stencil_residual(s))
-          << ",\n  \"threads\": " << s.options().threads << ",\n  \"dt\": " << (cf.adaptive ? std::string("\"auto\"") : fmt(cf.dt))
+          << ",\n  \"threads\": " << s.options().threads << ",\n  \"dt\": " << (cf.adaptive ? std::string("\"auto\"") : varying_steps ? std::string("\"provable\"") : fmt(cf.dt))
           << (cf.adaptive ? ",\n  \"adaptive\": " + adaptive_json() : std::string())
           << (s.options().scheme == Scheme::positive ? ",\n  \"gershgorin_dt\": " + fmt(s.gershgorin_dt()) : std::string())
           // The power-iteration estimate only where the run needed it (a step above gershgorin_dt).
@@ -768,13 +722,13 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         files.write((out / "probes.csv").string(), probes_csv);
     }
 
-    const long total = cf.adaptive ? 0 : static_cast<long>(std::ceil((cf.t_end - origin) / cf.dt - 1e-9));
+    const long total = open_ended ? 0 : static_cast<long>(std::ceil((cf.t_end - origin) / cf.dt - 1e-9));
     Progress progress(opt.quiet, total, s.steps_taken());
     int stopped_by = 0;
     double t_last = s.time();
     auto after_step = [&](long step, double t) {
         files.check();  // a failed output (a full disk) stops the run at the next step
-        bool due = (cf.every > 0 && step % cf.every == 0) || (cf.adaptive ? t >= cf.t_end : step == total);
+        bool due = (cf.every > 0 && step % cf.every == 0) || (open_ended ? t >= cf.t_end : step == total);
         while (next_time < times.size() && times[next_time] <= t + time_slack) {
             due = true;
             ++next_time;
@@ -784,8 +738,9 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         if (due) record_fields(step, t);
         // Rewritten whole at each record and on a stop, not every step: it grows with the run.
         if (due || stop) files.write((out / "probes.csv").string(), probes_csv);
-        if (cf.adaptive)
-            progress.update_adaptive(step, t, t - t_last, rejected_before + s.adaptive_report().rejected, origin, cf.t_end);
+        if (open_ended)
+            progress.update_adaptive(step, t, t - t_last, cf.adaptive ? rejected_before + s.adaptive_report().rejected : 0, origin,
+                                     cf.t_end);
         else
             progress.update(step, t, t - t_last);
         t_last = t;
@@ -802,6 +757,8 @@ int run_case(const CaseFile& cf, const RunOptions& opt) {
         if (resume_next_dt > 0.0) ao.dt_initial = resume_next_dt;
         s.advance_adaptive(cf.t_end, cf.integrator, ao, after_step);
         done = s.time() >= cf.t_end;
+    } else if (varying_steps) {
+        done = s.advance_auto(origin, s.steps_taken(), cf.t_end, cf.integrator, after_step);
     } else {
         done = s.advance_from(origin, s.steps_taken(), cf.t_end, cf.dt, cf.integrator, after_step);
     }

@@ -96,7 +96,9 @@ Eigen::VectorXd conserved_heat_capacities(const SparseRowMatrix& a, const Eigen:
     if (!(std::isfinite(heat_capacity[o.pinned]) && heat_capacity[o.pinned] != 0.0))
         throw std::invalid_argument(w + "heat_capacity[" + std::to_string(o.pinned) + "] (the pinned particle's) is " +
                                     fmt(heat_capacity[o.pinned]) + "; it must be finite and non-zero");
-    LinearSolver solver(o.linear_solver, z_tol, o.max_iterations);
+    // "auto" solves K^T z with K's sparse LU (LinearSolver::solve_transposed): factorised here,
+    // where a failure means the cloud is not one body.
+    LinearSolver solver(o.linear_solver == "auto" ? std::string("direct") : o.linear_solver, z_tol, o.max_iterations);
     try {
         solver.factorise(pin_row(a, o.pinned), "the conserved heat capacities");
     } catch (const std::runtime_error& e) {
@@ -164,6 +166,7 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
     // level (300 K) would raise the floor and let a larger imbalance pass than at level 0.
     rep.iterations = s.iterations;
     rep.residual = s.residual;
+    rep.linear_solver = s.method;
     Eigen::VectorXd rate = a * t + b;
     for (int i = 0; i < n; ++i)
         if (p.fixed[static_cast<size_t>(i)]) rate[i] = 0.0;

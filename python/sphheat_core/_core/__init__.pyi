@@ -12,7 +12,7 @@ import scipy.sparse
 import typing
 from . import exact
 from . import shapes
-__all__: list[str] = ['ParticleClass', 'STEFAN_BOLTZMANN', 'Solver', 'default_thread_count', 'error_measures', 'exact', 'find_neighbours', 'find_neighbours_brute_force', 'have_openmp', 'kernel_derivative', 'kernel_value', 'morton_order', 'shapes', 'surface_cloud', 'triad_bandwidth']
+__all__: list[str] = ['FieldSeries', 'ParticleClass', 'STEFAN_BOLTZMANN', 'Solver', 'default_thread_count', 'error_measures', 'exact', 'find_neighbours', 'find_neighbours_brute_force', 'have_openmp', 'kernel_derivative', 'kernel_value', 'morton_order', 'shapes', 'surface_cloud', 'triad_bandwidth']
 class ParticleClass:
     """
     How a particle's gradient is formed.
@@ -73,6 +73,25 @@ class ParticleClass:
     @property
     def value(self) -> int:
         ...
+class FieldSeries:
+    """
+    A .pvd series being written by `Solver.write_series` (directory, every, files).
+    """
+    @property
+    def directory(self) -> str:
+        """
+        The directory of the series (str).
+        """
+    @property
+    def every(self) -> int:
+        """
+        Steps between field files (int; 0: first and last only).
+        """
+    @property
+    def files(self) -> list:
+        """
+        The (time, file name) pairs written so far, as series.pvd lists them (list of tuple).
+        """
 class Solver:
     """
     Transient heat conduction ``rho c dT/dt = div(Lambda grad T) + Q`` on a particle cloud.
@@ -299,35 +318,51 @@ class Solver:
         """
         A solver on a particle cloud; the parameters are listed under ``Solver``.
         """
-    def advance(self, t_end: typing.SupportsFloat | typing.SupportsIndex, dt: typing.Any, integrator: str = 'euler', theta: typing.SupportsFloat | typing.SupportsIndex = 1.0, linear_solver: str = 'bicgstab', tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 1000, rtol: typing.SupportsFloat | typing.SupportsIndex = 0.001, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, dt_initial: typing.SupportsFloat | typing.SupportsIndex = 0.0, dt_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, nonlinear_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09, max_nonlinear_iterations: typing.SupportsInt | typing.SupportsIndex = 50) -> typing.Any:
+    def advance(self, t_end: typing.SupportsFloat | typing.SupportsIndex, dt: typing.Any = None, integrator: str = 'euler', theta: typing.SupportsFloat | typing.SupportsIndex = 1.0, linear_solver: str = 'auto', tol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, max_iterations: typing.SupportsInt | typing.SupportsIndex = 1000, rtol: typing.SupportsFloat | typing.SupportsIndex = 0.001, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, dt_initial: typing.SupportsFloat | typing.SupportsIndex = 0.0, dt_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, nonlinear_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09, max_nonlinear_iterations: typing.SupportsInt | typing.SupportsIndex = 50, progress: bool = False, after_step: typing.Any = None) -> typing.Any:
         """
-        Advance the temperatures from `time` to `t_end` in steps of `dt`.
+        Advance the temperatures from `time` to `t_end` in steps of `dt` (or steps it chooses).
         
         Parameters
         ----------
         t_end : float
             End time (s), not before `time`. The last step is shortened to land on it.
-        dt : float or "auto"
+        dt : float, "auto" or None
             Step length (s), > 0. For 'euler' and 'rk2' at most `stable_dt()`. "auto": steps chosen by
             step doubling so that the local error estimate stays within ``atol + rtol abs(T)`` at every particle
-            (explicit integrators capped at `stable_dt()`).
+            (explicit integrators capped at `stable_dt()`). None (the default): 'euler' and 'rk2' take the
+            provable step, `gershgorin_dt()` under the positive scheme and `stable_dt()` under the paper
+            and damped schemes, the last step shortened to land on `t_end`; where tables in time or
+            radiation change the operator during the run, that step is re-evaluated before each step
+            whose operator changed. 'rkl2' and 'theta' take dt="auto" at the default rtol = 1e-3 and
+            atol = 1e-6 K.
         integrator : str
             'euler' (forward Euler, the default), 'rk2' (Heun, second order), 'rkl2' (Runge-Kutta-Legendre
             super-time-stepping, second order, any dt: s stages with dt rho <= (s^2 + s - 2) / 2, rho the
             power-iteration estimate of the spectral radius of A with `stable_dt()`'s 5 % margin, never
             above the Gershgorin bound) or 'theta' (implicit, any dt; with dt="auto" and a factorising
-            linear_solver, 'direct' or 'bicgstab_ilut', its steps are rungs 2^(k/4) of a geometric ladder,
+            linear_solver, 'auto', 'direct' or 'bicgstab_ilut', its steps are rungs 2^(k/4) of a geometric ladder,
             so that its four cached factorisations serve many steps).
         theta : float
             For 'theta': 1 backward Euler (first order, keeps the maximum principle for the positive
             scheme), 0.5 Crank-Nicolson (second order); in [0.5, 1].
         linear_solver : str
-            For 'theta': 'bicgstab' (BiCGSTAB, diagonal preconditioner), 'bicgstab_ilut' (BiCGSTAB with
-            incomplete LU) or 'direct' (sparse LU), set up once per operator and dt and reused.
+            For 'theta': 'auto' (the default: BiCGSTAB with a diagonal preconditioner, then BiCGSTAB with
+            incomplete LU, then sparse LU with iterative refinement, each from the best iterate so far,
+            until one reaches `tol`), or one of them alone: 'bicgstab', 'bicgstab_ilut' or 'direct'. Set
+            up once per operator and dt and reused; after a stage has failed once, later solves with the
+            same matrix start past it.
         tol : float
-            Relative residual every linear solve must reach, in (0, 1).
+            Normwise backward error every linear solve must reach, in (0, 1):
+            ``max abs(K x - r) / (norm_inf(K) max abs(x) + max abs(r))`` (infinity norms; 1e-12 by default).
         max_iterations : int
-            BiCGSTAB iterations allowed per solve.
+            BiCGSTAB iterations allowed per solve and per stage.
+        progress : bool
+            Print a progress line as ``sphheat run`` does (rewritten in place on a terminal, every 10 %
+            otherwise), on the process's standard output.
+        after_step : callable, optional
+            Called as ``after_step(steps_taken, time)`` after every (accepted) step, with the GIL held;
+            a false return stops the run there (the state is that of the completed step). An exception
+            it raises stops the run and propagates.
         nonlinear_tol : float
             For 'theta' with radiation: each step iterates the linearisation about its latest iterate
             until ``max abs(T_new - T_old) <= nonlinear_tol max abs(T_new)``, in (0, 1).
@@ -342,7 +377,7 @@ class Solver:
         
         Returns
         -------
-        None, or for dt="auto" a dict: accepted and rejected step counts, last_dt (the last accepted
+        None, or for dt="auto" (and dt=None with 'rkl2' or 'theta') a dict: accepted and rejected step counts, last_dt (the last accepted
         step), next_dt (the next trial step) and steps (array of the accepted steps' lengths, in order).
         
         Raises
@@ -352,8 +387,8 @@ class Solver:
             that take that dt); unknown integrator or linear solver; theta outside [0.5, 1]; t_end before
             `time`.
         RuntimeError
-            A temperature became non-finite, a linear solve did not reach `tol` (iterations and residual
-            named), a radiation iteration did not reach `nonlinear_tol`, a radiating particle's temperature
+            A temperature became non-finite, a linear solve did not reach `tol` (the solvers tried, their
+            iterations and backward errors named), a radiation iteration did not reach `nonlinear_tol`, a radiating particle's temperature
             fell below 0 K (naming it), or an adaptive step fell below 1e-12 of the span. See
             `integrator_stats`.
         
@@ -366,6 +401,9 @@ class Solver:
         >>> s.advance(t_end=0.1, dt=0.005)        # below s.gershgorin_dt() = 0.0056 (compact supports)
         >>> s.time, s.steps_taken
         (0.1, 20)
+        >>> s.advance(t_end=0.2)                   # no dt: steps of s.gershgorin_dt()
+        >>> s.time, s.steps_taken
+        (0.2, 38)
         """
     def clear_class_overrides(self) -> None:
         """
@@ -710,6 +748,12 @@ class Solver:
             radiating particle during a run raises RuntimeError naming the particle, its position and
             the time.
         
+        Warns
+        -----
+        UserWarning
+            When ambient is below 150 K: radiation needs kelvin, and a room given in °C (20) reads as
+            20 K. A cold ambient (space) is legitimate: the warning can then be ignored.
+        
         Examples
         --------
         >>> import sphheat_core as sh
@@ -787,23 +831,28 @@ class Solver:
         """
         The same, with ``patches`` one patch name (a str) or ``"all"``.
         """
-    def solve_steady(self, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-10, reference: typing.SupportsFloat | typing.SupportsIndex | None = None, linear_solver: str = 'bicgstab', max_iterations: typing.SupportsInt | typing.SupportsIndex = 5000, nonlinear_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09, max_nonlinear_iterations: typing.SupportsInt | typing.SupportsIndex = 100) -> dict:
+    def solve_steady(self, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, reference: typing.SupportsFloat | typing.SupportsIndex | None = None, linear_solver: str = 'auto', max_iterations: typing.SupportsInt | typing.SupportsIndex = 5000, nonlinear_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09, max_nonlinear_iterations: typing.SupportsInt | typing.SupportsIndex = 100) -> dict:
         """
         Set `temperature` to the steady state, A T = -b (`time` is unchanged).
         
         Parameters
         ----------
         tol : float
-            Relative residual the sparse solve must reach, in (0, 1).
+            Normwise backward error the sparse solve must reach, in (0, 1):
+            ``max abs(K T - r) / (norm_inf(K) max abs(T) + max abs(r))`` (infinity norms; K is A with
+            identity rows at fixed particles, r the right-hand side). The default 1e-12 is reached in
+            double precision on well-posed problems (the direct solver with refinement gets ~1e-16).
         reference : float, optional
             Only when every boundary is a prescribed flux with zero net input (the level is then free):
             the heat-weighted mean temperature sum(V rho c T) / sum(V rho c) of the answer, in K (the
             scheme itself conserves a slightly different weighting, its left null vector).
         linear_solver : str
-            'bicgstab' (BiCGSTAB, diagonal preconditioner, starting from the current temperatures),
-            'bicgstab_ilut' (BiCGSTAB with incomplete LU) or 'direct' (sparse LU).
+            'auto' (the default: BiCGSTAB with a diagonal preconditioner, starting from the current
+            temperatures, then BiCGSTAB with incomplete LU, then sparse LU with iterative refinement,
+            each from the best iterate so far, until one reaches `tol`), or one of them alone, used as
+            chosen: 'bicgstab', 'bicgstab_ilut' or 'direct'.
         max_iterations : int
-            BiCGSTAB iterations allowed.
+            BiCGSTAB iterations allowed (per stage).
         nonlinear_tol : float
             With radiation: the linearisation is iterated (from ``max(T, ambient)`` at radiating particles)
             until ``max abs(T_new - T_old) <= nonlinear_tol max abs(T_new)``.
@@ -813,7 +862,8 @@ class Solver:
         Returns
         -------
         dict
-            iterations, residual (relative, of the last linear solve), rate_residual (``max abs(A T + b)`` in
+            iterations (summed over the stages tried), residual (backward error of the last linear solve),
+            linear_solver (the one that reached `tol`: 'bicgstab', 'bicgstab_ilut' or 'direct'), rate_residual (``max abs(A T + b)`` in
             K/s at the answer, over all particles; with radiation that of the nonlinear rate), level_fixed
             (True when `reference` set the level), drift_ratio (all-flux problems: the drift left at the
             pinned particle over what the other rows' residuals can carry there: at most 1 when the input
@@ -827,7 +877,8 @@ class Solver:
             flux, zero net input, no `reference`), or `reference` is given where the boundaries fix the
             level.
         RuntimeError
-            The solve did not reach `tol`, or the radiation iteration `nonlinear_tol`.
+            The solve did not reach `tol` (naming the solvers tried and their backward errors), or the
+            radiation iteration `nonlinear_tol`.
         """
     def stable_dt(self) -> float:
         """
@@ -881,6 +932,54 @@ class Solver:
         ------
         ValueError
             when the file cannot be written.
+        """
+    def write_fields(self, path: str) -> None:
+        """
+        Write the current state to one ParaView .vtu file (VTK XML, points as vertex cells).
+        
+        Point data: ``T`` (the temperatures), ``q`` (``lambda grad T``, W/m^2, as `flux()`: minus the heat-flux vector),
+        ``class`` (the `ParticleClass` codes) and, for each patch, ``patch:NAME`` (1 on the patch's
+        particles, 0 elsewhere); field data ``TimeValue`` (`time`). All floating-point data are Float64.
+        
+        Parameters
+        ----------
+        path : str
+            The file, written atomically (a reader never sees half of it).
+        
+        Raises
+        ------
+        RuntimeError
+            When the file cannot be written (the path is named).
+        """
+    def write_series(self, directory: typing.Any, every: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Any:
+        """
+        Write a ParaView .pvd series of the fields as `advance` runs.
+        
+        Writes the current state now as ``fields_NNNNNN.vtu`` (NNNNNN = `steps_taken`, as ``sphheat run``
+        names them, with the point data of `write_fields`) and ``series.pvd``; then every later
+        `advance` writes a file at every ``every``-th step (counted by `steps_taken`) and at its last
+        step, and rewrites ``series.pvd``. ``every`` has the meaning of a case file's ``output.every``:
+        0 writes only the first and the last state. A new call starts a new series; ``directory=None``
+        stops writing.
+        
+        Parameters
+        ----------
+        directory : str or None
+            Made if missing.
+        every : int
+            Steps between field files, >= 0.
+        
+        Returns
+        -------
+        FieldSeries or None
+            Its ``files`` lists the (time, file name) pairs written so far.
+        
+        Raises
+        ------
+        ValueError
+            every < 0.
+        RuntimeError
+            When the directory or a file cannot be written.
         """
     @property
     def boundary_membership(self) -> tuple[list[int], list[int], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]]:

@@ -61,7 +61,8 @@ struct CaseFile {
     std::vector<BoundarySpec> boundaries;
     // [time]
     double t_end = 0.0, dt = 0.0;  ///< dt is 0 for adaptive steps
-    bool adaptive = false;         ///< time.dt = "auto"
+    bool adaptive = false;         ///< time.dt = "auto" (or omitted, with rkl2 or theta)
+    bool dt_default = false;       ///< time.dt omitted: euler and rk2 take Solver::explicit_dt() (run.cpp sets dt)
     AdaptiveOptions adaptive_options;  ///< time.rtol, time.atol, time.dt_initial, time.dt_max
     IntegratorOptions integrator;  ///< time.integrator, time.theta, time.linear_solver, time.tol, time.max_iterations
     int time_line = 0;             ///< line of the [time] table, for messages

@@ -17,8 +17,11 @@ namespace sphheat {
 struct IntegratorOptions {
     std::string name = "euler";             ///< "euler" (default), "rk2", "rkl2" or "theta"
     double theta = 1.0;                     ///< theta method: 1 backward Euler, 0.5 Crank-Nicolson; in [0.5, 1]
-    std::string linear_solver = "bicgstab"; ///< "bicgstab" (Jacobi), "bicgstab_ilut" (incomplete LU) or "direct" (sparse LU)
-    double tol = 1e-10;                     ///< relative residual |K x - r| / |r| a linear solve must reach
+    /// "auto" (BiCGSTAB-Jacobi, then BiCGSTAB-ILUT, then sparse LU with refinement, until one reaches
+    /// tol), or one alone: "bicgstab", "bicgstab_ilut" or "direct" (linear_solve.hpp)
+    std::string linear_solver = "auto";
+    /// normwise backward error |K x - r|_inf / (|K|_inf |x|_inf + |r|_inf) a linear solve must reach
+    double tol = 1e-12;
     int max_iterations = 1000;              ///< iterations a BiCGSTAB solve may take before it is an error
     /// theta with a temperature-dependent condition (radiation): each step iterates the
     /// linearisation about its latest iterate until max_i abs(T_new - T_old) <= nonlinear_tol max_i abs(T_new).
@@ -42,7 +45,7 @@ struct IntegratorStats {
     long linear_solves = 0;         ///< sparse solves (theta)
     long linear_iterations = 0;     ///< BiCGSTAB iterations summed over all solves
     int max_linear_iterations = 0;  ///< largest iteration count of one solve
-    double max_linear_residual = 0.0;  ///< largest relative residual reached by a solve
+    double max_linear_residual = 0.0;  ///< largest backward error reached by a solve (IntegratorOptions::tol)
     long factorisations = 0;        ///< LU or incomplete-LU factorisations (once per operator and dt)
     long nonlinear_iterations = 0;  ///< theta with radiation: linearisations solved, summed over steps
     int max_nonlinear_iterations = 0;  ///< largest count of one step

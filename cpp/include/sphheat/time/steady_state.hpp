@@ -13,8 +13,11 @@ namespace sphheat {
 
 /// How the steady state is solved.
 struct SteadyOptions {
-    double tol = 1e-10;                     ///< relative residual |K T - r| / |r| of the solve
-    std::string linear_solver = "bicgstab"; ///< "bicgstab" (Jacobi), "bicgstab_ilut" (incomplete LU) or "direct" (sparse LU)
+    /// Normwise backward error |K T - r|_inf / (|K|_inf |T|_inf + |r|_inf) the linear solve must reach.
+    double tol = 1e-12;
+    /// "auto" (BiCGSTAB-Jacobi, then BiCGSTAB-ILUT, then sparse LU with refinement, until one
+    /// reaches tol), or one alone: "bicgstab", "bicgstab_ilut" or "direct" (linear_solve.hpp).
+    std::string linear_solver = "auto";
     int max_iterations = 5000;              ///< BiCGSTAB budget
     bool has_reference = false;             ///< a reference level is given (all-flux problems only)
     double reference = 0.0;                 ///< heat-weighted mean temperature sum C T / sum C for it
@@ -30,8 +33,9 @@ struct SteadyOptions {
 
 /// What the solve did.
 struct SteadyReport {
-    int iterations = 0;         ///< BiCGSTAB iterations (1 for the direct solver)
-    double residual = 0.0;      ///< relative residual of the linear solve
+    int iterations = 0;         ///< BiCGSTAB iterations, summed over the stages tried (1 for the direct solver)
+    double residual = 0.0;      ///< backward error of the linear solve (SteadyOptions::tol)
+    std::string linear_solver;  ///< the solver that reached tol: "bicgstab", "bicgstab_ilut" or "direct"
     double rate_residual = 0.0; ///< max_i |(A T + b)_i| at the solution (K/s), over all particles
     bool level_fixed = false;   ///< true for an all-flux problem solved at the reference level
     /// All-flux problems: z_p abs(rate_p) at the pinned particle over sum_{i != p} z_i abs(rate_i)

@@ -41,6 +41,7 @@ public:
     /// dx = 0.05 about 12 solves); the Jacobi preconditioner of "bicgstab" is only the diagonal,
     /// so its adaptive steps are left free (measured: the ladder took 1.6x the backward Euler
     /// steps of a free controller on case R, dx = 0.1, to t = 2).
+    /// "auto" may reach the sparse LU, so it steps on the ladder too.
     bool reuses_factorisations() const override { return options_.linear_solver != "bicgstab"; }
     void reset() override;
     void begin(SemiDiscrete& p, double first_dt) override;
