@@ -1,10 +1,11 @@
 """A finned aluminium heat sink heated through its base and cooled by convection on its fins.
 
 Solves rho c dT/dt = div(k grad T) on the heat sink of make_heat_sink.py (40 x 30 mm base 5 mm
-thick, five fins 2 x 20 mm), rho = 2700 kg/m^3, c = 900 J/kg K, k = 200 W/m K, T0 = 20 C;
-k dT/dn = q = 2e4 W/m^2 on the base (24 W in), k dT/dn = alpha (20 C - T), alpha = 100 W/m^2 K,
-on every other face. The case file heat_sink.toml runs through ``sphheat run``, which writes a
-ParaView series (series.pvd, fields_*.vtu); this script then draws the temperature on the
+thick, five fins 2 x 20 mm), rho = 2700 kg/m^3, c = 900 J/kg K, k = 200 W/m K, T0 = 20 °C;
+k dT/dn = q = 2e4 W/m^2 on the base (24 W in), k dT/dn = alpha (20 °C - T), alpha = 100 W/m^2 K,
+on every other face. Temperatures are in °C (there is no radiation, which would need kelvin:
+docs/guide/materials-and-boundaries.md). The case file heat_sink.toml runs through ``sphheat
+run``, which writes a ParaView series (series.pvd, fields_*.vtu); this script then draws the temperature on the
 mid-plane y = 15 mm (heat_sink.png) and compares the mean temperature with two checks:
 
 * early time (t << the cooling time tau = 35 s): the mean rise should be close to
