@@ -344,10 +344,16 @@ PYBIND11_MODULE(_core, m) {
              "cls : {'type_i', 'type_ii'}\n\nRaises\n------\nValueError\n    for another class, a bad index, an interior particle, or the "
              "positive scheme (which has no type I / type II choice).")
         .def("clear_class_overrides", &Solver::clear_class_overrides, "Removes every class override.")
-        .def("write_cloud", [](const Solver& s, const std::string& path) { write_cloud_vtu(path, s.particles()); }, py::arg("path"),
-             "Writes the cloud (positions, volumes, every membership with its patch and normal) to one .vtu file, which a case file "
+        .def("write_cloud", [](Solver& s, const std::string& path) {
+                 // The boundary areas (positive scheme) go with the memberships as area_k.
+                 const Eigen::VectorXd* areas = s.options().scheme == Scheme::positive ? &s.boundary_areas() : nullptr;
+                 write_cloud_vtu(path, s.particles(), areas);
+             }, py::arg("path"),
+             "Writes the cloud (positions, volumes, every membership with its patch and normal, and under the positive scheme its "
+             "area in the heat balance as area_k, see boundary_areas) to one .vtu file, which a case file "
              "reads back whole with geometry.type = 'particles'.\n\nParameters\n----------\npath : str\n\n"
-             "Raises\n------\nValueError\n    when the file cannot be written.")
+             "Raises\n------\nValueError\n    when the file cannot be written, or the areas cannot be found (a cloud that is not one "
+             "connected body).")
         .def("cloud_report", [](const Solver& s, double dx, double volume) {
                  return report_dict(report_cloud(s.particles(), dx, volume));
              }, py::arg("dx") = 0.0, py::arg("volume") = 0.0,
@@ -469,6 +475,8 @@ PYBIND11_MODULE(_core, m) {
                  d["level_fixed"] = r.level_fixed;
                  d["drift_ratio"] = r.drift_ratio;
                  d["nonlinear_iterations"] = r.nonlinear_iterations;
+                 d["net_heat_input"] = r.net_heat_input;
+                 d["heat_balance"] = r.heat_balance;
                  return d;
              },
              py::arg("tol") = 1e-10, py::arg("reference") = py::none(), py::arg("linear_solver") = "bicgstab",
@@ -576,5 +584,37 @@ PYBIND11_MODULE(_core, m) {
             return d;
         }, py::arg("rows"), doc::operator_rows)
         .def("flux", &Solver::flux, doc::flux)
-        .def("heat_content", &Solver::heat_content, doc::heat_content);
+        .def("heat_content", &Solver::heat_content, doc::heat_content)
+        .def_property_readonly("conserved_volumes", [](Solver& s) {
+            py::gil_scoped_release release;
+            return Eigen::VectorXd(s.conserved_volumes());
+        }, doc::conserved_volumes)
+        .def_property_readonly("boundary_areas", [](Solver& s) {
+            py::gil_scoped_release release;
+            return Eigen::VectorXd(s.boundary_areas());
+        }, doc::boundary_areas)
+        .def("boundary_heat_rate", [](Solver& s, const std::vector<std::string>& patches) {
+            Solver::HeatRate r;
+            {
+                py::gil_scoped_release release;
+                r = s.boundary_heat_rate(patches);
+            }
+            py::dict d;
+            d["patches"] = r.patches;
+            d["rate"] = r.rate;
+            d["total"] = r.total;
+            return d;
+        }, py::arg("patches"), doc::boundary_heat_rate)
+        .def("boundary_heat_rate", [](Solver& s, const std::string& patch) {
+            Solver::HeatRate r;
+            {
+                py::gil_scoped_release release;
+                r = s.boundary_heat_rate({patch});
+            }
+            py::dict d;
+            d["patches"] = r.patches;
+            d["rate"] = r.rate;
+            d["total"] = r.total;
+            return d;
+        }, py::arg("patches"), doc::boundary_heat_rate);
 }

@@ -221,6 +221,7 @@ void Solver::clear_class_overrides() {
 
 void Solver::invalidate() {
     ready_ = false;
+    conserved_volumes_ = Eigen::VectorXd();
     if (integrator_) integrator_->reset();
 }
 
@@ -536,8 +537,6 @@ void Solver::prepare_positive() {
     PositiveBoundaryTerms terms = positive_boundary_terms(particles_, positive_, p.fixed, c0, c1);
     Eigen::VectorXd& diag = terms.diagonal;
     Eigen::VectorXd& rhs = terms.rhs;
-    edge_rhs_ = edge_data_slopes();
-    if (edge_rhs_.size() > 0) rhs += edge_rhs_;
     p.direct = assemble_positive_operator(positive_.weights, diag, p.inv_rho_c, p.fixed, options_.threads);
     p.direct_b = p.inv_rho_c.cwiseProduct(rhs);
 }
@@ -548,9 +547,9 @@ PositiveRows Solver::operator_rows(const std::vector<int>& rows) {
                                     " scheme has no row-wise assembly; it needs scheme 'positive'");
     }
     prepare();
-    if (problem_.forcing || edge_rhs_.size() > 0) {
-        throw std::invalid_argument("operator_rows: boundary data that vary in time, or per-particle face data, are not "
-                                    "assembled row-wise yet; use constant data per patch");
+    if (problem_.forcing) {
+        throw std::invalid_argument("operator_rows: boundary data that vary in time are not assembled row-wise yet; "
+                                    "use data constant in time");
     }
     const PositiveRowInputs in{particles_, *kernel_, h_, material_.conductivity, problem_.inv_rho_c, problem_.fixed,
                                ghost_normal_, ghost_c0_, ghost_c1_};
@@ -586,84 +585,6 @@ void Solver::linearise_for_limits() {
     stable_dt_ = -1.0;
 }
 
-Eigen::VectorXd Solver::edge_data_slopes() const {
-    // The mixed term of an edge row closes n'_b . grad(n'_a . grad T) with face a's condition
-    // differentiated along n'_b: d kappa_a / d n'_b = c1_a kappa_b + d c0_a / d n'_b. The last term
-    // vanishes for data constant along the face; for per-particle data it is estimated from
-    // c0_a over the neighbours on patch a (below). Without it a face datum varying across an edge leaves an O(1)
-    // residual in that edge's rows (measured 0.74 at dx = 0.1 and 0.05 for T = x y).
-    const auto per_particle = [](const BoundaryCondition& bc) {
-        return bc.value.kind() == Datum::Kind::per_particle || bc.alpha.kind() == Datum::Kind::per_particle ||
-               bc.ambient.kind() == Datum::Kind::per_particle;
-    };
-    bool any = false;
-    for (const BoundaryCondition& bc : bcs_) any = any || (bc.kind != BoundaryKind::temperature && per_particle(bc));
-    if (!any) return Eigen::VectorXd();
-    const Points& x = particles_.positions();
-    const auto& patch = particles_.member_patch();
-    // The slope below is of the set-up c0 alone. Where an edge row needs more, refuse rather than
-    // answer wrongly (measured by review: a per-particle alpha left a 3.4e-3 steady error; a
-    // per-particle datum beside a table a 1.7e-3 error; beside radiation a result that depended on
-    // the initial field): the slope of alpha (c1), a slope that changes in time, and radiation's
-    // linearised c0, which is not data.
-    for (const MixedMoment& mm : positive_.mixed) {
-        for (int k : {mm.a, mm.b}) {
-            const int pk = patch[static_cast<size_t>(k)];
-            const BoundaryCondition& bc = bcs_[static_cast<size_t>(pk)];
-            if (bc.kind == BoundaryKind::temperature || !per_particle(bc)) continue;
-            const char* why = bc.alpha.kind() == Datum::Kind::per_particle ? "a per-particle convection alpha"
-                              : bc.radiates()                                ? "per-particle data together with radiation"
-                              : bc.varies()                                  ? "per-particle data together with a table in time"
-                                                                             : nullptr;
-            if (!why) continue;
-            throw std::invalid_argument("patch '" + particles_.patch_names()[static_cast<size_t>(pk)] + "' has " + why +
-                                        ", and meets another patch at an edge (" + describe_particle(particles_, mm.particle) +
-                                        "): the positive scheme's edge rows take the slope of per-particle data along "
-                                        "the face only for constant flux, ambient or alpha * ambient data; give alpha per "
-                                        "patch (a number or a table), or put the per-particle data on a patch without edges");
-        }
-    }
-    const auto slope = [&](int i, int a, int b) {
-        // d c0_a / d n'_b at particle i (a, b its memberships): a weighted least-squares quadratic
-        // in the face coordinates d = r . n'_b and e = r . (n_a x n_b) / |n_a x n_b|, through c0_a
-        // at i, its d coefficient returned. A linear fit would be exact only for linear data, and
-        // one-sided its O(h) slope error spoils the edge rows (measured: the cosine flux of
-        // test_varying_data 2.7x worse than no slope at all); the quadratic's is O(h^2).
-        if (!per_particle(bcs_[static_cast<size_t>(patch[static_cast<size_t>(a)])])) return 0.0;
-        const Eigen::Vector3d nb = ghost_normal_.row(b).transpose();
-        Eigen::Vector3d te = particles_.member_normal().row(a).transpose().cross(particles_.member_normal().row(b).transpose());
-        if (te.norm() < 1e-8) return 0.0;
-        te.normalize();
-        Eigen::Matrix<double, 5, 5> m = Eigen::Matrix<double, 5, 5>::Zero();
-        Eigen::Matrix<double, 5, 1> rhs = Eigen::Matrix<double, 5, 1>::Zero();
-        int count = 0;
-        for (int q = neighbours_.offsets[static_cast<size_t>(i)]; q < neighbours_.offsets[static_cast<size_t>(i) + 1]; ++q) {
-            const int j = neighbours_.indices[static_cast<size_t>(q)];
-            if (problem_.fixed[static_cast<size_t>(j)]) continue;
-            int kj = -1;
-            for (int k = particles_.patch_begin(j); k < particles_.patch_begin(j + 1); ++k)
-                if (patch[static_cast<size_t>(k)] == patch[static_cast<size_t>(a)]) kj = k;
-            if (kj < 0) continue;
-            const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
-            const double d = r.dot(nb) / h_, e = r.dot(te) / h_, w = kernel_->value(r.norm(), h_);
-            Eigen::Matrix<double, 5, 1> basis;
-            basis << d, e, d * d, d * e, e * e;
-            m.noalias() += w * basis * basis.transpose();
-            rhs.noalias() += w * basis * (ghost_c0_[kj] - ghost_c0_[a]);
-            ++count;
-        }
-        if (count < 5) return 0.0;
-        const Eigen::JacobiSVD<Eigen::Matrix<double, 5, 5>> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
-        // A degenerate spread of face neighbours (fewer than two rows along d) gives no slope.
-        if (!(svd.singularValues()(4) > 1e-8 * svd.singularValues()(0))) return 0.0;
-        return svd.solve(rhs)(0) / h_;
-    };
-    Eigen::VectorXd out = Eigen::VectorXd::Zero(n_particles());
-    for (const MixedMoment& mm : positive_.mixed)
-        out[mm.particle] -= 0.5 * mm.gamma * (slope(mm.particle, mm.a, mm.b) + slope(mm.particle, mm.b, mm.a));
-    return out;
-}
-
 void Solver::build_forcing() {
     SemiDiscrete& p = problem_;
     p.forcing.reset();
@@ -696,7 +617,7 @@ void Solver::build_forcing() {
     }
     auto f = std::make_shared<BoundaryForcing>(std::move(m));
     if (options_.scheme == Scheme::positive) {
-        f->set_positive(positive_, p.direct, p.fixed, edge_rhs_);
+        f->set_positive(positive_, p.direct, p.fixed);
     } else {
         std::vector<int> type_i(static_cast<size_t>(n), -1);
         for (int i = 0; i < n; ++i)
@@ -828,11 +749,12 @@ SteadyReport Solver::solve_steady(const SteadyOptions& options) {
     SteadyOptions o = options;
     o.pinned = order_.internal(0);
     o.pinned_label = 0;
-    const SteadyReport r = sphheat::solve_steady(problem_, capacity, o, t, time_);
+    SteadyReport r = sphheat::solve_steady(problem_, capacity, o, t, time_);
     for (int i = 0; i < t.size(); ++i)
         if (!std::isfinite(t[i])) throw std::runtime_error("steady temperature of " + describe_particle(particles_, i) + " is not finite");
     temperature_ = std::move(t);
     temperature_changed();
+    if (options_.scheme == Scheme::positive) steady_balance(r);
     return r;
 }
 
@@ -1035,6 +957,213 @@ double Solver::heat_content() const {
         s += particles_.volumes()[i] * material_.rho[i] * material_.c[i] * temperature_[i];
     }
     return s;
+}
+
+}  // namespace sphheat
+
+namespace sphheat {
+
+void Solver::build_areas() {
+    if (conserved_volumes_.size() == n_particles()) return;
+    if (options_.scheme != Scheme::positive)
+        throw std::invalid_argument("conserved volumes and boundary areas need scheme 'positive' (the " +
+                                    to_string(options_.scheme) + " scheme has no per-membership boundary weights)");
+    prepare();
+    const int n = n_particles();
+    const Eigen::Index m = static_cast<Eigen::Index>(particles_.member_patch().size());
+    // Every particle's stencil, the fixed ones too: for a free particle the same weights and
+    // ghosts as the scheme's own (a stencil does not depend on the other particles' classes).
+    full_ghost_normal_ = Points::Zero(m, 3);
+    for (int i = 0; i < n; ++i) {
+        for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k) {
+            const Eigen::Vector3d a =
+                material_.conductivity.row(i).transpose().cwiseProduct(particles_.member_normal().row(k).transpose());
+            full_ghost_normal_.row(k) = (a * (1.0 / a.norm())).transpose();  // as face_condition
+        }
+    }
+    const std::vector<char> none(static_cast<size_t>(n), 0);
+    bool any_fixed = false;
+    for (char f : problem_.fixed) any_fixed = any_fixed || f;
+    const StencilContext ctx{particles_, neighbours_, *kernel_, h_};
+    if (any_fixed) {
+        const Points div_lambda = plain_axis_derivatives(ctx, material_.conductivity, options_.threads);
+        PositiveLaplacianOptions po;
+        po.compact = options_.support == Support::compact;
+        full_ = positive_laplacian(ctx, material_.conductivity, div_lambda, none, full_ghost_normal_, options_.threads, po);
+    } else {
+        full_ = positive_;
+    }
+    const SparseRowMatrix lap = assemble_positive_operator(full_.weights, Eigen::VectorXd::Zero(n), Eigen::VectorXd::Ones(n),
+                                                           none, options_.threads);
+    SteadyOptions so;
+    so.linear_solver = "direct";
+    conserved_volumes_ = conserved_heat_capacities(lap, particles_.volumes(), so);
+    areas_ = Eigen::VectorXd::Zero(m);
+    for (int i = 0; i < n; ++i) {
+        for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k) {
+            const Eigen::Vector3d a =
+                material_.conductivity.row(i).transpose().cwiseProduct(particles_.member_normal().row(k).transpose());
+            areas_[k] = conserved_volumes_[i] * full_.beta[k] / a.norm();
+        }
+    }
+    // The edge and corner closures of the free rows bring in flux data too (fold_face_conditions
+    // with c1 = 0): their part of d(heat in)/dq_k, so that a flux brings in exactly sum q_k a_k
+    // when the faces it meets carry no convection.
+    const auto scale = [&](int i, int k) {
+        return 1.0 / material_.conductivity.row(i).transpose().cwiseProduct(particles_.member_normal().row(k).transpose()).norm();
+    };
+    const std::vector<int> owner = particles_.member_particle();
+    for (const MixedMoment& mm : positive_.mixed) {
+        const int i = mm.particle;
+        const double f = -conserved_volumes_[i] * mm.gamma;
+        double sum = 0.0;
+        for (const auto& [k, c] : mm.slope) {
+            areas_[k] += f * c * scale(owner[static_cast<size_t>(k)], k);
+            sum += c;
+        }
+        areas_[mm.a] += f * (-sum - mm.curvature * mm.along_a) * scale(i, mm.a);
+        areas_[mm.b] += f * (-mm.curvature * mm.along_b) * scale(i, mm.b);
+    }
+    user_volumes_ = order_.to_user(conserved_volumes_);
+    user_areas_ = order_.members_to_user(areas_);
+}
+
+void Solver::steady_balance(SteadyReport& r) {
+    build_areas();
+    if (nonlinear(problem_)) at_stage(problem_, time_, temperature_);
+    const Eigen::VectorXd& y = conserved_volumes_;
+    const Eigen::VectorXd rate = assemble_matrix(problem_) * temperature_ + assemble_vector(problem_);
+    double balance = 0.0, sources = 0.0;
+    for (int u = 0; u < n_particles(); ++u) {
+        const int i = order_.internal(u);
+        if (problem_.fixed[static_cast<size_t>(i)]) continue;
+        balance += y[i] * material_.rho[i] * material_.c[i] * rate[i];
+    }
+    for (int u = 0; u < n_particles(); ++u) {
+        const int i = order_.internal(u);
+        sources += y[i] * source_[i];
+    }
+    r.heat_balance = balance;
+    r.net_heat_input = boundary_heat_rate({"all"}).total + sources;
+}
+
+const Eigen::VectorXd& Solver::conserved_volumes() {
+    build_areas();
+    return user_volumes_;
+}
+
+const Eigen::VectorXd& Solver::boundary_areas() {
+    build_areas();
+    return user_areas_;
+}
+
+Solver::HeatRate Solver::boundary_heat_rate(const std::vector<std::string>& names) {
+    build_areas();
+    const std::vector<std::string>& all = particles_.patch_names();
+    // Group names as case files expand them: NAME selects NAME_1, NAME_2, ... when NAME is no patch.
+    std::vector<std::string> expanded;
+    for (const std::string& nm : names) {
+        if (nm == "all" || std::find(all.begin(), all.end(), nm) != all.end()) {
+            expanded.push_back(nm);
+            continue;
+        }
+        const size_t before = expanded.size();
+        for (const std::string& p : all)
+            if (p.size() > nm.size() + 1 && p.compare(0, nm.size(), nm) == 0 && p[nm.size()] == '_' &&
+                p.find_first_not_of("0123456789", nm.size() + 1) == std::string::npos)
+                expanded.push_back(p);
+        if (expanded.size() == before) expanded.push_back(nm);  // unknown: select names it
+    }
+    const std::vector<int> ids = select(expanded);
+    const int n = n_particles();
+    const auto& patch = particles_.member_patch();
+    const Eigen::Index m = static_cast<Eigen::Index>(patch.size());
+    // c0, c1 of every membership of a free particle at the current time and temperatures (radiation
+    // linearised about them, so c0 + c1 T is its kappa).
+    // The slopes along the faces are of the data alone (dc0, dc1: without radiation), as the
+    // forcing folds them.
+    Eigen::VectorXd c0 = Eigen::VectorXd::Zero(m), c1 = Eigen::VectorXd::Zero(m);
+    Eigen::VectorXd dc0 = Eigen::VectorXd::Zero(m), dc1 = Eigen::VectorXd::Zero(m);
+    for (int i = 0; i < n; ++i) {
+        if (problem_.fixed[static_cast<size_t>(i)]) continue;
+        for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k) {
+            const FaceCondition f = face_condition(i, k);
+            c0[k] = dc0[k] = f.c0;
+            c1[k] = dc1[k] = f.c1;
+            const BoundaryCondition& bc = bcs_[static_cast<size_t>(patch[static_cast<size_t>(k)])];
+            if (!bc.radiates() || bc.kind == BoundaryKind::temperature) continue;
+            const Eigen::Vector3d a =
+                material_.conductivity.row(i).transpose().cwiseProduct(particles_.member_normal().row(k).transpose());
+            const double e = bc.emissivity * stefan_boltzmann / a.norm();
+            const double ts = std::max(temperature_[i], 0.0), t3 = ts * ts * ts, ta2 = bc.radiation_ambient * bc.radiation_ambient;
+            dc1[k] += 4.0 * e * t3;
+            dc0[k] -= e * (ta2 * ta2 + 3.0 * t3 * ts);
+        }
+    }
+    const Eigen::VectorXd& y = conserved_volumes_;
+    const Eigen::VectorXd& t = temperature_;
+    std::vector<double> by_patch(all.size(), 0.0);
+    for (int i = 0; i < n; ++i) {
+        if (problem_.fixed[static_cast<size_t>(i)]) continue;
+        for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k)
+            by_patch[static_cast<size_t>(patch[static_cast<size_t>(k)])] += y[i] * positive_.beta[k] * (c0[k] + c1[k] * t[i]);
+    }
+    // The edge and corner closures (fold_face_conditions), each to the face it differentiates.
+    for (const MixedMoment& mm : positive_.mixed) {
+        const int i = mm.particle;
+        double s0 = 0.0, s1 = 0.0;
+        for (const auto& [k, c] : mm.slope) {
+            s0 += c * (dc0[k] - dc0[mm.a]);
+            s1 += c * (dc1[k] - dc1[mm.a]);
+        }
+        const double g = c1[mm.a] - mm.curvature;
+        const double ka = c0[mm.a] + c1[mm.a] * t[i], kb = c0[mm.b] + c1[mm.b] * t[i];
+        by_patch[static_cast<size_t>(patch[static_cast<size_t>(mm.a)])] -=
+            y[i] * mm.gamma * (s0 + s1 * t[i] + g * (mm.along_a * ka + mm.along_b * kb));
+    }
+    // Fixed particles: what their full stencil would need, their temperature held at its
+    // (possibly changing) value: the reaction, shared among their prescribed-temperature
+    // memberships by beta (their other memberships carry their own data).
+    const SparseRowMatrix& w = full_.weights;
+    for (int i = 0; i < n; ++i) {
+        if (!problem_.fixed[static_cast<size_t>(i)]) continue;
+        const double rho_c = material_.rho[i] * material_.c[i];
+        const int kd = classes_.membership[static_cast<size_t>(i)];
+        const Datum& value = bcs_[static_cast<size_t>(patch[static_cast<size_t>(kd)])].value;
+        const Eigen::Index at = member_index_[static_cast<size_t>(kd)];
+        const double eps = 1e-6 * std::max(1.0, std::abs(time_));
+        const double rate = value.varies_in_time() ? (value.at(time_ + eps, at) - value.at(time_ - eps, at)) / (2.0 * eps) : 0.0;
+        double r = rho_c * rate - source_[i];
+        for (SparseRowMatrix::InnerIterator it(w, i); it; ++it) r -= it.value() * (t[it.col()] - t[i]);
+        double share = 0.0;
+        for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k) {
+            const BoundaryCondition& bc = bcs_[static_cast<size_t>(patch[static_cast<size_t>(k)])];
+            if (bc.kind == BoundaryKind::temperature) {
+                share += full_.beta[k];
+                continue;
+            }
+            const Eigen::Vector3d a =
+                material_.conductivity.row(i).transpose().cwiseProduct(particles_.member_normal().row(k).transpose());
+            const FaceCoefficients fc = face_coefficients(bc, time_, member_index_[static_cast<size_t>(k)], 1.0 / a.norm(),
+                                                          std::max(t[i], 0.0));
+            const double known = full_.beta[k] * (fc.c0 + fc.c1 * t[i]);
+            by_patch[static_cast<size_t>(patch[static_cast<size_t>(k)])] += y[i] * known;
+            r -= known;
+        }
+        for (int k = particles_.patch_begin(i); k < particles_.patch_begin(i + 1); ++k) {
+            const BoundaryCondition& bc = bcs_[static_cast<size_t>(patch[static_cast<size_t>(k)])];
+            if (bc.kind != BoundaryKind::temperature) continue;
+            by_patch[static_cast<size_t>(patch[static_cast<size_t>(k)])] += y[i] * r * (share > 0.0 ? full_.beta[k] / share : 0.0);
+        }
+    }
+    HeatRate out;
+    for (int p : ids) out.patches.push_back(all[static_cast<size_t>(p)]);
+    out.rate.resize(static_cast<Eigen::Index>(ids.size()));
+    for (size_t q = 0; q < ids.size(); ++q) {
+        out.rate[static_cast<Eigen::Index>(q)] = by_patch[static_cast<size_t>(ids[q])];
+        out.total += by_patch[static_cast<size_t>(ids[q])];
+    }
+    return out;
 }
 
 }  // namespace sphheat

@@ -411,42 +411,43 @@ def test_semi_discrete_operator_takes_the_data_at_time():
     np.testing.assert_array_equal(aa.toarray(), ab.toarray())
 
 
-# --- combinations the edge rows cannot take (refused, found by review) ----------------------------
+# --- combinations the edge rows once refused (now taken: tests/python/test_edge_data.py) ---------
 
-def test_edge_rows_refuse_data_whose_slope_they_cannot_follow():
-    """At an edge the positive scheme adds the slope of per-particle face data along the face,
-    computed once from the set-up data. Three combinations need more and are refused, naming the
-    patch: a per-particle alpha (its slope multiplies T), per-particle data beside a table in time
-    (the slope would go stale), and per-particle data beside radiation (its linearised c0 is not
-    data). Measured by review before the refusal: 3.4e-3 and 1.7e-3 steady errors, and a steady
-    state that depended on the initial field."""
+def test_edge_rows_take_data_whose_slope_they_once_refused():
+    """At an edge the positive scheme adds the slopes of the face data along the face, now
+    evaluated with the data at every stage (fold_face_conditions). The three combinations that
+    were refused are taken, and a steady state with them reproduces the linear field that the
+    data are taken from (exact for a quadratic-exact scheme, up to the slope's truncation on the
+    radiating face's quartic data): a per-particle alpha, per-particle data beside a table in
+    time, and per-particle data beside radiation. The quadratic patch
+    tests of all three are in test_edge_data.py."""
     def box():
-        # The fixed 2h support: its edge rows carry the mixed-moment terms that need the slope.
-        # The compact default's edge stencils at this dx have none, and these data are taken
-        # (test_compact_edge_rows_take_the_data_the_fixed_support_refuses).
         return sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.25, threads=1, support="fixed")
 
-    y = lambda s, p: s.positions[s.patch_particles(p)][:, 1]
+    exact = lambda x: 300.0 + x[:, 0] + 0.5 * x[:, 1]  # grad (1, 0.5, 0), k = 1
     s = box()
-    s.set_convection("x-", alpha=1.0 + y(s, "x-"), ambient=0.0)
-    with pytest.raises(ValueError, match=r"patch 'x-' has a per-particle convection alpha, and meets another patch at an edge"):
-        s.advance(0.01, 1e-3)
-    s = box()
-    s.set_convection("x-", alpha=[(0.0, 1.0), (1.0, 2.0)], ambient=1.0 + y(s, "x-"))
-    with pytest.raises(ValueError, match=r"patch 'x-' has per-particle data together with a table in time"):
-        s.advance(0.01, 1e-3)
-    s = box()
+    s.set_material(1.0, 1.0, 1.0)
+    for name, n in [("x-", (-1, 0, 0)), ("x+", (1, 0, 0)), ("y-", (0, -1, 0)), ("y+", (0, 1, 0)), ("z-", (0, 0, -1)), ("z+", (0, 0, 1))]:
+        x = s.positions[s.patch_particles(name)]
+        dn = np.dot([1.0, 0.5, 0.0], n)
+        if name == "x-":
+            a = 1.0 + x[:, 1]  # per-particle alpha
+            s.set_convection(name, alpha=a, ambient=exact(x) + dn / a)
+        elif name == "y-":
+            s.set_flux(name, q=dn - 0.5 * sh.STEFAN_BOLTZMANN * (310.0**4 - exact(x) ** 4))  # beside radiation
+            s.set_radiation(name, emissivity=0.5, ambient=310.0)
+        elif name == "x+":
+            s.set_convection(name, alpha=[(0.0, 1.0), (1.0, 3.0)], ambient=exact(x) + dn / 2.0)  # alpha(0.5) = 2
+        else:
+            s.set_flux(name, q=np.full(len(x), dn))
+    s.time = 0.5
     s.temperature = 300.0
-    s.set_flux("x-", q=1.0 + y(s, "x-"))
-    s.set_radiation("x-", emissivity=0.5, ambient=300.0)
-    with pytest.raises(ValueError, match=r"patch 'x-' has per-particle data together with radiation"):
-        s.advance(0.01, 1e-3)
-    # The same data on their own are taken (per-particle flux and ambient, tables of alpha alone).
-    s = box()
-    s.set_flux("x-", q=1.0 + y(s, "x-"))
-    s.set_convection("x+", alpha=[(0.0, 1.0), (1.0, 2.0)], ambient=1.0)
-    s.advance(0.01, 1e-3)
-    assert np.isfinite(s.temperature).all()
+    s.solve_steady(linear_solver="direct", nonlinear_tol=1e-14)
+    # Measured 1.17e-10 relative: the radiating face's flux data are quartic along it for this T
+    # (the slopes are exact for quadratic data), the other data exact to 2e-15; 1.5x.
+    err = np.abs(s.temperature - exact(s.positions)).max() / 300.0
+    print(f"relative error {err:.2e}")
+    assert err < 1.8e-10
 
 
 def test_compact_edge_rows_take_the_data_the_fixed_support_refuses():

@@ -333,6 +333,34 @@ public:
     Points flux();
     /// \returns the total heat sum_i V_i rho_i c_i T_i.
     double heat_content() const;
+    /// \returns the scheme's conserved volumes y (N values, m^3, cloud order): the left null vector
+    /// of the insulated conduction matrix (positive scheme, every particle with its stencil, the
+    /// Dirichlet ones too), scaled so that sum y = sum V. d/dt sum y rho c T is exactly the heat
+    /// that the boundary terms and sources bring in. Solved once (sparse LU) and kept until the
+    /// cloud or material change.
+    /// \throws std::invalid_argument for the paper and damped schemes, or a cloud that is not one
+    /// connected body.
+    const Eigen::VectorXd& conserved_volumes();
+    /// \returns the area a_k = y_i beta_k / |Lambda_i n_k| of every boundary membership k (M values,
+    /// m^2, in the order of ParticleSet::member_patch, cloud numbering): the area through which a
+    /// flux q_k enters the scheme's balance (a flux patch brings in exactly sum_k q_k a_k).
+    /// \throws as conserved_volumes.
+    const Eigen::VectorXd& boundary_areas();
+    /// Heat into the body through patches (positive scheme), from the scheme's own boundary terms.
+    struct HeatRate {
+        std::vector<std::string> patches;  ///< the patches, groups expanded ("fins" -> fins_1, fins_2, ...)
+        Eigen::VectorXd rate;              ///< W into the body through each patch
+        double total = 0.0;                ///< their sum, W
+    };
+    /// \returns the heat rate into the body through each of `patches` ("all", names, or group names
+    /// NAME for NAME_1, NAME_2, ...) at the current temperatures and time: sum over the patch's
+    /// memberships k of y_i beta_k kappa_k |Lambda n_k| / |Lambda n_k| (= q_k a_k for a flux) plus
+    /// the edge and corner closures of its faces, weighted by the conserved volumes y; a patch with
+    /// prescribed temperatures through the reaction of its particles' rows (what the full stencil
+    /// of each fixed particle would need, its temperature held: the heat it passes on). Over all
+    /// patches the rates add up to d/dt sum y rho c T - sum y Q exactly (to round-off).
+    /// \throws std::invalid_argument for an unknown patch, the paper and damped schemes.
+    HeatRate boundary_heat_rate(const std::vector<std::string>& patches);
 
 private:
     void invalidate();
@@ -343,7 +371,6 @@ private:
     void prepare_positive();
     // Data that vary in time: the forcing of problem_ (none when nothing varies) and its use.
     void build_forcing();
-    Eigen::VectorXd edge_data_slopes() const;
     void refresh_data();
     Datum resolve(const Datum& d, int patch, const std::string& what) const;
     /// The condition of membership k of particle i as n' . grad T = kappa = c0 + c1 T
@@ -406,10 +433,16 @@ private:
     PositiveLaplacian positive_;
     Points ghost_normal_;                   // M x 3: positive scheme ghosts (zero rows: none)
     Eigen::VectorXd ghost_c0_, ghost_c1_;   // M values: kappa = c0 + c1 T of each ghost
+    // Conserved volumes and areas (internal order; empty until asked for): the stencils of every
+    // particle (fixed ones too) for the reaction of prescribed-temperature patches.
+    void build_areas();
+    void steady_balance(SteadyReport& r);  // the report's net heat input and discrete balance
+    Eigen::VectorXd conserved_volumes_, areas_, user_volumes_, user_areas_;
+    PositiveLaplacian full_;
+    Points full_ghost_normal_;
     // The flux fit's factors (positive scheme), made on the first flux() after the stencils.
     std::shared_ptr<const StencilGradientFit> flux_fit_;
     Eigen::VectorXd limits_at_;  // radiation: the linearisation point of the two limits (empty: none yet)
-    Eigen::VectorXd edge_rhs_;              // N: edge rows' term of per-particle face data (empty: none)
     SemiDiscrete problem_;
     double stable_dt_ = -1.0;  // < 0: not estimated yet
     double gershgorin_dt_ = -1.0;  // positive scheme: found on assembly

@@ -312,6 +312,90 @@ void canonical_neighbour_order(const Points& x, const NeighbourList& nb, int i, 
     for (size_t q = 0; q < keys.size(); ++q) order[q] = keys[q].p;
 }
 
+// The slope functional of MixedMoment along the tangent t of face a (membership a of particle
+// i), over the memberships of a's patch that carry a ghost among i's neighbours (below); where
+// those do not determine it (too few, or one-sided: a corner at h = dx), over the neighbours'
+// neighbours as well, weighted by the kernel at twice the radius. A linear fit would be exact only
+// for linear data, and its one-sided O(h) slope error would spoil the edge rows. Also sets
+// mm.curvature = t . dn'_a/dt, the same functional applied to the ghost normals. No slope (an
+// empty functional) where even the two-ring does not determine it.
+void face_slope(const ParticleSet& particles, const NeighbourList& nb, const StencilContext& ctx, int i, int a,
+                const Eigen::Vector3d& t, const Points& ghost_normal, MixedMoment& mm) {
+    const Points& x = particles.positions();
+    const int patch = particles.member_patch()[static_cast<size_t>(a)];
+    const double h = ctx.h;
+    const auto member_on_patch = [&](int j) {
+        for (int k = particles.patch_begin(j); k < particles.patch_begin(j + 1); ++k)
+            if (particles.member_patch()[static_cast<size_t>(k)] == patch && ghost_normal.row(k).squaredNorm() > 0.0) return k;
+        return -1;
+    };
+    std::vector<int> members, points;
+    for (int ring = 1; ring <= 2; ++ring) {
+        members.clear();
+        points.clear();
+        if (ring == 1) {
+            for (int q = nb.offsets[static_cast<size_t>(i)]; q < nb.offsets[static_cast<size_t>(i) + 1]; ++q) {
+                const int j = nb.indices[static_cast<size_t>(q)];
+                const int k = member_on_patch(j);
+                if (k >= 0) members.push_back(k), points.push_back(j);
+            }
+        } else {
+            std::vector<int> seen;
+            for (int q = nb.offsets[static_cast<size_t>(i)]; q < nb.offsets[static_cast<size_t>(i) + 1]; ++q) {
+                const int j = nb.indices[static_cast<size_t>(q)];
+                if (member_on_patch(j) < 0) continue;
+                seen.push_back(j);
+                for (int p = nb.offsets[static_cast<size_t>(j)]; p < nb.offsets[static_cast<size_t>(j) + 1]; ++p)
+                    if (nb.indices[static_cast<size_t>(p)] != i) seen.push_back(nb.indices[static_cast<size_t>(p)]);
+            }
+            std::sort(seen.begin(), seen.end());
+            seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+            for (int j : seen) {
+                const int k = member_on_patch(j);
+                if (k >= 0) members.push_back(k), points.push_back(j);
+            }
+        }
+        if (members.size() < 5) continue;
+        // Coefficients c_q with sum_q c_q (f_q - f_i) = t . grad f(x_i) for the restriction to the
+        // face of every quadratic f of space: sum_q c_q r_q = t and sum_q c_q r_q r_q^T = 0 (the
+        // quadratic terms cancel), the least weighted norm sum c_q^2 / w_q among them. On a plane
+        // face these are the 5 conditions of a quadratic in the face coordinates; on a curved one
+        // (a sphere, a cylinder) the face data of a quadratic field, c0 and the normals included,
+        // are such restrictions, and the slope is exact.
+        const double radius = ring == 1 ? 1.0 : 2.0;
+        const int count = static_cast<int>(members.size());
+        Eigen::Matrix<double, 9, Eigen::Dynamic> bm(9, count);
+        Eigen::VectorXd weight(count);
+        for (int q = 0; q < count; ++q) {
+            const Eigen::Vector3d r = (x.row(points[static_cast<size_t>(q)]) - x.row(i)).transpose();
+            const Eigen::Vector3d u = r / h;
+            bm.col(q) << u[0], u[1], u[2], u[0] * u[0], u[1] * u[1], u[2] * u[2], u[0] * u[1], u[0] * u[2], u[1] * u[2];
+            weight[q] = ctx.kernel.value(r.norm() / radius, h);
+        }
+        Eigen::Matrix<double, 9, 1> target = Eigen::Matrix<double, 9, 1>::Zero();
+        target.head<3>() = t;
+        const Eigen::Matrix<double, 9, 9> gram = bm * weight.asDiagonal() * bm.transpose();
+        Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix<double, 9, 9>> cod;
+        cod.setThreshold(1e-10);
+        cod.compute(gram);
+        const Eigen::VectorXd c = weight.asDiagonal() * (bm.transpose() * cod.solve(target));
+        // Conditions met (a plane face needs only 5 of the 9, the rest hold by themselves), and
+        // the slope along t determined (two rows of points across the edge at least).
+        if (!((bm * c - target).cwiseAbs().maxCoeff() <= 1e-9) || cod.rank() < 5) continue;
+        mm.slope.clear();
+        double curvature = 0.0;
+        const Eigen::Vector3d na = ghost_normal.row(a).transpose();
+        for (int q = 0; q < count; ++q) {
+            const double cq = c[q] / h;
+            if (cq == 0.0) continue;
+            mm.slope.emplace_back(members[static_cast<size_t>(q)], cq);
+            curvature += cq * (ghost_normal.row(members[static_cast<size_t>(q)]).transpose() - na).dot(t);
+        }
+        mm.curvature = curvature;
+        return;
+    }
+}
+
 }  // namespace
 
 PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& conductivity,
@@ -408,8 +492,13 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
                 // A mixed moment n'_a^T M n'_b is dropped only where no non-negative stencil can meet
                 // it: a convex wedge (no neighbour outside either face) between faces that are not
                 // nearly parallel (a seam between two patches of one face keeps every constraint).
+                // At such a wedge the moments left free are those the two face conditions give,
+                // differentiated along their faces: t_ab^T M n'_a and t_ba^T M n'_b, with t_ab the
+                // tangent of face a in span(n'_a, n'_b) (one direction when the faces meet at right
+                // angles, where t_ab = n'_b and t_ba = n'_a).
                 std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> dropped;
                 std::vector<std::pair<size_t, size_t>> dropped_index;
+                const Points& raw_normal = particles.member_normal();
                 for (size_t a = 0; a < normals.size(); ++a) {
                     for (size_t b = a + 1; b < normals.size(); ++b) {
                         if (std::abs(normals[a].dot(normals[b])) > 0.9) continue;
@@ -420,8 +509,12 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
                             convex = r.dot(normals[a]) <= 1e-6 * s && r.dot(normals[b]) <= 1e-6 * s;
                         }
                         if (!convex) continue;
-                        dropped.emplace_back(normals[a], normals[b]);
-                        dropped_index.emplace_back(a, b);
+                        const Eigen::Vector3d plane = normals[a].cross(normals[b]);
+                        for (const auto& [f, o] : {std::pair<size_t, size_t>{a, b}, std::pair<size_t, size_t>{b, a}}) {
+                            const Eigen::Vector3d t = plane.cross(raw_normal.row(ghost_member[f]).transpose()).normalized();
+                            dropped.emplace_back(t, normals[f]);
+                            dropped_index.emplace_back(f, o);
+                        }
                     }
                 }
                 Mat9 proj;
@@ -460,21 +553,35 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
                     const Eigen::Vector3d r = (x.row(nb.indices[static_cast<size_t>(sel[q])]) - x.row(i)).transpose();
                     e.noalias() += 0.5 * values[static_cast<size_t>(sel[q])] * r * r.transpose();
                 }
-                const Points& raw = particles.member_normal();
-                for (const auto& [a, b] : dropped_index) {
-                    const int ma = ghost_member[a], mb = ghost_member[b];
-                    const Eigen::Vector3d& na = normals[a];
-                    const Eigen::Vector3d& nbv = normals[b];
-                    // The face conditions give n'_a^T H n'_b only when each direction is tangent to
-                    // the other face; otherwise the dropped term stays a truncation error.
-                    if (std::abs(nbv.dot(raw.row(ma).transpose())) > 1e-9 || std::abs(na.dot(raw.row(mb).transpose())) > 1e-9)
-                        continue;
-                    // E : S / (S : S) with S = sym(n'_a n'_b^T) (the S of different pairs are
-                    // orthogonal for orthonormal n'). gamma = 2 n'_a^T M n'_b >= 0 on a convex wedge;
-                    // a round-off negative one is not used, so the diagonal can only decrease.
-                    const Eigen::Matrix3d sym = 0.5 * (na * nbv.transpose() + nbv * na.transpose());
-                    const double gamma = (e.cwiseProduct(sym)).sum() / sym.squaredNorm();
-                    if (gamma > 0.0) mixed[static_cast<size_t>(i)].push_back(MixedMoment{i, ma, mb, gamma});
+                // E = sum_r gamma_r sym(t_r n'_r^T) over the dropped directions (E lies in their span
+                // to the solve's tolerance): the least-squares, minimum-norm gamma, in the feature
+                // coordinates of constraint_map, so that a direction found twice (right angles)
+                // takes half from each face.
+                Eigen::MatrixXd cols(6, static_cast<Eigen::Index>(dropped.size()));
+                for (size_t c = 0; c < dropped.size(); ++c) {
+                    const Eigen::Matrix3d sym = 0.5 * (dropped[c].first * dropped[c].second.transpose() +
+                                                       dropped[c].second * dropped[c].first.transpose());
+                    cols.col(static_cast<Eigen::Index>(c)) << sym(0, 0), sym(1, 1), sym(2, 2), 2.0 * sym(0, 1), 2.0 * sym(0, 2),
+                        2.0 * sym(1, 2);
+                }
+                Eigen::Matrix<double, 6, 1> ev;
+                ev << e(0, 0), e(1, 1), e(2, 2), 2.0 * e(0, 1), 2.0 * e(0, 2), 2.0 * e(1, 2);
+                const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(cols);
+                const Eigen::VectorXd gam = cod.solve(ev);
+                for (size_t c = 0; c < dropped.size(); ++c) {
+                    // A moment met to round-off (a lattice's right-angle edge) needs no closure.
+                    if (!(std::abs(gam[static_cast<Eigen::Index>(c)]) > 1e-13 * scale)) continue;
+                    const auto [f, o] = dropped_index[c];
+                    MixedMoment mm{i, ghost_member[f], ghost_member[o], gam[static_cast<Eigen::Index>(c)]};
+                    const Eigen::Vector3d& t = dropped[c].first;
+                    // t = along_a n'_a + along_b n'_b (t lies in their span by construction).
+                    Eigen::Matrix<double, 3, 2> basis;
+                    basis << normals[f], normals[o];
+                    const Eigen::Vector2d along = basis.colPivHouseholderQr().solve(t);
+                    mm.along_a = along[0];
+                    mm.along_b = along[1];
+                    face_slope(particles, nb, ctx, i, ghost_member[f], t, ghost_normal, mm);
+                    mixed[static_cast<size_t>(i)].push_back(std::move(mm));
                 }
                 break;
             }
@@ -545,7 +652,8 @@ Support support_from_string(const std::string& name) {
 
 void fold_face_conditions(const std::vector<int>& rows, const std::vector<int>& begin, const Eigen::VectorXd& beta,
                           const std::vector<MixedMoment>& mixed, const Eigen::VectorXd& c0, const Eigen::VectorXd& c1,
-                          Eigen::VectorXd& diag, Eigen::VectorXd& rhs) {
+                          Eigen::VectorXd& diag, Eigen::VectorXd& rhs, const Eigen::VectorXd* slope_c0,
+                          const Eigen::VectorXd* slope_c1) {
     // The order of the sums is that of the first assembly, so a re-evaluation with unchanged data
     // reproduces it bit for bit.
     for (int i : rows) {
@@ -557,14 +665,25 @@ void fold_face_conditions(const std::vector<int>& rows, const std::vector<int>& 
         diag[i] = d;
         rhs[i] = r;
     }
-    // Edge and corner rows: the mixed derivative n'_a^T H n'_b their stencil cannot reproduce is
-    // given by the two face conditions, differentiated along the faces:
-    // n'_b . grad(n'_a . grad T) = c1_a kappa_b (and symmetrically); the average is used.
-    // With c1 <= 0 and gamma >= 0 the diagonal only grows more negative.
-    for (const MixedMoment& mm : mixed) {
-        const int i = mm.particle;
-        diag[i] -= mm.gamma * c1[mm.a] * c1[mm.b];
-        rhs[i] -= 0.5 * mm.gamma * (c1[mm.a] * c0[mm.b] + c1[mm.b] * c0[mm.a]);
+    // Edge and corner rows: each mixed moment t^T H n'_a their stencil cannot reproduce is given
+    // by face a's condition differentiated along its tangent t (MixedMoment): the slopes of c0 and
+    // c1 along the face, and (c1_a - curvature) times t . grad T, which the two faces' conditions
+    // give. A row that this would leave with a positive diagonal term gets 0 there instead, so the
+    // Gershgorin discs stay in Re <= 0.
+    const auto slope = [](const MixedMoment& mm, const Eigen::VectorXd& f) {
+        double s = 0.0;
+        for (const auto& [k, c] : mm.slope) s += c * (f[k] - f[mm.a]);
+        return s;
+    };
+    for (size_t q = 0; q < mixed.size();) {
+        const int i = mixed[q].particle;
+        for (; q < mixed.size() && mixed[q].particle == i; ++q) {
+            const MixedMoment& mm = mixed[q];
+            const double g = c1[mm.a] - mm.curvature;
+            diag[i] -= mm.gamma * (slope(mm, slope_c1 ? *slope_c1 : c1) + g * (mm.along_a * c1[mm.a] + mm.along_b * c1[mm.b]));
+            rhs[i] -= mm.gamma * (slope(mm, slope_c0 ? *slope_c0 : c0) + g * (mm.along_a * c0[mm.a] + mm.along_b * c0[mm.b]));
+        }
+        if (diag[i] > 0.0) diag[i] = 0.0;
     }
 }
 

@@ -417,8 +417,11 @@ std::string vtu_document(const Points& positions, const VtuFields& fields, doubl
     return vtu_document(vtu_geometry(positions), fields, time);
 }
 
-std::string cloud_vtu_document(const ParticleSet& particles) {
+std::string cloud_vtu_document(const ParticleSet& particles, const Eigen::VectorXd* areas) {
     const int n = particles.size();
+    if (areas && areas->size() != static_cast<Eigen::Index>(particles.member_patch().size()))
+        throw std::invalid_argument("cloud VTU: " + std::to_string(areas->size()) + " areas for " +
+                                    std::to_string(particles.member_patch().size()) + " boundary memberships");
     int most = 0;
     for (int i = 0; i < n; ++i) most = std::max(most, particles.patch_count(i));
     std::ostringstream head;
@@ -438,14 +441,17 @@ std::string cloud_vtu_document(const ParticleSet& particles) {
     for (int k = 0; k < most; ++k) {
         std::vector<std::int32_t> patch(static_cast<size_t>(n), -1);
         Points normal = Points::Zero(n, 3);
+        std::vector<double> area(static_cast<size_t>(n), 0.0);
         for (int i = 0; i < n; ++i) {
             if (k >= particles.patch_count(i)) continue;
             const int m = particles.patch_begin(i) + k;
             patch[static_cast<size_t>(i)] = particles.member_patch()[static_cast<size_t>(m)];
             normal.row(i) = particles.member_normal().row(m);
+            if (areas) area[static_cast<size_t>(i)] = (*areas)[m];
         }
         array(s, "Int32", "patch_" + std::to_string(k), 1, patch.data(), patch.size());
         array(s, "Float64", "normal_" + std::to_string(k), 3, normal.data(), static_cast<size_t>(3 * n));
+        if (areas) array(s, "Float64", "area_" + std::to_string(k), 1, area.data(), area.size());
     }
     s += "      </PointData>\n      <Points>\n";
     array(s, "Float64", "Points", 3, particles.positions().data(), static_cast<size_t>(3 * n));
@@ -463,8 +469,8 @@ std::string cloud_vtu_document(const ParticleSet& particles) {
     return s;
 }
 
-void write_cloud_vtu(const std::string& path, const ParticleSet& particles) {
-    write_file_atomically(path, cloud_vtu_document(particles));
+void write_cloud_vtu(const std::string& path, const ParticleSet& particles, const Eigen::VectorXd* areas) {
+    write_file_atomically(path, cloud_vtu_document(particles, areas));
 }
 
 bool vtu_has_memberships(const VtuPoints& vtu) { return vtu.scalar("patch_0") != nullptr; }

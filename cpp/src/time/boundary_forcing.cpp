@@ -35,9 +35,8 @@ Eigen::VectorXd BoundaryForcing::stiffest(double, const Eigen::VectorXd& t) cons
 }
 
 void BoundaryForcing::set_positive(const PositiveLaplacian& stencils, const SparseRowMatrix& direct,
-                                   const std::vector<char>& fixed, const Eigen::VectorXd& edge_rhs) {
+                                   const std::vector<char>& fixed) {
     positive_ = true;
-    edge_rhs_ = edge_rhs;
     const int n = static_cast<int>(m_.begin.size()) - 1;
     beta_ = stencils.beta;
     mixed_ = stencils.mixed;
@@ -59,6 +58,8 @@ void BoundaryForcing::set_positive(const PositiveLaplacian& stencils, const Spar
     const Eigen::Index m = static_cast<Eigen::Index>(m_.patch.size());
     c0_ = Eigen::VectorXd::Zero(m);
     c1_ = Eigen::VectorXd::Zero(m);
+    data_c0_ = Eigen::VectorXd::Zero(m);
+    data_c1_ = Eigen::VectorXd::Zero(m);
     diag_ = Eigen::VectorXd::Zero(n);
     rhs_ = Eigen::VectorXd::Zero(n);
 }
@@ -135,11 +136,21 @@ void BoundaryForcing::apply(SemiDiscrete& p, double time, const Eigen::VectorXd&
                                       m_.index[static_cast<size_t>(k)], m_.scale[k], t[i]);
                 c0_[k] = f.c0;
                 c1_[k] = f.c1;
+                if (!radiates_) continue;
+                // The data part alone, for the slopes along the faces (fold_face_conditions):
+                // without radiation's linearisation about T* (face_coefficients' terms).
+                data_c0_[k] = f.c0;
+                data_c1_[k] = f.c1;
+                const BoundaryCondition& bc = m_.conditions[static_cast<size_t>(m_.patch[static_cast<size_t>(k)])];
+                if (!bc.radiates() || bc.kind == BoundaryKind::temperature) continue;
+                const double e = bc.emissivity * stefan_boltzmann * m_.scale[k];
+                const double t3 = t[i] * t[i] * t[i], ta2 = bc.radiation_ambient * bc.radiation_ambient;
+                data_c1_[k] += 4.0 * e * t3;
+                data_c0_[k] -= e * (ta2 * ta2 + 3.0 * t3 * t[i]);
             }
         }
-        fold_face_conditions(rows_, m_.begin, beta_, mixed_, c0_, c1_, diag_, rhs_);
-        if (edge_rhs_.size() > 0)
-            for (int i : rows_) rhs_[i] += edge_rhs_[i];
+        fold_face_conditions(rows_, m_.begin, beta_, mixed_, c0_, c1_, diag_, rhs_, radiates_ ? &data_c0_ : nullptr,
+                             radiates_ ? &data_c1_ : nullptr);
         double* val = p.direct.valuePtr();
         bool changed = false;
         for (int i : rows_) {

@@ -367,6 +367,62 @@ class Solver:
         >>> s.time, s.steps_taken
         (0.1, 20)
         """
+    @typing.overload
+    def boundary_heat_rate(self, patches: collections.abc.Sequence[str]) -> dict:
+        """
+        The heat flowing into the body through patches, now.
+        
+        From the scheme's own boundary terms, weighted by the conserved volumes: ``q_k a_k`` summed over
+        a flux patch, ``alpha (T_a - T_i) a_k`` (and radiation) over a convection patch, plus the edge and
+        corner terms of its faces; a prescribed-temperature patch through the reaction of its particles
+        (what their stencils pass on with the temperature held). Over all patches the rates add up to
+        ``d/dt sum(y rho c T) - sum(y Q)`` to round-off (zero at a steady state).
+        
+        Parameters
+        ----------
+        patches : str or list of str
+            Patch names, ``"all"``, or a group name ``NAME`` for the patches ``NAME_1``, ``NAME_2``, ...
+            (as case files take them).
+        
+        Returns
+        -------
+        dict
+            ``"patches"``: the patch names (groups expanded); ``"rate"``: numpy.ndarray of W per patch;
+            ``"total"``: their sum, W.
+        
+        Raises
+        ------
+        ValueError
+            For an unknown patch name, or the paper and damped schemes.
+        """
+    @typing.overload
+    def boundary_heat_rate(self, patches: str) -> dict:
+        """
+        The heat flowing into the body through patches, now.
+        
+        From the scheme's own boundary terms, weighted by the conserved volumes: ``q_k a_k`` summed over
+        a flux patch, ``alpha (T_a - T_i) a_k`` (and radiation) over a convection patch, plus the edge and
+        corner terms of its faces; a prescribed-temperature patch through the reaction of its particles
+        (what their stencils pass on with the temperature held). Over all patches the rates add up to
+        ``d/dt sum(y rho c T) - sum(y Q)`` to round-off (zero at a steady state).
+        
+        Parameters
+        ----------
+        patches : str or list of str
+            Patch names, ``"all"``, or a group name ``NAME`` for the patches ``NAME_1``, ``NAME_2``, ...
+            (as case files take them).
+        
+        Returns
+        -------
+        dict
+            ``"patches"``: the patch names (groups expanded); ``"rate"``: numpy.ndarray of W per patch;
+            ``"total"``: their sum, W.
+        
+        Raises
+        ------
+        ValueError
+            For an unknown patch name, or the paper and damped schemes.
+        """
     def clear_class_overrides(self) -> None:
         """
         Removes every class override.
@@ -871,7 +927,7 @@ class Solver:
         """
     def write_cloud(self, path: str) -> None:
         """
-        Writes the cloud (positions, volumes, every membership with its patch and normal) to one .vtu file, which a case file reads back whole with geometry.type = 'particles'.
+        Writes the cloud (positions, volumes, every membership with its patch and normal, and under the positive scheme its area in the heat balance as area_k, see boundary_areas) to one .vtu file, which a case file reads back whole with geometry.type = 'particles'.
         
         Parameters
         ----------
@@ -880,7 +936,26 @@ class Solver:
         Raises
         ------
         ValueError
-            when the file cannot be written.
+            when the file cannot be written, or the areas cannot be found (a cloud that is not one connected body).
+        """
+    @property
+    def boundary_areas(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The area of each boundary membership in the scheme's heat balance.
+        
+        ``a_k = y_i beta_k / |Lambda_i n_k|`` (``y`` the conserved volumes, ``beta_k`` the ghost weight of
+        membership ``k`` of particle ``i``): a flux ``q`` on a patch brings in exactly ``sum_k q_k a_k``.
+        In the order of ``boundary_membership``.
+        
+        Returns
+        -------
+        numpy.ndarray, shape (M,)
+            m^2.
+        
+        Raises
+        ------
+        ValueError
+            As ``conserved_volumes``.
         """
     @property
     def boundary_membership(self) -> tuple[list[int], list[int], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]]:
@@ -901,6 +976,26 @@ class Solver:
     def conductivity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
         """
         Conductivity per particle and axis, W/(m K): numpy.ndarray, shape (N, 3).
+        """
+    @property
+    def conserved_volumes(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The volumes the positive scheme conserves.
+        
+        The left null vector ``y`` of the insulated conduction matrix (every particle with its stencil,
+        prescribed-temperature ones too), scaled so that ``sum(y) == sum(volumes)``: the scheme's rates
+        satisfy ``d/dt sum(y rho c T) = sum(y Q) + (heat through the boundary)`` exactly. Solved once by
+        sparse LU and kept until the cloud, material or conditions change.
+        
+        Returns
+        -------
+        numpy.ndarray, shape (N,)
+            m^3, in cloud order.
+        
+        Raises
+        ------
+        ValueError
+            For the paper and damped schemes, or a cloud that is not one connected body.
         """
     @property
     def damping(self) -> float:

@@ -18,6 +18,7 @@
 /// matrix whose Gershgorin discs lie in Re <= 0: no eigenvalue can have a positive real part.
 
 #include <cstdint>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -28,14 +29,23 @@
 
 namespace sphheat {
 
-/// The mixed second moment an edge or corner stencil leaves: its row errs by
-/// gamma * (n'_a^T H n'_b) on a field with Hessian H, for memberships a, b with orthogonal faces
-/// (n'_b tangent to face a and n'_a to face b), where the two face conditions give that derivative
-/// (see Solver, scheme "positive").
+/// One mixed second moment an edge or corner stencil leaves, and how the face data close it: the
+/// row errs by gamma * (t^T H n'_a) on a field with Hessian H, where n'_a is the constraint
+/// direction of membership a and t the unit tangent of face a that lies in span(n'_a, n'_b)
+/// (b the other face of the wedge; at right angles t = n'_b). Face a's condition
+/// n'_a . grad T = kappa_a = c0_a + c1_a T, differentiated along t, gives
+/// t^T H n'_a = d c0_a/dt + (d c1_a/dt) T + (c1_a - curvature) t . grad T, with
+/// t . grad T = along_a kappa_a + along_b kappa_b (see fold_face_conditions).
 struct MixedMoment {
     int particle;
-    int a, b;      ///< membership indices
-    double gamma;  ///< > 0 (recorded only then; the pair is dropped only on a convex wedge)
+    int a, b;      ///< membership indices: a the face whose condition is differentiated, b the other face
+    double gamma;  ///< the row's coefficient of t^T H n'_a (either sign)
+    double along_a = 0.0, along_b = 1.0;  ///< t = along_a n'_a + along_b n'_b
+    double curvature = 0.0;               ///< t . d n'_a / dt (1/m), 0 on a plane face
+    /// The slope along t of a membership field f on face a: sum over the entries (k, c) of
+    /// c (f_k - f_a), in 1/m (a weighted least-squares quadratic in the face coordinates through
+    /// the memberships of face a's patch around the particle).
+    std::vector<std::pair<int, double>> slope;
 };
 
 /// The stencils of every free particle.
@@ -98,9 +108,9 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
                                      PositiveLaplacianOptions options = {});
 
 /// The boundary terms of the positive operator's free rows (the ghosts' conditions
-/// n'_m . grad T = c0_m + c1_m T folded in): diagonal_i = sum_m beta_m c1_m - sum gamma c1_a c1_b and
-/// rhs_i = sum_m beta_m c0_m - sum gamma (c1_a c0_b + c1_b c0_a) / 2, over the memberships m and the
-/// mixed moments (a, b, gamma) of particle i; zero at skipped particles. N values each.
+/// n'_m . grad T = c0_m + c1_m T folded in): diagonal_i = sum_m beta_m c1_m and
+/// rhs_i = sum_m beta_m c0_m plus the mixed moments' closures (fold_face_conditions), over the
+/// memberships m and the mixed moments of particle i; zero at skipped particles. N values each.
 struct PositiveBoundaryTerms {
     Eigen::VectorXd diagonal;
     Eigen::VectorXd rhs;
@@ -108,12 +118,20 @@ struct PositiveBoundaryTerms {
 
 /// The positive scheme's boundary terms: for each particle i in `rows` (ascending; others are left
 /// untouched), diag_i = sum_k beta_k c1_k and rhs_i = sum_k beta_k c0_k over its memberships
-/// k in [begin[i], begin[i+1]), then for every mixed moment (edges, corners)
-/// diag_i -= gamma c1_a c1_b and rhs_i -= gamma (c1_a c0_b + c1_b c0_a) / 2 (Solver, scheme
-/// "positive"); the forcing re-evaluates them with it when data vary (time/forcing.hpp). c0, c1: M values of kappa = c0 + c1 T per membership. diag, rhs: N values.
+/// k in [begin[i], begin[i+1]), then for every mixed moment (edges, corners; MixedMoment) the
+/// closure of its t^T H n'_a from face a's data: with s(f) its slope functional and
+/// g = c1_a - curvature, diag_i -= gamma (s(c1) + g (along_a c1_a + along_b c1_b)) and
+/// rhs_i -= gamma (s(c0) + g (along_a c0_a + along_b c0_b)). A row whose diagonal term would then be
+/// positive (a mixed-moment term outweighing its convection, or a growing slope of alpha) gets 0
+/// there, so that every row sum stays <= 0 (the Gershgorin argument). The forcing re-evaluates
+/// them with it when data vary (time/forcing.hpp). c0, c1: M values of kappa = c0 + c1 T per
+/// membership. diag, rhs: N values. slope_c0, slope_c1 (M values, or null for c0, c1): the parts
+/// of c0, c1 whose slopes are taken: the data, without radiation's linearisation about T*, whose
+/// change along a face is the field's (already in c1_a t . grad T).
 void fold_face_conditions(const std::vector<int>& rows, const std::vector<int>& begin, const Eigen::VectorXd& beta,
                           const std::vector<MixedMoment>& mixed, const Eigen::VectorXd& c0, const Eigen::VectorXd& c1,
-                          Eigen::VectorXd& diag, Eigen::VectorXd& rhs);
+                          Eigen::VectorXd& diag, Eigen::VectorXd& rhs, const Eigen::VectorXd* slope_c0 = nullptr,
+                          const Eigen::VectorXd* slope_c1 = nullptr);
 
 /// \returns the boundary terms of `stencils` (built on `particles` with the same `skip` flags);
 /// c0, c1: M values, one per membership.

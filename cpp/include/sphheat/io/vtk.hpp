@@ -77,12 +77,14 @@ struct VtuPoints {
 
 /// \returns the .vtu document of a whole cloud: point data "volume", and for k = 0 .. K-1 (K the
 /// most patches any particle lies on) "patch_k" (Int32 patch id, -1 for none) and "normal_k"
-/// (its outward normal, zero for none); field data "patch_names" (a VTK String array).
-std::string cloud_vtu_document(const ParticleSet& particles);
+/// (its outward normal, zero for none); field data "patch_names" (a VTK String array). With
+/// `areas` (M values, one per membership in ParticleSet order, e.g. Solver::boundary_areas) also
+/// "area_k" (m^2, 0 for none).
+std::string cloud_vtu_document(const ParticleSet& particles, const Eigen::VectorXd* areas = nullptr);
 
-/// Writes cloud_vtu_document(particles) to `path` atomically. \throws std::runtime_error naming
-/// the path when it cannot be written.
-void write_cloud_vtu(const std::string& path, const ParticleSet& particles);
+/// Writes cloud_vtu_document(particles, areas) to `path` atomically. \throws std::runtime_error
+/// naming the path when it cannot be written, std::invalid_argument when `areas` has not M values.
+void write_cloud_vtu(const std::string& path, const ParticleSet& particles, const Eigen::VectorXd* areas = nullptr);
 
 /// \returns the cloud of a .vtu file: positions, point data "volume" and, when present, the
 /// memberships written by cloud_vtu_document. \throws std::invalid_argument naming the file and

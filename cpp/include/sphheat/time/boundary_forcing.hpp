@@ -38,10 +38,8 @@ public:
     explicit BoundaryForcing(BoundaryModel model);
     /// Positive scheme: the stencils and the assembled operator (its diagonal entries are found
     /// and rewritten in place as inv_rho_c_i (-sum_j w_ij + diag_i), as assemble_positive_operator
-    /// computes them). `fixed`: N flags. `edge_rhs` (N values, or empty): a constant part of the
-    /// boundary right-hand side added after the fold (the edge slopes of per-particle data).
-    void set_positive(const PositiveLaplacian& stencils, const SparseRowMatrix& direct, const std::vector<char>& fixed,
-                      const Eigen::VectorXd& edge_rhs);
+    /// computes them). `fixed`: N flags.
+    void set_positive(const PositiveLaplacian& stencils, const SparseRowMatrix& direct, const std::vector<char>& fixed);
     /// Two-pass schemes: g0 = k kappa_c0, kappa_c0 from membership[i] of each type I particle
     /// (-1 elsewhere). \throws std::invalid_argument when a condition's c1 varies (naming the patch).
     void set_two_pass(const VectorOperator& k, const std::vector<int>& membership, const std::vector<std::string>& patch_names);
@@ -71,7 +69,7 @@ private:
     std::vector<MixedMoment> mixed_;
     std::vector<int> diag_index_;    // N: position of the diagonal entry in direct's values (-1: none)
     Eigen::VectorXd base_;           // N: -sum_j w_ij
-    Eigen::VectorXd c0_, c1_, diag_, rhs_, edge_rhs_;
+    Eigen::VectorXd c0_, c1_, diag_, rhs_, data_c0_, data_c1_;  // data_: without radiation
     // two-pass schemes
     bool two_pass_ = false;
     VectorOperator k_;

@@ -1,4 +1,5 @@
 #pragma once
+#include <limits>
 /// \file steady_state.hpp
 /// The steady state of the semi-discrete problem: A T = -b, with the imposed temperatures of
 /// fixed particles as identity rows, by a sparse solve (linear_solve.hpp).
@@ -40,6 +41,14 @@ struct SteadyReport {
     /// (refused above 100). 0 for other problems.
     double drift_ratio = 0.0;
     int nonlinear_iterations = 0;  ///< linearisations solved (0 for a linear problem)
+    /// Positive scheme (Solver::solve_steady): the net heat input at the solution, W: the boundary
+    /// heat rates of every patch (Solver::boundary_heat_rate) plus the sources, weighted by the
+    /// conserved volumes; NaN otherwise.
+    double net_heat_input = std::numeric_limits<double>::quiet_NaN();
+    /// Positive scheme: the discrete balance at the solution, sum_i y_i (rho c)_i (A T + b)_i in W
+    /// (y the conserved volumes): the rate at which the conserved heat content changes, which
+    /// equals net_heat_input to round-off; NaN otherwise.
+    double heat_balance = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The heat capacities that the scheme conserves when A 1 = 0 (every boundary a prescribed flux):
