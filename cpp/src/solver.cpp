@@ -993,8 +993,14 @@ void Solver::build_areas() {
     } else {
         full_ = positive_;
     }
-    const SparseRowMatrix lap = assemble_positive_operator(full_.weights, Eigen::VectorXd::Zero(n), Eigen::VectorXd::Ones(n),
-                                                           none, options_.threads);
+    // Scaled to a unit largest diagonal: the pinned row of the null-vector solve is e_p^T, and
+    // rows of k / dx^2 ~ 1e8 beside it leave z^T L far from round-off (measured 3e-5 relative on
+    // the heat sink in SI units).
+    SparseRowMatrix lap = assemble_positive_operator(full_.weights, Eigen::VectorXd::Zero(n), Eigen::VectorXd::Ones(n),
+                                                     none, options_.threads);
+    double top = 0.0;
+    for (int i = 0; i < n; ++i) top = std::max(top, std::abs(lap.coeff(i, i)));
+    if (top > 0.0) lap *= 1.0 / top;
     SteadyOptions so;
     so.linear_solver = "direct";
     conserved_volumes_ = conserved_heat_capacities(lap, particles_.volumes(), so);

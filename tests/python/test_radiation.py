@@ -190,9 +190,11 @@ def steady_slab_solver(dx: float, support: str = "fixed") -> sh.Solver:
 
 # Measured errors (K), 1 and 2 threads alike; bounds 1.5x. The fixed support's direct figure was
 # 1.6e-11 on main and 1.15e-10 when the Newton solve stopped at its tolerance from the scaled-prior
-# start; with its polishing step it is 5.9e-12.
+# start; with its polishing step it is 5.9e-12. The compact BiCGSTAB figure (2.46e-8 before) is
+# 1.45e-7 since the edge closures record every non-zero mixed moment (issue 18): the iterative
+# solve's error at tol 1e-12, not the scheme's (the direct solve's stays 4.6e-11).
 @pytest.mark.parametrize("support,linear_solver,tol,bound", [
-    ("compact", "direct", 1e-10, 1.5 * 4.62e-11), ("compact", "bicgstab", 1e-12, 1.5 * 2.46e-8),
+    ("compact", "direct", 1e-10, 1.5 * 4.62e-11), ("compact", "bicgstab", 1e-12, 1.5 * 1.45e-7),
     ("fixed", "direct", 1e-10, 1.5 * 5.9e-12), ("fixed", "bicgstab", 1e-12, 1.5 * 1.78e-8)])
 def test_steady_state_with_radiation_and_convection_is_the_exact_quadratic(support, linear_solver, tol, bound):
     """-lambda T_xx = Q, T(0) = T1, lambda T_x(L) = alpha (Tc - T_L) + eps sigma (Tr^4 - T_L^4): T is

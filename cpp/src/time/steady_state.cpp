@@ -70,7 +70,18 @@ Eigen::VectorXd null_vector(const LinearSolver& solver, const SparseRowMatrix& a
     Eigen::VectorXd r = -(a.transpose() * Eigen::VectorXd::Unit(n, p));
     r[p] += 1.0;
     Eigen::VectorXd z = heat_capacity / heat_capacity[p];  // BiCGSTAB's start: exact for a symmetric scheme
-    solver.solve_transposed(r, z, "the conserved heat capacities (the left null vector of the all-flux rate matrix)", z_tol);
+    const std::string what = "the conserved heat capacities (the left null vector of the all-flux rate matrix)";
+    solver.solve_transposed(r, z, what, z_tol);
+    // Two steps of iterative refinement: the heat balances weighed by z (Solver::boundary_heat_rate)
+    // close only as well as z^T A = 0 holds, and one LU solve leaves z^T A at the round-off of
+    // A's largest entries times the condition number.
+    const SparseRowMatrix k = pin_row(a, p);
+    for (int step = 0; step < 2; ++step) {
+        const Eigen::VectorXd e = r - k.transpose() * z;
+        Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
+        solver.solve_transposed(e, d, what, z_tol);
+        z += d;
+    }
     if (!(z.minCoeff() > 1e-12 * z.cwiseAbs().maxCoeff()))
         throw std::invalid_argument(std::string("the conserved heat capacities are not all positive (min ") + fmt(z.minCoeff()) +
                                     " against max " + fmt(z.maxCoeff()) + "): " + not_connected);
