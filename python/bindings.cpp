@@ -559,6 +559,18 @@ PYBIND11_MODULE(_core, m) {
             d["residual"] = p.residual;
             d["iterations"] = p.iterations;
             d["support"] = p.support;
+            d["route"] = p.route;
+            const std::vector<int> counts = p.route_counts();
+            py::dict rc;
+            for (int r = 0; r < stencil_route_count; ++r) rc[py::str(to_string(static_cast<StencilRoute>(r)))] = counts[static_cast<size_t>(r)];
+            d["route_counts"] = rc;
+            const int first_order = counts[static_cast<size_t>(StencilRoute::first_order)];
+            if (first_order > 0) {
+                const std::string w = std::to_string(first_order) + " particle(s) have only a first-order exact stencil "
+                                      "(route 'first_order': no non-negative quadratic-exact stencil within 4h); see "
+                                      "positive_stencils()['route']";
+                if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1) != 0) throw py::error_already_set();
+            }
             return d;
         },
            doc::positive_stencils)

@@ -727,6 +727,7 @@ const PositiveLaplacian& Solver::positive_stencils() {
     v.residual = order_.to_user(positive_.residual);
     v.iterations = order_.to_user(positive_.iterations);
     v.support = order_.to_user(positive_.support);
+    v.route = order_.to_user(positive_.route);
     // Mixed moments by particle (the cloud's ids), then in their order within the particle.
     v.mixed = positive_.mixed;
     for (MixedMoment& mm : v.mixed) mm = MixedMoment{order_.user(mm.particle), order_.user_member(mm.a), order_.user_member(mm.b), mm.gamma};

@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 
+#include "sphheat/discretisation/neighbours.hpp"
 #include "sphheat/parallel.hpp"
 
 #ifdef _OPENMP
@@ -283,6 +284,80 @@ Solve newton(const std::vector<Vec9>& phi, const std::vector<double>& w0, const 
     return s;
 }
 
+// Non-negative least squares (Lawson and Hanson's active-set method): w >= 0 minimising
+// |P (phi^T w) - P d| over the `active` rows of the constraint map, where the maximum-entropy
+// Newton cannot converge (a feasible set so thin that its solution has zero weights, which
+// w0 exp(.) never reaches). The answer is a vertex of the feasible set when it is not empty: at
+// most `active` non-zero weights, the moment conditions met to round-off (Seibold's minimal
+// positive stencils are such vertices, chosen by a linear objective).
+std::vector<double> nnls(const std::vector<Vec9>& phi, const Vec9& d, int active) {
+    const int k = static_cast<int>(phi.size());
+    Eigen::MatrixXd a(active, k);
+    for (int j = 0; j < k; ++j) a.col(j) = phi[static_cast<size_t>(j)].head(active);
+    const Eigen::VectorXd b = d.head(active);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(k);
+    std::vector<char> passive(static_cast<size_t>(k), 0);
+    const double tol = 1e-13 * std::max(1.0, a.cwiseAbs().maxCoeff()) * std::max(1.0, b.cwiseAbs().maxCoeff());
+    auto solve_passive = [&](Eigen::VectorXd& z) {
+        std::vector<int> cols;
+        for (int j = 0; j < k; ++j)
+            if (passive[static_cast<size_t>(j)]) cols.push_back(j);
+        Eigen::MatrixXd ap(active, static_cast<Eigen::Index>(cols.size()));
+        for (size_t c = 0; c < cols.size(); ++c) ap.col(static_cast<Eigen::Index>(c)) = a.col(cols[c]);
+        const Eigen::VectorXd zp = ap.completeOrthogonalDecomposition().solve(b);
+        z.setZero(k);
+        for (size_t c = 0; c < cols.size(); ++c) z[cols[c]] = zp[static_cast<Eigen::Index>(c)];
+    };
+    for (int outer = 0; outer < 3 * k + 30; ++outer) {
+        const Eigen::VectorXd g = a.transpose() * (b - a * x);
+        int t = -1;
+        double best = tol;
+        for (int j = 0; j < k; ++j)
+            if (!passive[static_cast<size_t>(j)] && g[j] > best) {
+                best = g[j];
+                t = j;
+            }
+        if (t < 0) break;
+        passive[static_cast<size_t>(t)] = 1;
+        Eigen::VectorXd z;
+        for (int inner = 0; inner < 3 * k + 30; ++inner) {
+            solve_passive(z);
+            double alpha = 1.0;
+            bool all_positive = true;
+            for (int j = 0; j < k; ++j)
+                if (passive[static_cast<size_t>(j)] && z[j] <= 0.0) {
+                    all_positive = false;
+                    alpha = std::min(alpha, x[j] / (x[j] - z[j]));
+                }
+            if (all_positive) break;
+            x += alpha * (z - x);
+            for (int j = 0; j < k; ++j)
+                if (passive[static_cast<size_t>(j)] && x[j] <= 1e-15 * std::max(1.0, x.cwiseAbs().maxCoeff())) {
+                    passive[static_cast<size_t>(j)] = 0;
+                    x[j] = 0.0;
+                }
+        }
+        for (int j = 0; j < k; ++j) x[j] = passive[static_cast<size_t>(j)] ? std::max(z[j], 0.0) : 0.0;
+    }
+    return std::vector<double>(x.data(), x.data() + k);
+}
+
+// Max-norm residual of the active rows of phi^T w = d.
+double moment_residual(const std::vector<Vec9>& phi, const std::vector<double>& w, const Vec9& d, int active) {
+    Vec9 g = -d;
+    for (size_t j = 0; j < phi.size(); ++j) g.noalias() += w[j] * phi[j];
+    return g.head(active).cwiseAbs().maxCoeff();
+}
+
+// The feature-space image of sym(n_a n_b^T) (features 3..5 are M's diagonal, 6..8 twice its
+// off-diagonal entries), with zero first moments.
+Vec9 mixed_features(const Eigen::Vector3d& na, const Eigen::Vector3d& nb) {
+    const Eigen::Matrix3d s = 0.5 * (na * nb.transpose() + nb * na.transpose());
+    Vec9 f;
+    f << 0.0, 0.0, 0.0, s(0, 0), s(1, 1), s(2, 2), 2.0 * s(0, 1), 2.0 * s(0, 2), 2.0 * s(1, 2);
+    return f;
+}
+
 // The entries [offsets[i], offsets[i+1]) of particle i's neighbour list in an order fixed by the
 // geometry alone: by the offset x_j - x_i, lexicographically (z, then y, then x; no two are equal,
 // coincident particles being refused). z first because the generators number x fastest: there the
@@ -312,6 +387,220 @@ void canonical_neighbour_order(const Points& x, const NeighbourList& nb, int i, 
     for (size_t q = 0; q < keys.size(); ++q) order[q] = keys[q].p;
 }
 
+// What the fallbacks of one particle read (see rescue_particle).
+struct RescueContext {
+    const StencilContext& ctx;
+    const NeighbourList& far;  // neighbours within far_radius of the particles to rescue
+    const Points& conductivity;
+    const Points& div_conductivity;
+    const Points& ghost_normal;
+    const PositiveLaplacianOptions& options;
+    double full_radius, far_radius;
+};
+
+// How the mixed second moments of an edge or corner are treated in one fallback attempt.
+enum class Mixed : std::uint8_t {
+    usual,  // as in the regular solve: dropped on convex wedges only
+    slack,  // every face pair's mixed moment may exceed its target: gamma_ab >= 0 is an unknown
+    drop,   // every face pair's mixed moment dropped (gamma of either sign)
+    trace,  // first order: only the first moments and the trace of the second moments
+};
+
+// The fallbacks for a particle whose regular solve at 2h failed, in order (the first that meets
+// the conditions to `accept` is kept): the same conditions by non-negative least squares ("lp");
+// at 2h with every face pair's mixed moment relaxed ("wedge"; slack, then dropped); supports grown
+// past 2h by grow_ratio up to grow_limit x 2h ("grown", mixed moments relaxed where there are face
+// pairs); first-order conditions on the largest support ("first_order"). Each attempt runs the
+// maximum-entropy Newton, then NNLS where Newton does not reach 1e-9 (the smaller residual is kept).
+// Writes the particle's entries of `out` (residual, iterations, support, route, beta), its row
+// (`row`: columns ascending, weights below 1e-14 of the largest left out) and its mixed moments.
+// \returns "" on success, else the error message naming the particle and why it has no stencil.
+std::string rescue_particle(const RescueContext& rc, int i, PositiveLaplacian& out, std::vector<std::pair<int, double>>& row,
+                            std::vector<MixedMoment>& mixed) {
+    const StencilContext& ctx = rc.ctx;
+    const ParticleSet& particles = ctx.particles;
+    const Points& x = particles.positions();
+    const Eigen::VectorXd& vol = particles.volumes();
+    const NeighbourList& far = rc.far;
+    std::vector<Eigen::Vector3d> offset;
+    std::vector<OffsetKey> keys;
+    std::vector<int> canonical;
+    canonical_neighbour_order(x, far, i, offset, keys, canonical);
+    const int begin = far.offsets[static_cast<size_t>(i)];
+    std::vector<int> ghost_member;
+    for (int m = particles.patch_begin(i); m < particles.patch_begin(i + 1); ++m)
+        if (rc.ghost_normal.row(m).squaredNorm() > 0.0) ghost_member.push_back(m);
+    std::sort(ghost_member.begin(), ghost_member.end(), [&](int a, int b) {
+        const auto ra = rc.ghost_normal.row(a), rb = rc.ghost_normal.row(b);
+        return std::lexicographical_compare(ra.data(), ra.data() + 3, rb.data(), rb.data() + 3);
+    });
+    std::vector<Eigen::Vector3d> normals;
+    for (int m : ghost_member) normals.push_back(rc.ghost_normal.row(m).transpose());
+    std::vector<std::pair<size_t, size_t>> pairs;  // face pairs that are not nearly parallel
+    for (size_t a = 0; a < normals.size(); ++a)
+        for (size_t b = a + 1; b < normals.size(); ++b)
+            if (std::abs(normals[a].dot(normals[b])) <= 0.9) pairs.emplace_back(a, b);
+
+    struct Attempt {
+        double radius;
+        Mixed rule;
+        StencilRoute route;
+    };
+    std::vector<Attempt> attempts{{rc.full_radius, Mixed::usual, StencilRoute::lp}};
+    if (!pairs.empty()) {
+        attempts.push_back({rc.full_radius, Mixed::slack, StencilRoute::wedge});
+        attempts.push_back({rc.full_radius, Mixed::drop, StencilRoute::wedge});
+    }
+    for (double r = rc.full_radius * rc.options.grow_ratio; r <= rc.far_radius * (1.0 + 1e-12); r *= rc.options.grow_ratio) {
+        const double rr = std::min(r, rc.far_radius);
+        if (pairs.empty()) {
+            attempts.push_back({rr, Mixed::usual, StencilRoute::grown});
+        } else {
+            attempts.push_back({rr, Mixed::slack, StencilRoute::grown});
+            attempts.push_back({rr, Mixed::drop, StencilRoute::grown});
+        }
+    }
+    attempts.push_back({rc.far_radius, Mixed::trace, StencilRoute::first_order});
+
+    const Eigen::Vector3d lam = rc.conductivity.row(i).transpose();
+    const double scale = lam.mean();
+    std::vector<Vec9> phi;
+    std::vector<double> w0, w;
+    std::vector<int> sel;
+    double best_residual = std::numeric_limits<double>::infinity();
+    for (const Attempt& at : attempts) {
+        const bool full = at.radius == rc.full_radius;
+        const double hs = full ? ctx.h : at.radius / ctx.kernel.support_factor();
+        const double s = hs;
+        sel.clear();
+        phi.clear();
+        w0.clear();
+        for (int p : canonical) {
+            const Eigen::Vector3d& r = offset[static_cast<size_t>(p - begin)];
+            const double d = r.norm();
+            if (!(d < at.radius)) continue;
+            sel.push_back(far.indices[static_cast<size_t>(p)]);
+            phi.push_back(features(r, s));
+            w0.push_back(std::max(vol[sel.back()] * 2.0 * -ctx.kernel.derivative(d, hs) / d * s * s, 1e-300));
+        }
+        const size_t count = sel.size();
+        for (const Eigen::Vector3d& nrm : normals) {
+            Vec9 f = Vec9::Zero();
+            f.head<3>() = nrm;
+            phi.push_back(f);
+            w0.push_back(1.0);
+        }
+        Vec9 d;
+        d << rc.div_conductivity.row(i).transpose() * (s / scale), lam / scale, 0.0, 0.0, 0.0;
+        // The pairs whose mixed moment the stencil does not meet (the edge correction's gamma).
+        std::vector<std::pair<size_t, size_t>> relaxed;
+        std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> dropped;
+        Mat9 proj = Mat9::Identity();
+        int active = 9;
+        if (at.rule == Mixed::usual) {
+            for (const auto& [a, b] : pairs) {
+                bool convex = true;
+                for (size_t q = 0; q < count && convex; ++q) {
+                    const Eigen::Vector3d r = (x.row(sel[q]) - x.row(i)).transpose();
+                    convex = r.dot(normals[a]) <= 1e-6 * s && r.dot(normals[b]) <= 1e-6 * s;
+                }
+                if (convex) relaxed.emplace_back(a, b);
+            }
+        } else if (at.rule == Mixed::slack || at.rule == Mixed::drop) {
+            relaxed = pairs;
+        }
+        if (at.rule == Mixed::slack) {
+            // gamma_ab >= 0 as extra unknowns: M - Lambda = sum gamma_ab sym(n_a n_b^T).
+            for (const auto& [a, b] : relaxed) {
+                phi.push_back(-mixed_features(normals[a], normals[b]));
+                w0.push_back(1.0);
+            }
+        } else if (at.rule == Mixed::trace) {
+            proj.setZero();
+            proj.topLeftCorner<3, 3>().setIdentity();
+            proj.block<1, 3>(3, 3).setConstant(1.0);
+            active = 4;
+        } else {
+            for (const auto& [a, b] : relaxed) dropped.emplace_back(normals[a], normals[b]);
+            active = constraint_map(dropped, proj);
+        }
+        if (active < 9)
+            for (auto& f : phi) f = proj * f;
+        const Vec9 dp = active < 9 ? Vec9(proj * d) : d;
+        Solve result;
+        result.residual = std::numeric_limits<double>::infinity();
+        // The regular solve at 2h already ran Newton on the usual conditions.
+        if (!(full && at.rule == Mixed::usual)) result = newton(phi, w0, dp, active, rc.options, w);
+        bool finite = std::isfinite(result.residual);
+        for (double v : w) finite = finite && std::isfinite(v);
+        if (!finite) result.residual = std::numeric_limits<double>::infinity();
+        StencilRoute route = at.route;
+        if (!(result.residual <= 1e-9)) {
+            std::vector<double> v = nnls(phi, dp, active);
+            const double r = moment_residual(phi, v, dp, active);
+            if (r < result.residual) {
+                w.swap(v);
+                result.residual = r;
+                result.iterations = 0;
+            }
+        }
+        best_residual = std::min(best_residual, result.residual);
+        if (!(result.residual <= rc.options.accept)) continue;
+
+        out.residual[i] = result.residual;
+        out.iterations[i] = result.iterations;
+        out.support[i] = hs;
+        out.route[i] = static_cast<int>(route);
+        row.clear();
+        double top = 0.0;
+        for (size_t q = 0; q < count; ++q) top = std::max(top, w[q] * scale / (s * s));
+        for (size_t q = 0; q < count; ++q) {
+            const double v = w[q] * scale / (s * s);
+            if (v > 1e-14 * top) row.emplace_back(sel[q], v);
+        }
+        std::sort(row.begin(), row.end());
+        for (size_t g = 0; g < ghost_member.size(); ++g) out.beta[ghost_member[g]] = w[count + g] * scale / s;
+        // The edge correction for the relaxed pairs, as in the regular solve.
+        Eigen::Matrix3d e = -lam.asDiagonal().toDenseMatrix();
+        for (const auto& [j, v] : row) {
+            const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
+            e.noalias() += 0.5 * v * r * r.transpose();
+        }
+        const Points& raw = particles.member_normal();
+        for (const auto& [a, b] : relaxed) {
+            const int ma = ghost_member[a], mb = ghost_member[b];
+            const Eigen::Vector3d& na = normals[a];
+            const Eigen::Vector3d& nbv = normals[b];
+            if (std::abs(nbv.dot(raw.row(ma).transpose())) > 1e-9 || std::abs(na.dot(raw.row(mb).transpose())) > 1e-9) continue;
+            const Eigen::Matrix3d sym = 0.5 * (na * nbv.transpose() + nbv * na.transpose());
+            const double gamma = (e.cwiseProduct(sym)).sum() / sym.squaredNorm();
+            if (gamma > 0.0) mixed.push_back(MixedMoment{i, ma, mb, gamma});
+        }
+        return "";
+    }
+    // Not even a first-order stencil: say why, from the neighbours within far_radius.
+    const int k = far.count(i);
+    Eigen::MatrixXd r(std::max(k, 1), 3);
+    r.setZero();
+    for (int p = 0; p < k; ++p) r.row(p) = offset[static_cast<size_t>(p)].transpose();
+    const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::MatrixXd>(r).singularValues();
+    int rank = 0;
+    for (int a = 0; a < 3; ++a) rank += sv[a] > 1e-6 * std::max(sv[0], std::numeric_limits<double>::min());
+    std::ostringstream msg;
+    msg << describe_particle(particles, i) << " has no non-negative Laplacian stencil, not even a first-order one: ";
+    if (rank < 3)
+        msg << "its " << k << " neighbours within " << rc.far_radius << " (" << rc.options.grow_limit << " x 2h) "
+            << (rank == 0 ? "are none" : rank == 1 ? "lie on one line" : "lie in one plane")
+            << " (fewer than 3 non-coplanar neighbours)";
+    else
+        msg << "its " << k << " neighbours within " << rc.far_radius << " (" << rc.options.grow_limit << " x 2h) "
+            << "do not surround it and its " << normals.size() << " boundary membership(s) do not close the stencil "
+            << "(moment residual " << best_residual << "; is the particle outside the surface, or on a sliver thinner "
+            << "than the spacing?)";
+    msg << "; increase h or refine the cloud there";
+    return msg.str();
+}
+
 }  // namespace
 
 PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& conductivity,
@@ -332,7 +621,8 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
     out.iterations = Eigen::VectorXi::Zero(n);
     out.support = Eigen::VectorXd::Zero(n);
     std::vector<double> values(nb.indices.size(), 0.0);
-    std::vector<int> failed(static_cast<size_t>(resolve_thread_count(threads)), -1);
+    out.route = Eigen::VectorXi::Constant(n, -1);
+    std::vector<std::vector<int>> failed(static_cast<size_t>(resolve_thread_count(threads)));
     std::vector<std::vector<MixedMoment>> mixed(static_cast<size_t>(n));
 
     const double full_radius = ctx.kernel.support_factor() * ctx.h;
@@ -445,10 +735,11 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
                 out.residual[i] = finite ? result.residual : std::numeric_limits<double>::infinity();
                 out.iterations[i] = result.iterations;
                 if (!ok) {
-                    int& slot = failed[static_cast<size_t>(thread_index())];
-                    if (slot < 0 || i < slot) slot = i;
+                    // No stencil at 2h: the fallbacks below (rescue_particle) take it.
+                    failed[static_cast<size_t>(thread_index())].push_back(i);
                     break;
                 }
+                out.route[i] = static_cast<int>(last ? StencilRoute::full_2h : StencilRoute::compact);
                 out.support[i] = hs;
                 const size_t count = sel.size();
                 for (size_t q = 0; q < count; ++q) values[static_cast<size_t>(sel[q])] = w[q] * scale / (s * s);
@@ -480,16 +771,28 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
             }
         }
     }
-    int first = -1;
-    for (int f : failed)
-        if (f >= 0 && (first < 0 || f < first)) first = f;
-    if (first >= 0) {
-        std::ostringstream msg;
-        msg << describe_particle(particles, first) << " has no non-negative Laplacian stencil: its moment conditions are left "
-            << "with residual " << out.residual[first] << " after " << out.iterations[first] << " Newton steps on "
-            << nb.count(first) << " neighbours within 2h; increase h, or check that the particle is surrounded by "
-            << "neighbours or lies on a boundary patch";
-        throw std::invalid_argument(msg.str());
+    // The particles without a stencil at 2h, in increasing index, each rescued on its own (the same
+    // bits for any thread count and in the row-wise assembly, whose halo covers grow_limit x 2h).
+    std::vector<int> pending;
+    for (const auto& list : failed) pending.insert(pending.end(), list.begin(), list.end());
+    std::sort(pending.begin(), pending.end());
+    std::vector<int> slot_of(static_cast<size_t>(n), -1);
+    std::vector<std::vector<std::pair<int, double>>> rescued(pending.size());
+    if (!pending.empty()) {
+        const double far_radius = options.grow_limit * full_radius;
+        std::vector<char> query(static_cast<size_t>(n), 0);
+        for (size_t q = 0; q < pending.size(); ++q) {
+            query[static_cast<size_t>(pending[q])] = 1;
+            slot_of[static_cast<size_t>(pending[q])] = static_cast<int>(q);
+        }
+        const NeighbourList far = find_neighbours_of(x, query, far_radius, threads);
+        const RescueContext rc{ctx, far, conductivity, div_conductivity, ghost_normal, options, full_radius, far_radius};
+        std::vector<std::string> why(pending.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(resolve_thread_count(threads))
+        for (size_t q = 0; q < pending.size(); ++q)
+            why[q] = rescue_particle(rc, pending[q], out, rescued[q], mixed[static_cast<size_t>(pending[q])]);
+        for (size_t q = 0; q < pending.size(); ++q)
+            if (!why[q].empty()) throw std::invalid_argument(why[q]);
     }
     for (const auto& list : mixed) out.mixed.insert(out.mixed.end(), list.begin(), list.end());
     // Straight into CSR: weights driven to underflow (directions a wedge stencil must not use) are
@@ -503,9 +806,17 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
 #pragma omp parallel for schedule(static) num_threads(nt)
     for (int i = 0; i < n; ++i) {
         double top = 0.0;
+        int kept = 0;
+        if (slot_of[static_cast<size_t>(i)] >= 0) {
+            // A rescued row: its own list (sorted by column, already cut at 1e-14 of its largest).
+            top = 1.0;
+            kept = static_cast<int>(rescued[static_cast<size_t>(slot_of[static_cast<size_t>(i)])].size());
+            row_max[static_cast<size_t>(i)] = top;
+            outer[i + 1] = kept;
+            continue;
+        }
         for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p)
             top = std::max(top, values[static_cast<size_t>(p)]);
-        int kept = 0;
         for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p)
             kept += values[static_cast<size_t>(p)] > 1e-14 * top;
         row_max[static_cast<size_t>(i)] = top;
@@ -518,6 +829,14 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
 #pragma omp parallel for schedule(static) num_threads(nt)
     for (int i = 0; i < n; ++i) {
         int at = outer[i];
+        if (slot_of[static_cast<size_t>(i)] >= 0) {
+            for (const auto& [j, v] : rescued[static_cast<size_t>(slot_of[static_cast<size_t>(i)])]) {
+                inner[at] = j;
+                val[at] = v;
+                ++at;
+            }
+            continue;
+        }
         const double cut = 1e-14 * row_max[static_cast<size_t>(i)];
         for (int p = nb.offsets[static_cast<size_t>(i)]; p < nb.offsets[static_cast<size_t>(i) + 1]; ++p) {
             const double v = values[static_cast<size_t>(p)];
@@ -535,6 +854,25 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
 namespace sphheat {
 
 std::string to_string(Support s) { return s == Support::compact ? "compact" : "fixed"; }
+
+std::string to_string(StencilRoute r) {
+    switch (r) {
+        case StencilRoute::compact: return "compact";
+        case StencilRoute::full_2h: return "full_2h";
+        case StencilRoute::lp: return "lp";
+        case StencilRoute::wedge: return "wedge";
+        case StencilRoute::grown: return "grown";
+        case StencilRoute::first_order: return "first_order";
+    }
+    return "unknown";
+}
+
+std::vector<int> PositiveLaplacian::route_counts() const {
+    std::vector<int> c(static_cast<size_t>(stencil_route_count), 0);
+    for (Eigen::Index i = 0; i < route.size(); ++i)
+        if (route[i] >= 0 && route[i] < stencil_route_count) ++c[static_cast<size_t>(route[i])];
+    return c;
+}
 
 Support support_from_string(const std::string& name) {
     if (name == "compact") return Support::compact;

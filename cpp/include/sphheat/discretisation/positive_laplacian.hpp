@@ -53,9 +53,29 @@ struct PositiveLaplacian {
     /// N values: Newton iterations taken at each particle (in the solve that was kept).
     Eigen::VectorXi iterations;
     /// N values: the smoothing length of each particle's stencil (its support is 2 support_i),
-    /// the solver's h unless compact supports are on; 0 if skipped.
+    /// the solver's h unless compact supports are on or the support grew past 2h; 0 if skipped.
     Eigen::VectorXd support;
+    /// N values: the route each stencil took (a StencilRoute value), -1 if skipped.
+    Eigen::VectorXi route;
+    /// \returns how many particles took each route, indexed by StencilRoute value.
+    std::vector<int> route_counts() const;
 };
+
+/// How a particle's stencil was found. The first two are the regular solve; the others are the
+/// fallbacks tried, in this order, only where the regular solve at 2h finds no stencil.
+enum class StencilRoute : std::uint8_t {
+    compact = 0,      ///< maximum-entropy Newton on a support below 2h (compact supports)
+    full_2h = 1,      ///< maximum-entropy Newton on the full 2h
+    lp = 2,           ///< the same conditions at 2h, solved by non-negative least squares (a vertex of the feasible set)
+    wedge = 3,        ///< at 2h with the mixed moments of every edge/corner face pair relaxed (see the method page)
+    grown = 4,        ///< quadratic-exact on a support grown past 2h (at most grow_limit x 2h)
+    first_order = 5,  ///< last resort: first moments and the trace of the second moments only (first-order exact)
+};
+/// Number of StencilRoute values.
+constexpr int stencil_route_count = 6;
+
+/// \returns "compact", "full_2h", "lp", "wedge", "grown" or "first_order".
+std::string to_string(StencilRoute r);
 
 /// Settings of the per-particle Newton solve.
 struct PositiveLaplacianOptions {
@@ -71,6 +91,10 @@ struct PositiveLaplacianOptions {
     double first_radius = 1.2;  ///< in units of the nearest neighbour's distance: on a lattice only the 6 face neighbours
     double growth = 1.2;        ///< ratio of successive radii (> 1)
     int trial_iterations = 12;  ///< Newton cap below 2h (feasible ones converge in 3-9 steps, measured)
+    /// Fallback supports grow from 2h by grow_ratio per try up to grow_limit x 2h (neighbours found
+    /// for the failing particles only).
+    double grow_ratio = 1.25;
+    double grow_limit = 2.0;
 };
 
 /// How each particle's support is chosen (see PositiveLaplacianOptions::compact).
@@ -89,9 +113,10 @@ Support support_from_string(const std::string& name);
 /// \param skip N flags: 1 for particles that need no stencil (Dirichlet).
 /// \param ghost_normal M x 3: unit constraint direction n'_m of each membership that carries a
 /// ghost, a zero row for memberships that do not (those of skipped particles).
-/// \throws std::invalid_argument naming the particle, its position, neighbour count and residual
-/// when no non-negative stencil meets its moment conditions (too few neighbours, or all of them on
-/// one side without a boundary membership to close the stencil).
+/// Where the solve at 2h finds no stencil, the fallbacks of StencilRoute are tried in order.
+/// \throws std::invalid_argument naming the particle, its position, its neighbours within
+/// grow_limit x 2h and why, when not even a first-order non-negative stencil exists there (its
+/// neighbours are coplanar, or do not surround it and no boundary membership closes the stencil).
 PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& conductivity,
                                      const Points& div_conductivity, const std::vector<char>& skip,
                                      const Points& ghost_normal, int threads = 0,
