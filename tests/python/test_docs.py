@@ -326,6 +326,8 @@ file = "cube.stl"
 dx = 0.5
 feature_angle = 30.0
 scale = 1.0
+weld_tolerance = 1e-7
+bodies = "union"
 
 [[boundary]]
 patches = [{ near = [0.0, 0.0, 1.0] }, { normal = [0.0, 0.0, -1.0], tolerance = 10.0 }]

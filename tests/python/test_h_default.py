@@ -74,11 +74,13 @@ def test_compact_stencils_at_the_default_h_equal_those_of_1_5_on_the_lattice():
     np.testing.assert_array_equal(wa["support"], wb["support"])
 
 
-def test_a_cloud_too_irregular_for_2_dx_names_the_cap_and_the_default():
+def test_a_cloud_too_irregular_for_2_dx_takes_a_grown_support():
     """Jitter of 0.45 dx on a coarse cube (as test_positive_scheme's strong-jitter test, seed 5): at
     h = dx face particle 686 has no non-negative stencil within 2 dx (residual 0.50 after 200
-    Newton steps, measured); at h = 1.1 dx it has one (largest h_i 1.08 dx). The error says where
-    the cap comes from."""
+    Newton steps, measured before the fallbacks). Its stencil now comes from a support grown past
+    2h (route "grown", measured h_686 = 1.25 dx, the first growth step of 1.25), quadratic-exact
+    (residual 2.7e-16); the other 728 take the regular routes. At h = 1.1 dx no stencil needs a
+    fallback."""
     b = sh.Solver.box(**BOX, dx=0.25)
     p, patch, normal = b.boundary_membership
     x = b.positions.copy()
@@ -86,10 +88,11 @@ def test_a_cloud_too_irregular_for_2_dx_names_the_cap_and_the_default():
     step[np.abs(np.abs(x) - 1.0) < 1e-12] = 0.0
     s = sh.Solver(x + step, b.volumes, b.h, p, patch, normal, b.patch_names)
     s.set_convection("all", alpha=1.0, ambient=0.0)
-    with pytest.raises(ValueError, match=r"particle 686 .*no non-negative .*compact supports grow at most to 2h = 0\.5 "
-                                         r"at h = 0\.25; .*may need a larger h, e\.g\. h_over_dx = 1\.5; "
-                                         r"when h_over_dx is not given it is 1\.0 under compact supports\)"):
-        s.positive_stencils()
+    st = s.positive_stencils()
+    assert st["route_counts"] == {"compact": 713, "full_2h": 15, "lp": 0, "wedge": 0, "grown": 1, "first_order": 0}
+    assert st["route"][686] == 4  # grown
+    assert abs(st["support"][686] / 0.25 - 1.25) < 1e-12
+    assert st["residual"][686] < 1e-12
     t = sh.Solver(x + step, b.volumes, 1.1 * 0.25, p, patch, normal, b.patch_names)
     t.set_convection("all", alpha=1.0, ambient=0.0)
     # h_i <= 1.1 dx by construction; measured: the largest is 1.0848 dx (the same at h = 1.5 dx),

@@ -12,7 +12,7 @@ import scipy.sparse
 import typing
 from . import exact
 from . import shapes
-__all__: list[str] = ['FieldSeries', 'ParticleClass', 'STEFAN_BOLTZMANN', 'Solver', 'default_thread_count', 'error_measures', 'exact', 'find_neighbours', 'find_neighbours_brute_force', 'have_openmp', 'kernel_derivative', 'kernel_value', 'morton_order', 'shapes', 'surface_cloud', 'triad_bandwidth']
+__all__: list[str] = ['FieldSeries', 'ParticleClass', 'PatchSelector', 'STEFAN_BOLTZMANN', 'Solver', 'default_thread_count', 'error_measures', 'exact', 'find_neighbours', 'find_neighbours_brute_force', 'have_openmp', 'kernel_derivative', 'kernel_value', 'morton_order', 'near', 'normal', 'shapes', 'surface_cloud', 'surface_patches', 'triad_bandwidth']
 class ParticleClass:
     """
     How a particle's gradient is formed.
@@ -73,6 +73,32 @@ class ParticleClass:
     @property
     def value(self) -> int:
         ...
+class PatchSelector:
+    """
+    A patch chosen by place rather than by name: made by ``near`` or ``normal``.
+    
+    It is accepted wherever one patch name is (``set_temperature``, ``set_flux``,
+    ``set_convection``, ``set_radiation``, ``patch_particles``, ``patch_name``) and stands for the
+    one patch it picks on that solver's cloud. ``kind`` is ``"near"`` or ``"normal"``, ``value`` the
+    point or unit direction, ``tolerance`` degrees (``normal``).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def kind(self) -> str:
+        """
+        ``"near"`` or ``"normal"``.
+        """
+    @property
+    def tolerance(self) -> float:
+        """
+        Degrees (normal only).
+        """
+    @property
+    def value(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        The point (near) or the unit direction (normal), (3,).
+        """
 class FieldSeries:
     """
     A .pvd series being written by `Solver.write_series` (directory, every, files).
@@ -613,6 +639,25 @@ class Solver:
         ValueError
             for another class, a bad index, an interior particle, or the positive scheme (which has no type I / type II choice).
         """
+    def patch_name(self, selector: PatchSelector) -> str:
+        """
+        The name of the patch a selector picks on this cloud.
+        
+        Parameters
+        ----------
+        selector : PatchSelector
+            From ``near`` or ``normal``.
+        
+        Returns
+        -------
+        str
+        
+        Raises
+        ------
+        ValueError
+            When no patch or several match, listing them with their centroids and normals.
+        """
+    @typing.overload
     def patch_particles(self, name: str) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
         """
         The particles on a patch, ascending: the order of per-patch data.
@@ -638,6 +683,11 @@ class Solver:
         >>> s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.5)
         >>> s.patch_particles("x-").tolist()
         [0, 3, 6, 9, 12, 15, 18, 21, 24]
+        """
+    @typing.overload
+    def patch_particles(self, name: PatchSelector) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
+        """
+        The same, with ``patches`` a ``PatchSelector`` (``near`` or ``normal``): the one patch it picks.
         """
     def plain_gradient_operator(self) -> typing.Annotated[scipy.sparse.csr_matrix, numpy.float64]:
         """
@@ -717,6 +767,11 @@ class Solver:
         The same, with ``patches`` one patch name (a str) or ``"all"``.
         """
     @typing.overload
+    def set_convection(self, patches: PatchSelector, alpha: typing.Any, ambient: typing.Any) -> None:
+        """
+        The same, with ``patches`` a ``PatchSelector`` (``near`` or ``normal``): the one patch it picks.
+        """
+    @typing.overload
     def set_flux(self, patches: collections.abc.Sequence[str], q: typing.Any) -> None:
         """
         Imposes a flux (2nd kind) on patches: ``lambda dT/dn = q``, ``n`` the outward normal.
@@ -753,6 +808,11 @@ class Solver:
     def set_flux(self, patches: str, q: typing.Any) -> None:
         """
         The same, with ``patches`` one patch name (a str) or ``"all"``.
+        """
+    @typing.overload
+    def set_flux(self, patches: PatchSelector, q: typing.Any) -> None:
+        """
+        The same, with ``patches`` a ``PatchSelector`` (``near`` or ``normal``): the one patch it picks.
         """
     def set_material(self, rho: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], c: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], conductivity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
         """
@@ -826,6 +886,11 @@ class Solver:
         """
         The same, with ``patches`` one patch name (a str) or ``"all"``.
         """
+    @typing.overload
+    def set_radiation(self, patches: PatchSelector, emissivity: typing.SupportsFloat | typing.SupportsIndex, ambient: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        The same, with ``patches`` a ``PatchSelector`` (``near`` or ``normal``): the one patch it picks.
+        """
     def set_source(self, q: typing.Any) -> None:
         """
         Sets the volumetric heat source ``Q``.
@@ -886,6 +951,11 @@ class Solver:
     def set_temperature(self, patches: str, value: typing.Any) -> None:
         """
         The same, with ``patches`` one patch name (a str) or ``"all"``.
+        """
+    @typing.overload
+    def set_temperature(self, patches: PatchSelector, value: typing.Any) -> None:
+        """
+        The same, with ``patches`` a ``PatchSelector`` (``near`` or ``normal``): the one patch it picks.
         """
     def solve_steady(self, tol: typing.SupportsFloat | typing.SupportsIndex = 1e-12, reference: typing.SupportsFloat | typing.SupportsIndex | None = None, linear_solver: str = 'auto', max_iterations: typing.SupportsInt | typing.SupportsIndex = 5000, nonlinear_tol: typing.SupportsFloat | typing.SupportsIndex = 1e-09, max_nonlinear_iterations: typing.SupportsInt | typing.SupportsIndex = 100) -> dict:
         """
@@ -989,25 +1059,6 @@ class Solver:
         ValueError
             when the file cannot be written, or the areas cannot be found (a cloud that is not one connected body).
         """
-    @property
-    def boundary_areas(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        The area of each boundary membership in the scheme's heat balance.
-        
-        ``a_k = y_i beta_k / |Lambda_i n_k|`` (``y`` the conserved volumes, ``beta_k`` the ghost weight of
-        membership ``k`` of particle ``i``): a flux ``q`` on a patch brings in exactly ``sum_k q_k a_k``.
-        In the order of ``boundary_membership``.
-        
-        Returns
-        -------
-        numpy.ndarray, shape (M,)
-            m^2.
-        
-        Raises
-        ------
-        ValueError
-            As ``conserved_volumes``.
-        """
     def write_fields(self, path: str) -> None:
         """
         Write the current state to one ParaView .vtu file (VTK XML, points as vertex cells).
@@ -1065,6 +1116,25 @@ class Solver:
     def body_names(self) -> list[str]:
         """
         list of str: the names of the bodies, ``body1``, ``body2``, ... (one for a single solid).
+        """
+    @property
+    def boundary_areas(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The area of each boundary membership in the scheme's heat balance.
+        
+        ``a_k = y_i beta_k / |Lambda_i n_k|`` (``y`` the conserved volumes, ``beta_k`` the ghost weight of
+        membership ``k`` of particle ``i``): a flux ``q`` on a patch brings in exactly ``sum_k q_k a_k``.
+        In the order of ``boundary_membership``.
+        
+        Returns
+        -------
+        numpy.ndarray, shape (M,)
+            m^2.
+        
+        Raises
+        ------
+        ValueError
+            As ``conserved_volumes``.
         """
     @property
     def boundary_membership(self) -> tuple[list[int], list[int], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]]:
@@ -1388,6 +1458,65 @@ def morton_order(positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float
     >>> sh.morton_order(np.array([[1.0, 1, 0], [0, 0, 0], [1, 0, 0], [0, 1, 0]]), 1.0)
     [1, 2, 3, 0]
     """
+def near(point: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> PatchSelector:
+    """
+    Selects the patch whose surface is nearest a point.
+    
+    Parameters
+    ----------
+    point : (3,) array_like
+        In the cloud's coordinates (after ``scale`` for a surface).
+    
+    Returns
+    -------
+    PatchSelector
+        Picks the patch of the boundary particle nearest ``point``; where that particle lies on
+        several patches (an edge), the one whose tangent plane there is nearest the point.
+    
+    Raises
+    ------
+    ValueError
+        For a non-finite point. When used: for a point equally near several patches (on an edge),
+        listing them with their centroids.
+    
+    Examples
+    --------
+    >>> import sphheat_core as sh
+    >>> s = sh.Solver.box((0, 0, 0), (1, 1, 1), 0.25)
+    >>> s.set_flux(sh.near([0.5, 0.5, 1.0]), q=5.0)   # the face through (0.5, 0.5, 1)
+    >>> s.patch_name(sh.near([0.5, 0.5, 1.0]))
+    'z+'
+    """
+def normal(direction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], tolerance: typing.SupportsFloat | typing.SupportsIndex = 5.0) -> PatchSelector:
+    """
+    Selects the patch whose mean outward normal points along a direction.
+    
+    Parameters
+    ----------
+    direction : (3,) array_like
+        Any non-zero length; normalised.
+    tolerance : float
+        Degrees, in (0, 180): the largest angle between ``direction`` and the patch's mean normal
+        (the mean of its particles' normals).
+    
+    Returns
+    -------
+    PatchSelector
+    
+    Raises
+    ------
+    ValueError
+        For a zero direction or a tolerance outside (0, 180). When used: when no patch or several
+        patches match, listing them with their centroids and normals.
+    
+    Examples
+    --------
+    >>> import sphheat_core as sh
+    >>> s = sh.Solver.box((0, 0, 0), (1, 1, 1), 0.25)
+    >>> s.set_temperature(sh.normal([0, 0, -1]), 300.0)   # the one face looking down
+    >>> s.patch_name(sh.normal([0, 0.05, -1]))
+    'z-'
+    """
 def surface_cloud(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.5, threads: typing.SupportsInt | typing.SupportsIndex = 0, *, weld_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-07, bodies: str = 'union') -> dict:
     """
     Particle cloud of the solids bounded by a closed triangle surface.
@@ -1442,6 +1571,39 @@ def surface_cloud(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, fe
     UserWarning
         A shell wound the wrong way is flipped (outward for a solid, inward for a cavity); shells
         that intersect or touch are united (or kept apart), with the overlap volume.
+    """
+def surface_patches(path: str, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> list:
+    """
+    The patches of a closed triangle surface, found as ``surface_cloud`` finds them, without particles.
+    
+    The file is read, checked and oriented outward, and split at sharp edges; no cloud is made, so
+    this is quick and shows which names and places to give to ``set_flux`` and friends.
+    
+    Parameters
+    ----------
+    path : str
+        ``.stl``, ``.obj``, ``.ply`` or ``.off``, as ``surface_cloud`` reads.
+    feature_angle : float
+        Degrees, as in ``surface_cloud``: the same value gives the same patches.
+    scale : float
+        Multiplies the file's coordinates; areas and centroids are given after it.
+    
+    Returns
+    -------
+    list of dict
+        One per patch, in patch order: ``name`` (str), ``area`` (float, length^2), ``centroid``
+        ((3,) area-weighted), ``normal`` ((3,) unit area-weighted mean outward normal; zeros for a
+        closed patch such as a whole sphere), ``triangles`` (int).
+    
+    Raises
+    ------
+    ValueError
+        For a file or surface that ``surface_cloud`` refuses (naming the file).
+    
+    Warns
+    -----
+    UserWarning
+        When the surface was wound inward and is flipped.
     """
 def triad_bandwidth(n: typing.SupportsInt | typing.SupportsIndex = 16777216, repeats: typing.SupportsInt | typing.SupportsIndex = 10, threads: typing.SupportsInt | typing.SupportsIndex = 0) -> float:
     """
