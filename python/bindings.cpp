@@ -1,6 +1,7 @@
 // pybind11 binding of the sphheat library: the module sphheat_core._core. Thin by design: every
 // branch, loop and formula lives in C++; lambdas here only convert arrays and return values.
 
+#include <cmath>
 #include <memory>
 #include <optional>
 
@@ -633,8 +634,13 @@ PYBIND11_MODULE(_core, m) {
                  d["level_fixed"] = r.level_fixed;
                  d["drift_ratio"] = r.drift_ratio;
                  d["nonlinear_iterations"] = r.nonlinear_iterations;
-                 d["net_heat_input"] = r.net_heat_input;
-                 d["heat_balance"] = r.heat_balance;
+                 if (r.balance_unavailable.empty()) {
+                     if (!std::isnan(r.net_heat_input)) d["net_heat_input"] = r.net_heat_input;
+                     if (!std::isnan(r.heat_balance)) d["heat_balance"] = r.heat_balance;
+                 } else {
+                     const std::string w = "solve_steady: no net_heat_input or heat_balance in the report: " + r.balance_unavailable;
+                     if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1) != 0) throw py::error_already_set();
+                 }
                  return d;
              },
              py::arg("tol") = 1e-12, py::arg("reference") = py::none(), py::arg("linear_solver") = "auto",

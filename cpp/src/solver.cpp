@@ -788,7 +788,16 @@ SteadyReport Solver::solve_steady(const SteadyOptions& options) {
         if (!std::isfinite(t[i])) throw std::runtime_error("steady temperature of " + describe_particle(particles_, i) + " is not finite");
     temperature_ = std::move(t);
     temperature_changed();
-    if (options_.scheme == Scheme::positive) steady_balance(r);
+    if (options_.scheme == Scheme::positive) {
+        // The balance is a report: a cloud whose conserved volumes cannot be found still has its
+        // steady state, and says why the balance is missing.
+        try {
+            steady_balance(r);
+        } catch (const std::exception& e) {
+            r.net_heat_input = r.heat_balance = std::numeric_limits<double>::quiet_NaN();
+            r.balance_unavailable = e.what();
+        }
+    }
     return r;
 }
 

@@ -86,17 +86,18 @@ TEST(ConservedHeatCapacities, RefusesBadInputsByName) {
     EXPECT_THROW(sphheat::conserved_heat_capacities(rect, Eigen::VectorXd::Ones(2), o), std::invalid_argument);
 }
 
-TEST(ConservedHeatCapacities, NotOneConnectedBodyIsAClearError) {
+TEST(ConservedHeatCapacities, SeparateBodiesEachConserveAndOneWayExchangeIsAClearError) {
     sphheat::SteadyOptions o;
     o.linear_solver = "direct";
-    // Two separate pairs: K (row 0 pinned) is singular, the factorisation fails.
-    const auto two = from_dense({{-1.0, 1.0, 0.0, 0.0}, {1.0, -1.0, 0.0, 0.0}, {0.0, 0.0, -1.0, 1.0}, {0.0, 0.0, 1.0, -1.0}});
-    try {
-        sphheat::conserved_heat_capacities(two, Eigen::VectorXd::Ones(4), o);
-        ADD_FAILURE() << "no error";
-    } catch (const std::invalid_argument& e) {
-        EXPECT_NE(std::string(e.what()).find("not one connected body"), std::string::npos) << e.what();
-    }
+    // Two separate pairs (two bodies): each conserves its own heat, z per pair scaled to its own
+    // capacity. Pair (0, 1): -z_0 + 2 z_1 = 0 and z_0 + z_1 = 2, so z = (4/3, 2/3); pair (2, 3) is
+    // symmetric, z = (1, 1).
+    const auto two = from_dense({{-1.0, 1.0, 0.0, 0.0}, {2.0, -2.0, 0.0, 0.0}, {0.0, 0.0, -1.0, 1.0}, {0.0, 0.0, 1.0, -1.0}});
+    const Eigen::VectorXd z = sphheat::conserved_heat_capacities(two, Eigen::VectorXd::Ones(4), o);
+    EXPECT_NEAR(z[0], 4.0 / 3.0, 1e-14);
+    EXPECT_NEAR(z[1], 2.0 / 3.0, 1e-14);
+    EXPECT_NEAR(z[2], 1.0, 1e-14);
+    EXPECT_NEAR(z[3], 1.0, 1e-14);
     // One-way exchange: 0 gains from 1 but never gives back, so the graph is connected but not
     // strongly; column 0 of z^T A = 0 reads -z_0 = 0, so z is zero at particle 0: not positive.
     const auto one_way = from_dense({{-1.0, 1.0, 0.0}, {0.0, -1.0, 1.0}, {0.0, 1.0, -1.0}});

@@ -671,6 +671,20 @@ std::string rescue_particle(const RescueContext& rc, int i, PositiveLaplacian& o
         }
         best_residual = std::min(best_residual, result.residual);
         if (!(result.residual <= rc.options.accept)) continue;
+        if (at.rule == Mixed::trace) {
+            // The first-order conditions hold too for weights on neighbours in one plane only (a
+            // particle whose neighbours all lie on one side, without the boundary membership that
+            // would close its stencil): no diffusion across that plane. Such a stencil is refused:
+            // its second moments must conduct in every direction (M not singular: lambda_min(M) >=
+            // 1e-6 lambda_min(Lambda); an in-plane stencil has 0 there, up to round-off).
+            Eigen::Matrix3d mom = Eigen::Matrix3d::Zero();
+            for (size_t q = 0; q < count; ++q) {
+                const Eigen::Vector3d r = (x.row(sel[q]) - x.row(i)).transpose();
+                mom.noalias() += 0.5 * (w[q] * scale / (s * s)) * r * r.transpose();
+            }
+            const double low = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(mom, Eigen::EigenvaluesOnly).eigenvalues()[0];
+            if (!(low >= 1e-6 * lam.minCoeff())) continue;
+        }
 
         out.residual[i] = result.residual;
         out.iterations[i] = result.iterations;

@@ -107,15 +107,63 @@ Eigen::VectorXd conserved_heat_capacities(const SparseRowMatrix& a, const Eigen:
     if (!(std::isfinite(heat_capacity[o.pinned]) && heat_capacity[o.pinned] != 0.0))
         throw std::invalid_argument(w + "heat_capacity[" + std::to_string(o.pinned) + "] (the pinned particle's) is " +
                                     fmt(heat_capacity[o.pinned]) + "; it must be finite and non-zero");
+    // Bodies that share no stencil entry (several shells in one file) each conserve their own heat:
+    // z is found per connected component of the stencil graph, scaled to that component's heat
+    // capacity.
+    std::vector<int> parent(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) parent[static_cast<size_t>(i)] = i;
+    const auto root = [&](int i) {
+        while (parent[static_cast<size_t>(i)] != i) i = parent[static_cast<size_t>(i)] = parent[static_cast<size_t>(parent[static_cast<size_t>(i)])];
+        return i;
+    };
+    for (int i = 0; i < n; ++i)
+        for (SparseRowMatrix::InnerIterator it(a, i); it; ++it) {
+            const int ri = root(i), rj = root(static_cast<int>(it.col()));
+            if (ri != rj) parent[static_cast<size_t>(std::max(ri, rj))] = std::min(ri, rj);
+        }
+    std::vector<int> component(static_cast<size_t>(n)), first;  // first particle of each component
+    for (int i = 0; i < n; ++i) {
+        const int r = root(i);
+        if (r == i) first.push_back(i);
+        component[static_cast<size_t>(i)] = r;
+    }
     // "auto" solves K^T z with K's sparse LU (LinearSolver::solve_transposed): factorised here,
     // where a failure means the cloud is not one body.
-    LinearSolver solver(o.linear_solver == "auto" ? std::string("direct") : o.linear_solver, z_tol, o.max_iterations);
-    try {
-        solver.factorise(pin_row(a, o.pinned), "the conserved heat capacities");
-    } catch (const std::runtime_error& e) {
-        throw std::invalid_argument(std::string(e.what()) + ": " + not_connected);
+    const auto solve_one = [&](const SparseRowMatrix& sub, const Eigen::VectorXd& c, int pinned) {
+        LinearSolver solver(o.linear_solver == "auto" ? std::string("direct") : o.linear_solver, z_tol, o.max_iterations);
+        try {
+            solver.factorise(pin_row(sub, pinned), "the conserved heat capacities");
+        } catch (const std::runtime_error& e) {
+            throw std::invalid_argument(std::string(e.what()) + ": " + not_connected);
+        }
+        return null_vector(solver, sub, c, pinned);
+    };
+    if (first.size() == 1) return solve_one(a, heat_capacity, o.pinned);
+    Eigen::VectorXd z(n);
+    std::vector<int> local(static_cast<size_t>(n), -1);
+    for (int r : first) {
+        std::vector<int> ids;
+        for (int i = 0; i < n; ++i)
+            if (component[static_cast<size_t>(i)] == r) local[static_cast<size_t>(i)] = static_cast<int>(ids.size()), ids.push_back(i);
+        const int m = static_cast<int>(ids.size());
+        std::vector<Eigen::Triplet<double>> entries;
+        Eigen::VectorXd c(m);
+        for (int q = 0; q < m; ++q) {
+            c[q] = heat_capacity[ids[static_cast<size_t>(q)]];
+            for (SparseRowMatrix::InnerIterator it(a, ids[static_cast<size_t>(q)]); it; ++it)
+                entries.emplace_back(q, local[static_cast<size_t>(it.col())], it.value());
+        }
+        SparseRowMatrix sub(m, m);
+        sub.setFromTriplets(entries.begin(), entries.end());
+        // The pinned particle of the component: o.pinned where it lies in it, else its first.
+        const int pinned = component[static_cast<size_t>(o.pinned)] == r ? local[static_cast<size_t>(o.pinned)] : 0;
+        if (!(std::isfinite(c[pinned]) && c[pinned] != 0.0))
+            throw std::invalid_argument(w + "heat_capacity[" + std::to_string(ids[static_cast<size_t>(pinned)]) +
+                                        "] is " + fmt(c[pinned]) + "; it must be finite and non-zero");
+        const Eigen::VectorXd zc = solve_one(sub, c, pinned);
+        for (int q = 0; q < m; ++q) z[ids[static_cast<size_t>(q)]] = zc[q];
     }
-    return null_vector(solver, a, heat_capacity, o.pinned);
+    return z;
 }
 
 SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_capacity, const SteadyOptions& o,

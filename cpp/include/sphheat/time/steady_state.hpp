@@ -53,11 +53,17 @@ struct SteadyReport {
     /// (y the conserved volumes): the rate at which the conserved heat content changes, which
     /// equals net_heat_input to round-off; NaN otherwise.
     double heat_balance = std::numeric_limits<double>::quiet_NaN();
+    /// Positive scheme: why net_heat_input and heat_balance could not be given (the conserved
+    /// volumes were refused, e.g. a one-way stencil graph); empty when they were. The solution
+    /// itself does not depend on them.
+    std::string balance_unavailable;
 };
 
 /// The heat capacities that the scheme conserves when A 1 = 0 (every boundary a prescribed flux):
 /// the left null vector z of A (z^T A = 0; positive, and unique up to scale for a connected
-/// cloud), scaled so that sum z = sum heat_capacity (J/K, N values). Then d/dt z^T T = z^T b
+/// cloud), scaled so that sum z = sum heat_capacity (J/K, N values); for a cloud of several bodies
+/// that share no stencil entry, per body (its connected component), each scaled to its own heat
+/// capacity. Then d/dt z^T T = z^T b
 /// exactly: for a positive scheme z differs from heat_capacity, its stencils not being symmetric.
 /// Solved (transposed, K^T) with options.linear_solver to a relative residual of 1e-11 whatever options.tol,
 /// the equation of particle options.pinned replaced (as in the steady solve).
