@@ -1,11 +1,10 @@
 #!/usr/bin/env python3
 """Writes tests/corpus/known_failures.py: the (test, part, spacing) cases of tests/python/test_corpus.py that fail on
-a build, each with its cause, from that build's pytest run and the two corpus tables of run_corpus.py.
+a build, each with its cause, from that build's pytest run.
 
-Usage: python make_known_failures.py JUNIT.xml RAW.json WELDED.json [--out tests/corpus/known_failures.py]
-JUNIT.xml: ``pytest tests/python/test_corpus.py -m "slow or not slow" --junitxml=...`` with no known failures
-marked; RAW.json: ``run_corpus.py --json``; WELDED.json: ``run_corpus.py --welded --json`` (what follows the
-reading stage, on bit-exact welded copies).
+Usage: python make_known_failures.py JUNIT.xml [--out tests/corpus/known_failures.py]
+JUNIT.xml: ``SPHHEAT_CORPUS_DIR=DIR pytest tests/python/test_corpus.py -m "slow or not slow" --junitxml=...`` with
+KNOWN_FAILURES emptied (the corpus made by ``make_corpus.py --out DIR``).
 """
 import argparse
 import json
@@ -17,74 +16,59 @@ TESTS = {"test_cloud_builds_or_names_the_reason": "build", "test_patch_test_diri
          "test_patch_test_convection": "patch_R", "test_uniform_flux_heat_balance": "balance"}
 
 
-def classify(msg):
-    msg = re.sub(r"\S+\.(?:obj|stl|ply|off)(?::\d+)?: ", "", msg)  # the file's path is not the cause
-    rules = [(r"points into the solid", "issue 17: orientation check misfires ('the normal ... points into the solid')"),
-             (r"too thin", "issue 17: 'the part is too thin for dx'"),
-             (r"no non-negative Laplacian", "issue 18: 'no non-negative Laplacian stencil'"),
-             (r"gradient moment matrix", "issue 18: 'the gradient moment matrix ... is singular'"),
-             (r"sparse LU solve reached relative residual", "steady solve: 'sparse LU solve reached relative residual ... > tol 1e-10'"),
-             (r"one triangle only", "issue 17: near-duplicate vertices are not welded (read as open: 'edges are on one triangle only')"),
-             (r"unexpected 'binary' in an ASCII STL", "issue 17: a binary STL with trailing bytes is read as ASCII"),
-             (r"unknown surface format", "PLY and OFF are not read ('unknown surface format')"),
-             (r"more than two triangles", "'non-manifold'"), (r"opposite senses", "'inconsistent orientation'")]
+def classify(test, msg):
+    """The cause of one failure, from its message (file paths and particle numbers are not the cause)."""
+    msg = re.sub(r"\S+\.(?:obj|stl|ply|off)(?::\d+)?: ", "", msg)
+    rules = [(r"too thin", "issue 17: local refinement (dx_min) is not built: 'the part is too thin for dx'"),
+             (r"gradient moment matrix", "issue 17: local refinement is not built: a tapered tip leaves a particle with "
+                                         "too few neighbours ('the gradient moment matrix ... is singular')"),
+             (r"had to be scaled by", "issue 17: local refinement is not built: dx is too coarse for the part (boundary "
+                                      "volumes scaled)"),
+             (r"not an array of shape \(0,\)", "issue 17: touching shells leave a patch with no particles (per-particle "
+                                               "data of length 0 refused)"),
+             (r"conserved heat capacities", "issue 18: the conserved volumes cannot be found (fallback stencils leave the "
+                                            "stencil graph nearly one-way)"),
+             (r"no non-negative Laplacian", "issue 18: 'no non-negative Laplacian stencil'")]
     for rx, cause in rules:
         if re.search(rx, msg):
             return cause
-    return " ".join(msg.split())[:120]
-
-
-def welded_note(test, w):
-    if w is None:
-        return ""
-    if "error" in w and "n" not in w:
-        return "; a welded copy: " + classify(w["error"])
-    if test == "build":
-        return "; a welded copy builds" + (" (warns: " + classify("; ".join(w["warnings"])) + ")" if w.get("warnings") else "")
-    key = {"patch_D": "D", "patch_R": "R", "balance": "balance"}[test]
-    if key in w:
-        return (f"; a welded copy: {key} = {w[key]:.1e}" if key != "balance"
-                else f"; a welded copy: heat rise - q A t = {w[key]:+.1e} of q A t")
-    return "; a welded copy: " + classify(w.get(key + "_error", ""))
+    m = re.search(r"assert np\.float64\(([-+\d.e]+)\) <= 1e-08", msg)
+    if m and test == "patch_R":
+        return (f"issue 18: convection data are not exact at edges and corners where curved or slanted faces meet "
+                f"(measured {float(m.group(1)):.1e})")
+    if m and test == "patch_D":
+        return (f"steady solve: the direct solver's forward error grows as the part's units shrink (a part in mm; "
+                f"measured {float(m.group(1)):.1e})")
+    m = re.search(r"Obtained: ([-+\d.e]+)\s+Expected: ([-+\d.e]+) ± ", msg)
+    if m and test == "balance":
+        a, b = float(m.group(1)), float(m.group(2))
+        return f"issue 18: sum a_k is {100 * (a - b) / b:+.2f} % off the surface area (target 0.1 %)"
+    return " ".join(msg.split())[:160]
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("junit"); ap.add_argument("raw"); ap.add_argument("welded")
+    ap.add_argument("junit")
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "known_failures.py"))
     a = ap.parse_args(argv)
-    rows = lambda f: {(r["part"], r["dx"]): r for r in json.loads(Path(f).read_text())}
-    raw, welded = rows(a.raw), rows(a.welded)
     manifest = {p["name"]: p for p in json.loads((Path(__file__).resolve().parent / "manifest.json").read_text())["parts"]}
     out = {}
     for tc in ET.parse(a.junit).iter("testcase"):
-        m = re.match(r"test_ply_and_off_files_build\[(\w+)-(ply|off)\]", tc.get("name"))
         el = tc.find("failure") if tc.find("failure") is not None else tc.find("error")
-        if m and el is not None:
-            out[(f"build_{m.group(2)}", m.group(1), 0)] = "issue 17: " + classify(el.get("message", ""))
+        if el is None:
+            continue
+        m = re.match(r"test_ply_and_off_files_build\[(\w+)-(ply|off)\]", tc.get("name"))
+        if m:
+            out[(f"build_{m.group(2)}", m.group(1), 0)] = "issue 17: " + classify("build", el.get("message", "") + (el.text or ""))
             continue
         m = re.match(r"(\w+)\[(\w+)-dx([12])\]", tc.get("name"))
         if not m or m.group(1) not in TESTS:
             continue
-        el = tc.find("failure") if tc.find("failure") is not None else tc.find("error")
-        if el is None:
-            continue
         test, part, k = TESTS[m.group(1)], m.group(2), int(m.group(3)) - 1
-        dx = manifest[part]["dx"][k]
-        r, w = raw.get((part, dx)), welded.get((part, dx))
-        if manifest[part]["broken"] and manifest[part]["expect"][0] == "error":
-            cause = "issue 17: refused for another reason: " + classify(r.get("error", "") if r else el.get("message", ""))
-        elif r is not None and "error" in r and "n" not in r:
-            cause = classify(r["error"])
-            if test != "build":
-                cause = "the cloud does not build: " + cause
-            cause += welded_note(test, w)
-        else:
-            cause = classify(el.get("message", ""))
-        out[(test, part, k)] = cause
+        out[(test, part, k)] = classify(test, el.get("message", "") + "\n" + (el.text or ""))
     lines = ['"""Cases of tests/python/test_corpus.py that fail on main, with their cause (generated by',
-             'tests/corpus/make_known_failures.py from the baseline run; see /work/corpus/baseline.txt). They are marked',
-             'xfail(strict=True): remove an entry once its case passes."""', "", "KNOWN_FAILURES = {"]
+             'tests/corpus/make_known_failures.py from a whole-corpus run). They are marked xfail(strict=True):',
+             'remove an entry once its case passes."""', "", "KNOWN_FAILURES = {"]
     order = list(TESTS.values()) + ["build_ply", "build_off"]
     for key in sorted(out, key=lambda t: (list(manifest).index(t[1]), t[2], order.index(t[0]))):
         lines.append(f"    {key!r}: {out[key]!r},")

@@ -994,6 +994,10 @@ class Solver:
             (True when `reference` set the level), drift_ratio (all-flux problems: the drift left at the
             pinned particle over what the other rows' residuals can carry there: at most 1 when the input
             balances, above 10 a refusal; 0 for other problems) and nonlinear_iterations (0 without radiation).
+            Positive scheme: also net_heat_input (W: the boundary heat rates of every patch plus the
+            sources, weighted by ``conserved_volumes``) and heat_balance (W: the rate of change of the
+            conserved heat content at the answer, equal to net_heat_input to round-off); both left out,
+            with a UserWarning saying why, where the conserved volumes cannot be found.
         
         Raises
         ------
