@@ -572,7 +572,7 @@ PYBIND11_MODULE(_core, m) {
                          py::gil_scoped_acquire acquire;
                          const py::object go = after_step(k, t);
                          if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-                         return py::cast<bool>(go);
+                         return go.is_none() || py::cast<bool>(go);  // None (no return statement) goes on
                      };
                      if (adaptive) r = s.advance_adaptive(t_end, o, AdaptiveOptions{rtol, atol, dt_initial, dt_max}, hook);
                      else if (given) s.advance(t_end, step, o, hook);

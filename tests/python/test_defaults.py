@@ -108,6 +108,15 @@ def test_after_step_stops_the_run_and_sees_every_step():
     assert len(seen) == 3 + r["accepted"] and seen[-1] == (s.steps_taken, 0.5)
 
 
+def test_an_after_step_that_returns_nothing_does_not_stop_the_run():
+    """A callback without ``return`` gives None: the run goes on to t_end (it stopped after one step before)."""
+    s = cube("R", "positive", dx=0.25)
+    s.temperature = 1.0
+    seen = []
+    s.advance(t_end=0.2, after_step=lambda k, t: seen.append(t))
+    assert s.time == 0.2 and len(seen) == s.steps_taken > 1
+
+
 def test_an_exception_in_after_step_propagates():
     s = cube("R", "positive", dx=0.25)
 

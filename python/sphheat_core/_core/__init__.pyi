@@ -387,7 +387,8 @@ class Solver:
             otherwise), on the process's standard output.
         after_step : callable, optional
             Called as ``after_step(steps_taken, time)`` after every (accepted) step, with the GIL held;
-            a false return stops the run there (the state is that of the completed step). An exception
+            a false return (``False``, ``0``; not ``None``, which a function without ``return`` gives)
+            stops the run there (the state is that of the completed step). An exception
             it raises stops the run and propagates.
         nonlinear_tol : float
             For 'theta' with radiation: each step iterates the linearisation about its latest iterate
