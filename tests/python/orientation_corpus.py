@@ -1,6 +1,6 @@
 """Orientation stage on a folder of surface parts (issue 17): how many pass before and after.
 
-Usage: .venv/bin/python tests/python/orientation_corpus.py [CORPUS]   (default /work/corpus)
+Usage: python tests/python/orientation_corpus.py CORPUS   (a directory made by tests/corpus/make_corpus.py --out CORPUS)
 
 Each part of the corpus manifest that is not deliberately broken runs at its two spacings (dx1,
 dx2: about 4,500 and 18,000 particles) with h = dx (the default), from its binary STL with
@@ -13,6 +13,7 @@ near-duplicate vertices welded here. For each it reports:
 A file refused before the cloud exists (reading, thin walls) is listed as "cloud refused".
 """
 
+import os
 import sys
 from pathlib import Path
 
@@ -80,7 +81,7 @@ def main():
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples"))
     args = sys.argv[1:]
-    root = Path(args[0]) if args else Path("/work/corpus")
+    root = Path(args[0]) if args else Path(os.environ.get("SPHHEAT_CORPUS_DIR", "corpus"))
     parts = json.loads((root / "manifest.json").read_text())["parts"]
     tmp = Path(tempfile.mkdtemp())
     tally = {"old": 0, "gen": 0, "user": 0, "runs": 0, "refused": 0}

@@ -1,10 +1,10 @@
-"""Runs every part of the shared corpus (CORPUS, default /work/corpus) at both of its spacings with
+"""Runs every part of the shared corpus (CORPUS, default $SPHHEAT_CORPUS_DIR or ./corpus) at both of its spacings with
 surface_cloud (or, with --solver, Solver.from_surface) and the defaults, and counts the results that
 match the manifest's expectation. Run: python tests/python/surface_corpus_run.py [--solver] [CORPUS]"""
-import json, re, sys, time, warnings
+import json, os, re, sys, time, warnings
 import sphheat_core as sh
 solver = "--solver" in sys.argv
-root = next((a for a in sys.argv[1:] if not a.startswith("--")), "/work/corpus")
+root = next((a for a in sys.argv[1:] if not a.startswith("--")), os.environ.get("SPHHEAT_CORPUS_DIR", "corpus"))
 m = json.load(open(root + "/manifest.json"))
 ok = total = 0
 for p in m["parts"]:
