@@ -6,7 +6,7 @@ CAD exporters write it: binary STL (float32), ASCII STL and OBJ, with unwelded o
 differ by a relative noise of 1e-16 to 1e-9 of the bounding box (never bit-equal), and -0.0 where a coordinate
 is zero. The broken files each carry the reason they must be refused for (or the warning they must build with).
 
-Usage: python make_corpus.py [--out /work/corpus] [--only NAME ...] [--manifest tests/corpus/manifest.json]
+Usage: python make_corpus.py [--out DIR]   (default ./corpus) [--only NAME ...] [--manifest tests/corpus/manifest.json]
 Writes the part files, manifest.json and README.md into --out. Deterministic: the same files on every run.
 Each manifest entry gives the part's name, kernel, features, unit and the scale to read it with, its files, the
 primary file the tests use, two spacings dx (in metres, after scale) aimed at about 3,500 and 13,000 particles
@@ -946,7 +946,7 @@ def write_readme(out, rows):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", default="/work/corpus")
+    ap.add_argument("--out", default="corpus")
     ap.add_argument("--only", nargs="*")
     ap.add_argument("--manifest", help="also write the manifest JSON here (tests/corpus/manifest.json)")
     a = ap.parse_args(argv)

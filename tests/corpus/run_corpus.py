@@ -3,7 +3,7 @@
 every patch; R: convection with the per-particle ambient that makes T exact), the uniform-flux heat-balance
 error, the build time, and the error if the cloud does not build.
 
-Usage: python tests/corpus/run_corpus.py [--corpus /work/corpus] [--parts NAME ...] [--subset] [--spacings 1 2]
+Usage: python tests/corpus/run_corpus.py [--corpus DIR]   (default ./corpus) [--parts NAME ...] [--subset] [--spacings 1 2]
                                          [--welded] [--out table.md] [--json rows.json]
 --welded runs on bit-exact welded copies of the files instead (corners merged within 1e-7 of the bounding-box
 diagonal by tests/corpus/meshcheck.py, written as OBJ with full-precision doubles): it shows what comes after the
@@ -115,7 +115,7 @@ def table(rows):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--corpus", default="/work/corpus")
+    ap.add_argument("--corpus", default="corpus")
     ap.add_argument("--parts", nargs="*")
     ap.add_argument("--subset", action="store_true", help="the CI subset of tests/python/test_corpus.py")
     ap.add_argument("--spacings", nargs="*", type=int, default=[1, 2])
