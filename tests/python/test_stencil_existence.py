@@ -71,3 +71,60 @@ def stencils(path, dx, scale, **kw):
     s = sh.Solver.from_surface(path, dx, scale=scale, **kw)
     s.set_material(rho=1.0, c=1.0, conductivity=1.0)
     return s, s.positive_stencils()
+
+
+def harmonic_quadratic(X):
+    """The issues' patch-test field, in coordinates centred on the cloud and scaled by its half-extent."""
+    c = X.mean(axis=0)
+    L = np.ptp(X, axis=0).max() / 2
+    x, y, z = ((X - c) / L).T
+    return x * x + 2 * y * y - 3 * z * z + x * y + 0.5 * y * z + x + 2.0
+
+
+# Measured at the merge of the fallbacks (particles, fallback stencils lp + wedge + grown + first_order):
+# hex_nut 1608 / 1, 4748 / 2, 10490 / 2; octant_cube 1206 / 0, 3032 / 0; rod 4849 / 8, 13257 / 9. No
+# first-order stencil anywhere; largest moment residual 7.9e-7 (the nut at 0.75 mm); Dirichlet patch test
+# 1.4e-12 at worst. Bounds: fallbacks at most 1.5x the measured count plus 2 (a change of route is not an
+# error, an explosion of them is); the patch test to the issue's 1e-8.
+CASES = [("hex_nut", 1.5e-3, 1), ("hex_nut", 1.0e-3, 2), ("hex_nut", 0.75e-3, 2), ("octant_cube", 0.1, 0),
+         ("octant_cube", 0.07, 0), ("rod", 1.0e-3, 8), ("rod", 0.7e-3, 9)]
+
+
+@pytest.mark.parametrize("name,dx,fallbacks", CASES)
+def test_every_particle_gets_a_non_negative_quadratic_exact_stencil(stl, name, dx, fallbacks):
+    """The nut at dx = 1.5, 1.0 and 0.75 mm, the cube without an octant and the rod were refused with 'no
+    non-negative Laplacian stencil' before the fallbacks (issue 18); now each builds with the defaults."""
+    import scipy.sparse as sp
+
+    s, st = stencils(stl[name], dx, PARTS[name][1])
+    w = sp.csr_matrix(st["weights"])
+    assert w.data.min() >= 0.0 and np.asarray(st["beta"]).min() >= 0.0
+    assert np.asarray(st["residual"]).max() <= 1e-6
+    rc = st["route_counts"]
+    assert rc["first_order"] == 0
+    assert rc["lp"] + rc["wedge"] + rc["grown"] <= 1.5 * fallbacks + 2, rc
+    assert (np.asarray(st["route"]) >= 0).all()  # every particle has a route (no Dirichlet patch here)
+    T = harmonic_quadratic(np.asarray(s.positions))
+    for p in s.patch_names:
+        s.set_temperature(p, T[np.asarray(s.patch_particles(p))])
+    s.temperature = np.zeros(s.n_particles)
+    s.solve_steady()
+    assert np.abs(np.asarray(s.temperature) - T).max() / np.abs(T).max() <= 1e-8
+
+
+def test_the_operator_keeps_its_sign_structure_and_no_eigenvalue_grows(stl):
+    """Convection with per-particle alpha (0.5-2 x 1e3 W/m^2K) on every patch of the nut at 1.5 mm: the
+    rate matrix has non-negative off-diagonal entries and row sums <= 0 (to round-off of its diagonal),
+    so by Gershgorin no eigenvalue has a positive real part; the dense spectrum confirms it."""
+    import scipy.sparse as sp
+
+    s, _ = stencils(stl["hex_nut"], 1.5e-3, 1e-3)
+    rng = np.random.default_rng(1)
+    for p in s.patch_names:
+        s.set_convection(p, alpha=rng.uniform(0.5, 2.0, len(s.patch_particles(p))) * 1e3, ambient=0.0)
+    a = sp.csr_matrix(s.semi_discrete_operator()[0])
+    d = np.abs(a.diagonal()).max()
+    assert (a - sp.diags(a.diagonal())).min() >= 0.0
+    assert np.asarray(a.sum(axis=1)).max() <= 1e-12 * d
+    ev = np.linalg.eigvals(a.toarray())
+    assert ev.real.max() <= 1e-12 * d
