@@ -73,7 +73,7 @@ target_compile_definitions(sphheat PUBLIC SPHHEAT_VERSION="${PROJECT_VERSION}")
 # Case files and output writers: the executable's library (the Python module does not need it).
 if(SPHHEAT_BUILD_APP)
   find_package(tomlplusplus 3 REQUIRED)
-  add_library(sphheat_run STATIC src/io/case_file.cpp src/io/run.cpp)
+  add_library(sphheat_run STATIC src/io/case_file.cpp src/io/run.cpp src/io/boundary_table.cpp)
   target_link_libraries(sphheat_run PUBLIC sphheat::sphheat PRIVATE tomlplusplus::tomlplusplus)
   target_compile_options(sphheat_run PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wno-unknown-pragmas>)
   add_executable(sphheat_app app/main.cpp)

@@ -18,6 +18,7 @@
 #include "sphheat/verification/error_measures.hpp"
 #include "sphheat/verification/exact.hpp"
 #include "sphheat/io/atomic.hpp"
+#include "sphheat/io/boundary_table.hpp"
 #include "sphheat/io/file_queue.hpp"
 #include "sphheat/io/vtk.hpp"
 #include "sphheat/parallel.hpp"
@@ -530,6 +531,10 @@ int run_case(const CaseFile& case_file, const RunOptions& opt) {
     Solver s = build_solver(cf, opt.threads);
     const std::vector<Probe> probes = build_probes(cf, s);
     s.set_up();  // builds the operators now, so they count as set-up
+    // Per-patch heat rates and areas (boundaries.csv) and the run's heat balance (run.json); the
+    // conserved volumes they need are solved here, as set-up.
+    const BoundaryTable boundary_table(s);
+    HeatBalance balance(boundary_table, cf.source, cf.integrator.name, cf.integrator.theta);
     // time.dt omitted with euler or rk2: the provable step (Solver::explicit_dt), one for the run
     // when the operator is constant, else re-evaluated as it changes (Solver::advance_auto).
     const bool varying_steps = cf.dt_default && !cf.adaptive && !cf.steady && s.limits_vary();
@@ -548,7 +553,7 @@ int run_case(const CaseFile& case_file, const RunOptions& opt) {
     for (auto c : s.classification().cls) cls.push_back(static_cast<std::uint8_t>(c));
 
     std::vector<std::pair<double, std::string>> series;
-    std::string probes_csv, errors_csv;
+    std::string probes_csv, errors_csv, boundaries_csv = boundary_table.header();
     long rejected_before = 0;    // adaptive steps rejected before the step resumed from
     double resume_next_dt = 0.0; // and the dt the controller was to try next (0: its default)
     {
@@ -598,6 +603,9 @@ int run_case(const CaseFile& case_file, const RunOptions& opt) {
             errors_csv += fmt(t) + "," + fmt(e.re1) + "," + fmt(e.re2) + "," + std::to_string(e.re2_at) + "\n";
             files.write((out / "errors.csv").string(), errors_csv);
         }
+        // At the same outputs as the fields (step 0, output.every, output.times, the last step).
+        boundaries_csv += boundary_table.rows(s, t);
+        files.write((out / "boundaries.csv").string(), boundaries_csv);
         if (!cf.fields) return;
         // The job owns copies of the fields; the writer thread encodes the document.
         struct Fields {
@@ -645,7 +653,7 @@ int run_case(const CaseFile& case_file, const RunOptions& opt) {
           << ", \"last_dt\": " << fmt(a.last_dt) << ", \"next_dt\": " << fmt(a.next_dt) << "}";
         return j.str();
     };
-    auto write_run_json = [&](const std::string& status, double stepping_s) {
+    auto write_run_json = [&](const std::string& status, double stepping_s, const std::string& heat_balance) {
         int count[4] = {0, 0, 0, 0};
         for (auto c : s.classification().cls) ++count[static_cast<int>(c)];
         std::ostringstream j;
@@ -665,7 +673,8 @@ int run_case(const CaseFile& case_file, const RunOptions& opt) {
           << (within_gershgorin(cf, s) ? std::string() : ",\n  \"stable_dt\": " + fmt(s.stable_dt())) << ",\n  \"t_end\": " << fmt(cf.t_end) << ",\n  \"time\": " << fmt(s.time())
           << ",\n  \"integrator\": " << integrator_json(cf, s.integrator_stats())
           << ",\n  \"steps\": " << s.steps_taken() << ",\n  \"wall_time_s\": {\"setup\": " << fmt(setup_s, 6)
-          << ", \"stepping\": " << fmt(stepping_s, 6) << "}\n}\n";
+          << ", \"stepping\": " << fmt(stepping_s, 6) << "}"
+          << ",\n  \"heat_balance\": " << heat_balance << "\n}\n";
         write_file_atomically((out / "run.json").string(), j.str());
     };
 
@@ -677,7 +686,7 @@ int run_case(const CaseFile& case_file, const RunOptions& opt) {
         record_probes(s.time());
         files.write((out / "probes.csv").string(), probes_csv);
         files.drain();
-        write_run_json("steady", solve_s);
+        write_run_json("steady", solve_s, HeatBalance::steady_json(boundary_table, s, rep, cf.source));
         if (!opt.quiet) {
             std::printf("steady state: %d iterations, relative residual %.3g, max |A T + b| = %.3g K/s; set-up %.2f s, "
                         "solve %.2f s; outputs in %s\n",
@@ -732,6 +741,9 @@ int run_case(const CaseFile& case_file, const RunOptions& opt) {
                 throw std::invalid_argument(probes_path + ": the row of step " + std::to_string(rp.step) + " has t = " +
                                             last.substr(0, last.find(',')) + ", the field file " + file + " t = " + fmt(rp.time));
             if (has_exact(cf)) errors_csv = keep_csv_rows_until(read_text((out / "errors.csv").string()), rp.time);
+            // A run begun before boundaries.csv existed goes on with its rows from here.
+            if (std::filesystem::exists(out / "boundaries.csv"))
+                boundaries_csv = keep_csv_rows_until(read_text((out / "boundaries.csv").string()), rp.time);
             series = read_pvd_until(read_text((out / "series.pvd").string()), rp.time);
             if (cf.adaptive) {
                 if (!rp.has_adaptive_state)
@@ -754,6 +766,7 @@ int run_case(const CaseFile& case_file, const RunOptions& opt) {
             if (step > s.steps_taken()) std::filesystem::remove(file);
         write_file_atomically((out / "probes.csv").string(), probes_csv);
         if (has_exact(cf)) write_file_atomically((out / "errors.csv").string(), errors_csv);
+        write_file_atomically((out / "boundaries.csv").string(), boundaries_csv);
         if (cf.fields) write_file_atomically((out / "series.pvd").string(), pvd_document(series));
         // As the step loop below consumes output times, to the step resumed from.
         while (next_time < times.size() && times[next_time] <= s.time() + time_slack) ++next_time;
@@ -765,12 +778,14 @@ int run_case(const CaseFile& case_file, const RunOptions& opt) {
         files.write((out / "probes.csv").string(), probes_csv);
     }
 
+    balance.start(s);  // from the state the steps start at (resumed or not)
     const long total = open_ended ? 0 : static_cast<long>(std::ceil((cf.t_end - origin) / cf.dt - 1e-9));
     Progress progress(opt.quiet, total, s.steps_taken());
     int stopped_by = 0;
     double t_last = s.time();
     auto after_step = [&](long step, double t) {
         files.check();  // a failed output (a full disk) stops the run at the next step
+        balance.after_step(s);
         bool due = (cf.every > 0 && step % cf.every == 0) || (open_ended ? t >= cf.t_end : step == total);
         while (next_time < times.size() && times[next_time] <= t + time_slack) {
             due = true;
@@ -818,7 +833,7 @@ int run_case(const CaseFile& case_file, const RunOptions& opt) {
         }
     }
     const double stepping_s = std::chrono::duration<double>(clock::now() - t_step).count();
-    write_run_json(done ? "completed" : "interrupted", stepping_s);
+    write_run_json(done ? "completed" : "interrupted", stepping_s, balance.json(s));
     if (!done) {
         if (!opt.quiet) std::printf("\nstopped by signal %d after step %ld (t = %g); outputs are complete up to there\n", stopped_by,
                                     s.steps_taken(), s.time());

@@ -1,0 +1,236 @@
+"""`sphheat run` writes boundaries.csv (per output time and patch: the heat rate into the body, the
+patch's area in the scheme's balance, its particles' min / mean / max temperature) and the run's
+heat balance into run.json (issue 19, "heat rates a user can read").
+
+Truths: a uniform flux q brings in exactly q a through a patch of scheme area a, and the lattice's
+trapezoidal volumes make the areas the true faces (tests/python/test_heat_rates.py); the identity
+y^T L = 0 (y the conserved volumes) makes the balance of forward Euler and theta steps close to
+round-off; a linear steady slab is reproduced exactly, so its rates are the exact ones; the patch
+temperatures are those of the field files, read back with meshio.
+"""
+
+import io
+import json
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import meshio
+import numpy as np
+import pytest
+
+import sphheat_core as sh
+
+SPHHEAT = shutil.which("sphheat")
+pytestmark = pytest.mark.skipif(SPHHEAT is None, reason="the sphheat executable is not on PATH (pip install .)")
+
+PATCHES = ["x-", "x+", "y-", "y+", "z-", "z+"]
+
+BOX = """\
+[geometry]
+type = "box"
+lower = [0.0, 0.0, 0.0]
+upper = [1.0, 1.0, 1.0]
+dx = 0.2
+volumes = "trapezoid"
+
+[method]
+scheme = "{scheme}"
+
+[material]
+rho = 2.0
+c = 3.0
+conductivity = 1.5
+
+[initial]
+temperature = 10.0
+
+{boundaries}
+
+{time}
+
+[output]
+every = 5
+"""
+
+UNIFORM_FLUX = """\
+[[boundary]]
+patches = "all"
+kind = "flux"
+q = 3.0
+"""
+
+# Heated through x-, cooled through the others: the temperatures differ across every patch.
+MIXED = """\
+[[boundary]]
+patches = "all"
+kind = "convection"
+alpha = 2.0
+ambient = 0.0
+
+[[boundary]]
+patches = ["x-"]
+kind = "flux"
+q = 50.0
+"""
+
+
+def run_case(tmp_path, text, name="case"):
+    case = tmp_path / f"{name}.toml"
+    case.write_text(text)
+    out = tmp_path / name
+    r = subprocess.run([SPHHEAT, "run", str(case), "--out", str(out), "--quiet"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    return out, json.loads((out / "run.json").read_text())
+
+
+def read_boundaries(out):
+    """The rows of boundaries.csv as a structured array (patch names as strings)."""
+    lines = [ln for ln in (out / "boundaries.csv").read_text().splitlines() if not ln.startswith("#")]
+    return np.genfromtxt(io.StringIO("\n".join(lines)), delimiter=",", names=True, dtype=None, encoding="utf-8")
+
+
+def box_case(boundaries, time, scheme="positive"):
+    return BOX.format(scheme=scheme, boundaries=boundaries, time=time)
+
+
+def test_uniform_flux_rates_are_q_times_the_areas_and_the_balance_closes(tmp_path):
+    """q = 3 W/m^2 into every face of the unit box (trapezoidal volumes): each row's rate is q times
+    its area, the areas are the faces (1 m^2 each, 6 m^2 in all), and over the run the heat brought
+    in (18 W for 0.1 s) equals the change of the conserved heat content. Measured: rate against
+    q area 0 relative (the same sum), areas 1 - 2e-16, the balance's difference 2.2e-16 of the input
+    with forward Euler; bounds 1e-12 and 1e-10 as the issue asks."""
+    out, meta = run_case(tmp_path, box_case(UNIFORM_FLUX, "[time]\nt_end = 0.1\ndt = 0.005\n"))
+    b = read_boundaries(out)
+    assert b.dtype.names == ("t", "patch", "heat_rate_W", "area_m2", "T_min", "T_mean", "T_max")
+    # Step 0, every 5 steps, the last (step 20): five output times, one row per patch each.
+    np.testing.assert_allclose(np.unique(b["t"]), [0.0, 0.025, 0.05, 0.075, 0.1], rtol=1e-12)
+    assert len(b) == 5 * 6 and list(b["patch"][:6]) == PATCHES
+    np.testing.assert_allclose(b["heat_rate_W"], 3.0 * b["area_m2"], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(b["area_m2"], 1.0, rtol=1e-12)
+    for t in np.unique(b["t"]):
+        assert abs(b["area_m2"][b["t"] == t].sum() - 6.0) < 1e-12 * 6.0
+    hb = meta["heat_balance"]
+    assert hb["available"] and hb["weights"] == "conserved_volumes"
+    assert hb["t_start"] == 0.0 and hb["t_end"] == pytest.approx(0.1, rel=1e-12) and hb["steps"] == 20
+    assert abs(hb["heat_in_J"] - 18.0 * 0.1) < 1e-10 * 1.8
+    assert abs(hb["conserved_heat_change_J"] - hb["heat_in_J"]) < 1e-10 * hb["heat_in_J"]
+    assert hb["difference_J"] == pytest.approx(hb["heat_in_J"] - hb["conserved_heat_change_J"], abs=1e-15)
+    assert hb["at_end"]["sources_W"] == 0.0
+    assert abs(hb["at_end"]["boundaries_W"] - 18.0) < 1e-12 * 18.0
+    c = hb["conserved_heat_content_J"]
+    assert c["end"] - c["start"] == pytest.approx(hb["conserved_heat_change_J"], rel=1e-15)
+
+
+@pytest.mark.parametrize("time, bound", [
+    # Forward Euler's own rule (left point) and the theta method's (its weighted ends): round-off.
+    # Measured relative differences 1.3e-15 (euler) and 3.0e-14 (theta, direct solves); bounds
+    # about 30x above, still round-off. rk2 takes the trapezoidal rule, second order only: measured
+    # 1.2e-4 relative at dt = 0.005, bound 1.5x.
+    ("[time]\nt_end = 0.1\ndt = 0.005\n", 5e-14),
+    ('[time]\nt_end = 0.1\ndt = 0.01\nintegrator = "theta"\ntheta = 0.5\nlinear_solver = "direct"\n', 1e-12),
+    ('[time]\nt_end = 0.1\ndt = 0.005\nintegrator = "rk2"\n', 1.5 * 1.2e-4),
+], ids=["euler", "theta", "rk2"])
+def test_balance_of_a_convection_run(tmp_path, time, bound):
+    """Heat in through x- against the heat lost by convection through the others: the net input
+    over the run against the change of the conserved heat content, with the integrator's rule
+    stated in run.json."""
+    out, meta = run_case(tmp_path, box_case(MIXED, time))
+    hb = meta["heat_balance"]
+    assert hb["available"]
+    print(f"{hb['quadrature']}: heat in {hb['heat_in_J']:.6g} J, difference {hb['difference_J'] / hb['heat_in_J']:.2e} relative")
+    assert abs(hb["difference_J"]) < bound * abs(hb["heat_in_J"])
+    # The rates in run.json at the end are the last rows' sum.
+    b = read_boundaries(out)
+    last = b[b["t"] == b["t"].max()]
+    assert abs(last["heat_rate_W"].sum() - hb["at_end"]["boundaries_W"]) < 1e-12 * np.abs(last["heat_rate_W"]).sum()
+
+
+def test_patch_temperatures_are_those_of_the_field_files(tmp_path):
+    """T_min, T_mean, T_max of each row against the field file of the same step read with meshio
+    and the patches' particles from the Python Solver on the same box: min and max equal
+    bit for bit, the mean to 1e-14 relative (another summation order; measured 1e-16)."""
+    out, _ = run_case(tmp_path, box_case(MIXED, "[time]\nt_end = 0.1\ndt = 0.005\n"))
+    s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.2, volumes="trapezoid")
+    particle, patch, _ = (np.asarray(a) for a in s.boundary_membership)
+    members = {name: particle[patch == k] for k, name in enumerate(s.patch_names)}
+    b = read_boundaries(out)
+    pvd = (out / "series.pvd").read_text()
+    series = [(float(t), f) for t, f in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', pvd)]
+    assert len(series) == 5
+    for t, f in series:
+        temp = meshio.read(out / f).point_data["T"]
+        rows = b[b["t"] == t]
+        assert list(rows["patch"]) == PATCHES
+        for row in rows:
+            tp = temp[members[row["patch"]]]
+            assert row["T_min"] == tp.min() and row["T_max"] == tp.max()
+            assert abs(row["T_mean"] - tp.mean()) < 1e-14 * abs(tp.mean())
+    # The temperatures do differ across the patches (the check is not of a uniform field).
+    final = b[b["t"] == 0.1]
+    assert (final["T_max"] - final["T_min"]).min() > 0.1
+
+
+@pytest.mark.parametrize("fixed", [False, True], ids=["flux", "temperature"])
+def test_steady_slab_rates_add_to_zero(tmp_path, fixed):
+    """Steady slab: into x- either a flux of 2/3 W/m^2 or a prescribed T = 1 (the rate is then the
+    reaction of the fixed particles' rows), convection alpha = 2 to 0 out of x+, the rest insulated
+    (k = 1): T = 1 - x / 3 exactly (the flux case's level is the same), reproduced by the scheme, so
+    the rates are +-2/3 W through 1 m^2. The rows add to zero relative to x-'s rate; measured
+    below 1e-15, bound 1e-12."""
+    inlet = ('[[boundary]]\npatches = ["x-"]\nkind = "temperature"\nvalue = 1.0\n' if fixed
+             else '[[boundary]]\npatches = ["x-"]\nkind = "flux"\nq = 0.6666666666666666\n')
+    text = f"""\
+[geometry]
+type = "box"
+lower = [0.0, 0.0, 0.0]
+upper = [1.0, 1.0, 1.0]
+dx = 0.2
+volumes = "trapezoid"
+
+[material]
+rho = 1.0
+c = 1.0
+conductivity = 1.0
+
+[initial]
+temperature = 0.5
+
+{inlet}
+[[boundary]]
+patches = ["x+"]
+kind = "convection"
+alpha = 2.0
+ambient = 0.0
+
+[steady]
+linear_solver = "direct"
+"""
+    out, meta = run_case(tmp_path, text)
+    b = read_boundaries(out)
+    assert len(b) == 6 and list(b["patch"]) == PATCHES and (b["t"] == 0.0).all()
+    rate = dict(zip(b["patch"], b["heat_rate_W"]))
+    assert abs(rate["x-"] - 2 / 3) < 1e-10 and abs(rate["x+"] + 2 / 3) < 1e-10
+    assert abs(b["heat_rate_W"].sum()) < 1e-12 * rate["x-"]
+    row = dict(zip(b["patch"], b))
+    # The exact linear profile: x- at T = 1, x+ at T = 2/3 (every particle of a face alike).
+    assert abs(row["x-"]["T_min"] - 1.0) < 1e-10 and abs(row["x-"]["T_max"] - 1.0) < 1e-10
+    assert abs(row["x+"]["T_mean"] - 2 / 3) < 1e-10
+    hb = meta["heat_balance"]
+    assert hb["available"] and hb["sources_W"] == 0.0
+    assert abs(hb["boundaries_W"] - b["heat_rate_W"].sum()) < 1e-15
+    assert abs(hb["net_heat_input_W"] - hb["conserved_heat_rate_W"]) < 1e-12 * rate["x-"]
+
+
+def test_paper_scheme_writes_temperatures_only_and_says_why(tmp_path):
+    """The paper scheme has no boundary areas: boundaries.csv has the temperature columns only,
+    with a comment line saying why, and run.json gives the reason instead of a balance."""
+    out, meta = run_case(tmp_path, box_case(MIXED, "[time]\nt_end = 0.01\ndt = 0.001\n", scheme="paper"))
+    text = (out / "boundaries.csv").read_text()
+    assert "# no heat rates: scheme 'paper' has no boundary areas" in text
+    b = read_boundaries(out)
+    assert b.dtype.names == ("t", "patch", "T_min", "T_mean", "T_max")
+    assert len(b) == 3 * 6  # steps 0, 5 and 10
+    hb = meta["heat_balance"]
+    assert hb == {"available": False, "reason": hb["reason"]} and "scheme 'paper'" in hb["reason"]
