@@ -99,8 +99,8 @@ def test_uniform_flux_rates_are_q_times_the_areas_and_the_balance_closes(tmp_pat
     """q = 3 W/m^2 into every face of the unit box (trapezoidal volumes): each row's rate is q times
     its area, the areas are the faces (1 m^2 each, 6 m^2 in all), and over the run the heat brought
     in (18 W for 0.1 s) equals the change of the conserved heat content. Measured: rate against
-    q area 0 relative (the same sum), areas 1 - 2e-16, the balance's difference 2.2e-16 of the input
-    with forward Euler; bounds 1e-12 and 1e-10 as the issue asks."""
+    q area 4.4e-16 relative, areas within 4.0e-15 of 1, the balance's difference 4.1e-15 of the
+    input with forward Euler; bounds 1e-12 and 1e-10 as the issue asks."""
     out, meta = run_case(tmp_path, box_case(UNIFORM_FLUX, "[time]\nt_end = 0.1\ndt = 0.005\n"))
     b = read_boundaries(out)
     assert b.dtype.names == ("t", "patch", "heat_rate_W", "area_m2", "T_min", "T_mean", "T_max")
@@ -125,12 +125,12 @@ def test_uniform_flux_rates_are_q_times_the_areas_and_the_balance_closes(tmp_pat
 
 @pytest.mark.parametrize("time, bound", [
     # Forward Euler's own rule (left point) and the theta method's (its weighted ends): round-off.
-    # Measured relative differences 1.3e-15 (euler) and 3.0e-14 (theta, direct solves); bounds
-    # about 30x above, still round-off. rk2 takes the trapezoidal rule, second order only: measured
-    # 1.2e-4 relative at dt = 0.005, bound 1.5x.
-    ("[time]\nt_end = 0.1\ndt = 0.005\n", 5e-14),
-    ('[time]\nt_end = 0.1\ndt = 0.01\nintegrator = "theta"\ntheta = 0.5\nlinear_solver = "direct"\n', 1e-12),
-    ('[time]\nt_end = 0.1\ndt = 0.005\nintegrator = "rk2"\n', 1.5 * 1.2e-4),
+    # Measured relative differences 1.4e-14 (euler; the input is 6 % of the content, so this is
+    # 9e-16 of the content) and 1.1e-15 (theta, direct solves); bounds about 1.5x. rk2 takes the
+    # trapezoidal rule, second order only: measured 4.6e-4 relative at dt = 0.005, bound 1.5x.
+    ("[time]\nt_end = 0.1\ndt = 0.005\n", 2e-14),
+    ('[time]\nt_end = 0.1\ndt = 0.01\nintegrator = "theta"\ntheta = 0.5\nlinear_solver = "direct"\n', 2e-15),
+    ('[time]\nt_end = 0.1\ndt = 0.005\nintegrator = "rk2"\n', 1.5 * 4.6e-4),
 ], ids=["euler", "theta", "rk2"])
 def test_balance_of_a_convection_run(tmp_path, time, bound):
     """Heat in through x- against the heat lost by convection through the others: the net input
@@ -150,7 +150,7 @@ def test_balance_of_a_convection_run(tmp_path, time, bound):
 def test_patch_temperatures_are_those_of_the_field_files(tmp_path):
     """T_min, T_mean, T_max of each row against the field file of the same step read with meshio
     and the patches' particles from the Python Solver on the same box: min and max equal
-    bit for bit, the mean to 1e-14 relative (another summation order; measured 1e-16)."""
+    bit for bit, the mean to 1e-14 relative (another summation order; measured 2.2e-16)."""
     out, _ = run_case(tmp_path, box_case(MIXED, "[time]\nt_end = 0.1\ndt = 0.005\n"))
     s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.2, volumes="trapezoid")
     particle, patch, _ = (np.asarray(a) for a in s.boundary_membership)
@@ -177,8 +177,8 @@ def test_steady_slab_rates_add_to_zero(tmp_path, fixed):
     """Steady slab: into x- either a flux of 2/3 W/m^2 or a prescribed T = 1 (the rate is then the
     reaction of the fixed particles' rows), convection alpha = 2 to 0 out of x+, the rest insulated
     (k = 1): T = 1 - x / 3 exactly (the flux case's level is the same), reproduced by the scheme, so
-    the rates are +-2/3 W through 1 m^2. The rows add to zero relative to x-'s rate; measured
-    below 1e-15, bound 1e-12."""
+    the rates are +-2/3 W through 1 m^2. The rows add to zero relative to x-'s rate: measured
+    1.7e-16 (flux) and 6.2e-15 (temperature), bound 1e-14 (1.6x the larger)."""
     inlet = ('[[boundary]]\npatches = ["x-"]\nkind = "temperature"\nvalue = 1.0\n' if fixed
              else '[[boundary]]\npatches = ["x-"]\nkind = "flux"\nq = 0.6666666666666666\n')
     text = f"""\
@@ -212,11 +212,12 @@ linear_solver = "direct"
     assert len(b) == 6 and list(b["patch"]) == PATCHES and (b["t"] == 0.0).all()
     rate = dict(zip(b["patch"], b["heat_rate_W"]))
     assert abs(rate["x-"] - 2 / 3) < 1e-10 and abs(rate["x+"] + 2 / 3) < 1e-10
-    assert abs(b["heat_rate_W"].sum()) < 1e-12 * rate["x-"]
+    print(f"sum of the rates / x-: {b['heat_rate_W'].sum() / rate['x-']:.2e}")
+    assert abs(b["heat_rate_W"].sum()) < 1e-14 * rate["x-"]
     row = dict(zip(b["patch"], b))
-    # The exact linear profile: x- at T = 1, x+ at T = 2/3 (every particle of a face alike).
+    # The exact linear profile: x- at T = 1, x+ at T = 1/3 (every particle of a face alike).
     assert abs(row["x-"]["T_min"] - 1.0) < 1e-10 and abs(row["x-"]["T_max"] - 1.0) < 1e-10
-    assert abs(row["x+"]["T_mean"] - 2 / 3) < 1e-10
+    assert abs(row["x+"]["T_mean"] - 1 / 3) < 1e-10
     hb = meta["heat_balance"]
     assert hb["available"] and hb["sources_W"] == 0.0
     assert abs(hb["boundaries_W"] - b["heat_rate_W"].sum()) < 1e-15

@@ -81,7 +81,7 @@ def assert_same_run(full, resumed):
     a = meshio.read(full / f"fields_{last:06d}.vtu").point_data["T"]
     b = meshio.read(resumed / f"fields_{last:06d}.vtu").point_data["T"]
     assert a.dtype == np.float64 and np.array_equal(a, b), f"largest difference {np.max(np.abs(a - b))}"
-    for name in ["probes.csv", "errors.csv", "series.pvd"] + [p.name for p in full.glob("fields_*.vtu")]:
+    for name in ["probes.csv", "errors.csv", "boundaries.csv", "series.pvd"] + [p.name for p in full.glob("fields_*.vtu")]:
         assert (full / name).read_bytes() == (resumed / name).read_bytes(), name
     ja, jb = (json.loads((d / "run.json").read_text()) for d in (full, resumed))
     assert jb["status"] == "completed" and jb["steps"] == ja["steps"] and jb["time"] == ja["time"]
@@ -124,6 +124,8 @@ def test_killed_after_a_field_output_resumes_bit_for_bit(tmp_path, full_runs, in
     (part / "probes.csv").write_text("".join(head + rows[:stop + 1]))
     errors = (full / "errors.csv").read_text().splitlines(keepends=True)
     (part / "errors.csv").write_text("".join(e for e in errors if e[0] in "#t" or float(e.split(",")[0]) <= stop_t))
+    bounds = (full / "boundaries.csv").read_text().splitlines(keepends=True)
+    (part / "boundaries.csv").write_text("".join(e for e in bounds if e[0] in "#t" or float(e.split(",")[0]) <= stop_t))
     pvd = (full / "series.pvd").read_text()
     (part / "series.pvd").write_text(re.sub(r'    <DataSet timestep="([^"]+)"[^\n]*\n',
                                             lambda m: m.group(0) if float(m.group(1)) <= stop_t else "", pvd))
