@@ -224,14 +224,20 @@ linear_solver = "direct"
     assert abs(hb["net_heat_input_W"] - hb["conserved_heat_rate_W"]) < 1e-12 * rate["x-"]
 
 
-def test_paper_scheme_writes_temperatures_only_and_says_why(tmp_path):
-    """The paper scheme has no boundary areas: boundaries.csv has the temperature columns only,
-    with a comment line saying why, and run.json gives the reason instead of a balance."""
-    out, meta = run_case(tmp_path, box_case(MIXED, "[time]\nt_end = 0.01\ndt = 0.001\n", scheme="paper"))
+@pytest.mark.parametrize("scheme, extra, why", [
+    ("paper", "", "scheme 'paper' has no boundary areas"),
+    ("positive", "heat_rates = false\n", "output.heat_rates = false"),
+], ids=["paper", "heat_rates_false"])
+def test_temperatures_only_without_rates_and_says_why(tmp_path, scheme, extra, why):
+    """The paper scheme has no boundary areas, and output.heat_rates = false skips the conserved
+    volumes: boundaries.csv has the temperature columns only, with a comment line saying why, and
+    run.json gives the reason instead of a balance; the run completes."""
+    out, meta = run_case(tmp_path, box_case(MIXED, "[time]\nt_end = 0.01\ndt = 0.001\n", scheme=scheme) + extra)
+    assert meta["status"] == "completed"
     text = (out / "boundaries.csv").read_text()
-    assert "# no heat rates: scheme 'paper' has no boundary areas" in text
+    assert f"# no heat rates: {why}" in text
     b = read_boundaries(out)
     assert b.dtype.names == ("t", "patch", "T_min", "T_mean", "T_max")
     assert len(b) == 3 * 6  # steps 0, 5 and 10
     hb = meta["heat_balance"]
-    assert hb == {"available": False, "reason": hb["reason"]} and "scheme 'paper'" in hb["reason"]
+    assert hb == {"available": False, "reason": hb["reason"]} and why in hb["reason"]

@@ -46,7 +46,7 @@ std::string csv_cell(const std::string& s) {
 
 }  // namespace
 
-BoundaryTable::BoundaryTable(Solver& s) {
+BoundaryTable::BoundaryTable(Solver& s, bool rates) {
     const ParticleSet& cloud = s.particles();
     patches_ = cloud.patch_names();
     for (const std::string& p : patches_) members_.push_back(s.patch_particles(p));
@@ -54,6 +54,11 @@ BoundaryTable::BoundaryTable(Solver& s) {
         unavailable_ = "scheme '" + to_string(s.options().scheme) +
                        "' has no boundary areas or conserved volumes (only the positive scheme has): boundaries.csv gives the "
                        "patch temperatures only";
+        return;
+    }
+    if (!rates) {
+        unavailable_ = "output.heat_rates = false (the conserved volumes, which the rates need, were not solved): boundaries.csv "
+                       "gives the patch temperatures only";
         return;
     }
     try {

@@ -118,6 +118,9 @@ const std::vector<CaseKey>& case_file_keys() {
         {"output.fields", "true or false", "-", "true", "write `.vtu` and `.pvd` files"},
         {"output.precision", "\"float64\" or \"float32\"", "-", "\"float64\"",
          "floating-point arrays of the `.vtu` files; float32 halves them, T stays float64 (a restart reads it)"},
+        {"output.heat_rates", "true or false", "-", "true",
+         "heat rates and areas in `boundaries.csv` and the heat balance in `run.json` (positive scheme; solves the conserved "
+         "volumes once at set-up, a sparse LU: false skips it and writes the patch temperatures only)"},
     };
     return keys;
 }
@@ -718,6 +721,7 @@ CaseFile parse_case_file(const std::string& path) {
             o.fail(o.get("exact"), "exact", "expected \"none\", \"paper_r\" or \"paper_n\", found \"" + cf.exact + "\"");
         cf.fields = o.boolean("fields", true);
         cf.precision = o.string("precision", "float64");
+        cf.heat_rates = o.boolean("heat_rates", true);
         if (cf.precision != "float64" && cf.precision != "float32")
             o.fail(o.get("precision"), "precision", "expected \"float64\" or \"float32\", found \"" + cf.precision + "\"");
         o.finish();

@@ -533,7 +533,7 @@ int run_case(const CaseFile& case_file, const RunOptions& opt) {
     s.set_up();  // builds the operators now, so they count as set-up
     // Per-patch heat rates and areas (boundaries.csv) and the run's heat balance (run.json); the
     // conserved volumes they need are solved here, as set-up.
-    const BoundaryTable boundary_table(s);
+    const BoundaryTable boundary_table(s, cf.heat_rates);
     HeatBalance balance(boundary_table, cf.source, cf.integrator.name, cf.integrator.theta);
     // time.dt omitted with euler or rk2: the provable step (Solver::explicit_dt), one for the run
     // when the operator is constant, else re-evaluated as it changes (Solver::advance_auto).

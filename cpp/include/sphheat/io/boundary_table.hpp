@@ -19,13 +19,14 @@ namespace sphheat {
 /// min / mean / max temperature of its particles (K; the mean unweighted, over
 /// Solver::patch_particles). The rate and area columns exist only where the scheme has boundary
 /// areas: the positive scheme, with conserved volumes found. Otherwise (the paper and damped
-/// schemes, or conserved volumes refused) the table has the temperature columns only and
-/// unavailable() says why.
+/// schemes, conserved volumes refused, or not asked for) the table has the temperature columns
+/// only and unavailable() says why.
 class BoundaryTable {
 public:
-    /// Finds each patch's particles and, where available, its area (this solves the conserved
-    /// volumes once, Solver::boundary_areas).
-    explicit BoundaryTable(Solver& s);
+    /// Finds each patch's particles and, where available and `rates` is true, its area (this
+    /// solves the conserved volumes once, Solver::boundary_areas; `rates` false skips that, the
+    /// case's output.heat_rates = false).
+    explicit BoundaryTable(Solver& s, bool rates = true);
     /// \returns true when the table carries the heat rate and area columns.
     bool has_rates() const { return unavailable_.empty(); }
     /// \returns why the rates are missing (empty when they are there).

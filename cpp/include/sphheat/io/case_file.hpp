@@ -82,6 +82,7 @@ struct CaseFile {
     std::string exact = "none";          ///< "none", "paper_r" or "paper_n"
     bool fields = true;                  ///< write .vtu/.pvd
     std::string precision = "float64";  ///< .vtu floating-point arrays: "float64" or "float32" (T stays float64)
+    bool heat_rates = true;              ///< boundaries.csv rates and areas, run.json heat balance (conserved volumes)
     int probes_line = 0;                 ///< line of output.probes, for messages
     int exact_line = 0;
 };
