@@ -22,6 +22,7 @@ import pytest
 
 import sphheat_core as sh
 
+ROOT = Path(__file__).resolve().parents[2]
 SPHHEAT = shutil.which("sphheat")
 pytestmark = pytest.mark.skipif(SPHHEAT is None, reason="the sphheat executable is not on PATH (pip install .)")
 
@@ -241,3 +242,30 @@ def test_temperatures_only_without_rates_and_says_why(tmp_path, scheme, extra, w
     assert len(b) == 3 * 6  # steps 0, 5 and 10
     hb = meta["heat_balance"]
     assert hb == {"available": False, "reason": hb["reason"]} and why in hb["reason"]
+
+
+def test_heat_sink_steady_rates_add_to_zero(tmp_path):
+    """examples/heat_sink/heat_sink.toml (its fixed supports, 16,926 particles) solved steady through
+    the CLI: the base's rate is q times its scheme area, the fins give out what the base brings in,
+    and all rows add to zero relative to the base's rate: measured 22.7164 W in (area 1135.82 mm^2
+    against the true 1200) and a sum of 3.1e-13 of it (the solve's residual); bound 5e-13 (1.6x).
+    run.json's net input and the conserved content's rate of change (both the solve's residual)
+    differ by 9.3e-13 of the base's rate; bound 1.4e-12 (1.5x)."""
+    example = ROOT / "examples" / "heat_sink"
+    text = (example / "heat_sink.toml").read_text()
+    text = text.replace('file = "heat_sink.stl"', f'file = "{example / "heat_sink.stl"}"')
+    text = re.sub(r"\[time\]\n(?:[^\[\n][^\n]*\n)*", '[steady]\nlinear_solver = "direct"\n\n', text)
+    assert "[steady]" in text and "t_end" not in text
+    out, meta = run_case(tmp_path, text)
+    b = read_boundaries(out)
+    base = b[b["patch"] == "base"][0]
+    fins = b[np.char.startswith(b["patch"].astype(str), "fins_")]
+    assert len(fins) + 1 == len(b) >= 6
+    print(f"base {base['heat_rate_W']:.6g} W through {1e6 * base['area_m2']:.6g} mm^2; "
+          f"sum / base {b['heat_rate_W'].sum() / base['heat_rate_W']:.2e}")
+    assert abs(base["heat_rate_W"] - 2.0e4 * base["area_m2"]) < 1e-12 * base["heat_rate_W"]
+    assert abs(base["heat_rate_W"] - 22.7164) < 1e-4
+    assert abs(b["heat_rate_W"].sum()) < 5e-13 * base["heat_rate_W"]
+    assert abs(base["heat_rate_W"] + fins["heat_rate_W"].sum()) < 5e-13 * base["heat_rate_W"]
+    hb = meta["heat_balance"]
+    assert abs(hb["net_heat_input_W"] - hb["conserved_heat_rate_W"]) < 1.4e-12 * base["heat_rate_W"]
