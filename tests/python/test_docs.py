@@ -222,6 +222,7 @@ probes = [[0.0, 0.0, 0.0]]
 exact = "none"
 fields = false
 precision = "float32"
+heat_rates = false
 """
 
 CLOUD_CASE = """\
