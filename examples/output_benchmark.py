@@ -6,10 +6,11 @@ steps plus the five listed times (.vtu with T, T_exact, error, q and class), pro
 nearest particle, the interpolation and the exact solution at three points) and the errors against
 the exact solution at every field output. The bare run is the same file with
 
-    [output] every = 0, times = [], probes = [], exact = "none", fields = false
+    [output] every = 0, times = [], probes = [], exact = "none", fields = false, heat_rates = false
 
-so it writes nothing but run.json. The stepping time of each run is `wall_time_s.stepping` of its
-run.json (set-up is `wall_time_s.setup`); the overhead is
+so it writes nothing but run.json and boundaries.csv's temperature rows at step 0 and the last
+step (heat_rates = false: no heat rates, no per-step heat balance). The stepping time of each run
+is `wall_time_s.stepping` of its run.json (set-up is `wall_time_s.setup`); the overhead is
 
     (stepping with outputs - stepping bare) / (set-up + stepping with outputs)
 
@@ -38,9 +39,9 @@ HERE = Path(__file__).resolve().parent
 
 
 def bare_case(text: str) -> str:
-    """The case text with its [output] table replaced by one that writes nothing."""
+    """The case text with its [output] table replaced by one that writes next to nothing."""
     head = re.split(r"^\[output\]\s*$", text, flags=re.M)[0]
-    return head + '[output]\nevery = 0\ntimes = []\nprobes = []\nexact = "none"\nfields = false\n'
+    return head + '[output]\nevery = 0\ntimes = []\nprobes = []\nexact = "none"\nfields = false\nheat_rates = false\n'
 
 
 def run(sphheat: str, case: Path, out: Path, threads: int) -> dict:

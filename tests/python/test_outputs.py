@@ -143,13 +143,14 @@ def test_vtk_reads_the_field_files(tmp_path):
 
 def test_output_benchmark_example(tmp_path, capsys):
     """examples/output_benchmark.py at a small size: the run with outputs writes its field files,
-    the bare run nothing but run.json, and the table and the overhead line are printed."""
+    the bare run nothing but run.json and boundaries.csv's temperature rows (2,531 bytes measured,
+    bound 1.5x), and the table and the overhead line are printed."""
     import output_benchmark
 
     case = tmp_path / "small.toml"
     case.write_text(CASE)
     res = output_benchmark.main(["--case", str(case), "--repeats", "1", "--threads", "1", "--sphheat", SPHHEAT])
     assert res["runs"]["outputs"][0]["fields"] == 5 and res["runs"]["bare"][0]["fields"] == 0
-    assert res["medians"]["bare"]["bytes"] < 2000 < res["medians"]["outputs"]["bytes"]
+    assert res["medians"]["bare"]["bytes"] < 3800 < res["medians"]["outputs"]["bytes"]
     text = capsys.readouterr().out
     assert "| outputs |" in text and "| bare |" in text and "% (target <= 20 %)" in text
