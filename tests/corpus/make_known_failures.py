@@ -42,6 +42,9 @@ def classify(test, msg):
     m = re.search(r"Obtained: ([-+\d.e]+)\s+Expected: ([-+\d.e]+) ± ", msg)
     if m and test == "balance":
         a, b = float(m.group(1)), float(m.group(2))
+        if re.search(r">\s+assert rise == pytest\.approx\(q \* a \* t", msg):  # sum a_k passed: the V-weighed rise
+            return (f"issue 18: sum a_k is within 0.1 % of the area, but heat_content() weighs by the particle volumes, "
+                    f"not the conserved ones: its rise is {100 * (a - b) / b:+.2f} % off q sum a_k t (target 1e-10)")
         return f"issue 18: sum a_k is {100 * (a - b) / b:+.2f} % off the surface area (target 0.1 %)"
     return " ".join(msg.split())[:160]
 

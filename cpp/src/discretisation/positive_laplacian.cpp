@@ -36,6 +36,16 @@ Vec9 features(const Eigen::Vector3d& r, double s) {
 // Rows of the constraint map: identity, except that the second-moment constraints are restricted to
 // the complement of the dropped mixed directions sym(n_a n_b^T) (edge and corner wedges).
 // Returns the number of active constraints; rows beyond it are zero.
+// Dropped mixed directions closer than this (relative singular value) count as one: two faces
+// meeting within about 1e-4 rad (0.006 degrees) of a right angle give the pairs sym(t_ab n_a^T)
+// and sym(t_ba n_b^T), which are the same direction at exactly 90 degrees. Tessellated CAD leaves
+// such faces a few 1e-7 (binary STL) to 1e-10 (OBJ) off a right angle; counted as two directions
+// there, the edge closure split E between two nearly parallel columns with gammas of +-1e8 (the
+// corpus's occ_* parts: forcing, and sum a_k, off by up to 1e3 times the area). Used alike by
+// constraint_map (what is dropped) and edge_closures (gamma's least-squares solve), so that E
+// lies in the span the closure can take.
+constexpr double same_direction_tolerance = 1e-4;
+
 int constraint_map(const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& dropped, Mat9& p) {
     p.setIdentity();
     if (dropped.empty()) return 9;
@@ -52,7 +62,7 @@ int constraint_map(const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>
     const double top = svd.singularValues().size() > 0 ? svd.singularValues()[0] : 0.0;
     int rank = 0;
     for (Eigen::Index k = 0; k < svd.singularValues().size(); ++k)
-        if (svd.singularValues()[k] > 1e-10 * top) ++rank;
+        if (svd.singularValues()[k] > same_direction_tolerance * top) ++rank;
     const Eigen::MatrixXd keep = svd.matrixU().rightCols(6 - rank);  // 6 x (6 - rank)
     p.bottomRows<6>().setZero();
     p.block(3, 3, 6 - rank, 6) = keep.transpose();
@@ -506,7 +516,9 @@ void edge_closures(const StencilContext& ctx, const Points& ghost_normal, int i,
     }
     Eigen::Matrix<double, 6, 1> ev;
     ev << e(0, 0), e(1, 1), e(2, 2), 2.0 * e(0, 1), 2.0 * e(0, 2), 2.0 * e(1, 2);
-    const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(cols);
+    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
+    cod.setThreshold(same_direction_tolerance);  // as constraint_map: near-parallel directions are one
+    cod.compute(cols);
     const Eigen::VectorXd gam = cod.solve(ev);
     for (size_t c = 0; c < dropped.size(); ++c) {
         // A moment met to round-off (a lattice's right-angle edge) needs no closure.
