@@ -273,3 +273,16 @@ def test_uniform_flux_heat_balance(corpus, built, name, k):
         assert a == pytest.approx(p["area"], rel=1e-3)
         assert rise == pytest.approx(q * a * t, rel=1e-10)
     assert rise == pytest.approx(q * p["area"] * t, rel=1e-3)
+
+
+@pytest.mark.parametrize("name,k", [("occ_sensor_housing", 0)])
+def test_edge_closures_stay_bounded_at_near_right_edges(corpus, built, name, k):
+    """The housing's faces meet 3.8e-10 off a right angle: counted as two nearly parallel dropped directions they
+    gave edge-closure gammas of +-1e9, per-membership areas up to 1e9 dx^2 and sum a_k = -1200 A (main before the
+    fix; docs/developer/boundary-areas.md). Measured after: sum a_k / A - 1 = +1.14 % (the scheme's consistency gap,
+    asserted within 1.5x), the largest abs(a_k) 18.1 dx^2 (1.0e9 before), asserted below 27 dx^2 (1.5x)."""
+    s = _solver_or_fail(corpus, built, name, k)
+    a = np.asarray(s.boundary_areas)
+    dx = PARTS[name]["dx"][k]
+    assert abs(a.sum() / PARTS[name]["area"] - 1) < 1.5 * 0.0114
+    assert np.abs(a).max() < 27 * dx * dx
