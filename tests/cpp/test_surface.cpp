@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -148,6 +149,33 @@ TEST(Surface, TriangleIntersectionCases) {
     EXPECT_TRUE(triangles_intersect(a0, a1, a2, {0.1, 0.1, 0}, {2, 0.1, 0}, {0.1, 2, 0}));
     // Crossing like two links of a chain: neither's vertices on the other, sides pierce.
     EXPECT_TRUE(triangles_intersect(a0, a1, a2, {0.25, -0.5, -0.5}, {0.25, 0.5, 0.5}, {0.25, -0.5, 0.5}));
+}
+
+TEST(Surface, TriangleIntersectionIsExactNearDegenerateCases) {
+    // Two triangles of a part in mm written with 4 decimals, read at scale 1e-3: a vertex of
+    // the second lies (to round-off) in the first's plane, on the line of one of its sides but
+    // outside that side. In exact rational arithmetic they neither cross nor touch; the
+    // floating-point signs called them crossing.
+    const double s = 1e-3;
+    const Eigen::Vector3d a0(12.6908 * s, 0.5967 * s, 7.1825 * s), a1(13.3264 * s, 0.9306 * s, 7.5164 * s), a2(12.373 * s, 1.4142 * s, 8.0 * s);
+    const Eigen::Vector3d b0(14.2797 * s, 1.4142 * s, 8.0 * s), b1(13.8131 * s, 2.1912 * s, 8.0 * s), b2(13.3264 * s, 1.4142 * s, 8.0 * s);
+    EXPECT_FALSE(triangles_intersect(a0, a1, a2, b0, b1, b2));
+    EXPECT_FALSE(triangles_intersect(b0, b1, b2, a0, a1, a2));
+    // Coplanar, touching only where a vertex of one (not its first) lies on a side of the other.
+    const Eigen::Vector3d c0(0, 0, 0), c1(1, 0, 0), c2(0, 1, 0);
+    EXPECT_TRUE(triangles_intersect(c0, c1, c2, {1, -1, 0}, {0.5, 0, 0}, {0, -1, 0}));
+    EXPECT_TRUE(triangles_intersect({1, -1, 0}, {0.5, 0, 0}, {0, -1, 0}, c0, c1, c2));
+    // Coplanar, sides overlapping along a segment (collinear), no vertex inside the other.
+    EXPECT_TRUE(triangles_intersect(c0, c1, c2, {2, 0, 0}, {0.5, 0, 0}, {1, -1, 0}));
+    // Coplanar, the same line but apart along it.
+    EXPECT_FALSE(triangles_intersect(c0, c1, c2, {3, 0, 0}, {1.5, 0, 0}, {2, -1, 0}));
+    // Tilted plane with coordinates that are not binary fractions: a vertex exactly on the
+    // other's side (a midpoint by construction) touches; nudged off by one ulp outward, not.
+    const Eigen::Vector3d d0(0.1, 0.2, 0.3), d1(0.7, 0.2, 0.3), d2(0.1, 0.9, 0.3);
+    const Eigen::Vector3d mid(0.4, 0.2, 0.3);  // on side d0-d1 (same y and z)
+    EXPECT_TRUE(triangles_intersect(d0, d1, d2, {0.4, -0.5, 0.3}, mid, {0.9, -0.5, 0.3}));
+    const Eigen::Vector3d off(0.4, std::nextafter(0.2, 0.0), 0.3);
+    EXPECT_FALSE(triangles_intersect(d0, d1, d2, {0.4, -0.5, 0.3}, off, {0.9, -0.5, 0.3}));
 }
 
 TEST(Surface, NestedCubeIsACavityAndDisjointCubesAreBodies) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <vector>
 
 #include "sphheat/geometry/surface_fill.hpp"
 
@@ -79,30 +80,138 @@ double box_distance2(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const
     return d2;
 }
 
-// Sign of the determinant of (b - a, c - a, d - a): which side of plane abc point d lies on.
-int orient(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, const Eigen::Vector3d& d) {
-    const double v = (b - a).cross(c - a).dot(d - a);
-    return (v > 0) - (v < 0);
+// Exact arithmetic on expansions (sums of non-overlapping doubles, Shewchuk 1997), for the
+// orientation signs: a floating-point determinant within its error bound of zero is evaluated
+// exactly, so a nearly collinear or coplanar configuration (coordinates written with 4 decimals)
+// gets its true sign. Needs IEEE double rounding (no FMA contraction: -ffp-contract=off).
+void two_sum(double a, double b, double& x, double& y) {
+    x = a + b;
+    const double bv = x - a, av = x - bv;
+    y = (a - av) + (b - bv);
+}
+void split(double a, double& hi, double& lo) {
+    const double c = 134217729.0 * a;  // 2^27 + 1
+    hi = c - (c - a);
+    lo = a - hi;
+}
+void two_product(double a, double b, double& x, double& y) {
+    x = a * b;
+    double ah, al, bh, bl;
+    split(a, ah, al);
+    split(b, bh, bl);
+    y = al * bl - (((x - ah * bh) - al * bh) - ah * bl);
+}
+// e += b exactly (Grow-Expansion with zero elimination): e stays non-overlapping, in increasing
+// magnitude, so its sign is that of its last component.
+void grow(std::vector<double>& e, double b) {
+    double q = b;
+    size_t k = 0;
+    for (size_t i = 0; i < e.size(); ++i) {
+        double h;
+        two_sum(q, e[i], q, h);
+        if (h != 0.0) e[k++] = h;
+    }
+    e.resize(k);
+    if (q != 0.0) e.push_back(q);
+}
+// e += sign * a * b * c exactly.
+void grow_product(std::vector<double>& e, double sign, double a, double b, double c) {
+    double x, y, p, q;
+    two_product(sign * a, b, x, y);
+    two_product(x, c, p, q);
+    grow(e, q);
+    grow(e, p);
+    two_product(y, c, p, q);
+    grow(e, q);
+    grow(e, p);
+}
+int expansion_sign(const std::vector<double>& e) { return e.empty() ? 0 : (e.back() > 0) - (e.back() < 0); }
+
+constexpr double kEps = 1.1102230246251565e-16;  // 2^-53
+constexpr double kOrient3dBound = (7.0 + 56.0 * kEps) * kEps;
+constexpr double kOrient2dBound = (3.0 + 16.0 * kEps) * kEps;
+
+// Sign of det(b - a, c - a, d - a): which side of plane abc point d lies on (exact).
+int orient3d(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, const Eigen::Vector3d& d) {
+    // Shewchuk's orient3d filter on det(a - d, b - d, c - d) = -det(b - a, c - a, d - a).
+    const double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
+    const double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
+    const double adz = a[2] - d[2], bdz = b[2] - d[2], cdz = c[2] - d[2];
+    const double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy, cdxady = cdx * ady, adxcdy = adx * cdy, adxbdy = adx * bdy, bdxady = bdx * ady;
+    const double det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+    const double permanent = (std::abs(bdxcdy) + std::abs(cdxbdy)) * std::abs(adz) + (std::abs(cdxady) + std::abs(adxcdy)) * std::abs(bdz) +
+                             (std::abs(adxbdy) + std::abs(bdxady)) * std::abs(cdz);
+    if (det > kOrient3dBound * permanent) return -1;
+    if (-det > kOrient3dBound * permanent) return 1;
+    // Exact: det(u, v, w) with u = b - a, v = c - a, w = d - a, each difference a two-term expansion.
+    double u[3][2], v[3][2], w[3][2];
+    for (int k = 0; k < 3; ++k) {
+        two_sum(b[k], -a[k], u[k][0], u[k][1]);
+        two_sum(c[k], -a[k], v[k][0], v[k][1]);
+        two_sum(d[k], -a[k], w[k][0], w[k][1]);
+    }
+    static const int perm[6][3] = {{0, 1, 2}, {1, 2, 0}, {2, 0, 1}, {0, 2, 1}, {2, 1, 0}, {1, 0, 2}};
+    std::vector<double> e;
+    e.reserve(64);
+    for (int s = 0; s < 6; ++s)
+        for (int i = 0; i < 2; ++i)
+            for (int j = 0; j < 2; ++j)
+                for (int k = 0; k < 2; ++k)
+                    grow_product(e, s < 3 ? 1.0 : -1.0, u[perm[s][0]][i], v[perm[s][1]][j], w[perm[s][2]][k]);
+    return expansion_sign(e);
+}
+
+// Sign of (b - a) x (c - a) (exact).
+int orient2d(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+    const double left = (a[0] - c[0]) * (b[1] - c[1]), right = (a[1] - c[1]) * (b[0] - c[0]);
+    const double det = left - right;
+    const double bound = kOrient2dBound * (std::abs(left) + std::abs(right));
+    if (det > bound) return 1;
+    if (-det > bound) return -1;
+    // Exact: (b - a) x (c - a).
+    double u[2][2], v[2][2];
+    for (int k = 0; k < 2; ++k) {
+        two_sum(b[k], -a[k], u[k][0], u[k][1]);
+        two_sum(c[k], -a[k], v[k][0], v[k][1]);
+    }
+    std::vector<double> e;
+    for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2; ++j) {
+            double x, y;
+            two_product(u[0][i], v[1][j], x, y);
+            grow(e, y);
+            grow(e, x);
+            two_product(-u[1][i], v[0][j], x, y);
+            grow(e, y);
+            grow(e, x);
+        }
+    return expansion_sign(e);
 }
 
 bool segment_hits_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                            const Eigen::Vector3d& c) {
-    const int sp = orient(a, b, c, p), sq = orient(a, b, c, q);
-    if (sp == sq) return false;  // both on one side, or both in the plane (the coplanar test's case)
-    const int s0 = orient(p, q, a, b), s1 = orient(p, q, b, c), s2 = orient(p, q, c, a);
+    const int sp = orient3d(a, b, c, p), sq = orient3d(a, b, c, q);
+    if (sp == sq) return false;  // both on one side, or both in the plane (the other sides' tests' case)
+    const int s0 = orient3d(p, q, a, b), s1 = orient3d(p, q, b, c), s2 = orient3d(p, q, c, a);
     return (s0 >= 0 && s1 >= 0 && s2 >= 0) || (s0 <= 0 && s1 <= 0 && s2 <= 0);
 }
 
-double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
-
-bool segments_cross_2d(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    const double d1 = cross2(q - p, a - p), d2 = cross2(q - p, b - p), d3 = cross2(b - a, p - a), d4 = cross2(b - a, q - a);
-    if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) return true;
-    return false;
+// r on the closed segment pq, given that the three are collinear.
+bool on_segment_2d(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r) {
+    return std::min(p[0], q[0]) <= r[0] && r[0] <= std::max(p[0], q[0]) && std::min(p[1], q[1]) <= r[1] && r[1] <= std::max(p[1], q[1]);
 }
 
+// The closed segments pq and ab share a point.
+bool segments_meet_2d(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    const int d1 = orient2d(p, q, a), d2 = orient2d(p, q, b), d3 = orient2d(a, b, p), d4 = orient2d(a, b, q);
+    if (d1 * d2 < 0 && d3 * d4 < 0) return true;
+    return (d1 == 0 && on_segment_2d(p, q, a)) || (d2 == 0 && on_segment_2d(p, q, b)) || (d3 == 0 && on_segment_2d(a, b, p)) ||
+           (d4 == 0 && on_segment_2d(a, b, q));
+}
+
+// p in the closed triangle abc (of non-zero area).
 bool point_in_triangle_2d(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-    const double w0 = cross2(b - a, p - a), w1 = cross2(c - b, p - b), w2 = cross2(a - c, p - c);
+    const int w0 = orient2d(a, b, p), w1 = orient2d(b, c, p), w2 = orient2d(c, a, p);
     return (w0 >= 0 && w1 >= 0 && w2 >= 0) || (w0 <= 0 && w1 <= 0 && w2 <= 0);
 }
 
@@ -110,12 +219,13 @@ bool point_in_triangle_2d(const Eigen::Vector2d& p, const Eigen::Vector2d& a, co
 
 bool triangles_intersect(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1, const Eigen::Vector3d& a2, const Eigen::Vector3d& b0,
                          const Eigen::Vector3d& b1, const Eigen::Vector3d& b2) {
-    const int s0 = orient(a0, a1, a2, b0), s1 = orient(a0, a1, a2, b1), s2 = orient(a0, a1, a2, b2);
+    const int s0 = orient3d(a0, a1, a2, b0), s1 = orient3d(a0, a1, a2, b1), s2 = orient3d(a0, a1, a2, b2);
     if ((s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0)) return false;
-    const int t0 = orient(b0, b1, b2, a0), t1 = orient(b0, b1, b2, a1), t2 = orient(b0, b1, b2, a2);
+    const int t0 = orient3d(b0, b1, b2, a0), t1 = orient3d(b0, b1, b2, a1), t2 = orient3d(b0, b1, b2, a2);
     if ((t0 > 0 && t1 > 0 && t2 > 0) || (t0 < 0 && t1 < 0 && t2 < 0)) return false;
     if (s0 == 0 && s1 == 0 && s2 == 0) {
-        // Coplanar: project on the plane's dominant axes.
+        // Exactly coplanar: project on the plane's dominant axes (exact: coordinates are only
+        // selected), then closed side-side contacts and containment, all with exact signs.
         const Eigen::Vector3d n = (a1 - a0).cross(a2 - a0);
         int drop = 0;
         if (std::abs(n[1]) > std::abs(n[drop])) drop = 1;
@@ -125,7 +235,7 @@ bool triangles_intersect(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1, c
         const Eigen::Vector2d B[3] = {{b0[u], b0[v]}, {b1[u], b1[v]}, {b2[u], b2[v]}};
         for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j)
-                if (segments_cross_2d(A[i], A[(i + 1) % 3], B[j], B[(j + 1) % 3])) return true;
+                if (segments_meet_2d(A[i], A[(i + 1) % 3], B[j], B[(j + 1) % 3])) return true;
         return point_in_triangle_2d(A[0], B[0], B[1], B[2]) || point_in_triangle_2d(B[0], A[0], A[1], A[2]);
     }
     // Not coplanar: the intersection is a segment whose ends lie on sides of the triangles.

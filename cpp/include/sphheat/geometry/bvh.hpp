@@ -48,7 +48,9 @@ private:
 
 /// \returns true when triangles (a0, a1, a2) and (b0, b1, b2) share a point (touching counts),
 /// by segment-triangle tests of each side against the other triangle (orientation signs of
-/// 3x3 determinants) and, for coplanar pairs, 2-D side crossings and containment.
+/// 3x3 determinants) and, for coplanar pairs, 2-D side contacts and containment. The signs are
+/// exact (a floating-point filter, then expansion arithmetic near zero), so collinear and
+/// coplanar configurations, touching included, are decided exactly for the given doubles.
 bool triangles_intersect(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1, const Eigen::Vector3d& a2,
                          const Eigen::Vector3d& b0, const Eigen::Vector3d& b1, const Eigen::Vector3d& b2);
 
