@@ -118,12 +118,13 @@ def test_weld_tolerance(tmp_path, offset, welds):
 
 def test_dropped_triangles_are_counted(tmp_path):
     """A cube with one triangle repeated, one zero-area triangle and one pair of opposite copies
-    of a triangle off the surface (a shared face of two touching parts): 1 + 2 repeats, 1 zero area."""
+    of a triangle off the surface (a zero-thickness sheet, warned about): 1 + 2 repeats, 1 zero area."""
     tris = box_tris([0, 0, 0], [1, 1, 1])
     extra = np.array([[[2, 2, 2], [3, 2, 2], [2, 3, 2]]], float)
     bad = np.concatenate([tris, tris[:1], [[tris[0, 0], tris[0, 0], tris[0, 1]]], extra, extra[:, [0, 2, 1]]])
     write_stl_binary(tmp_path / "d.stl", bad)
-    r = sh.surface_cloud(str(tmp_path / "d.stl"), 0.25)["report"]
+    with pytest.warns(UserWarning, match="zero-thickness sheet"):
+        r = sh.surface_cloud(str(tmp_path / "d.stl"), 0.25)["report"]
     assert (r["n_duplicate_dropped"], r["n_zero_area_dropped"]) == (3, 1)
     assert "1 zero-area and 3 repeated triangles dropped" in r["text"]
 

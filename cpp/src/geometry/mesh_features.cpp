@@ -180,6 +180,40 @@ MeshEdges check_and_orient(SurfaceMesh& mesh, std::vector<std::string>& warnings
             unite(overlap_up, a, b);
         }
     }
+    // Cancelled pairs (opposite triangles on the same vertices, dropped by the reader): inside
+    // the remaining solid they were a face shared by two touching solids, merged; outside it
+    // they were a zero-thickness sheet (a fin or wall without thickness), which holds no volume
+    // and so no particles: warned about, with its area and place.
+    if (!mesh.cancelled_faces.empty()) {
+        const TriangleBvh all(mesh);
+        double sheet_area = 0.0, total_area = 0.0;
+        long n_sheet = 0;
+        int first_a = -1, first_b = -1;
+        Eigen::Vector3d slo = Eigen::Vector3d::Constant(1e300), shi = Eigen::Vector3d::Constant(-1e300);
+        for (size_t q = 0; q < mesh.cancelled_faces.size(); ++q) {
+            const Eigen::Vector3d& a = mesh.cancelled_corners[3 * q];
+            const Eigen::Vector3d& b = mesh.cancelled_corners[3 * q + 1];
+            const Eigen::Vector3d& c = mesh.cancelled_corners[3 * q + 2];
+            if (all.ray_crossings((a + b + c) / 3.0, kRay) % 2 == 1) continue;  // inside: a shared face
+            sheet_area += 0.5 * (b - a).cross(c - a).norm();
+            if (n_sheet++ == 0) first_a = mesh.cancelled_faces[q][0], first_b = mesh.cancelled_faces[q][1];
+            for (const Eigen::Vector3d* p : {&a, &b, &c}) slo = slo.cwiseMin(*p), shi = shi.cwiseMax(*p);
+        }
+        if (n_sheet) {
+            for (int t = 0; t < nt; ++t)
+                total_area += 0.5 * (vtx(mesh, mesh.triangles(t, 1)) - vtx(mesh, mesh.triangles(t, 0)))
+                                        .cross(vtx(mesh, mesh.triangles(t, 2)) - vtx(mesh, mesh.triangles(t, 0)))
+                                        .norm();
+            std::ostringstream m;
+            m << mesh.source << ": " << n_sheet << (n_sheet == 1 ? " pair" : " pairs")
+              << " of coincident triangles wound in opposite senses (triangles " << first_a << " and " << first_b
+              << (n_sheet > 1 ? ", ...) form" : ") forms") << " a zero-thickness sheet outside the solid, between " << format_point(slo) << " and "
+              << format_point(shi) << "; dropped: its area " << format_number(2.0 * sheet_area, 4) << " (both sides, "
+              << format_number(100.0 * 2.0 * sheet_area / (total_area + 2.0 * sheet_area), 3)
+              << " % of the file's surface) is not part of the cloud; give the sheet (a fin or wall) a thickness if it should conduct heat";
+            warnings.push_back(m.str());
+        }
+    }
     // Volumes and boxes per shell.
     std::vector<double> vol(static_cast<size_t>(ns), 0.0);
     std::vector<Eigen::Vector3d> blo(static_cast<size_t>(ns), Eigen::Vector3d::Constant(1e300)),

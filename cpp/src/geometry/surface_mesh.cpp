@@ -556,6 +556,8 @@ SurfaceMesh make_surface_mesh(const Points& corners, const std::vector<int>& gro
                     alive[static_cast<size_t>(k)] = 0;
                     m.n_duplicate_dropped += 2;
                     it->second = -1;
+                    for (int q = 0; q < 3; ++q) m.cancelled_corners.push_back(verts[static_cast<size_t>(o[q])]);
+                    m.cancelled_faces.push_back({tri_source[static_cast<size_t>(k)], static_cast<int>(t)});
                 }
             } else {
                 ++m.n_duplicate_dropped;

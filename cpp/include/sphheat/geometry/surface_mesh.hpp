@@ -3,6 +3,7 @@
 /// A closed triangulated surface read from STL (binary or ASCII), OBJ, PLY (ASCII or binary) or
 /// OFF, with its named groups; vertices welded within a tolerance.
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,11 @@ struct SurfaceMesh {
     std::vector<int> source_face;
     int n_zero_area_dropped = 0;   ///< triangles dropped for zero area (after welding)
     int n_duplicate_dropped = 0;   ///< triangles dropped as repeats of another (same three vertices)
+    /// Pairs of triangles on the same three vertices wound in opposite senses, dropped together
+    /// (a face shared by two touching solids, or a zero-thickness sheet): the corners of the
+    /// first of each pair (3 rows per pair), and the pair's triangle indices in the file.
+    std::vector<Eigen::Vector3d> cancelled_corners;
+    std::vector<std::array<int, 2>> cancelled_faces;
     int n_welded = 0;              ///< corners merged into a vertex at a different position (within the tolerance)
     double weld_distance = 0.0;    ///< the absolute weld tolerance used (length)
     std::vector<std::string> warnings;  ///< reading notes (e.g. bytes after a binary STL's triangles)
