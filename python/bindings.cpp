@@ -429,10 +429,19 @@ PYBIND11_MODULE(_core, m) {
              "Raises\n------\nValueError\n    when the file cannot be written, or the areas cannot be found (a cloud that is not one "
              "connected body).")
         .def("cloud_report", [](const Solver& s, double dx, double volume) {
-                 return report_dict(report_cloud(s.particles(), dx, volume));
+                 const CloudReport* surface = s.surface_report();
+                 if (!surface) return report_dict(report_cloud(s.particles(), dx, volume));
+                 // A solver read from a surface: the reading's report, recounted on the cloud
+                 // (dx and volume default to the reading's).
+                 CloudReport r = *surface;
+                 summarise_cloud(s.particles(), dx > 0.0 ? dx : surface->dx, volume > 0.0 ? volume : surface->exact_volume, r);
+                 return report_dict(r);
              }, py::arg("dx") = 0.0, py::arg("volume") = 0.0,
              "Counts per feature kind and patch, the volume check against `volume` (if > 0) and the smallest spacing (over dx if "
-             "dx > 0).\n\nParameters\n----------\ndx : float (length)\nvolume : float (length^3)\n\nReturns\n-------\ndict (see Shape.cloud)")
+             "dx > 0). On a solver made by ``from_surface`` the surface's own fields (``n_triangles``, ``n_shells``, the dropped "
+             "triangles, ``overlap_volume``, ``warnings``, ``stage_seconds``) are those of the reading, and dx and volume default "
+             "to the reading's spacing and enclosed volume (less the overlap).\n\nParameters\n----------\ndx : float (length)\n"
+             "volume : float (length^3)\n\nReturns\n-------\ndict (see Shape.cloud)")
         .def_static("from_surface", [](const std::string& path, double dx, double feature_angle, std::optional<double> h_over_dx, double scale,
                                        double clearance, const std::string& kernel, const std::string& type_ii, int threads,
                                        const std::string& scheme, double damping, const std::string& support, const std::string& order,

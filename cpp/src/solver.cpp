@@ -151,7 +151,11 @@ Solver Solver::from_surface(const std::string& path, double dx, std::optional<do
     const double h_ratio = resolve_h_over_dx(h_over_dx, options);
     SurfaceCloudOptions o = surface;
     if (o.threads == 0) o.threads = options.threads;
-    return Solver(read_surface_cloud(path, dx, o, report), h_ratio * dx, std::move(options));
+    CloudReport local;
+    CloudReport& r = report ? *report : local;
+    Solver s(read_surface_cloud(path, dx, o, &r), h_ratio * dx, std::move(options));
+    s.surface_report_ = std::make_shared<const CloudReport>(r);
+    return s;
 }
 
 

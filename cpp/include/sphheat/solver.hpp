@@ -158,6 +158,10 @@ public:
     /// \throws std::invalid_argument for a bad file, surface or spacing (see make_surface_cloud).
     static Solver from_surface(const std::string& path, double dx, std::optional<double> h_over_dx = std::nullopt, SolverOptions options = {},
                                const SurfaceCloudOptions& surface = {}, CloudReport* report = nullptr);
+    /// \returns the report of the surface reading this solver was made from (from_surface), with
+    /// its surface-only fields (triangles, shells, dropped triangles, overlap volume, warnings);
+    /// null for a solver made otherwise.
+    const CloudReport* surface_report() const { return surface_report_.get(); }
 
     // --- material and sources -------------------------------------------------------------------
     /// Sets rho, c (N each) and the N x 3 conductivity (see material.hpp for the broadcasting).
@@ -416,6 +420,7 @@ private:
     ParticleSet particles_;  // in the internal order (order_)
     ParticleOrder order_;    // internal particle k is the cloud's particle order_.user(k)
     std::shared_ptr<const ParticleSet> user_particles_;  // the cloud as given (null: order_ is the identity)
+    std::shared_ptr<const CloudReport> surface_report_;  // from_surface's report (null otherwise)
     // Outputs in the cloud's order (order "morton" only), made when asked for.
     struct UserViews {
         Material material;
