@@ -84,6 +84,9 @@ std::string Datum::describe_entry(Eigen::Index k) const {
 Datum datum_from_array(const ArrayView& a, const std::string& what) {
     const auto& sh = a.shape;
     if (sh.empty() || (sh.size() == 1 && sh[0] == 1)) return Datum(a.data[0]);
+    // Shape (0,): one value per particle of a patch that holds none (touching shells can leave
+    // one); checked against the patch's size like any other per-particle array.
+    if (sh.size() == 1 && sh[0] == 0) return Datum::per_particle(Eigen::VectorXd());
     if (sh.size() == 1 && sh[0] > 1) return Datum::per_particle(Eigen::Map<const Eigen::VectorXd>(a.data, sh[0]));
     if (sh.size() == 2 && sh[1] == 2 && sh[0] >= 1) {
         std::vector<std::pair<double, double>> pts;

@@ -67,7 +67,8 @@ private:
 
 struct ArrayView;  // material.hpp
 
-/// \returns the datum an array describes: shape () or (1,) a constant, (k,) per-particle values,
+/// \returns the datum an array describes: shape () or (1,) a constant, (k,) per-particle values
+/// (k = 0 too: a patch without particles),
 /// (k, 2) a table of (time, value) rows (checked as Datum::table).
 /// \throws std::invalid_argument naming `what` for another shape.
 Datum datum_from_array(const ArrayView& a, const std::string& what);
