@@ -45,6 +45,32 @@ SurfaceMesh sub_mesh(const SurfaceMesh& mesh, const std::vector<int>& tris) {
     return m;
 }
 
+// Renumbers the vertices in lexicographic order of their positions (ties in their old order) and
+// rotates each triangle (keeping its sense) to start at its lowest vertex id.
+void canonical_vertex_order(SurfaceMesh& mesh) {
+    const Eigen::Index nv = mesh.vertices.rows();
+    std::vector<int> order(static_cast<size_t>(nv));
+    for (Eigen::Index v = 0; v < nv; ++v) order[static_cast<size_t>(v)] = static_cast<int>(v);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+        for (int k = 0; k < 3; ++k)
+            if (mesh.vertices(a, k) != mesh.vertices(b, k)) return mesh.vertices(a, k) < mesh.vertices(b, k);
+        return false;
+    });
+    std::vector<int> rank(static_cast<size_t>(nv));
+    Points v(nv, 3);
+    for (Eigen::Index k = 0; k < nv; ++k) {
+        rank[static_cast<size_t>(order[static_cast<size_t>(k)])] = static_cast<int>(k);
+        v.row(k) = mesh.vertices.row(order[static_cast<size_t>(k)]);
+    }
+    mesh.vertices = std::move(v);
+    for (int t = 0; t < mesh.n_triangles(); ++t) {
+        int c[3];
+        for (int k = 0; k < 3; ++k) c[k] = rank[static_cast<size_t>(mesh.triangles(t, k))];
+        const int first = c[0] < c[1] ? (c[0] < c[2] ? 0 : 2) : (c[1] < c[2] ? 1 : 2);
+        for (int k = 0; k < 3; ++k) mesh.triangles(t, k) = c[(first + k) % 3];
+    }
+}
+
 // A lattice node's integer key (origin-relative, in units of the spacing h).
 struct NodeKey {
     long i, j, k;
@@ -60,6 +86,10 @@ NodeKey node_key(const Eigen::Vector3d& p, const Eigen::Vector3d& origin, double
 }
 
 const Eigen::Vector3d kRay = Eigen::Vector3d(0.5772156649, 0.3183098862, 0.7606389596).normalized();
+
+// The most particles a surface cloud may have: 2e8 take 6.4 GB as positions and volumes
+// alone, and a solver several times that; far past it is a wrong dx or scale.
+constexpr double kMaxSurfaceParticles = 2e8;
 
 }  // namespace
 
@@ -84,7 +114,19 @@ ParticleSet make_surface_cloud(SurfaceMesh mesh, double dx, const SurfaceCloudOp
     for (const auto& w : mesh.warnings) r.warnings.push_back(w);
     const bool keep = options.bodies == "keep";
     MeshShells shells;
-    const MeshEdges edges = check_and_orient(mesh, r.warnings, &shells, keep);
+    check_and_orient(mesh, r.warnings, &shells, keep);
+    // The sampling follows vertex ids and each triangle's first corner; once oriented, both are
+    // made independent of the file's winding and vertex order, so that the same surface written
+    // either way gives the same cloud.
+    canonical_vertex_order(mesh);
+    const MeshEdges edges = mesh_edges(mesh);
+    // The shells' volumes again, on the canonical corners (bit for bit the same either winding).
+    std::fill(shells.volume.begin(), shells.volume.end(), 0.0);
+    for (int t = 0; t < mesh.n_triangles(); ++t) {
+        const Eigen::Vector3d a = mesh.vertices.row(mesh.triangles(t, 0)).transpose(), b = mesh.vertices.row(mesh.triangles(t, 1)).transpose(),
+                              c = mesh.vertices.row(mesh.triangles(t, 2)).transpose();
+        shells.volume[static_cast<size_t>(shells.triangle_shell[static_cast<size_t>(t)])] += a.dot(b.cross(c)) / 6.0;
+    }
     const Eigen::Vector3d lo = mesh.vertices.colwise().minCoeff().transpose(), hi = mesh.vertices.colwise().maxCoeff().transpose();
     const Eigen::Vector3d extent = hi - lo;
     if (extent.minCoeff() < dx) {
@@ -92,6 +134,30 @@ ParticleSet make_surface_cloud(SurfaceMesh mesh, double dx, const SurfaceCloudOp
         s << mesh.source << ": dx = " << dx << " is larger than the part (bounding box " << extent[0] << " x " << extent[1] << " x "
           << extent[2] << "); use dx below " << extent.minCoeff() << ", better a tenth of it";
         throw std::invalid_argument(s.str());
+    }
+    {
+        // The particle count, estimated before any is made: volume / dx^3 inside, area / dx^2 on
+        // the surface. Far more than memory holds is refused here, with the likely cause.
+        double area = 0.0;
+        for (int t = 0; t < mesh.n_triangles(); ++t) {
+            const Eigen::Vector3d a = mesh.vertices.row(mesh.triangles(t, 0)).transpose();
+            area += 0.5 * (mesh.vertices.row(mesh.triangles(t, 1)).transpose() - a).cross(mesh.vertices.row(mesh.triangles(t, 2)).transpose() - a).norm();
+        }
+        const double volume = std::abs(signed_volume(mesh));
+        const double estimate = volume / (dx * dx * dx) + area / (dx * dx);
+        if (estimate > kMaxSurfaceParticles) {
+            std::ostringstream s;
+            s << mesh.source << ": at dx = " << dx << " the part (bounding box " << format_number(extent[0], 4) << " x "
+              << format_number(extent[1], 4) << " x " << format_number(extent[2], 4) << ", volume " << format_number(volume, 4)
+              << ") would need about " << format_number(estimate, 3) << " particles (volume / dx^3 + area / dx^2), more than the "
+              << format_number(kMaxSurfaceParticles, 3) << " a cloud may have; use dx above "
+              << format_number(dx * std::cbrt(estimate / kMaxSurfaceParticles), 3);
+            // A part of metres across read at a millimetre-like dx: most likely a file in mm.
+            if (options.scale == 1.0 && extent.maxCoeff() >= 1.0 && dx < 0.1)
+                s << ", or, if the file is in millimetres (the part is " << format_number(extent.maxCoeff(), 4)
+                  << " units across, read as metres), read it with scale = 1e-3";
+            throw std::invalid_argument(s.str());
+        }
     }
     const int ns = static_cast<int>(shells.volume.size()), nbody = shells.n_bodies;
     const double clearance = options.clearance * dx;
