@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -15,6 +16,21 @@
 namespace sphheat {
 
 namespace {
+
+// Text for an XML attribute value.
+std::string xml_escape(const std::string& text) {
+    std::string out;
+    for (char ch : text) {
+        switch (ch) {
+            case '&': out += "&amp;"; break;
+            case '<': out += "&lt;"; break;
+            case '>': out += "&gt;"; break;
+            case '"': out += "&quot;"; break;
+            default: out += ch;
+        }
+    }
+    return out;
+}
 
 // Appends the base64 of n bytes to `out`, written through a pointer into storage sized once (a
 // character at a time through += was most of an output's cost: 8 MB a field file at dx = 0.05).
@@ -427,14 +443,23 @@ std::string cloud_vtu_document(const ParticleSet& particles, const Eigen::Vector
     std::ostringstream head;
     head << "<?xml version=\"1.0\"?>\n"
          "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
-         "  <UnstructuredGrid>\n    <FieldData>\n"
-         "      <DataArray type=\"String\" Name=\"patch_names\" NumberOfTuples=\""
-      << particles.patch_names().size() << "\" format=\"ascii\">";
+         "  <UnstructuredGrid>\n    <FieldData>\n";
+    // The names as UInt8 character codes, each ended by a 0 (the bytes of VTK's String array,
+    // whose type meshio refuses): bytes(field_data["patch_names"]).decode().split("\0")[:-1].
+    // ParaView lists field arrays by name, so each patch also gets one Int32 array named
+    // "patch_id:NAME" holding its id, the value of the patch_k point arrays.
+    size_t chars = 0;
+    for (const auto& name : particles.patch_names()) chars += name.size() + 1;
+    head << "      <DataArray type=\"UInt8\" Name=\"patch_names\" NumberOfTuples=\"" << chars << "\" format=\"ascii\">";
     for (const auto& name : particles.patch_names()) {
         for (char ch : name) head << static_cast<int>(static_cast<unsigned char>(ch)) << " ";
         head << "0 ";
     }
-    head << "</DataArray>\n    </FieldData>\n"
+    head << "</DataArray>\n";
+    for (size_t p = 0; p < particles.patch_names().size(); ++p)
+        head << "      <DataArray type=\"Int32\" Name=\"patch_id:" << xml_escape(particles.patch_names()[p])
+             << "\" NumberOfTuples=\"1\" format=\"ascii\">" << p << "</DataArray>\n";
+    head << "    </FieldData>\n"
       << "    <Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n      <PointData>\n";
     std::string s = head.str();
     array(s, "Float64", "volume", 1, particles.volumes().data(), static_cast<size_t>(n));
@@ -485,6 +510,20 @@ ParticleSet read_cloud_vtu(const std::string& path) {
     std::vector<std::string> names;
     for (const auto& [name, list] : vtu.strings)
         if (name == "patch_names") names = list;
+    // Field data 'patch_names' as character codes (UInt8, each name ended by a 0), as written now.
+    for (const auto& [name, tokens] : vtu.field_values) {
+        if (name != "patch_names") continue;
+        names.assign(1, std::string());
+        for (const auto& t : tokens) {
+            char* end = nullptr;
+            const long ch = std::strtol(t.c_str(), &end, 10);
+            if (end == t.c_str() || *end != '\0' || ch < 0 || ch > 255)
+                throw std::invalid_argument(path + ": field data 'patch_names' has " + t + ", not a character code (0 ends a name)");
+            if (ch == 0) names.emplace_back();
+            else names.back() += static_cast<char>(ch);
+        }
+        if (names.back().empty()) names.pop_back();
+    }
     std::vector<int> mp, mpatch;
     std::vector<Eigen::Vector3d> nrm;
     for (int k = 0;; ++k) {
