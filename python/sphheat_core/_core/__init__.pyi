@@ -494,7 +494,7 @@ class Solver:
         """
     def cloud_report(self, dx: typing.SupportsFloat | typing.SupportsIndex = 0.0, volume: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> dict:
         """
-        Counts per feature kind and patch, the volume check against `volume` (if > 0) and the smallest spacing (over dx if dx > 0).
+        Counts per feature kind and patch, the volume check against `volume` (if > 0) and the smallest spacing (over dx if dx > 0). On a solver made by ``from_surface`` the surface's own fields (``n_triangles``, ``n_shells``, the dropped triangles, ``overlap_volume``, ``warnings``, ``stage_seconds``) are those of the reading, and dx and volume default to the reading's spacing and enclosed volume (less the overlap).
         
         Parameters
         ----------
