@@ -1568,14 +1568,18 @@ def surface_cloud(path: str, dx: typing.SupportsFloat | typing.SupportsIndex, fe
         Unreadable, malformed or truncated file (file and line or record named), an open,
         non-manifold or inconsistently wound surface (count of bad edges, up to three with their
         positions and triangles), a shell that intersects itself (two crossing triangles named),
-        zero volume, dx larger than the part, a part too thin for dx or two bodies closer than
-        0.3 dx (the two particles named), or an unknown ``bodies``.
+        zero volume, dx larger than the part, a cloud that would need more than 2e8 particles
+        (the estimate, extent and dx named; ``scale = 1e-3`` suggested for a part in mm read as m),
+        a part too thin for dx or two bodies closer than 0.3 dx (the two particles named), or an
+        unknown ``bodies``.
     
     Warns
     -----
     UserWarning
         A shell wound the wrong way is flipped (outward for a solid, inward for a cavity); shells
-        that intersect or touch are united (or kept apart), with the overlap volume.
+        that intersect or touch are united (or kept apart), with the overlap volume; coincident
+        triangles of opposite winding outside the solid (a zero-thickness sheet) are dropped, with
+        their area and place.
     """
 def surface_patches(path: str, feature_angle: typing.SupportsFloat | typing.SupportsIndex = 30.0, scale: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> list:
     """
