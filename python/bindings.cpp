@@ -741,6 +741,40 @@ PYBIND11_MODULE(_core, m) {
             py::dict rc;
             for (int r = 0; r < stencil_route_count; ++r) rc[py::str(to_string(static_cast<StencilRoute>(r)))] = counts[static_cast<size_t>(r)];
             d["route_counts"] = rc;
+            // The edge and corner closures (MixedMoment), one entry per dropped direction.
+            const size_t nm = p.mixed.size();
+            Eigen::VectorXi mp(static_cast<Eigen::Index>(nm)), ma(static_cast<Eigen::Index>(nm)), mb(static_cast<Eigen::Index>(nm)),
+                ms(static_cast<Eigen::Index>(nm) + 1);
+            Eigen::VectorXd mg(static_cast<Eigen::Index>(nm)), maa(static_cast<Eigen::Index>(nm)), mab(static_cast<Eigen::Index>(nm)),
+                mc(static_cast<Eigen::Index>(nm));
+            std::vector<int> sk;
+            std::vector<double> sc;
+            ms[0] = 0;
+            for (size_t q = 0; q < nm; ++q) {
+                const MixedMoment& mm = p.mixed[q];
+                const Eigen::Index e = static_cast<Eigen::Index>(q);
+                mp[e] = mm.particle;
+                ma[e] = mm.a;
+                mb[e] = mm.b;
+                mg[e] = mm.gamma;
+                maa[e] = mm.along_a;
+                mab[e] = mm.along_b;
+                mc[e] = mm.curvature;
+                for (const auto& [k, c] : mm.slope) sk.push_back(k), sc.push_back(c);
+                ms[e + 1] = static_cast<int>(sk.size());
+            }
+            py::dict mx;
+            mx["particle"] = mp;
+            mx["a"] = ma;
+            mx["b"] = mb;
+            mx["gamma"] = mg;
+            mx["along_a"] = maa;
+            mx["along_b"] = mab;
+            mx["curvature"] = mc;
+            mx["slope_begin"] = ms;
+            mx["slope_member"] = Eigen::Map<const Eigen::VectorXi>(sk.data(), static_cast<Eigen::Index>(sk.size())).eval();
+            mx["slope_coefficient"] = Eigen::Map<const Eigen::VectorXd>(sc.data(), static_cast<Eigen::Index>(sc.size())).eval();
+            d["mixed"] = mx;
             const int first_order = counts[static_cast<size_t>(StencilRoute::first_order)];
             if (first_order > 0) {
                 const std::string w = std::to_string(first_order) + " particle(s) have only a first-order exact stencil "

@@ -631,7 +631,12 @@ const PositiveLaplacian& Solver::positive_stencils() {
     v.route = order_.to_user(positive_.route);
     // Mixed moments by particle (the cloud's ids), then in their order within the particle.
     v.mixed = positive_.mixed;
-    for (MixedMoment& mm : v.mixed) mm = MixedMoment{order_.user(mm.particle), order_.user_member(mm.a), order_.user_member(mm.b), mm.gamma};
+    for (MixedMoment& mm : v.mixed) {
+        mm.particle = order_.user(mm.particle);
+        mm.a = order_.user_member(mm.a);
+        mm.b = order_.user_member(mm.b);
+        for (auto& entry : mm.slope) entry.first = order_.user_member(entry.first);
+    }
     std::stable_sort(v.mixed.begin(), v.mixed.end(), [](const MixedMoment& a, const MixedMoment& b) { return a.particle < b.particle; });
     return v;
 }

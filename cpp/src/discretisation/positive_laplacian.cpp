@@ -33,21 +33,43 @@ Vec9 features(const Eigen::Vector3d& r, double s) {
     return f;
 }
 
+// One mixed second-moment direction an edge or corner stencil leaves free: sym(t n'^T), t the
+// tangent of face `face` in the plane of its constraint direction n' and that of `other`. Entries
+// of one group are one direction, sum share sym(t n'^T): the two faces of a wedge that is nearly a
+// right angle share one (see wedge_directions).
+struct Dropped {
+    Eigen::Vector3d t, n;
+    size_t face, other;
+    int group;
+    double share;
+};
+
+int group_count(const std::vector<Dropped>& dropped) {
+    int g = 0;
+    for (const Dropped& d : dropped) g = std::max(g, d.group + 1);
+    return g;
+}
+
+// The feature-space images of the dropped groups' directions (features 3..5 are M's diagonal,
+// 6..8 twice its off-diagonal entries), so that a moment error E with features in their span is
+// E = sum_g gamma_g (sum of the group's share sym(t n^T)).
+Eigen::MatrixXd dropped_columns(const std::vector<Dropped>& dropped) {
+    Eigen::MatrixXd cols = Eigen::MatrixXd::Zero(6, group_count(dropped));
+    for (const Dropped& d : dropped) {
+        const Eigen::Matrix3d s = 0.5 * d.share * (d.t * d.n.transpose() + d.n * d.t.transpose());
+        cols.col(d.group) += (Eigen::Matrix<double, 6, 1>() << s(0, 0), s(1, 1), s(2, 2), 2.0 * s(0, 1), 2.0 * s(0, 2),
+                              2.0 * s(1, 2)).finished();
+    }
+    return cols;
+}
+
 // Rows of the constraint map: identity, except that the second-moment constraints are restricted to
-// the complement of the dropped mixed directions sym(n_a n_b^T) (edge and corner wedges).
+// the complement of the dropped mixed directions (edge and corner wedges).
 // Returns the number of active constraints; rows beyond it are zero.
-int constraint_map(const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& dropped, Mat9& p) {
+int constraint_map(const std::vector<Dropped>& dropped, Mat9& p) {
     p.setIdentity();
     if (dropped.empty()) return 9;
-    Eigen::MatrixXd mixed(6, static_cast<Eigen::Index>(dropped.size()));
-    for (size_t c = 0; c < dropped.size(); ++c) {
-        const Eigen::Vector3d& na = dropped[c].first;
-        const Eigen::Vector3d& nb = dropped[c].second;
-        const Eigen::Matrix3d s = 0.5 * (na * nb.transpose() + nb * na.transpose());
-        // The feature-space image of S (features 3..5 are M's diagonal, 6..8 twice its off-diagonal
-        // entries), so that a moment error E with features in span{this} is E = gamma S.
-        mixed.col(static_cast<Eigen::Index>(c)) << s(0, 0), s(1, 1), s(2, 2), 2.0 * s(0, 1), 2.0 * s(0, 2), 2.0 * s(1, 2);
-    }
+    const Eigen::MatrixXd mixed = dropped_columns(dropped);
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(mixed, Eigen::ComputeFullU);
     const double top = svd.singularValues().size() > 0 ? svd.singularValues()[0] : 0.0;
     int rank = 0;
@@ -396,61 +418,90 @@ void face_slope(const ParticleSet& particles, const NeighbourList& nb, const Ste
         return -1;
     };
     std::vector<int> members, points;
-    for (int ring = 1; ring <= 2; ++ring) {
-        members.clear();
-        points.clear();
-        if (ring == 1) {
-            for (int q = nb.offsets[static_cast<size_t>(i)]; q < nb.offsets[static_cast<size_t>(i) + 1]; ++q) {
-                const int j = nb.indices[static_cast<size_t>(q)];
-                const int k = member_on_patch(j);
-                if (k >= 0) members.push_back(k), points.push_back(j);
-            }
-        } else {
-            std::vector<int> seen;
-            for (int q = nb.offsets[static_cast<size_t>(i)]; q < nb.offsets[static_cast<size_t>(i) + 1]; ++q) {
-                const int j = nb.indices[static_cast<size_t>(q)];
-                if (member_on_patch(j) < 0) continue;
-                seen.push_back(j);
-                for (int p = nb.offsets[static_cast<size_t>(j)]; p < nb.offsets[static_cast<size_t>(j) + 1]; ++p)
-                    if (nb.indices[static_cast<size_t>(p)] != i) seen.push_back(nb.indices[static_cast<size_t>(p)]);
-            }
+    // Two complements of t (unit): the parts of the slope of the ghost normals that the closure's
+    // curvature term (t . dn'/dt) t . grad T cannot carry.
+    const Eigen::Vector3d na = ghost_normal.row(a).transpose();
+    Eigen::Vector3d e1 = t.cross(na);
+    if (!(e1.norm() > 1e-8)) e1 = t.unitOrthogonal();
+    e1.normalize();
+    const Eigen::Vector3d e2 = t.cross(e1).normalized();
+    // The rings: 1, the neighbours; k > 1, the members among the neighbours of ring k - 1's members.
+    std::vector<std::vector<int>> ring_points;
+    {
+        std::vector<int> cur;
+        for (int q = nb.offsets[static_cast<size_t>(i)]; q < nb.offsets[static_cast<size_t>(i) + 1]; ++q) {
+            const int j = nb.indices[static_cast<size_t>(q)];
+            if (member_on_patch(j) >= 0) cur.push_back(j);
+        }
+        ring_points.push_back(cur);
+        for (int ring = 2; ring <= 3; ++ring) {
+            std::vector<int> seen = cur;
+            for (int j : cur)
+                for (int p = nb.offsets[static_cast<size_t>(j)]; p < nb.offsets[static_cast<size_t>(j) + 1]; ++p) {
+                    const int k = nb.indices[static_cast<size_t>(p)];
+                    if (k != i && member_on_patch(k) >= 0) seen.push_back(k);
+                }
             std::sort(seen.begin(), seen.end());
             seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
-            for (int j : seen) {
-                const int k = member_on_patch(j);
-                if (k >= 0) members.push_back(k), points.push_back(j);
-            }
+            cur = seen;
+            ring_points.push_back(cur);
         }
+    }
+    // Attempts (ring, exact): the exact conditions (below) on rings 1 to 3, then the conditions
+    // exact for a smooth face only on rings 1 and 2.
+    constexpr int attempts[5][2] = {{1, 1}, {2, 1}, {3, 1}, {1, 0}, {2, 0}};
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& at : attempts) {
+        const int ring = at[0];
+        const bool exact = at[1] != 0;
+        members.clear();
+        points.clear();
+        for (int j : ring_points[static_cast<size_t>(ring - 1)]) members.push_back(member_on_patch(j)), points.push_back(j);
         if (members.size() < 5) continue;
-        // Coefficients c_q with sum_q c_q (f_q - f_i) = t . grad f(x_i) for the restriction to the
-        // face of every quadratic f of space: sum_q c_q r_q = t and sum_q c_q r_q r_q^T = 0 (the
-        // quadratic terms cancel), the least weighted norm sum c_q^2 / w_q among them. On a plane
-        // face these are the 5 conditions of a quadratic in the face coordinates; on a curved one
-        // (a sphere, a cylinder) the face data of a quadratic field, c0 and the normals included,
-        // are such restrictions, and the slope is exact.
-        const double radius = ring == 1 ? 1.0 : 2.0;
+        // Coefficients c_q of sum_q c_q (f_q - f_a), the least weighted norm sum c_q^2 / w_q among
+        // those that meet:
+        //   sum c_q r_q = t, sum c_q r_q r_q^T = 0: the slope of the restriction to the face of
+        //   every quadratic f of space (on a plane face, the 5 conditions of a quadratic in the
+        //   face coordinates), and so of T and of the data of a smooth face;
+        //   (exact) sum c_q sym(r_q d_q^T) = 0 and sum c_q d_q . e = 0 for the two complements e
+        //   of t, with d_q = n'_q - n'_a: for any normals the members carry (a faceted face: each
+        //   its triangle's or an interpolated vertex normal), sum c_q (kappa_q - kappa_a) with
+        //   kappa_q = n'_q . grad T(x_q) of a quadratic T is then t^T H n'_a + (t . s(n')) t . grad T,
+        //   which the closure takes (MixedMoment). A smooth face (a sphere, a cylinder along a
+        //   principal direction) meets these with the first two; a faceted one needs them.
+        const double radius = ring;
         const int count = static_cast<int>(members.size());
-        Eigen::Matrix<double, 9, Eigen::Dynamic> bm(9, count);
+        constexpr int rows = 17;
+        const int used = exact ? rows : 9;
+        Eigen::Matrix<double, rows, Eigen::Dynamic> bm = Eigen::Matrix<double, rows, Eigen::Dynamic>::Zero(rows, count);
         Eigen::VectorXd weight(count);
         for (int q = 0; q < count; ++q) {
             const Eigen::Vector3d r = (x.row(points[static_cast<size_t>(q)]) - x.row(i)).transpose();
             const Eigen::Vector3d u = r / h;
-            bm.col(q) << u[0], u[1], u[2], u[0] * u[0], u[1] * u[1], u[2] * u[2], u[0] * u[1], u[0] * u[2], u[1] * u[2];
+            const Eigen::Vector3d dn = ghost_normal.row(members[static_cast<size_t>(q)]).transpose() - na;
+            bm.col(q).head<9>() << u[0], u[1], u[2], u[0] * u[0], u[1] * u[1], u[2] * u[2], u[0] * u[1], u[0] * u[2], u[1] * u[2];
+            if (exact) {
+                const Eigen::Matrix3d sd = 0.5 * (u * dn.transpose() + dn * u.transpose());
+                bm.col(q).segment<8>(9) << sd(0, 0), sd(1, 1), sd(2, 2), sd(0, 1), sd(0, 2), sd(1, 2), dn.dot(e1), dn.dot(e2);
+            }
             weight[q] = ctx.kernel.value(r.norm() / radius, h);
         }
-        Eigen::Matrix<double, 9, 1> target = Eigen::Matrix<double, 9, 1>::Zero();
+        Eigen::Matrix<double, rows, 1> target = Eigen::Matrix<double, rows, 1>::Zero();
         target.head<3>() = t;
-        const Eigen::Matrix<double, 9, 9> gram = bm * weight.asDiagonal() * bm.transpose();
-        Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix<double, 9, 9>> cod;
+        const Eigen::Matrix<double, rows, rows> gram = bm * weight.asDiagonal() * bm.transpose();
+        Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix<double, rows, rows>> cod;
         cod.setThreshold(1e-10);
         cod.compute(gram);
         const Eigen::VectorXd c = weight.asDiagonal() * (bm.transpose() * cod.solve(target));
         // Conditions met (a plane face needs only 5 of the 9, the rest hold by themselves), and
-        // the slope along t determined (two rows of points across the edge at least).
-        if (!((bm * c - target).cwiseAbs().maxCoeff() <= 1e-9) || cod.rank() < 5) continue;
+        // the slope along t determined (two rows of points across the edge at least). Faces of a
+        // file in single precision are planes and normals only to about 1e-7: where no attempt
+        // meets the conditions to 1e-9, the one that comes closest, within 1e-6, is taken.
+        const double residual = (bm * c - target).cwiseAbs().maxCoeff();
+        if (!(residual < best) || cod.rank() < 5) continue;
+        best = residual;
         mm.slope.clear();
         double curvature = 0.0;
-        const Eigen::Vector3d na = ghost_normal.row(a).transpose();
         for (int q = 0; q < count; ++q) {
             const double cq = c[q] / h;
             if (cq == 0.0) continue;
@@ -458,25 +509,39 @@ void face_slope(const ParticleSet& particles, const NeighbourList& nb, const Ste
             curvature += cq * (ghost_normal.row(members[static_cast<size_t>(q)]).transpose() - na).dot(t);
         }
         mm.curvature = curvature;
-        return;
+        if (best <= 1e-9) return;
+    }
+    if (!(best <= 1e-6)) {
+        mm.slope.clear();
+        mm.curvature = 0.0;
     }
 }
 
 // The moment directions left free at the wedges (a, b) of `wedges`: the face conditions
 // differentiated along their faces, t_ab^T M n'_a and t_ba^T M n'_b, with t_ab the tangent of face a
-// in span(n'_a, n'_b) (one direction when the faces meet at right angles, where t_ab = n'_b and
-// t_ba = n'_a). Appends (t, n'_face) to `dropped` and (face, other) to `dropped_index`.
+// in span(n'_a, n'_b). Where the wedge is nearly a right angle (|n'_a . n'_b| <= near_right_angle:
+// faceted or float-rounded faces that meet at 90 degrees) the two are nearly one direction, and two
+// would leave free their small difference too, whose coefficient, found from the stencil's moment
+// error, would multiply the closures' errors by 1 / |n'_a . n'_b|; there the one direction
+// (sym(t_ab n'_a^T) + sym(t_ba n'_b^T)) / 2 is left free, closed half from each face (at right
+// angles both are sym(n'_a n'_b^T)). Appends to `dropped`.
+constexpr double near_right_angle = 0.1;
+
 void wedge_directions(const std::vector<std::pair<size_t, size_t>>& wedges, const std::vector<Eigen::Vector3d>& normals,
-                      const Points& raw_normal, const std::vector<int>& ghost_member,
-                      std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& dropped,
-                      std::vector<std::pair<size_t, size_t>>& dropped_index) {
+                      const Points& raw_normal, const std::vector<int>& ghost_member, std::vector<Dropped>& dropped) {
+    int group = group_count(dropped);
     for (const auto& [a, b] : wedges) {
         const Eigen::Vector3d plane = normals[a].cross(normals[b]);
+        const bool one = std::abs(normals[a].dot(normals[b])) <= near_right_angle;
         for (const auto& [f, o] : {std::pair<size_t, size_t>{a, b}, std::pair<size_t, size_t>{b, a}}) {
-            const Eigen::Vector3d t = plane.cross(raw_normal.row(ghost_member[f]).transpose()).normalized();
-            dropped.emplace_back(t, normals[f]);
-            dropped_index.emplace_back(f, o);
+            Eigen::Vector3d t = plane.cross(raw_normal.row(ghost_member[f]).transpose()).normalized();
+            // Towards the other face's constraint direction, so that the two halves of a shared
+            // direction add up (t_ab . n'_b > 0; at right angles t_ab = n'_b and t_ba = n'_a).
+            if (t.dot(normals[o]) < 0.0) t = -t;
+            dropped.push_back(Dropped{t, normals[f], f, o, group, one ? 0.5 : 1.0});
+            if (!one) ++group;
         }
+        if (one) ++group;
     }
 }
 
@@ -487,9 +552,9 @@ void wedge_directions(const std::vector<std::pair<size_t, size_t>>& wedges, cons
 // direction found twice (right angles) takes half from each face. Appends one MixedMoment per
 // direction whose gamma is not zero to round-off, with its face slope.
 void edge_closures(const StencilContext& ctx, const Points& ghost_normal, int i, const Eigen::Vector3d& lam, double scale,
-                   const std::vector<std::pair<int, double>>& row, const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& dropped,
-                   const std::vector<std::pair<size_t, size_t>>& dropped_index, const std::vector<Eigen::Vector3d>& normals,
-                   const std::vector<int>& ghost_member, std::vector<MixedMoment>& out) {
+                   const std::vector<std::pair<int, double>>& row, const std::vector<Dropped>& dropped,
+                   const std::vector<Eigen::Vector3d>& normals, const std::vector<int>& ghost_member,
+                   std::vector<MixedMoment>& out) {
     if (dropped.empty()) return;
     const Points& x = ctx.particles.positions();
     Eigen::Matrix3d e = -lam.asDiagonal().toDenseMatrix();
@@ -497,23 +562,22 @@ void edge_closures(const StencilContext& ctx, const Points& ghost_normal, int i,
         const Eigen::Vector3d r = (x.row(j) - x.row(i)).transpose();
         e.noalias() += 0.5 * v * r * r.transpose();
     }
-    Eigen::MatrixXd cols(6, static_cast<Eigen::Index>(dropped.size()));
-    for (size_t c = 0; c < dropped.size(); ++c) {
-        const Eigen::Matrix3d sym = 0.5 * (dropped[c].first * dropped[c].second.transpose() +
-                                           dropped[c].second * dropped[c].first.transpose());
-        cols.col(static_cast<Eigen::Index>(c)) << sym(0, 0), sym(1, 1), sym(2, 2), 2.0 * sym(0, 1), 2.0 * sym(0, 2),
-            2.0 * sym(1, 2);
-    }
+    const Eigen::MatrixXd cols = dropped_columns(dropped);
     Eigen::Matrix<double, 6, 1> ev;
     ev << e(0, 0), e(1, 1), e(2, 2), 2.0 * e(0, 1), 2.0 * e(0, 2), 2.0 * e(1, 2);
-    const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(cols);
+    // The rank decision of constraint_map (singular values above 1e-10 of the largest): a
+    // direction it found dependent on the others takes no coefficient of its own.
+    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
+    cod.setThreshold(1e-10);
+    cod.compute(cols);
     const Eigen::VectorXd gam = cod.solve(ev);
-    for (size_t c = 0; c < dropped.size(); ++c) {
+    for (const Dropped& d : dropped) {
+        const double gamma = d.share * gam[d.group];
         // A moment met to round-off (a lattice's right-angle edge) needs no closure.
-        if (!(std::abs(gam[static_cast<Eigen::Index>(c)]) > 1e-13 * scale)) continue;
-        const auto [f, o] = dropped_index[c];
-        MixedMoment mm{i, ghost_member[f], ghost_member[o], gam[static_cast<Eigen::Index>(c)]};
-        const Eigen::Vector3d& t = dropped[c].first;
+        if (!(std::abs(gamma) > 1e-13 * scale)) continue;
+        const size_t f = d.face, o = d.other;
+        MixedMoment mm{i, ghost_member[f], ghost_member[o], gamma};
+        const Eigen::Vector3d& t = d.t;
         // t = along_a n'_a + along_b n'_b (t lies in their span by construction).
         Eigen::Matrix<double, 3, 2> basis;
         basis << normals[f], normals[o];
@@ -624,7 +688,7 @@ std::string rescue_particle(const RescueContext& rc, int i, PositiveLaplacian& o
         d << rc.div_conductivity.row(i).transpose() * (s / scale), lam / scale, 0.0, 0.0, 0.0;
         // The pairs whose mixed moment the stencil does not meet (the edge correction's gamma).
         std::vector<std::pair<size_t, size_t>> relaxed;
-        std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> dropped;
+        std::vector<Dropped> dropped;
         Mat9 proj = Mat9::Identity();
         int active = 9;
         if (at.rule == Mixed::usual) {
@@ -639,14 +703,13 @@ std::string rescue_particle(const RescueContext& rc, int i, PositiveLaplacian& o
         } else if (at.rule == Mixed::drop) {
             relaxed = pairs;
         }
-        std::vector<std::pair<size_t, size_t>> dropped_index;
         if (at.rule == Mixed::trace) {
             proj.setZero();
             proj.topLeftCorner<3, 3>().setIdentity();
             proj.block<1, 3>(3, 3).setConstant(1.0);
             active = 4;
         } else {
-            wedge_directions(relaxed, normals, particles.member_normal(), ghost_member, dropped, dropped_index);
+            wedge_directions(relaxed, normals, particles.member_normal(), ghost_member, dropped);
             active = constraint_map(dropped, proj);
         }
         if (active < 9)
@@ -700,7 +763,7 @@ std::string rescue_particle(const RescueContext& rc, int i, PositiveLaplacian& o
         std::sort(row.begin(), row.end());
         for (size_t g = 0; g < ghost_member.size(); ++g) out.beta[ghost_member[g]] = w[count + g] * scale / s;
         // The edge closures of the dropped directions, as in the regular solve.
-        edge_closures(ctx, rc.ghost_normal, i, lam, scale, row, dropped, dropped_index, normals, ghost_member, mixed);
+        edge_closures(ctx, rc.ghost_normal, i, lam, scale, row, dropped, normals, ghost_member, mixed);
         return "";
     }
     // Not even a first-order stencil: say why, from the neighbours within far_radius.
@@ -840,9 +903,8 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
                         if (convex) wedges.emplace_back(a, b);
                     }
                 }
-                std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> dropped;
-                std::vector<std::pair<size_t, size_t>> dropped_index;
-                wedge_directions(wedges, normals, particles.member_normal(), ghost_member, dropped, dropped_index);
+                std::vector<Dropped> dropped;
+                wedge_directions(wedges, normals, particles.member_normal(), ghost_member, dropped);
                 Mat9 proj;
                 const int active = constraint_map(dropped, proj);
                 // Without dropped pairs the map is the identity: the features stay as they are.
@@ -878,7 +940,7 @@ PositiveLaplacian positive_laplacian(const StencilContext& ctx, const Points& co
                 row.reserve(count);
                 for (size_t q = 0; q < count; ++q)
                     row.emplace_back(nb.indices[static_cast<size_t>(sel[q])], values[static_cast<size_t>(sel[q])]);
-                edge_closures(ctx, ghost_normal, i, lam, scale, row, dropped, dropped_index, normals, ghost_member,
+                edge_closures(ctx, ghost_normal, i, lam, scale, row, dropped, normals, ghost_member,
                               mixed[static_cast<size_t>(i)]);
                 break;
             }
