@@ -712,7 +712,12 @@ class Solver:
             ``residual``: numpy.ndarray (N,), the max-norm residual of each particle's scaled moment
             conditions; ``iterations``:
             numpy.ndarray (N,), its Newton steps; ``support``: numpy.ndarray (N,), the smoothing length
-            of each stencil, m (its radius is twice that). The arrays are empty for the other schemes.
+            of each stencil, m (its radius is twice that); ``route``, ``route_counts``: how each stencil
+            was found; ``mixed``: the edge and corner closures, a dict of arrays with one entry per mixed
+            moment left free (``particle``, memberships ``a`` (the face differentiated) and ``b``,
+            ``gamma``, ``along_a``, ``along_b``, ``curvature``) and its slope functional over memberships
+            (``slope_member``, ``slope_coefficient``, entry q in ``slope_begin[q]:slope_begin[q + 1]``).
+            The arrays are empty for the other schemes.
         
         Raises
         ------

@@ -32,7 +32,7 @@ namespace sphheat {
 /// One mixed second moment an edge or corner stencil leaves, and how the face data close it: the
 /// row errs by gamma * (t^T H n'_a) on a field with Hessian H, where n'_a is the constraint
 /// direction of membership a and t the unit tangent of face a that lies in span(n'_a, n'_b)
-/// (b the other face of the wedge; at right angles t = n'_b). Face a's condition
+/// (b the other face of the wedge, t . n'_b > 0; at right angles t = n'_b). Face a's condition
 /// n'_a . grad T = kappa_a = c0_a + c1_a T, differentiated along t, gives
 /// t^T H n'_a = d c0_a/dt + (d c1_a/dt) T + (c1_a - curvature) t . grad T, with
 /// t . grad T = along_a kappa_a + along_b kappa_b (see fold_face_conditions).
@@ -43,8 +43,9 @@ struct MixedMoment {
     double along_a = 0.0, along_b = 1.0;  ///< t = along_a n'_a + along_b n'_b
     double curvature = 0.0;               ///< t . d n'_a / dt (1/m), 0 on a plane face
     /// The slope along t of a membership field f on face a: sum over the entries (k, c) of
-    /// c (f_k - f_a), in 1/m (a weighted least-squares quadratic in the face coordinates through
-    /// the memberships of face a's patch around the particle).
+    /// c (f_k - f_a), in 1/m, over the memberships of face a's patch around the particle (exact
+    /// for quadratics of space restricted to the face and, where the rings allow it, for the
+    /// face data of a quadratic field whatever normals the members carry; see face_slope).
     std::vector<std::pair<int, double>> slope;
 };
 
