@@ -136,7 +136,6 @@ KNOWN_FAILURES = {
     ('balance', 'micro_pin_m', 1): 'issue 18: sum a_k is +0.32 % off the surface area (target 0.1 %)',
     ('patch_D', 'small_washer_mm', 0): "steady solve: the direct solver's forward error grows as the part's units shrink (a part in mm; measured 6.0e-08)",
     ('patch_R', 'small_washer_mm', 0): 'issue 18: convection data are not exact at edges and corners where curved or slanted faces meet (measured 1.1e+07)',
-    ('balance', 'small_washer_mm', 0): 'issue 18: sum a_k is +0.32 % off the surface area (target 0.1 %)',
     ('patch_D', 'small_washer_mm', 1): "steady solve: the direct solver's forward error grows as the part's units shrink (a part in mm; measured 1.3e-06)",
     ('patch_R', 'small_washer_mm', 1): 'issue 18: convection data are not exact at edges and corners where curved or slanted faces meet (measured 7.3e+05)',
     ('balance', 'large_slab_m', 0): 'issue 18: sum a_k is -0.56 % off the surface area (target 0.1 %)',
