@@ -414,12 +414,14 @@ void face_slope(const ParticleSet& particles, const NeighbourList& nb, const Ste
     const double h = ctx.h;
     // A patch can hold faces that meet at a sharp edge (a crease that separates nothing, a block
     // whose faces join through a fillet elsewhere): members whose constraint direction is more than
-    // 60 degrees from n'_a are on another face and are left out.
+    // 80 degrees from n'_a are on another face and are left out (a sharp edge within a patch is a
+    // right angle in the parts measured; a bolt hole a few dx across turns its normals by more than
+    // 60 degrees within the rings, and a tighter bound left too few members there).
     const Eigen::Vector3d na_face = ghost_normal.row(a).transpose();
     const auto member_on_patch = [&](int j) {
         for (int k = particles.patch_begin(j); k < particles.patch_begin(j + 1); ++k)
             if (particles.member_patch()[static_cast<size_t>(k)] == patch && ghost_normal.row(k).squaredNorm() > 0.0)
-                return ghost_normal.row(k).dot(na_face) >= 0.5 ? k : -1;
+                return ghost_normal.row(k).dot(na_face) >= 0.17 ? k : -1;
         return -1;
     };
     std::vector<int> members, points;
@@ -502,7 +504,7 @@ void face_slope(const ParticleSet& particles, const NeighbourList& nb, const Ste
         // the slope along t determined (two rows of points across the edge at least). The faces
         // of a file in single precision are planes only to its rounding (the members of a
         // chamfer 20 mm long lie up to 5e-6 mm off their plane, measured): where no attempt meets
-        // the conditions to 1e-9, the one that comes closest, within 1e-3, is taken; without a
+        // the conditions to 1e-9, the one that comes closest, within 1e-4, is taken; without a
         // slope the closure would miss the data's whole change along the face.
         const double residual = (bm * c - target).cwiseAbs().maxCoeff();
         if (!(residual < best) || cod.rank() < 5) continue;
@@ -518,7 +520,7 @@ void face_slope(const ParticleSet& particles, const NeighbourList& nb, const Ste
         mm.curvature = curvature;
         if (best <= 1e-9) return;
     }
-    if (!(best <= 1e-3)) {
+    if (!(best <= 1e-4)) {
         mm.slope.clear();
         mm.curvature = 0.0;
     }
