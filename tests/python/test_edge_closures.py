@@ -11,7 +11,7 @@ normal) the closures must therefore not rely on the normals being a smooth field
 - a wedge that is nearly a right angle leaves one shared direction, not two whose small
   difference would multiply the closures' errors by 1 / |n'_a . n'_b|;
 - a plane face of a single-precision file is a plane to its rounding only, so the best fit within
-  1e-3 is taken rather than none.
+  1e-4 is taken rather than none.
 Before these (the installed main of 9f67a20), the same solids gave R = 1.0e-2 (skewed block) and
 1.3e-1 (faceted cylinder) at dx = 0.1; the chamfered cube (planes only, right angles and 135
 degrees) was exact already (7.4e-14).
