@@ -26,8 +26,9 @@ def classify(test, msg):
                                       "volumes scaled)"),
              (r"not an array of shape \(0,\)", "issue 17: touching shells leave a patch with no particles (per-particle "
                                                "data of length 0 refused)"),
-             (r"conserved heat capacities", "issue 18: the conserved volumes cannot be found (fallback stencils leave the "
-                                            "stencil graph nearly one-way)"),
+             (r"conserved heat capacities.*reached relative residual", "issue 18: the conserved volumes: their sparse LU misses "
+                                                                       "its 1e-11 residual (an ill-conditioned null-vector solve)"),
+             (r"conserved heat capacities", "issue 18: the conserved volumes cannot be found"),
              (r"no non-negative Laplacian", "issue 18: 'no non-negative Laplacian stencil'")]
     for rx, cause in rules:
         if re.search(rx, msg):
@@ -42,7 +43,7 @@ def classify(test, msg):
     m = re.search(r"Obtained: ([-+\d.e]+)\s+Expected: ([-+\d.e]+) ± ", msg)
     if m and test == "balance":
         a, b = float(m.group(1)), float(m.group(2))
-        if re.search(r">\s+assert rise == pytest\.approx\(q \* a \* t", msg):  # sum a_k passed: the V-weighed rise
+        if re.search(r"assert rise == pytest\.approx\(q \* a \* t", msg):  # sum a_k passed: the V-weighed rise
             return (f"issue 18: sum a_k is within 0.1 % of the area, but heat_content() weighs by the particle volumes, "
                     f"not the conserved ones: its rise is {100 * (a - b) / b:+.2f} % off q sum a_k t (target 1e-10)")
         return f"issue 18: sum a_k is {100 * (a - b) / b:+.2f} % off the surface area (target 0.1 %)"
