@@ -441,7 +441,8 @@ on it become Dirichlet particles, held at ``value``.
 Parameters
 ----------
 patches : str or list of str
-    A patch name, a list of names, or ``"all"``.
+    A patch name, a list of names, ``"all"``, or a group name ``NAME`` for the patches
+    ``NAME_1``, ``NAME_2``, ... (as case files take them).
 value : float, numpy.ndarray or table
     Temperature, K (see below).
 
@@ -496,7 +497,8 @@ constexpr const char* set_flux = R"doc(Imposes a flux (2nd kind) on patches: ``l
 Parameters
 ----------
 patches : str or list of str
-    A patch name, a list of names, or ``"all"``.
+    A patch name, a list of names, ``"all"``, or a group name ``NAME`` for the patches
+    ``NAME_1``, ``NAME_2``, ... (as case files take them).
 q : float, numpy.ndarray or table
     Flux into the body, W/m^2: ``q > 0`` heats it, ``q = 0`` insulates (see below).
 
@@ -527,7 +529,8 @@ constexpr const char* set_convection = R"doc(Imposes convection (3rd kind) on pa
 Parameters
 ----------
 patches : str or list of str
-    A patch name, a list of names, or ``"all"``.
+    A patch name, a list of names, ``"all"``, or a group name ``NAME`` for the patches
+    ``NAME_1``, ``NAME_2``, ... (as case files take them).
 alpha : float, numpy.ndarray or table
     Heat transfer coefficient, W/(m^2 K) (>= 0 in every entry).
 ambient : float, numpy.ndarray or table
@@ -562,7 +565,8 @@ Positive scheme only.
 Parameters
 ----------
 patches : str or list of str
-    A patch name, a list of names, or ``"all"``.
+    A patch name, a list of names, ``"all"``, or a group name ``NAME`` for the patches
+    ``NAME_1``, ``NAME_2``, ... (as case files take them).
 emissivity : float
     In (0, 1].
 ambient : float

@@ -284,7 +284,8 @@ void Solver::set_source(const Datum& q) {
 std::vector<int> Solver::select(const std::vector<std::string>& patches) const {
     if (patches.empty()) throw std::invalid_argument("no patch named: give a patch name, a list of names, or 'all'");
     std::vector<int> ids;
-    for (const auto& name : patches) {
+    // Group names as case files give them: NAME selects NAME_1, NAME_2, ... when NAME is no patch.
+    for (const auto& name : expand_patch_groups(particles_.patch_names(), patches)) {
         if (name == "all") {
             for (int p = 0; p < static_cast<int>(particles_.patch_names().size()); ++p) ids.push_back(p);
         } else {
@@ -1118,21 +1119,7 @@ const Eigen::VectorXd& Solver::boundary_areas() {
 Solver::HeatRate Solver::boundary_heat_rate(const std::vector<std::string>& names) {
     build_areas();
     const std::vector<std::string>& all = particles_.patch_names();
-    // Group names as case files expand them: NAME selects NAME_1, NAME_2, ... when NAME is no patch.
-    std::vector<std::string> expanded;
-    for (const std::string& nm : names) {
-        if (nm == "all" || std::find(all.begin(), all.end(), nm) != all.end()) {
-            expanded.push_back(nm);
-            continue;
-        }
-        const size_t before = expanded.size();
-        for (const std::string& p : all)
-            if (p.size() > nm.size() + 1 && p.compare(0, nm.size(), nm) == 0 && p[nm.size()] == '_' &&
-                p.find_first_not_of("0123456789", nm.size() + 1) == std::string::npos)
-                expanded.push_back(p);
-        if (expanded.size() == before) expanded.push_back(nm);  // unknown: select names it
-    }
-    const std::vector<int> ids = select(expanded);
+    const std::vector<int> ids = select(names);
     const int n = n_particles();
     const auto& patch = particles_.member_patch();
     const Eigen::Index m = static_cast<Eigen::Index>(patch.size());

@@ -112,7 +112,7 @@ def test_heat_sink_steady_rates_add_to_zero(tmp_path):
     s.set_material(2700.0, 900.0, 200.0)
     s.set_flux("base", 2.0e4)
     fins = [p for p in s.patch_names if p.startswith("fins_")]
-    s.set_convection(fins, alpha=100.0, ambient=20.0)
+    s.set_convection("fins", alpha=100.0, ambient=20.0)  # the group, as in case files
     rep = s.solve_steady(linear_solver="direct")
     base = s.boundary_heat_rate("base")["total"]
     out = s.boundary_heat_rate("fins")

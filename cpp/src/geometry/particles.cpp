@@ -107,6 +107,34 @@ ParticleSet::ParticleSet(Points positions, Eigen::VectorXd volumes,
     std::partial_sum(offsets_.begin(), offsets_.end(), offsets_.begin());
 }
 
+std::vector<std::string> expand_patch_groups(const std::vector<std::string>& patches, const std::vector<std::string>& names) {
+    std::vector<std::string> out;
+    for (const auto& n : names) {
+        if (n == "all" || std::find(patches.begin(), patches.end(), n) != patches.end()) {
+            out.push_back(n);
+            continue;
+        }
+        const size_t before = out.size();
+        for (const auto& p : patches) {
+            // A surface of several bodies names its patches "bodyK.GROUP" or "bodyK.GROUP_J".
+            size_t at = 0;
+            if (p.compare(0, 4, "body") == 0 && n.compare(0, 4, "body") != 0) {
+                const size_t dot = p.find('.');
+                if (dot != std::string::npos && dot > 4 && p.find_first_not_of("0123456789", 4) == dot) at = dot + 1;
+            }
+            if ((p.compare(at, std::string::npos, n) == 0 && at > 0) || (p.size() > n.size() && p.compare(0, n.size() + 1, n + ".") == 0)) {
+                out.push_back(p);
+                continue;
+            }
+            if (p.size() > at + n.size() + 1 && p.compare(at, n.size(), n) == 0 && p[at + n.size()] == '_' &&
+                p.find_first_not_of("0123456789", at + n.size() + 1) == std::string::npos)
+                out.push_back(p);
+        }
+        if (out.size() == before) out.push_back(n);  // unknown: set_boundary names it
+    }
+    return out;
+}
+
 int ParticleSet::patch_id(const std::string& name) const {
     for (size_t p = 0; p < patch_names_.size(); ++p) {
         if (patch_names_[p] == name) return static_cast<int>(p);

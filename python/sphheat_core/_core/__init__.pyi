@@ -746,7 +746,8 @@ class Solver:
         Parameters
         ----------
         patches : str or list of str
-            A patch name, a list of names, or ``"all"``.
+            A patch name, a list of names, ``"all"``, or a group name ``NAME`` for the patches
+            ``NAME_1``, ``NAME_2``, ... (as case files take them).
         alpha : float, numpy.ndarray or table
             Heat transfer coefficient, W/(m^2 K) (>= 0 in every entry).
         ambient : float, numpy.ndarray or table
@@ -785,7 +786,8 @@ class Solver:
         Parameters
         ----------
         patches : str or list of str
-            A patch name, a list of names, or ``"all"``.
+            A patch name, a list of names, ``"all"``, or a group name ``NAME`` for the patches
+            ``NAME_1``, ``NAME_2``, ... (as case files take them).
         q : float, numpy.ndarray or table
             Flux into the body, W/m^2: ``q > 0`` heats it, ``q = 0`` insulates (see below).
         
@@ -856,7 +858,8 @@ class Solver:
         Parameters
         ----------
         patches : str or list of str
-            A patch name, a list of names, or ``"all"``.
+            A patch name, a list of names, ``"all"``, or a group name ``NAME`` for the patches
+            ``NAME_1``, ``NAME_2``, ... (as case files take them).
         emissivity : float
             In (0, 1].
         ambient : float
@@ -931,7 +934,8 @@ class Solver:
         Parameters
         ----------
         patches : str or list of str
-            A patch name, a list of names, or ``"all"``.
+            A patch name, a list of names, ``"all"``, or a group name ``NAME`` for the patches
+            ``NAME_1``, ``NAME_2``, ... (as case files take them).
         value : float, numpy.ndarray or table
             Temperature, K (see below).
         

@@ -92,6 +92,12 @@ private:
     bool normals_oriented_ = false;  // set by the generators (mark_normals_oriented)
 };
 
+/// Expands group names: a name that is no patch but the group of patches NAME_1, NAME_2, ... (or, on
+/// a surface of several bodies, bodyK.NAME and bodyK.NAME_J) stands for them all, as surface files'
+/// patches are named; "all" and patch names stay; a name that matches nothing is kept (the caller's
+/// patch lookup then names it).
+std::vector<std::string> expand_patch_groups(const std::vector<std::string>& patches, const std::vector<std::string>& names);
+
 /// \returns v with `precision` significant digits (the form every error message uses for a number).
 std::string format_number(double v, int precision = 6);
 
