@@ -33,6 +33,7 @@ import numpy as np
 import pytest
 
 import sphheat_core as sh
+from patch_field import harmonic_quadratic
 
 CORPUS_SRC = Path(__file__).resolve().parents[1] / "corpus"
 sys.path.insert(0, str(CORPUS_SRC))
@@ -199,16 +200,6 @@ def test_ply_and_off_files_build(corpus, name, fmt):
     assert all(allowed and re.search(allowed, m, re.I) for m in msgs), msgs
 
 
-def _exact(X):
-    """The issues' harmonic quadratic and its gradient, in coordinates centred on the cloud, scaled by its half-extent."""
-    c = X.mean(axis=0)
-    L = np.ptp(X, axis=0).max() / 2
-    x, y, z = ((X - c) / L).T
-    T = x * x + 2 * y * y - 3 * z * z + x * y + 0.5 * y * z + x + 2.0
-    g = np.c_[2 * x + y + 1, 4 * y + x + 0.5 * z, -6 * z + 0.5 * y] / L
-    return T, g
-
-
 def _solver_or_fail(corpus, built, name, k):
     s, _, err = built(corpus, name, k)
     if err is not None:
@@ -224,7 +215,7 @@ BUILDING = [n for n, p in PARTS.items() if p["expect"][0] != "error"]
 def test_patch_test_dirichlet(corpus, built, name, k):
     """T prescribed on every patch: solve_steady returns the harmonic quadratic to <= 1e-8 relative."""
     s = _solver_or_fail(corpus, built, name, k)
-    T, _ = _exact(np.asarray(s.positions))
+    T, _ = harmonic_quadratic(np.asarray(s.positions))
     s.set_temperature("all", value=T)
     s.temperature = np.zeros(s.n_particles)
     s.solve_steady(linear_solver="direct")
@@ -237,7 +228,7 @@ def test_patch_test_convection(corpus, built, name, k):
     """Convection (alpha = 1) on every patch with the per-particle ambient T + grad T . n (n the particle's
     outward normal on that patch): solve_steady returns T to <= 1e-8 relative."""
     s = _solver_or_fail(corpus, built, name, k)
-    T, g = _exact(np.asarray(s.positions))
+    T, g = harmonic_quadratic(np.asarray(s.positions))
     part, patch, normal = (np.asarray(a) for a in s.boundary_membership)
     for j, pname in enumerate(s.patch_names):
         sel = np.where(patch == j)[0]

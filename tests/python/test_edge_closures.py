@@ -24,6 +24,7 @@ import numpy as np
 import pytest
 
 import sphheat_core as sh
+from patch_field import harmonic_quadratic
 from surface_meshes import write_stl_binary
 
 TOL = 1e-8  # the issue's bound on the patch test
@@ -101,18 +102,9 @@ def faceted_cylinder(sides=40, rings=(0.0, 0.23, 0.51, 0.77, 1.0)):
 SOLIDS = {"chamfered_cube": chamfered_cube, "skewed_block": skewed_block, "faceted_cylinder": faceted_cylinder}
 
 
-def exact(x):
-    c = x.mean(axis=0)
-    half = np.ptp(x, axis=0).max() / 2
-    u, v, w = ((x - c) / half).T
-    t = u * u + 2 * v * v - 3 * w * w + u * v + 0.5 * v * w + u + 2.0
-    g = np.c_[2 * u + v + 1, 4 * v + u + 0.5 * w, -6 * w + 0.5 * v] / half
-    return t, g
-
-
 def convection_patch_test(s):
     """Sets the exact field's convection data on every patch; returns (solver, exact T)."""
-    t, g = exact(np.asarray(s.positions))
+    t, g = harmonic_quadratic(np.asarray(s.positions))
     s.set_material(rho=1.0, c=1.0, conductivity=1.0)
     part, patch, normal = (np.asarray(a) for a in s.boundary_membership)
     for k, name in enumerate(s.patch_names):

@@ -16,18 +16,10 @@ import numpy as np
 import pytest
 
 import sphheat_core as sh
+from patch_field import harmonic_quadratic
 
 S = sh.shapes
 SIGMA = sh.STEFAN_BOLTZMANN
-
-
-def exact(x):
-    c = x.mean(axis=0)
-    half = np.ptp(x, axis=0).max() / 2
-    u, v, w = ((x - c) / half).T
-    t = u * u + 2 * v * v - 3 * w * w + u * v + 0.5 * v * w + u + 2.0
-    g = np.c_[2 * u + v + 1, 4 * v + u + 0.5 * w, -6 * w + 0.5 * v] / half
-    return t, g
 
 
 PARTS = {
@@ -57,7 +49,7 @@ def patch_error(s, mode, k=1.0):
     """Sets the data of `mode` on every patch of `s` for the exact T, solves the steady state and
     returns max |T - exact| / max |exact|."""
     x = np.asarray(s.positions)
-    t, g = exact(x)
+    t, g = harmonic_quadratic(x)
     if mode == "radiation":
         t = t + 300.0  # kelvin
     s.set_material(rho=1.0, c=1.0, conductivity=k)
@@ -138,7 +130,7 @@ def test_per_particle_ambient_beside_a_table_of_alpha_follows_the_table():
     ambient is T + k dT/dn / 2 is reproduced, so the edge rows took the data at t = 0.5."""
     s = sh.Solver.box(lower=(0, 0, 0), upper=(1, 1, 1), dx=0.2, support="fixed")
     x = np.asarray(s.positions)
-    t, g = exact(x)
+    t, g = harmonic_quadratic(x)
     s.set_material(rho=1.0, c=1.0, conductivity=1.0)
     for name, idx, n in on_patches(s):
         s.set_convection(name, alpha=[(0.0, 1.0), (1.0, 3.0)], ambient=t[idx] + np.einsum("ij,ij->i", g[idx], n) / 2.0)

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import sphheat_core as sh
+from patch_field import harmonic_quadratic
 
 m3 = pytest.importorskip("manifold3d")
 
@@ -73,14 +74,6 @@ def stencils(path, dx, scale, **kw):
     return s, s.positive_stencils()
 
 
-def harmonic_quadratic(X):
-    """The issues' patch-test field, in coordinates centred on the cloud and scaled by its half-extent."""
-    c = X.mean(axis=0)
-    L = np.ptp(X, axis=0).max() / 2
-    x, y, z = ((X - c) / L).T
-    return x * x + 2 * y * y - 3 * z * z + x * y + 0.5 * y * z + x + 2.0
-
-
 # Measured at the merge of the fallbacks (particles, fallback stencils lp + wedge + grown + first_order):
 # hex_nut 1608 / 1, 4748 / 2, 10490 / 2; octant_cube 1206 / 0, 3032 / 0; rod 4849 / 8, 13257 / 9. No
 # first-order stencil anywhere; largest moment residual 7.9e-7 (the nut at 0.75 mm); Dirichlet patch test
@@ -104,7 +97,7 @@ def test_every_particle_gets_a_non_negative_quadratic_exact_stencil(stl, name, d
     assert rc["first_order"] == 0
     assert rc["lp"] + rc["wedge"] + rc["grown"] <= 1.5 * fallbacks + 2, rc
     assert (np.asarray(st["route"]) >= 0).all()  # every particle has a route (no Dirichlet patch here)
-    T = harmonic_quadratic(np.asarray(s.positions))
+    T, _ = harmonic_quadratic(np.asarray(s.positions))
     for p in s.patch_names:
         s.set_temperature(p, T[np.asarray(s.patch_particles(p))])
     s.temperature = np.zeros(s.n_particles)
