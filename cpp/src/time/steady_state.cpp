@@ -62,10 +62,10 @@ const char* not_connected =
     "the cloud is not one connected body (its directed stencil graph is not strongly connected: some particles "
     "do not exchange heat both ways with the rest, so each part has its own level)";
 
-// z from K = pin_row(A, p), factorised in `solver`: for z with A^T z = 0, K^T z = z_p (e_p - a_p),
+// z from K = pin_row(A, p) (given as k), factorised in `solver`: for z with A^T z = 0, K^T z = z_p (e_p - a_p),
 // a_p = A^T e_p; so z = z_p K^-T (e_p - a_p). Scaled so that sum z = sum C.
-Eigen::VectorXd null_vector(const LinearSolver& solver, const SparseRowMatrix& a, const Eigen::VectorXd& heat_capacity,
-                            int p) {
+Eigen::VectorXd null_vector(const LinearSolver& solver, const SparseRowMatrix& a, const SparseRowMatrix& k,
+                            const Eigen::VectorXd& heat_capacity, int p) {
     const int n = static_cast<int>(a.rows());
     Eigen::VectorXd r = -(a.transpose() * Eigen::VectorXd::Unit(n, p));
     r[p] += 1.0;
@@ -75,7 +75,6 @@ Eigen::VectorXd null_vector(const LinearSolver& solver, const SparseRowMatrix& a
     // Two steps of iterative refinement: the heat balances weighed by z (Solver::boundary_heat_rate)
     // close only as well as z^T A = 0 holds, and one LU solve leaves z^T A at the round-off of
     // A's largest entries times the condition number.
-    const SparseRowMatrix k = pin_row(a, p);
     for (int step = 0; step < 2; ++step) {
         const Eigen::VectorXd e = r - k.transpose() * z;
         Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
@@ -121,31 +120,32 @@ Eigen::VectorXd conserved_heat_capacities(const SparseRowMatrix& a, const Eigen:
             const int ri = root(i), rj = root(static_cast<int>(it.col()));
             if (ri != rj) parent[static_cast<size_t>(std::max(ri, rj))] = std::min(ri, rj);
         }
-    std::vector<int> component(static_cast<size_t>(n)), first;  // first particle of each component
+    // The particles of each component, in increasing index (a component's root is its first).
+    std::vector<int> slot(static_cast<size_t>(n), -1);
+    std::vector<std::vector<int>> members;
     for (int i = 0; i < n; ++i) {
         const int r = root(i);
-        if (r == i) first.push_back(i);
-        component[static_cast<size_t>(i)] = r;
+        if (r == i) slot[static_cast<size_t>(i)] = static_cast<int>(members.size()), members.emplace_back();
+        members[static_cast<size_t>(slot[static_cast<size_t>(r)])].push_back(i);
     }
     // "auto" solves K^T z with K's sparse LU (LinearSolver::solve_transposed): factorised here,
     // where a failure means the cloud is not one body.
     const auto solve_one = [&](const SparseRowMatrix& sub, const Eigen::VectorXd& c, int pinned) {
         LinearSolver solver(o.linear_solver == "auto" ? std::string("direct") : o.linear_solver, z_tol, o.max_iterations);
+        const SparseRowMatrix k = pin_row(sub, pinned);
         try {
-            solver.factorise(pin_row(sub, pinned), "the conserved heat capacities");
+            solver.factorise(k, "the conserved heat capacities");
         } catch (const std::runtime_error& e) {
             throw std::invalid_argument(std::string(e.what()) + ": " + not_connected);
         }
-        return null_vector(solver, sub, c, pinned);
+        return null_vector(solver, sub, k, c, pinned);
     };
-    if (first.size() == 1) return solve_one(a, heat_capacity, o.pinned);
+    if (members.size() == 1) return solve_one(a, heat_capacity, o.pinned);
     Eigen::VectorXd z(n);
     std::vector<int> local(static_cast<size_t>(n), -1);
-    for (int r : first) {
-        std::vector<int> ids;
-        for (int i = 0; i < n; ++i)
-            if (component[static_cast<size_t>(i)] == r) local[static_cast<size_t>(i)] = static_cast<int>(ids.size()), ids.push_back(i);
+    for (const std::vector<int>& ids : members) {
         const int m = static_cast<int>(ids.size());
+        for (int q = 0; q < m; ++q) local[static_cast<size_t>(ids[static_cast<size_t>(q)])] = q;
         std::vector<Eigen::Triplet<double>> entries;
         Eigen::VectorXd c(m);
         for (int q = 0; q < m; ++q) {
@@ -156,7 +156,7 @@ Eigen::VectorXd conserved_heat_capacities(const SparseRowMatrix& a, const Eigen:
         SparseRowMatrix sub(m, m);
         sub.setFromTriplets(entries.begin(), entries.end());
         // The pinned particle of the component: o.pinned where it lies in it, else its first.
-        const int pinned = component[static_cast<size_t>(o.pinned)] == r ? local[static_cast<size_t>(o.pinned)] : 0;
+        const int pinned = root(o.pinned) == ids.front() ? local[static_cast<size_t>(o.pinned)] : 0;
         if (!(std::isfinite(c[pinned]) && c[pinned] != 0.0))
             throw std::invalid_argument(w + "heat_capacity[" + std::to_string(ids[static_cast<size_t>(pinned)]) +
                                         "] is " + fmt(c[pinned]) + "; it must be finite and non-zero");
@@ -255,7 +255,7 @@ SteadyReport solve_steady(const SemiDiscrete& p, const Eigen::VectorXd& heat_cap
         std::string figures;
         if (rep.drift_ratio > 1.0) {
             try {
-                const Eigen::VectorXd z = null_vector(solver, a, heat_capacity, pin0);
+                const Eigen::VectorXd z = null_vector(solver, a, k, heat_capacity, pin0);
                 rep.drift_ratio = drift_ratio(z);
                 refuse = rep.drift_ratio > drift_margin;
                 figures = "the mean temperature rises by " + fmt(z.dot(b) / z.sum()) +
